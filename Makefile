@@ -1,0 +1,53 @@
+# One entry point for users and CI. `make test` and `make sweep` work on a fresh clone:
+# they create .venv from pyproject.toml when it is missing or older than pyproject.toml.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
+export MPLBACKEND := Agg
+
+.PHONY: venv test test-fast sweep smoke aggregate figures convergence bench clean
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+## run the whole test suite (what CI runs)
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+## the fast tier only (no Dask clusters, no end-to-end sweeps)
+test-fast: $(STAMP)
+	$(PY) -m pytest -q -m "not slow"
+
+## the main job: the default study on a local Dask cluster, then aggregation
+sweep: $(STAMP)
+	$(PY) -m pipeline sweep studies/sweep.yaml
+	$(PY) -m pipeline aggregate results/sweep
+
+## a study of a few seconds, for a first look
+smoke: $(STAMP)
+	$(PY) -m pipeline sweep studies/smoke.yaml
+	$(PY) -m pipeline aggregate results/smoke
+
+## the paper's figures 1-6 and the figures beyond the paper
+figures: $(STAMP)
+	$(PY) -m pipeline sweep studies/paper.yaml
+	$(PY) -m pipeline figures
+
+convergence: $(STAMP)
+	$(PY) -m pipeline sweep studies/convergence.yaml
+	$(PY) -m pipeline aggregate results/convergence
+
+## speed: ns per particle-step, exact-solution time, sweep throughput
+bench: $(STAMP)
+	$(PY) -m pipeline bench
+
+clean:
+	rm -rf $(NUMBA_CACHE_DIR) .pytest_cache
+	find . -name __pycache__ -type d -prune -exec rm -rf {} +

@@ -1,0 +1,505 @@
+"""Configuration: frozen dataclasses, strict loading, canonical JSON and ``run_id``.
+
+Every default of the project lives here and nowhere else. A run is fully described by a
+:class:`RunConfig` (a resolved :class:`Case` plus :class:`Numerics`); its canonical JSON is
+stored in each Run dataset's ``config`` attribute and is enough to re-run it from the file alone.
+
+Loading is strict: unknown keys, wrong types and out-of-range values raise :class:`ConfigError`
+with a one-line message naming the key, what was given and what is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+# --------------------------------------------------------------------------------------------
+# Allowed choices (names used in files and on the command line). The integer codes are the
+# values passed into the Numba layer (pipeline.sph); they are defined here once.
+# --------------------------------------------------------------------------------------------
+
+SCHEMES = ("m", "n", "v", "traditional")
+SCHEME_CODE = {name: i for i, name in enumerate(SCHEMES)}
+
+EOS_KINDS = ("barotropic", "ideal", "polynomial")
+EOS_CODE = {name: i for i, name in enumerate(EOS_KINDS)}
+
+#: parameters each EOS kind takes, in the order they are packed into the float64 table
+EOS_PARAMS = {
+    "barotropic": ("rho0", "Ma"),
+    "ideal": ("gamma",),
+    "polynomial": ("rho0", "K1", "K2", "K3", "B0", "B1"),
+}
+#: width of the per-material float64 parameter table passed to the Numba layer
+EOS_TABLE_WIDTH = 8
+
+LAYOUTS = ("equal-mass", "equal-spacing")
+INTEGRATORS = ("kdk", "paper")
+#: how the traditional scheme averages the kernel gradient (spec §2)
+GRADIENT_AVERAGES = ("mean", "hbar")
+GRADIENT_AVERAGE_CODE = {name: i for i, name in enumerate(GRADIENT_AVERAGES)}
+
+
+class ConfigError(ValueError):
+    """Invalid configuration. ``str(err)`` is a one-line message for the user."""
+
+
+# --------------------------------------------------------------------------------------------
+# Strict field checking helpers
+# --------------------------------------------------------------------------------------------
+
+
+def _where(ctx: str, key: str) -> str:
+    return f"{ctx}.{key}" if ctx else key
+
+
+def check_keys(data: Mapping[str, Any], allowed: tuple[str, ...] | list[str], ctx: str) -> None:
+    """Reject keys not in ``allowed``, naming the first unknown one and the allowed set."""
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{ctx or 'configuration'}: expected a mapping, got {type(data).__name__} {data!r}")
+    for key in data:
+        if key not in allowed:
+            raise ConfigError(
+                f"{_where(ctx, str(key))}: unknown key; allowed keys are {', '.join(sorted(allowed))}"
+            )
+
+
+def as_float(value: Any, ctx: str, *, minimum: float | None = None, exclusive: bool = False,
+             maximum: float | None = None) -> float:
+    """A finite float (ints accepted, bools and strings rejected) within the given bounds."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{ctx}: expected a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ConfigError(f"{ctx}: expected a finite number, got {value!r}")
+    if minimum is not None and (v < minimum or (exclusive and v == minimum)):
+        op = ">" if exclusive else ">="
+        raise ConfigError(f"{ctx}: got {value!r}; allowed: a number {op} {minimum:g}")
+    if maximum is not None and v > maximum:
+        raise ConfigError(f"{ctx}: got {value!r}; allowed: a number <= {maximum:g}")
+    return v
+
+
+def as_int(value: Any, ctx: str, *, minimum: int | None = None) -> int:
+    """An integer (floats with integral value rejected, to catch 1.5 vs 1 typos)."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ConfigError(f"{ctx}: expected an integer, got {value!r}")
+    if minimum is not None and value < minimum:
+        raise ConfigError(f"{ctx}: got {value!r}; allowed: an integer >= {minimum}")
+    return int(value)
+
+
+def as_choice(value: Any, ctx: str, choices: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise ConfigError(f"{ctx}: got {value!r}; allowed: {', '.join(choices)}")
+    return value
+
+
+def as_str(value: Any, ctx: str) -> str:
+    if not isinstance(value, str) or not value:
+        raise ConfigError(f"{ctx}: expected a non-empty string, got {value!r}")
+    return value
+
+
+# --------------------------------------------------------------------------------------------
+# Materials, regions, cases
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Material:
+    """One material: an EOS kind and its parameters (spec §4).
+
+    ``params`` holds exactly the names of ``EOS_PARAMS[eos]``; ``table_row()`` packs them into
+    the fixed-width float64 row the Numba EOS functions read.
+    """
+
+    name: str
+    eos: str
+    params: tuple[tuple[str, float], ...]
+
+    def __post_init__(self) -> None:
+        ctx = f"materials.{self.name}"
+        as_choice(self.eos, f"{ctx}.eos", EOS_KINDS)
+        names = tuple(k for k, _ in self.params)
+        if names != EOS_PARAMS[self.eos]:
+            raise ConfigError(
+                f"{ctx}: EOS {self.eos!r} takes parameters {', '.join(EOS_PARAMS[self.eos])}; got {', '.join(names) or 'none'}"
+            )
+        p = dict(self.params)
+        for k, v in p.items():
+            as_float(v, f"{ctx}.{k}")
+        if self.eos == "barotropic":
+            as_float(p["rho0"], f"{ctx}.rho0", minimum=0.0, exclusive=True)
+            as_float(p["Ma"], f"{ctx}.Ma", minimum=0.0, exclusive=True)
+        elif self.eos == "ideal":
+            as_float(p["gamma"], f"{ctx}.gamma", minimum=1.0, exclusive=True)
+        else:
+            as_float(p["rho0"], f"{ctx}.rho0", minimum=0.0, exclusive=True)
+
+    def param(self, key: str) -> float:
+        return dict(self.params)[key]
+
+    def table_row(self) -> list[float]:
+        row = [float(v) for _, v in self.params]
+        return row + [0.0] * (EOS_TABLE_WIDTH - len(row))
+
+    def with_param(self, key: str, value: float) -> "Material":
+        return Material(self.name, self.eos, tuple((k, value if k == key else v) for k, v in self.params))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"eos": self.eos, **{k: v for k, v in self.params}}
+
+    @classmethod
+    def from_dict(cls, name: str, data: Mapping[str, Any]) -> "Material":
+        ctx = f"materials.{name}"
+        if not isinstance(data, Mapping) or "eos" not in data:
+            raise ConfigError(f"{ctx}: expected a mapping with key 'eos' (one of {', '.join(EOS_KINDS)})")
+        eos = as_choice(data["eos"], f"{ctx}.eos", EOS_KINDS)
+        check_keys(data, ("eos",) + EOS_PARAMS[eos], ctx)
+        missing = [k for k in EOS_PARAMS[eos] if k not in data]
+        if missing:
+            raise ConfigError(f"{ctx}: EOS {eos!r} needs parameters {', '.join(EOS_PARAMS[eos])}; missing {', '.join(missing)}")
+        return cls(name, eos, tuple((k, as_float(data[k], f"{ctx}.{k}")) for k in EOS_PARAMS[eos]))
+
+
+@dataclass(frozen=True)
+class Region:
+    """A slab ``[x0, x1)`` of one material in a uniform state.
+
+    The thermodynamic state is ``rho`` plus either ``P`` or ``e`` (not both); ``v`` defaults to 0.
+    For a barotropic material ``P`` follows from ``rho``; ``e`` defaults to 0.
+    """
+
+    x0: float
+    x1: float
+    material: str
+    rho: float
+    v: float = 0.0
+    P: float | None = None
+    e: float | None = None
+
+    KEYS = ("x0", "x1", "material", "rho", "v", "P", "e")
+
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"x0": self.x0, "x1": self.x1, "material": self.material, "rho": self.rho, "v": self.v}
+        if self.P is not None:
+            d["P"] = self.P
+        if self.e is not None:
+            d["e"] = self.e
+        return d
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], ctx: str) -> "Region":
+        check_keys(data, cls.KEYS, ctx)
+        for k in ("x0", "x1", "material", "rho"):
+            if k not in data:
+                raise ConfigError(f"{_where(ctx, k)}: missing; a region needs x0, x1, material, rho")
+        if data.get("P") is not None and data.get("e") is not None:
+            raise ConfigError(f"{ctx}: give P or e, not both")
+        r = cls(
+            x0=as_float(data["x0"], _where(ctx, "x0")),
+            x1=as_float(data["x1"], _where(ctx, "x1")),
+            material=as_str(data["material"], _where(ctx, "material")),
+            rho=as_float(data["rho"], _where(ctx, "rho"), minimum=0.0, exclusive=True),
+            v=as_float(data.get("v", 0.0), _where(ctx, "v")),
+            P=None if data.get("P") is None else as_float(data["P"], _where(ctx, "P")),
+            e=None if data.get("e") is None else as_float(data["e"], _where(ctx, "e")),
+        )
+        if r.x1 <= r.x0:
+            raise ConfigError(f"{ctx}: x1 = {r.x1:g} must exceed x0 = {r.x0:g}")
+        return r
+
+
+@dataclass(frozen=True)
+class Case:
+    """A test problem as data: materials, contiguous regions, end time and how it is scored.
+
+    - ``regions`` tile ``[regions[0].x0, regions[-1].x1]`` without gaps; both ends are free
+      surfaces.
+    - ``spacing``: initial particle spacing of the ``equal-spacing`` layout at ``refine = 1``.
+    - ``mass``: particle mass of the ``equal-mass`` layout at ``refine = 1``.
+    - ``window``: the measurement window ``(a, b)`` for the metrics, or ``None`` for all particles.
+    - ``blip_interface``: initial position of the material interface whose exact position at
+      ``t`` centres the pressure-blip metric (spec §8).
+    - ``mach_material``: the material whose ``Ma`` the run option ``mach_ratio`` sets (test1).
+    - ``t_end_by_mach``: end times that depend on ``mach_ratio`` (test1: 0.3 for ratio 0.5).
+    """
+
+    name: str
+    materials: tuple[Material, ...]
+    regions: tuple[Region, ...]
+    t_end: float
+    spacing: float
+    mass: float
+    window: tuple[float, float] | None = None
+    blip_interface: float | None = None
+    mach_material: str | None = None
+    t_end_by_mach: tuple[tuple[float, float], ...] = ()
+    description: str = ""
+
+    KEYS = ("materials", "regions", "t_end", "spacing", "mass", "window", "blip_interface",
+            "mach_material", "t_end_by_mach", "description")
+
+    def __post_init__(self) -> None:
+        ctx = f"cases.{self.name}"
+        if not self.regions:
+            raise ConfigError(f"{ctx}.regions: a case needs at least one region")
+        names = {m.name for m in self.materials}
+        for i, r in enumerate(self.regions):
+            if r.material not in names:
+                raise ConfigError(
+                    f"{ctx}.regions[{i}].material: got {r.material!r}; allowed: {', '.join(sorted(names))}"
+                )
+            if i and not math.isclose(r.x0, self.regions[i - 1].x1, rel_tol=0, abs_tol=1e-12):
+                raise ConfigError(f"{ctx}.regions[{i}].x0: {r.x0:g} must equal the previous region's x1 = {self.regions[i - 1].x1:g}")
+            mat = self.material(r.material)
+            if mat.eos == "barotropic" and r.P is not None:
+                p = (r.rho - mat.param("rho0")) / mat.param("Ma") ** 2
+                if not math.isclose(p, r.P, rel_tol=1e-12, abs_tol=1e-12):
+                    raise ConfigError(f"{ctx}.regions[{i}].P: barotropic pressure follows from rho ({p:g}); got {r.P:g}")
+        as_float(self.t_end, f"{ctx}.t_end", minimum=0.0, exclusive=True)
+        as_float(self.spacing, f"{ctx}.spacing", minimum=0.0, exclusive=True)
+        as_float(self.mass, f"{ctx}.mass", minimum=0.0, exclusive=True)
+        if self.window is not None and not self.window[0] < self.window[1]:
+            raise ConfigError(f"{ctx}.window: expected [a, b] with a < b, got {list(self.window)}")
+        if self.mach_material is not None:
+            if self.mach_material not in names:
+                raise ConfigError(f"{ctx}.mach_material: got {self.mach_material!r}; allowed: {', '.join(sorted(names))}")
+            if self.material(self.mach_material).eos != "barotropic":
+                raise ConfigError(f"{ctx}.mach_material: {self.mach_material!r} is not barotropic; only a barotropic material has Ma")
+
+    # --- queries -------------------------------------------------------------------------
+
+    def material(self, name: str) -> Material:
+        for m in self.materials:
+            if m.name == name:
+                return m
+        raise KeyError(name)
+
+    def material_index(self, name: str) -> int:
+        return [m.name for m in self.materials].index(name)
+
+    @property
+    def domain(self) -> tuple[float, float]:
+        return (self.regions[0].x0, self.regions[-1].x1)
+
+    @property
+    def interfaces(self) -> tuple[float, ...]:
+        """Initial positions of the boundaries between regions."""
+        return tuple(r.x0 for r in self.regions[1:])
+
+    def default_t_end(self, mach_ratio: float | None) -> float:
+        if mach_ratio is not None:
+            for ratio, t in self.t_end_by_mach:
+                if math.isclose(ratio, mach_ratio, rel_tol=1e-12):
+                    return t
+        return self.t_end
+
+    def with_mach_ratio(self, mach_ratio: float | None) -> "Case":
+        """The case with ``mach_material``'s ``Ma`` set to ``mach_ratio`` (no-op for ``None``)."""
+        if mach_ratio is None:
+            return self
+        if self.mach_material is None:
+            raise ConfigError(f"mach_ratio: case {self.name!r} has no material with a Mach number; leave mach_ratio unset")
+        mats = tuple(m.with_param("Ma", mach_ratio) if m.name == self.mach_material else m for m in self.materials)
+        return dataclasses.replace(self, materials=mats)
+
+    # --- (de)serialisation ---------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {
+            "materials": {m.name: m.to_dict() for m in self.materials},
+            "regions": [r.to_dict() for r in self.regions],
+            "t_end": self.t_end,
+            "spacing": self.spacing,
+            "mass": self.mass,
+            "window": None if self.window is None else list(self.window),
+            "blip_interface": self.blip_interface,
+            "mach_material": self.mach_material,
+            "t_end_by_mach": [list(p) for p in self.t_end_by_mach],
+        }
+        if self.description:
+            d["description"] = self.description
+        return d
+
+    @classmethod
+    def from_dict(cls, name: str, data: Mapping[str, Any]) -> "Case":
+        ctx = f"cases.{name}"
+        check_keys(data, cls.KEYS, ctx)
+        for k in ("materials", "regions", "t_end", "spacing", "mass"):
+            if k not in data:
+                raise ConfigError(f"{_where(ctx, k)}: missing; a case needs materials, regions, t_end, spacing, mass")
+        mats = data["materials"]
+        if not isinstance(mats, Mapping) or not mats:
+            raise ConfigError(f"{ctx}.materials: expected a non-empty mapping of material name to EOS parameters")
+        regions = data["regions"]
+        if not isinstance(regions, (list, tuple)) or not regions:
+            raise ConfigError(f"{ctx}.regions: expected a non-empty list of regions")
+        window = data.get("window")
+        if window is not None:
+            if not isinstance(window, (list, tuple)) or len(window) != 2:
+                raise ConfigError(f"{ctx}.window: expected [a, b] or null, got {window!r}")
+            window = (as_float(window[0], f"{ctx}.window[0]"), as_float(window[1], f"{ctx}.window[1]"))
+        tbm = data.get("t_end_by_mach") or []
+        if not isinstance(tbm, (list, tuple)) or any(not isinstance(p, (list, tuple)) or len(p) != 2 for p in tbm):
+            raise ConfigError(f"{ctx}.t_end_by_mach: expected a list of [mach_ratio, t_end] pairs, got {tbm!r}")
+        blip = data.get("blip_interface")
+        return cls(
+            name=name,
+            materials=tuple(Material.from_dict(str(k), v) for k, v in mats.items()),
+            regions=tuple(Region.from_dict(r, f"{ctx}.regions[{i}]") for i, r in enumerate(regions)),
+            t_end=as_float(data["t_end"], f"{ctx}.t_end", minimum=0.0, exclusive=True),
+            spacing=as_float(data["spacing"], f"{ctx}.spacing", minimum=0.0, exclusive=True),
+            mass=as_float(data["mass"], f"{ctx}.mass", minimum=0.0, exclusive=True),
+            window=window,
+            blip_interface=None if blip is None else as_float(blip, f"{ctx}.blip_interface"),
+            mach_material=None if data.get("mach_material") is None else as_str(data["mach_material"], f"{ctx}.mach_material"),
+            t_end_by_mach=tuple((as_float(a, f"{ctx}.t_end_by_mach"), as_float(b, f"{ctx}.t_end_by_mach", minimum=0.0, exclusive=True)) for a, b in tbm),
+            description=str(data.get("description", "")),
+        )
+
+
+# --------------------------------------------------------------------------------------------
+# Numerics: every run option and its default (the paper's, spec §2-§5)
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """Run options. Defaults are the paper's (alpha_p 0.3, alpha_v 1, beta_v 2, alpha_e 0).
+
+    ``t_end = None`` means the case's end time (which may depend on ``mach_ratio``).
+    ``mach_ratio = None`` keeps the case's own Mach numbers (test1's default ratio is 2).
+    """
+
+    scheme: str = "m"
+    layout: str = "equal-mass"
+    alpha_p: float = 0.3
+    alpha_v: float = 1.0
+    beta_v: float = 2.0
+    alpha_e: float = 0.0
+    mach_ratio: float | None = None
+    refine: int = 1
+    integrator: str = "kdk"
+    t_end: float | None = None
+    dt0: float = 1e-4
+    snapshots: int = 5
+    diag_every: int = 10
+    eta: float = 1.2
+    q_max: float = 3.0
+    gradient_average: str = "mean"
+
+    def __post_init__(self) -> None:
+        as_choice(self.scheme, "scheme", SCHEMES)
+        as_choice(self.layout, "layout", LAYOUTS)
+        as_choice(self.integrator, "integrator", INTEGRATORS)
+        as_choice(self.gradient_average, "gradient_average", GRADIENT_AVERAGES)
+        # floats are stored as float so that 1 and 1.0 give the same run_id
+        def put(name: str, value: Any) -> None:
+            object.__setattr__(self, name, value)
+
+        for k in ("alpha_p", "alpha_v", "beta_v", "alpha_e"):
+            put(k, as_float(getattr(self, k), k, minimum=0.0))
+        if self.mach_ratio is not None:
+            put("mach_ratio", as_float(self.mach_ratio, "mach_ratio", minimum=0.0, exclusive=True))
+        as_int(self.refine, "refine", minimum=1)
+        if self.t_end is not None:
+            put("t_end", as_float(self.t_end, "t_end", minimum=0.0, exclusive=True))
+        put("dt0", as_float(self.dt0, "dt0", minimum=0.0, exclusive=True))
+        as_int(self.snapshots, "snapshots", minimum=2)
+        as_int(self.diag_every, "diag_every", minimum=1)
+        put("eta", as_float(self.eta, "eta", minimum=0.0, exclusive=True))
+        put("q_max", as_float(self.q_max, "q_max", minimum=0.0, exclusive=True))
+
+    @property
+    def dt(self) -> float:
+        """Fixed time step ``dt0 / refine`` (spec §5)."""
+        return self.dt0 / self.refine
+
+    @classmethod
+    def field_names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], ctx: str = "") -> "Numerics":
+        check_keys(data, cls.field_names(), ctx)
+        kwargs = dict(data)
+        try:
+            return cls(**kwargs)
+        except ConfigError as err:
+            raise ConfigError(f"{ctx}.{err}" if ctx else str(err)) from None
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+# --------------------------------------------------------------------------------------------
+# A run: a resolved case and its numerics
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """One solver run. ``case`` is resolved: ``mach_ratio`` already applied to its materials."""
+
+    case: Case
+    numerics: Numerics = field(default_factory=Numerics)
+
+    @property
+    def t_end(self) -> float:
+        if self.numerics.t_end is not None:
+            return self.numerics.t_end
+        return self.case.default_t_end(self.numerics.mach_ratio)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"case": self.case.name, "case_def": self.case.to_dict(), "numerics": self.numerics.to_dict()}
+
+    def to_json(self) -> str:
+        """Canonical JSON: sorted keys, no whitespace, floats as ``repr``."""
+        return canonical_json(self.to_dict())
+
+    @property
+    def run_id(self) -> str:
+        """Stable 16-hex-digit hash of the canonical configuration (key order does not matter)."""
+        return hashlib.sha256(self.to_json().encode()).hexdigest()[:16]
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "RunConfig":
+        check_keys(data, ("case", "case_def", "numerics"), "config")
+        case = Case.from_dict(as_str(data["case"], "config.case"), data["case_def"])
+        return cls(case=case, numerics=Numerics.from_dict(data.get("numerics", {}), "numerics"))
+
+    @classmethod
+    def from_json(cls, text: str) -> "RunConfig":
+        return cls.from_dict(json.loads(text))
+
+
+def canonical_json(obj: Any) -> str:
+    """JSON with sorted keys and no whitespace; ints that equal floats are kept distinct by type."""
+    return json.dumps(_normalise(obj), sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def _normalise(obj: Any) -> Any:
+    if isinstance(obj, Mapping):
+        return {str(k): _normalise(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_normalise(v) for v in obj]
+    if isinstance(obj, float) and obj.is_integer() and abs(obj) < 2**53:
+        return float(obj)
+    return obj
+
+
+def material_table(materials: "tuple[Material, ...] | list[Material]"):
+    """``(kind int64[M], par float64[M, EOS_TABLE_WIDTH])`` for the Numba EOS (pipeline.sph.eos)."""
+    import numpy as np
+
+    kinds = np.array([EOS_CODE[m.eos] for m in materials], dtype=np.int64)
+    par = np.zeros((len(materials), EOS_TABLE_WIDTH), dtype=np.float64)
+    for i, m in enumerate(materials):
+        par[i, :] = m.table_row()
+    return kinds, par
