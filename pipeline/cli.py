@@ -1,0 +1,61 @@
+"""Command line: ``pipeline run | exact | sweep | aggregate | figures | bench``.
+
+Each subcommand lives in its own module ``pipeline.cmd_<name>`` exposing
+``add_arguments(parser)`` and ``main(args) -> int``; this module only dispatches and turns
+user errors into one line on stderr with exit code 2 (no traceback, nothing written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from .config import ConfigError
+
+COMMANDS = {
+    "run": "run one case with the SPH solver and write a Run dataset",
+    "exact": "exact solution of a case at a time (Exact dataset), or its wave-interaction events",
+    "sweep": "expand a study file into runs and execute them on a Dask cluster",
+    "aggregate": "score a study's runs against the exact solutions: summary.nc, summary.csv, report.md, figures",
+    "figures": "draw the paper's figures 1-6 and the figures beyond the paper",
+    "bench": "speed benchmarks: solver ns per particle-step, exact-solution time, sweep throughput",
+}
+
+
+#: a user error detected by a command (bad path, bad combination): one line, exit 2
+UsageError = ConfigError
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2, no usage dump
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="pipeline", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name, help_text in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        module = importlib.import_module(f"pipeline.cmd_{name}")
+        module.add_arguments(p)
+        p.set_defaults(_module=module)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args._module.main(args) or 0)
+    except ConfigError as err:
+        sys.stderr.write(f"pipeline {args.command}: error: {err}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write(f"pipeline {args.command}: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

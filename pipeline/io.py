@@ -1,0 +1,154 @@
+"""NetCDF contracts (``../shared/spec/datasets.md``): variable metadata, atomic writes, reading.
+
+Every file the pipeline writes goes through :func:`write_dataset` (NetCDF) or
+:func:`write_text` (CSV, Markdown, logs): written to a temporary file in the target directory,
+flushed, then renamed into place, so a reader never sees a half-written file and an interrupted
+write leaves nothing under the final name.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Iterable
+
+import xarray as xr
+
+from .config import ConfigError
+
+#: units and long_name of every variable of the three dataset kinds. Names are the contract.
+VARIABLES: dict[str, tuple[str, str]] = {
+    # run dataset
+    "time": ("problem time unit", "model time of the snapshot"),
+    "x": ("problem length unit", "particle position"),
+    "v": ("problem velocity unit", "particle velocity"),
+    "rho": ("problem density unit", "particle density"),
+    "P": ("problem pressure unit", "particle pressure"),
+    "e": ("problem specific energy unit", "particle specific internal energy"),
+    "h": ("problem length unit", "particle smoothing length"),
+    "c": ("problem velocity unit", "particle sound speed"),
+    "m": ("problem mass unit (per unit area)", "particle mass"),
+    "material": ("1", "material index into the `materials` attribute"),
+    "diag_time": ("problem time unit", "time of the conservation diagnostics"),
+    "momentum": ("problem momentum unit", "total momentum J = sum m_i v_i"),
+    "abs_momentum": ("problem momentum unit", "sum m_i |v_i| (scale of the momentum drift)"),
+    "kinetic_energy": ("problem energy unit", "total kinetic energy sum m_i v_i^2 / 2"),
+    "internal_energy": ("problem energy unit", "total internal energy sum m_i e_i"),
+    "abs_energy": ("problem energy unit", "sum m_i (v_i^2/2 + |e_i|) (scale of the energy drift)"),
+    "total_energy": ("problem energy unit", "total energy E = sum m_i (v_i^2/2 + e_i)"),
+    "particle": ("1", "particle index, ordered by initial position"),
+    # summary dataset
+    "L1_rho": ("problem density unit", "volume-weighted L1 error of rho: sum V_i |q_i - q_exact(x_i)| / sum V_i"),
+    "L1_v": ("problem velocity unit", "volume-weighted L1 error of v: sum V_i |q_i - q_exact(x_i)| / sum V_i"),
+    "L1_P": ("problem pressure unit", "volume-weighted L1 error of P: sum V_i |q_i - q_exact(x_i)| / sum V_i"),
+    "L1_e": ("problem specific energy unit", "volume-weighted L1 error of e: sum V_i |q_i - q_exact(x_i)| / sum V_i"),
+    "blip_P": ("1", "interface pressure blip: max |P_i - P_exact(x_i)| / |P_exact at the interface| within 0.05 of it"),
+    "momentum_drift": ("1", "max_t |J(t) - J(0)| / max_t sum m_i |v_i|"),
+    "energy_drift": ("1", "max_t |E(t) - E(0)| / max_t sum m_i (v_i^2/2 + |e_i|)"),
+    "wall_time_s": ("s", "wall-clock time of the run"),
+    "status": ("1", "run status: ok, failed, or missing"),
+    "run_id": ("1", "run identifier: file runs/<run_id>.nc"),
+}
+
+ENCODING_FLOAT = {"zlib": True, "complevel": 4}
+
+
+def annotate(ds: xr.Dataset) -> xr.Dataset:
+    """Attach ``units`` and ``long_name`` from :data:`VARIABLES` to every known variable.
+
+    Variables not in the table must already carry both attributes; a missing one raises, so
+    the "every variable is described" contract cannot silently break.
+    """
+    for name in list(ds.variables):
+        var = ds[name]
+        if name in VARIABLES:
+            units, long_name = VARIABLES[name]
+            var.attrs.setdefault("units", units)
+            var.attrs.setdefault("long_name", long_name)
+        if "units" not in var.attrs or "long_name" not in var.attrs:
+            raise ValueError(f"variable {name!r} lacks units or long_name")
+    return ds
+
+
+def _encoding(ds: xr.Dataset) -> dict[str, dict[str, Any]]:
+    enc: dict[str, dict[str, Any]] = {}
+    for name, var in ds.variables.items():
+        if var.dtype.kind in "fiu" and var.ndim > 0:
+            enc[name] = dict(ENCODING_FLOAT)
+    return enc
+
+
+def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write ``ds`` to ``path`` atomically (netCDF4 engine, zlib). Returns the final path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    annotate(ds)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=_encoding(ds))
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def write_text(text: str, path: str | os.PathLike) -> Path:
+    """Write a text file atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def check_writable(path: str | os.PathLike) -> Path:
+    """Raise :class:`ConfigError` with a one-line reason if ``path`` cannot be written."""
+    path = Path(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    probe = parent
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+        raise ConfigError(f"cannot write {str(path)!r}: directory {str(probe)!r} is not writable")
+    if path.is_dir():
+        raise ConfigError(f"cannot write {str(path)!r}: it is a directory")
+    return path
+
+
+def open_run(path: str | os.PathLike) -> xr.Dataset:
+    """Open a Run dataset fully into memory (the file is closed on return)."""
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        return ds.load()
+
+
+def run_status(path: str | os.PathLike) -> str | None:
+    """``'ok'``, ``'failed'``, or ``None`` when the file is missing or not a complete Run dataset."""
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            status = ds.attrs.get("status")
+            if status not in ("ok", "failed") or "run_id" not in ds.attrs:
+                return None
+            return str(status)
+    except Exception:  # unreadable or truncated: not a result
+        return None
+
+
+def iter_runs(directory: str | os.PathLike) -> Iterable[Path]:
+    """The Run dataset files of a study directory (``DIR/runs/*.nc``), sorted by name."""
+    return sorted(Path(directory, "runs").glob("*.nc"))
