@@ -1,0 +1,9 @@
+"""Speed benchmarks (``pipeline bench``): one module per part of the pipeline.
+
+- :mod:`.solver`: ``bench_solver(repeats)``, ns per particle-step of each scheme;
+- ``exact`` and ``sweep`` (written with those parts): exact-solution time, sweep throughput.
+
+Each ``bench_*`` function prints a table and returns a list of row dicts. Timings are medians
+over repeats, single core, compilation excluded (a warm-up call first); they are noisy on a
+shared machine.
+"""

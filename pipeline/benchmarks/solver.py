@@ -1,0 +1,71 @@
+"""Solver speed: ns per particle-step for each scheme (the target is <= 150 ns for the m-scheme).
+
+Setup: test1, equal-spacing layout, all dissipation on (``alpha_p = 0.3``, ``alpha_v = 1``,
+``beta_v = 2``, ``alpha_e = 0.5``), kdk integrator, two snapshots. Two sizes:
+
+- refine 1: 560 particles, the full run (4000 steps);
+- refine 64: 35840 particles, 200 steps.
+
+The time is the wall time of :func:`pipeline.solver.run_case` (particle set-up, the chunked
+time loop and the dataset construction included), divided by particles x steps; the median
+over ``repeats`` after one warm-up run of the same configuration. One core (no threads).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+SCHEMES = ("m", "n", "v", "traditional")
+SIZES = ((1, None), (64, 200))  # (refine, steps or None for the full run)
+TARGET_NS = 150.0
+
+
+def _config(scheme: str, refine: int, steps: int | None):
+    from ..cases import make_run
+
+    opts = dict(layout="equal-spacing", scheme=scheme, alpha_p=0.3, alpha_v=1.0, beta_v=2.0,
+                alpha_e=0.5, refine=refine, snapshots=2, integrator="kdk")
+    cfg = make_run("test1", **opts)
+    if steps is not None:
+        cfg = make_run("test1", t_end=steps * cfg.numerics.dt, **opts)
+    return cfg
+
+
+def bench_solver(repeats: int = 5, schemes=SCHEMES, sizes=SIZES, out=print) -> list[dict]:
+    """Time each scheme at each size; print a table; return the rows."""
+    from ..solver import run_case, step_plan, warmup
+
+    warmup()
+    rows = []
+    for refine, steps in sizes:
+        for scheme in schemes:
+            cfg = _config(scheme, refine, steps)
+            nsteps = step_plan(cfg.t_end, cfg.numerics.dt, 2)[0]
+            ds = run_case(cfg, progress=False)  # warm-up of this size (allocation, caches)
+            n = int(ds.attrs["n_particles"])
+            times = []
+            for _ in range(max(1, int(repeats))):
+                t0 = time.perf_counter()
+                ds = run_case(cfg, progress=False)
+                times.append(time.perf_counter() - t0)
+            med = statistics.median(times)
+            rows.append({
+                "bench": "solver", "case": "test1", "layout": "equal-spacing", "scheme": scheme,
+                "refine": refine, "n_particles": n, "steps": nsteps, "repeats": len(times),
+                "median_s": med, "min_s": min(times),
+                "ns_per_particle_step": med / (n * nsteps) * 1e9,
+                "status": ds.attrs["status"],
+            })
+    out(format_table(rows))
+    return rows
+
+
+def format_table(rows: list[dict]) -> str:
+    head = f"{'scheme':<12} {'refine':>6} {'particles':>9} {'steps':>6} {'median s':>9} {'ns/particle-step':>17}"
+    lines = ["solver: test1 equal-spacing, all dissipation on, kdk, one core "
+             f"(target <= {TARGET_NS:g} ns for m)", head, "-" * len(head)]
+    for r in rows:
+        lines.append(f"{r['scheme']:<12} {r['refine']:>6} {r['n_particles']:>9} {r['steps']:>6} "
+                     f"{r['median_s']:>9.3f} {r['ns_per_particle_step']:>17.1f}")
+    return "\n".join(lines)

@@ -1,0 +1,51 @@
+"""``pipeline bench [--only solver,exact,sweep] [--repeats N]``: the speed benchmarks.
+
+Runs :func:`pipeline.benchmarks.solver.bench_solver` and, when their modules exist,
+``pipeline.benchmarks.exact.bench_exact()`` and ``pipeline.benchmarks.sweep.bench_sweep()``
+(a missing one is skipped with a note). Timings are noisy on a shared machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import inspect
+
+from .config import ConfigError, as_int
+
+BENCHES = {
+    "solver": ("pipeline.benchmarks.solver", "bench_solver"),
+    "exact": ("pipeline.benchmarks.exact", "bench_exact"),
+    "sweep": ("pipeline.benchmarks.sweep", "bench_sweep"),
+}
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--only", default=",".join(BENCHES),
+                   help=f"comma-separated subset of {', '.join(BENCHES)} (default all)")
+    p.add_argument("--repeats", type=int, default=5, help="repeats per measurement, median reported (default 5)")
+
+
+def main(args: argparse.Namespace) -> int:
+    names = [s.strip() for s in str(args.only).split(",") if s.strip()]
+    if not names:
+        raise ConfigError(f"--only: got {args.only!r}; allowed: a comma-separated subset of {', '.join(BENCHES)}")
+    for name in names:
+        if name not in BENCHES:
+            raise ConfigError(f"--only: got {name!r}; allowed: {', '.join(BENCHES)}")
+    repeats = as_int(args.repeats, "--repeats", minimum=1)
+    for name in names:
+        module_name, func_name = BENCHES[name]
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as err:
+            if err.name != module_name:
+                raise
+            print(f"{name}: skipped ({module_name} is not available)")
+            continue
+        func = getattr(module, func_name)
+        if "repeats" in inspect.signature(func).parameters:
+            func(repeats=repeats)
+        else:
+            func()
+    return 0

@@ -1,0 +1,119 @@
+"""``pipeline sweep STUDY [--workers N] [--scheduler ADDRESS] [--out DIR] [--force] [--dry-run]``.
+
+Expands a study file into runs (validating every run first: a bad study exits 2 with one line
+and writes nothing), skips the runs whose file in ``DIR/runs/`` is complete with status ok, and
+runs the others on a Dask cluster: by default a local one of N worker processes (one thread
+each, 127.0.0.1 only, Numba compiled once per worker), or the running cluster at ``--scheduler``.
+
+Exit status: 0 when every run has a result (ok, or failed by a physical blow-up, which is a
+result); 1 when some runs raised (after one retry; see ``DIR/failures.log``); 2 for a bad study
+or option; 130 when interrupted (a rerun completes the study).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from .config import ConfigError
+from .io import check_writable
+from .study import connect, dashboard_line, default_out, load_study, valid_until
+from .sweep import CostModel, finished_samples, format_duration, particle_steps, plan, run_sweep
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("study", metavar="STUDY", help="study file (YAML), e.g. studies/sweep.yaml")
+    parser.add_argument("--workers", type=int, default=None, metavar="N",
+                        help="worker processes of the local cluster (one thread each; default 2)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="run on the existing Dask cluster at ADDRESS (e.g. tcp://127.0.0.1:8786, "
+                             "or a scheduler JSON file) instead of a local one")
+    parser.add_argument("--out", metavar="DIR", default=None, help="study directory (default results/<study name>)")
+    parser.add_argument("--force", action="store_true", help="rerun every run, also those already done")
+    parser.add_argument("--dry-run", action="store_true",
+                        help="print the number of runs, how many are done, and a time estimate; run nothing")
+
+
+def _estimate(todo, out: Path, workers: int) -> str:
+    samples = finished_samples(out)
+    model = CostModel.calibrate(samples) if samples else CostModel()
+    span = model.makespan([s.config for s in todo], workers)
+    how = (f"calibrated on {model.calibrated_on} finished runs" if model.calibrated_on
+           else "uncalibrated defaults")
+    return (f"estimated time: {format_duration(span)} on {workers} worker{'s' if workers != 1 else ''} "
+            f"(plus cluster start-up and Numba warm-up; cost model {model.overhead_s:.2f} s per run + "
+            f"{model.s_per_particle_step * 1e9:.0f} ns per particle-step, {how})")
+
+
+def main(args: argparse.Namespace) -> int:
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError(f"--workers: got {args.workers}; allowed: an integer >= 1")
+    study = load_study(args.study)  # validates every run configuration; nothing written yet
+    out = Path(args.out) if args.out else default_out(study)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out}: exists and is not a directory; allowed: a directory (created if missing)")
+    check_writable(out / "runs" / "study.probe")
+    workers = args.workers if args.workers is not None else 2
+
+    p = plan(study, out, args.force)
+    todo = p.todo
+    cases = study.axes["case"]
+    print(f"study {study.name} ({study.path}): {len(p.runs)} runs, {len(p.done)} done, "
+          f"{len(p.failed)} failed before, {len(p.missing)} missing; {len(todo)} to run"
+          + (" (--force: all)" if args.force else "") + f"; results in {out}")
+    beyond = [s for s in p.runs if s.config.t_end > valid_until_or_inf(s) * (1 + 1e-12)]
+    if beyond:
+        print(f"note: {len(beyond)} runs end after the time their exact solution holds "
+              f"(pipeline.exact.valid_until); aggregation cannot score them against it")
+
+    if args.dry_run:
+        for case in cases:
+            sel = [s for s in p.runs if s.config.case.name == case]
+            left = [s for s in todo if s.config.case.name == case]
+            steps = sum(particle_steps(s.config) for s in left)
+            print(f"  {case}: {len(sel)} runs, {len(left)} to run, {steps:.3g} particle-steps to go")
+        print(_estimate(todo, out, workers))
+        return 0
+
+    if args.scheduler and args.workers is not None:
+        print("note: --workers applies to a local cluster; the cluster at --scheduler uses its own workers",
+              file=sys.stderr)
+    if not todo:
+        print("nothing to run: every run of the study is done (--force reruns them)")
+        return 0
+
+    client, cluster = connect(args.scheduler, workers)
+    try:
+        n = len(client.scheduler_info().get("workers", {}))
+        where = args.scheduler or client.scheduler.address
+        print(f"cluster: {where}, {n} workers; {dashboard_line(client)}", flush=True)
+        samples = finished_samples(out)
+        cost = CostModel.calibrate(samples) if samples else CostModel()
+        result = run_sweep(study, out, client, force=args.force, todo=todo, skipped=len(p.done), cost=cost)
+    finally:
+        _close(client, cluster)
+    print(result.line(study.name))
+    if result.failed or result.errors:
+        print(f"failures: {out / 'failures.log'}")
+    return 1 if result.errors else 0
+
+
+def valid_until_or_inf(spec) -> float:
+    try:
+        return valid_until(spec.config.case)
+    except ConfigError:
+        return math.inf
+
+
+def _close(client, cluster) -> None:
+    try:
+        client.close(timeout=10)
+    except Exception:  # pragma: no cover - closing after an interrupt
+        pass
+    if cluster is not None:
+        try:
+            cluster.close(timeout=20)
+        except Exception:  # pragma: no cover
+            pass

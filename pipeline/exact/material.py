@@ -1,0 +1,168 @@
+"""One material's EOS for the exact solutions: the jitted scalar functions of
+:mod:`pipeline.sph.eos` bound to a :func:`pipeline.config.material_table` row.
+
+No EOS formula is written here a second time: scalar values come from ``eos.pressure``,
+``eos.sound_speed2`` and ``eos.energy_from_pressure``; the array versions below are plain loops
+over those same jitted functions (spec §4).
+
+:class:`State` is a uniform state ``(material, rho, u, p, e)``; ``material`` indexes the
+materials tuple of whatever owns the state (a :class:`pipeline.config.Case`, or the two
+materials of one :func:`pipeline.exact.riemann` call).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from ..config import ConfigError, Material, material_table
+from ..sph import eos as _eos
+
+
+class ExactError(ConfigError):
+    """An exact solution that cannot be built: an unbracketed star pressure, cavitation or
+    vacuum, or a wave interaction without a closed form. ``str(err)`` is one line."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(" ".join(str(message).split()))
+
+
+# ----------------------------------------------------------------------------------------
+# array loops over the scalar EOS (compiled once, cached on disk)
+# ----------------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def _pressure_array(kind, par, rho, e):
+    out = np.empty(rho.shape[0])
+    for i in range(rho.shape[0]):
+        out[i] = _eos.pressure(kind, par, rho[i], e[i])
+    return out
+
+
+@njit(cache=True)
+def _sound_speed2_array(kind, par, rho, e):
+    out = np.empty(rho.shape[0])
+    for i in range(rho.shape[0]):
+        out[i] = _eos.sound_speed2(kind, par, rho[i], e[i])
+    return out
+
+
+@njit(cache=True)
+def _energy_array(kind, par, rho, p):
+    out = np.empty(rho.shape[0])
+    for i in range(rho.shape[0]):
+        out[i] = _eos.energy_from_pressure(kind, par, rho[i], p[i])
+    return out
+
+
+def _f64(a) -> np.ndarray:
+    return np.ascontiguousarray(np.asarray(a, dtype=np.float64).ravel())
+
+
+class MaterialEOS:
+    """A :class:`~pipeline.config.Material` with its EOS as callables (scalars and arrays)."""
+
+    def __init__(self, material: Material) -> None:
+        kinds, par = material_table([material])
+        self.material = material
+        self.name = material.name
+        self.eos = material.eos
+        self.kind = int(kinds[0])
+        self.par = np.ascontiguousarray(par[0])
+        #: ``P`` depends on ``e`` (ideal, polynomial) or not (barotropic)
+        self.barotropic = material.eos == "barotropic"
+
+    # scalars -----------------------------------------------------------------------------
+    def pressure(self, rho: float, e: float) -> float:
+        return float(_eos.pressure(self.kind, self.par, float(rho), float(e)))
+
+    def c2(self, rho: float, e: float) -> float:
+        return float(_eos.sound_speed2(self.kind, self.par, float(rho), float(e)))
+
+    def energy(self, rho: float, p: float) -> float:
+        """``e`` with ``P(rho, e) = p`` (barotropic: 0, since ``e`` does not enter ``P``)."""
+        return float(_eos.energy_from_pressure(self.kind, self.par, float(rho), float(p)))
+
+    # arrays ------------------------------------------------------------------------------
+    def pressure_array(self, rho, e) -> np.ndarray:
+        return _pressure_array(self.kind, self.par, _f64(rho), _f64(e))
+
+    def c2_array(self, rho, e) -> np.ndarray:
+        return _sound_speed2_array(self.kind, self.par, _f64(rho), _f64(e))
+
+    def energy_array(self, rho, p) -> np.ndarray:
+        return _energy_array(self.kind, self.par, _f64(rho), _f64(p))
+
+    def __repr__(self) -> str:
+        return f"MaterialEOS({self.name!r}, {self.eos})"
+
+
+@dataclass(frozen=True)
+class State:
+    """A uniform state. ``material`` indexes the owner's materials tuple."""
+
+    material: int
+    rho: float
+    u: float
+    p: float
+    e: float
+
+    def same_as(self, other: "State", rtol: float = 1e-12) -> bool:
+        """Same material and the same state to ``rtol`` (a passive material line separates them)."""
+        if self.material != other.material:
+            return False
+        scale_u = max(abs(self.u), abs(other.u), 1e-300)
+        return (
+            math.isclose(self.rho, other.rho, rel_tol=rtol, abs_tol=0.0)
+            and math.isclose(self.e, other.e, rel_tol=rtol, abs_tol=rtol * (abs(self.p) / self.rho + 1e-300))
+            and abs(self.u - other.u) <= rtol * scale_u
+            and math.isclose(self.p, other.p, rel_tol=rtol, abs_tol=rtol * max(abs(self.p), abs(other.p), 1e-300))
+        )
+
+    def as_dict(self, names: "tuple[str, ...] | list[str]") -> dict:
+        return {"material": names[self.material], "rho": self.rho, "v": self.u, "P": self.p, "e": self.e}
+
+
+def make_state(mat: MaterialEOS, index: int, rho: float, u: float, p: float | None = None,
+               e: float | None = None, ctx: str = "state") -> State:
+    """A consistent :class:`State` from ``rho, u`` and ``p`` and/or ``e``.
+
+    Barotropic: ``p`` follows from ``rho`` (a given ``p`` must agree to 1e-9 relative), ``e``
+    defaults to 0. Otherwise: ``e`` from ``p`` when only ``p`` is given, ``p`` from ``e`` when
+    only ``e`` is; both given must agree to 1e-9 relative.
+    """
+    rho = float(rho)
+    u = float(u)
+    if not (math.isfinite(rho) and rho > 0.0):
+        raise ExactError(f"{ctx}: density must be finite and > 0, got {rho!r}")
+    if not math.isfinite(u):
+        raise ExactError(f"{ctx}: velocity must be finite, got {u!r}")
+    if mat.barotropic:
+        p_eos = mat.pressure(rho, 0.0)
+        if p is not None and not math.isclose(float(p), p_eos, rel_tol=1e-9, abs_tol=1e-12):
+            raise ExactError(f"{ctx}: barotropic pressure follows from rho ({p_eos:.12g}); got P = {p!r}")
+        e_val = 0.0 if e is None else float(e)
+        return State(index, rho, u, p_eos, e_val)
+    if p is None and e is None:
+        raise ExactError(f"{ctx}: give P or e for a {mat.eos} material")
+    if e is None:
+        e_val = mat.energy(rho, float(p))
+        p_val = float(p)
+    else:
+        e_val = float(e)
+        p_val = mat.pressure(rho, e_val)
+        if p is not None and not math.isclose(float(p), p_val, rel_tol=1e-9, abs_tol=1e-12):
+            raise ExactError(f"{ctx}: P = {p!r} and e = {e!r} disagree: P(rho, e) = {p_val:.12g}")
+    if not (math.isfinite(p_val) and math.isfinite(e_val)):
+        raise ExactError(f"{ctx}: non-finite state rho={rho!r} P={p_val!r} e={e_val!r}")
+    return State(index, rho, u, p_val, e_val)
+
+
+def describe(state: State, names) -> str:
+    """Short one-line description of a state for error messages."""
+    return (f"{names[state.material]}(rho={state.rho:.6g}, v={state.u:.6g}, P={state.p:.6g}, "
+            f"e={state.e:.6g})")

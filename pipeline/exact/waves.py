@@ -1,0 +1,770 @@
+"""Wave-interaction tracking for piecewise-constant layered data with free ends (spec §7).
+
+The exact solution of a :class:`~pipeline.config.Case` is a superposition of Riemann fans
+until two waves meet. The tracker keeps the solution as an ordered sequence
+
+    end | region | front | region | ... | front | region | end
+
+where a *region* is a uniform :class:`~.material.State` or part of a centred rarefaction
+(:class:`FanRec`), and a *front* is a shock, a contact (material interface, or a jump in ``e``
+alone), a passive material line (same material and state on both sides), a fan's head or tail,
+or a free end. Fronts move on straight lines, except a material line inside a fan, which
+follows the flow ``dx/dt = u(x/t)`` (:class:`FanPath`).
+
+Events, taken in time order (each is recorded: time, place, incoming fronts, states, result):
+
+- a shock meets a contact, or two shocks meet (head-on or overtaking): a new Riemann problem
+  at that point between the two outer states (:func:`~.riemann.solve_states`); the contact it
+  leaves keeps the material-line label(s) of the one that was hit;
+- a shock or a fan edge meets a passive material line: the wave passes unchanged; the line
+  enters / leaves the fan or takes the velocity behind the shock;
+- anything else - a rarefaction meeting any wave other than a passive line, any wave reaching a
+  free end - has no closed form here: it is recorded as an ``unsolved`` event and the
+  solution is valid only up to its time (:func:`valid_until`); asking for a later time raises
+  :class:`~.material.ExactError` naming when, where and which waves.
+
+Free ends have ``P = 0`` outside. At ``t = 0`` an end whose inside pressure is 0 emits no wave
+(test1, test3: the end just moves with the material); otherwise it emits the wave to ``P = 0``
+(test2: a rarefaction into vacuum, whose tail is the moving end).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ..config import Case
+from .material import ExactError, MaterialEOS, State, describe, make_state
+from .riemann import Fan, Wave, free_end, solve_states, _wave_dict
+
+#: events after which the tracker gives up (a safeguard; no paper case comes close)
+MAX_EVENTS = 5000
+#: two fronts closer than this fraction of the domain length are at the same place
+X_TOL = 1e-10
+
+
+# ==========================================================================================
+# Fans placed in space-time, and material lines inside them
+# ==========================================================================================
+
+
+@dataclass(frozen=True, eq=False)
+class FanRec:
+    """A centred rarefaction :class:`~.riemann.Fan` placed at ``(xc, tc)``."""
+
+    fan: Fan
+    xc: float
+    tc: float
+    ident: int
+
+    def xi(self, x, t):
+        return (np.asarray(x, dtype=np.float64) - self.xc) / (t - self.tc)
+
+    def head(self, t: float) -> float:
+        return self.xc + self.fan.xi_head * (t - self.tc)
+
+    def tail(self, t: float) -> float:
+        return self.xc + self.fan.xi_tail * (t - self.tc)
+
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+
+
+class FanPath:
+    """Trajectory of a material line inside a fan: ``dx/dt = u(xi)``, ``xi = (x - xc)/s``,
+    ``s = t - tc``. Then ``ds/s = dxi/(u(xi) - xi)`` (``u - xi = -sign c``), so
+    ``ln(s/s_in) = G(xi) = int_{xi_in}^{xi} dxi'/(u(xi') - xi')`` (8-point Gauss-Legendre on
+    512 panels), inverted by a cubic spline; the line leaves through the tail at
+    ``s_exit = s_in exp(G(xi_tail))``."""
+
+    PANELS = 512
+
+    def __init__(self, rec: FanRec, t_in: float, x_in: float) -> None:
+        self.rec = rec
+        self.s_in = t_in - rec.tc
+        xi_in = (x_in - rec.xc) / self.s_in
+        fan = rec.fan
+        lo, hi = sorted((fan.xi_head, fan.xi_tail))
+        xi_in = min(max(xi_in, lo), hi)
+        self.xi_in = xi_in
+        nodes = np.linspace(xi_in, fan.xi_tail, self.PANELS + 1)
+        a, b = nodes[:-1], nodes[1:]
+        mid, half = 0.5 * (a + b), 0.5 * (b - a)
+        pts = (mid[:, None] + half[:, None] * _GL_X[None, :]).ravel()
+        _rho, u, _p, _e = fan.sample(pts)
+        integrand = 1.0 / (u - pts)
+        panel = (integrand.reshape(-1, _GL_X.size) * _GL_W[None, :]).sum(axis=1) * half
+        g = np.concatenate(([0.0], np.cumsum(panel)))
+        if not np.all(np.diff(g) > 0.0):
+            raise ExactError("material line inside a rarefaction: the path integral is not monotone")
+        self._xi_of_g = CubicSpline(g, nodes)
+        self.g_exit = float(g[-1])
+        self.t_exit = rec.tc + self.s_in * math.exp(self.g_exit)
+
+    def position(self, t: float) -> float:
+        s = t - self.rec.tc
+        g = math.log(s / self.s_in)
+        if g >= self.g_exit:
+            return self.rec.xc + self.rec.fan.xi_tail * s
+        xi = float(self._xi_of_g(max(g, 0.0)))
+        return self.rec.xc + xi * s
+
+
+# ==========================================================================================
+# Fronts and regions
+# ==========================================================================================
+
+KINDS = ("shock", "contact", "line", "head", "tail", "end")
+
+
+@dataclass(frozen=True, eq=False)
+class Front:
+    """A moving boundary between two regions (immutable; a change makes a new front)."""
+
+    kind: str
+    x0: float
+    t0: float
+    speed: float = 0.0
+    sign: int = 0  # shocks and fan edges: -1 left-facing, +1 right-facing
+    fan: FanRec | None = None  # head / tail (and an end that is a vacuum front)
+    origins: tuple[float, ...] = ()  # initial positions of the material lines it carries
+    path: FanPath | None = None  # a material line inside a fan
+    side: str = ""  # ends: 'left' / 'right'
+
+    def position(self, t: float) -> float:
+        if self.path is not None:
+            return self.path.position(t)
+        return self.x0 + self.speed * (t - self.t0)
+
+    @property
+    def straight(self) -> bool:
+        return self.path is None
+
+    def label(self) -> str:
+        fam = {-1: "left-facing ", 1: "right-facing ", 0: ""}[self.sign]
+        if self.kind == "shock":
+            return f"{fam}shock"
+        if self.kind in ("head", "tail"):
+            return f"{fam}rarefaction {self.kind}"
+        if self.kind == "contact":
+            return "contact" + (f" (material line from x = {self.origins[0]:g})" if self.origins else "")
+        if self.kind == "line":
+            return "material line" + (f" from x = {self.origins[0]:g}" if self.origins else "")
+        if self.kind == "end":
+            return f"{self.side} free end"
+        return self.kind
+
+    def describe(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"kind": self.kind, "label": self.label()}
+        if self.sign:
+            d["family"] = "left" if self.sign < 0 else "right"
+        if self.origins:
+            d["origin"] = list(self.origins)
+        return d
+
+
+@dataclass(frozen=True, eq=False)
+class Region:
+    """A uniform state, or (``fan`` not None) part of a centred rarefaction."""
+
+    state: State | None = None
+    fan: FanRec | None = None
+
+    @property
+    def material(self) -> int:
+        return self.state.material if self.fan is None else self.fan.fan.ahead.material
+
+
+@dataclass
+class Structure:
+    """The fronts and regions valid from ``t_start`` until the next event."""
+
+    t_start: float
+    fronts: tuple[Front, ...]
+    regions: tuple[Region, ...]
+
+
+# ==========================================================================================
+# The tracker
+# ==========================================================================================
+
+
+def _wave_result(w: Wave, names) -> dict[str, Any]:
+    return _wave_dict(w, names)
+
+
+class Tracker:
+    """Front tracking for one case. ``advance(t)`` processes every event up to ``t``;
+    ``history`` holds the structure after each event; ``failure`` the first unsolved event."""
+
+    def __init__(self, case: Case, method: str = "auto") -> None:
+        self.case = case
+        self.method = method
+        self.mats = tuple(MaterialEOS(m) for m in case.materials)
+        self.names = tuple(m.name for m in case.materials)
+        xl, xr = case.domain
+        self.length = xr - xl
+        self.xtol = X_TOL * self.length
+        self.events: list[dict[str, Any]] = []
+        self.failure: dict[str, Any] | None = None
+        self.finished = False  # no further event at any time
+        self._fan_id = 0
+        self.history: list[Structure] = []
+        self._setup()
+
+    # --- helpers ----------------------------------------------------------------------------
+    def _state_dict(self, st: State | None):
+        return None if st is None else st.as_dict(self.names)
+
+    def _new_fan(self, fan: Fan, x: float, t: float) -> FanRec:
+        self._fan_id += 1
+        return FanRec(fan, x, t, self._fan_id)
+
+    def _wave_fronts(self, w: Wave, x: float, t: float) -> tuple[list[Front], list[Region]]:
+        """Fronts and inner regions of one wave from ``(x, t)``, ordered left to right."""
+        if w.kind == "none":
+            return [], []
+        if w.kind == "shock":
+            return [Front("shock", x, t, float(w.speed), w.sign)], []
+        rec = self._new_fan(w.fan, x, t)
+        head = Front("head", x, t, w.fan.xi_head, w.sign, rec)
+        tail = Front("tail", x, t, w.fan.xi_tail, w.sign, rec)
+        fr = [tail, head] if w.sign > 0 else [head, tail]
+        return fr, [Region(fan=rec)]
+
+    def _riemann_fronts(self, left: State, right: State, x: float, t: float,
+                        origins: tuple[float, ...]):
+        """Solve the Riemann problem at ``(x, t)``: new fronts and the regions between them."""
+        sol = solve_states(self.mats, left, right, self.method)
+        lf, lr = self._wave_fronts(sol.left_wave, x, t)
+        rf, rr = self._wave_fronts(sol.right_wave, x, t)
+        fronts: list[Front] = list(lf)
+        regions: list[Region] = list(lr)
+        if lf:
+            regions.append(Region(sol.star_left))
+        passive = sol.star_left.same_as(sol.star_right)
+        if not passive or origins:
+            fronts.append(Front("line" if passive else "contact", x, t, sol.u_star, 0, None, origins))
+            regions.append(Region(sol.star_right if passive is False else sol.star_left))
+        elif not lf and not rf:
+            pass
+        if not fronts or fronts[-1].kind in ("line", "contact"):
+            pass
+        if rf:
+            if not (fronts and fronts[-1].kind in ("line", "contact")) and lf:
+                pass  # star_left region already appended
+            elif not fronts:
+                pass
+            regions_needed = len(fronts) > 0 and regions and len(regions) == len(fronts)
+            if not regions_needed and fronts:
+                regions.append(Region(sol.star_right))
+            fronts.extend(rf)
+            regions.extend(rr)
+        # regions between consecutive fronts: len(fronts) - 1
+        if fronts and len(regions) != len(fronts) - 1:
+            # the last appended region lies to the right of the last front: drop it
+            regions = regions[: len(fronts) - 1]
+        return sol, fronts, regions
+
+    def _describe_waves(self, sol) -> list[dict[str, Any]]:
+        out = []
+        for w in (sol.left_wave, sol.right_wave):
+            if w.kind != "none":
+                out.append(_wave_result(w, self.names))
+        return out
+
+    # --- t = 0 ------------------------------------------------------------------------------
+    def _setup(self) -> None:
+        case = self.case
+        states = []
+        for i, r in enumerate(case.regions):
+            k = case.material_index(r.material)
+            states.append(make_state(self.mats[k], k, r.rho, r.v, r.P, r.e, ctx=f"cases.{case.name}.regions[{i}]"))
+        xl, xr = case.domain
+        fronts: list[Front] = []
+        regions: list[Region] = []
+        # left end
+        f_end, r_end = self._free_end(states[0], xl, "left")
+        fronts.extend(f_end)
+        regions.extend(r_end)
+        regions.append(Region(states[0]))
+        for k in range(1, len(states)):
+            x0 = case.regions[k].x0
+            a, b = states[k - 1], states[k]
+            if a.same_as(b):
+                fronts.append(Front("line", x0, 0.0, a.u, 0, None, (x0,)))
+                regions.append(Region(b))
+                continue
+            sol, nf, nr = self._riemann_fronts(a, b, x0, 0.0, (x0,))
+            if sol.left_wave.kind != "none" or sol.right_wave.kind != "none":
+                self.events.append(self._event("riemann", 0.0, x0, [], a, b, sol,
+                                               f"initial discontinuity at x = {x0:g}"))
+            fronts.extend(nf)
+            regions.extend(nr)
+            regions.append(Region(b))
+        f_end, r_end = self._free_end(states[-1], xr, "right")
+        regions.extend(r_end)
+        fronts.extend(f_end)
+        self.history.append(Structure(0.0, tuple(fronts), tuple(regions)))
+        self._check(self.history[-1])
+
+    def _free_end(self, st: State, x: float, side: str):
+        """Fronts (end first for 'left', end last for 'right') and the regions between them,
+        not including the region of ``st`` itself."""
+        sign = +1 if side == "left" else -1
+        star, w = free_end(self.mats[st.material], st, sign, self.method)
+        if w.kind == "none":
+            return [Front("end", x, 0.0, st.u, 0, None, (x,), side=side)], []
+        self.events.append({
+            "time": 0.0, "x": x, "kind": "free_end",
+            "incoming": [{"kind": "end", "label": f"{side} free end"}],
+            "left": None if side == "left" else self._state_dict(st),
+            "right": self._state_dict(st) if side == "left" else None,
+            "result": [_wave_result(w, self.names)],
+            "description": f"{side} free end at x = {x:g} emits a {w.kind} to P = 0",
+        })
+        if w.kind == "shock":
+            sh = Front("shock", x, 0.0, float(w.speed), w.sign)
+            end = Front("end", x, 0.0, star.u, 0, None, (x,), side=side)
+            if side == "left":
+                return [end, sh], [Region(star)]
+            return [sh, end], [Region(star)]
+        rec = self._new_fan(w.fan, x, 0.0)
+        head = Front("head", x, 0.0, w.fan.xi_head, w.sign, rec)
+        if w.fan.vacuum:
+            end = Front("end", x, 0.0, w.fan.xi_tail, w.sign, rec, (x,), side=side)
+            if side == "left":
+                return [end, head], [Region(fan=rec)]
+            return [head, end], [Region(fan=rec)]
+        tail = Front("tail", x, 0.0, w.fan.xi_tail, w.sign, rec)
+        end = Front("end", x, 0.0, star.u, 0, None, (x,), side=side)
+        if side == "left":
+            return [end, tail, head], [Region(star), Region(fan=rec)]
+        return [head, tail, end], [Region(fan=rec), Region(star)]
+
+    def _check(self, s: Structure) -> None:
+        assert len(s.regions) == len(s.fronts) - 1, (len(s.regions), len(s.fronts))
+
+    def _event(self, kind, t, x, incoming, left, right, sol, description) -> dict[str, Any]:
+        ev: dict[str, Any] = {
+            "time": float(t), "x": float(x), "kind": kind,
+            "incoming": [f.describe() for f in incoming],
+            "left": self._state_dict(left), "right": self._state_dict(right),
+            "description": description,
+        }
+        if sol is not None:
+            ev["p_star"] = float(sol.p_star)
+            ev["u_star"] = float(sol.u_star)
+            ev["result"] = self._describe_waves(sol)
+        return ev
+
+    # --- event search -----------------------------------------------------------------------
+    def _pair_time(self, a: Front, b: Front, region: Region, t_now: float) -> float:
+        """When ``a`` (left) and ``b`` (right) meet, or inf."""
+        if region.fan is None:
+            if not (a.straight and b.straight):
+                return math.inf
+            ds = a.speed - b.speed
+            gap = b.position(t_now) - a.position(t_now)
+            if gap <= self.xtol:
+                return t_now if ds > 0.0 or gap < 0.0 else math.inf
+            if ds <= 0.0:
+                return math.inf
+            return t_now + gap / ds
+        # inside a fan: only a material line leaving through the tail
+        if a.path is not None and b.kind == "tail" and b.fan is a.path.rec:
+            return max(a.path.t_exit, t_now)
+        if b.path is not None and a.kind == "tail" and a.fan is b.path.rec:
+            return max(b.path.t_exit, t_now)
+        return math.inf
+
+    def _next_event(self, s: Structure, t_now: float) -> tuple[float, int]:
+        best, where = math.inf, -1
+        for i, reg in enumerate(s.regions):
+            t = self._pair_time(s.fronts[i], s.fronts[i + 1], reg, t_now)
+            if t < best:
+                best, where = t, i
+        return best, where
+
+    # --- advancing --------------------------------------------------------------------------
+    def advance(self, t_target: float) -> None:
+        """Process every event with time <= ``t_target`` (stops at the first unsolved one)."""
+        while not self.finished and self.failure is None:
+            s = self.history[-1]
+            t_ev, i = self._next_event(s, s.t_start)
+            if t_ev == math.inf:
+                self.finished = True
+                return
+            if t_ev > t_target:
+                return
+            if len(self.events) > MAX_EVENTS:
+                raise ExactError(f"case {self.case.name!r}: more than {MAX_EVENTS} wave interactions before t = {t_ev:.6g}")
+            self._process(s, t_ev, i)
+
+    def _process(self, s: Structure, t: float, i: int) -> None:
+        fronts, regions = list(s.fronts), list(s.regions)
+        x = 0.5 * (fronts[i].position(t) + fronts[i + 1].position(t))
+        lo, hi = i, i + 1
+        while lo > 0 and abs(fronts[lo - 1].position(t) - x) <= self.xtol:
+            lo -= 1
+        while hi < len(fronts) - 1 and abs(fronts[hi + 1].position(t) - x) <= self.xtol:
+            hi += 1
+        group = fronts[lo:hi + 1]
+        kinds = [f.kind for f in group]
+        others = [f for f in group if f.kind != "line"]
+        left = regions[lo - 1] if lo > 0 else None
+        right = regions[hi] if hi < len(regions) else None
+
+        def fail(reason: str) -> None:
+            ev = self._event("unsolved", t, x, group, left.state if left is not None and left.fan is None else None,
+                             right.state if right is not None and right.fan is None else None, None,
+                             f"{reason} at t = {t:.9g}, x = {x:.9g} ({', '.join(f.label() for f in group)})")
+            ev["reason"] = reason
+            self.events.append(ev)
+            self.failure = ev
+
+        if "end" in kinds:
+            fail("a wave reaches a free end (no closed form for the reflection)")
+            return
+        if len(others) == 1 and others[0].kind in ("shock", "head", "tail"):
+            # a wave crosses passive material line(s): swap them through it
+            self._pass_lines(fronts, regions, lo, hi, others[0], t, x)
+            return
+        if any(k in ("head", "tail") for k in kinds):
+            fail("a rarefaction meets another wave (no closed form)")
+            return
+        if left is None or right is None or left.fan is not None or right.fan is not None:
+            fail("a wave interaction next to a rarefaction (no closed form)")
+            return
+        origins = tuple(o for f in group if f.kind in ("contact", "line") for o in f.origins)
+        try:
+            sol, nf, nr = self._riemann_fronts(left.state, right.state, x, t, origins)
+        except ExactError as err:
+            fail(f"no Riemann solution ({err})")
+            return
+        what = " and ".join(f.label() for f in group)
+        self.events.append(self._event("riemann", t, x, group, left.state, right.state, sol,
+                                       f"{what} meet"))
+        if not nf:
+            # no wave, no contact: the outer states are the same; merge the regions
+            new_fronts = fronts[:lo] + fronts[hi + 1:]
+            new_regions = regions[:lo] + [left] + regions[hi + 1:]
+        else:
+            new_fronts = fronts[:lo] + nf + fronts[hi + 1:]
+            new_regions = regions[:lo] + [Region(sol.star_left) if False else r for r in []] + regions[:0]
+            mid = nr
+            new_regions = regions[:lo] + mid + regions[hi:]
+            # fix the outer regions: left of nf[0] is `left`, right of nf[-1] is `right`
+        st = Structure(t, tuple(new_fronts), tuple(new_regions))
+        self._check(st)
+        self.history.append(st)
+
+    def _pass_lines(self, fronts, regions, lo, hi, wave: Front, t: float, x: float) -> None:
+        """Passive material lines in ``fronts[lo:hi+1]`` cross ``wave``: swap them through."""
+        k = fronts.index(wave, lo, hi + 1)
+        lines_left = fronts[lo:k]  # lines left of the wave: they end up right of it
+        lines_right = fronts[k + 1:hi + 1]
+        left = regions[lo - 1]
+        right = regions[hi]
+        new_f: list[Front] = []
+        new_r: list[Region] = []
+        # lines that were right of the wave go to its left, in the region left of the group
+        for ln in lines_right:
+            new_f.append(self._line_in(ln, left, t, x))
+            new_r.append(left)
+        new_f.append(wave)
+        for ln in lines_left:
+            new_r.append(right)
+            new_f.append(self._line_in(ln, right, t, x))
+        fronts = fronts[:lo] + new_f + fronts[hi + 1:]
+        regions = regions[:lo] + new_r + regions[hi:]
+        kind = {"shock": "crossing", "head": "enter_fan", "tail": "exit_fan"}[wave.kind]
+        if wave.kind == "head" or wave.kind == "tail":
+            verb = "enters" if wave.kind == "head" else "leaves"
+            text = f"{', '.join(l.label() for l in lines_left + lines_right)} {verb} the {wave.label()[:-5].strip()}"
+        else:
+            text = f"{wave.label()} crosses {', '.join(l.label() for l in lines_left + lines_right)}"
+        self.events.append({
+            "time": float(t), "x": float(x), "kind": kind,
+            "incoming": [f.describe() for f in lines_left + [wave] + lines_right],
+            "left": self._state_dict(left.state) if left.fan is None else None,
+            "right": self._state_dict(right.state) if right.fan is None else None,
+            "description": text,
+        })
+        st = Structure(t, tuple(fronts), tuple(regions))
+        self._check(st)
+        self.history.append(st)
+
+    def _line_in(self, ln: Front, region: Region, t: float, x: float) -> Front:
+        if region.fan is None:
+            return Front("line", x, t, region.state.u, 0, None, ln.origins)
+        return Front("line", x, t, 0.0, 0, None, ln.origins, path=FanPath(region.fan, t, x))
+
+    # --- queries ----------------------------------------------------------------------------
+    def structure_at(self, t: float) -> Structure:
+        """The structure valid at ``t`` (advancing as needed); raises past an unsolved event."""
+        tol = 1e-12 * max(1.0, abs(t))
+        self.advance(t + tol)
+        if self.failure is not None and self.failure["time"] < t - tol:
+            raise ExactError(
+                f"case {self.case.name!r}: no exact solution at t = {t:.6g}: {self.failure['description']}; "
+                f"valid_until = {self.failure['time']:.9g}"
+            )
+        best = self.history[0]
+        for s in self.history:
+            if s.t_start <= t:
+                best = s
+        return best
+
+    def valid_until(self) -> float:
+        self.advance(math.inf)
+        return math.inf if self.failure is None else float(self.failure["time"])
+
+
+# ==========================================================================================
+# The exact solution at one time
+# ==========================================================================================
+
+
+class ExactSolution:
+    """The exact solution of ``case`` at time ``t`` (see the package docstring)."""
+
+    def __init__(self, case: Case, t: float, tracker: Tracker) -> None:
+        self.case = case
+        self.t = float(t)
+        self._tracker = tracker
+        s = tracker.structure_at(self.t)
+        self._structure = s
+        xs = np.array([f.position(self.t) for f in s.fronts], dtype=np.float64)
+        self._x = np.maximum.accumulate(xs)  # guard against round-off reordering at events
+        self.names = tracker.names
+
+    # --- geometry -----------------------------------------------------------------------------
+    @property
+    def domain(self) -> tuple[float, float]:
+        return float(self._x[0]), float(self._x[-1])
+
+    @property
+    def valid_until(self) -> float:
+        return self._tracker.valid_until()
+
+    @property
+    def events(self) -> list[dict[str, Any]]:
+        """Every event up to ``t`` (and the unsolved one, if it happens at ``t``)."""
+        tol = 1e-12 * max(1.0, self.t)
+        return [dict(e) for e in self._tracker.events if e["time"] <= self.t + tol]
+
+    def interface_position(self, x0: float) -> float:
+        """Position at ``t`` of the material line that started at ``x0``: tracked for the
+        initial interfaces and ends; otherwise by its Lagrangian mass coordinate."""
+        for f, x in zip(self._structure.fronts, self._x):
+            if any(math.isclose(o, x0, rel_tol=0.0, abs_tol=1e-12 * self._tracker.length) for o in f.origins):
+                return float(x)
+        return self._mass_line(float(x0))
+
+    def _mass_line(self, x0: float) -> float:
+        xl0, xr0 = self.case.domain
+        if not xl0 <= x0 <= xr0:
+            raise ExactError(f"interface_position: x0 = {x0:g} is outside the initial domain [{xl0:g}, {xr0:g}]")
+        target = 0.0
+        for r in self.case.regions:
+            a, b = r.x0, min(r.x1, x0)
+            if b > a:
+                target += r.rho * (b - a)
+        cum = 0.0
+        for i, reg in enumerate(self._structure.regions):
+            a, b = self._x[i], self._x[i + 1]
+            m = self._region_mass(reg, a, b)
+            if cum + m >= target and m > 0.0:
+                from scipy.optimize import brentq
+
+                return float(brentq(lambda y: cum + self._region_mass(reg, a, y) - target, a, b,
+                                    xtol=1e-14 * self._tracker.length))
+            cum += m
+        return self.domain[1]
+
+    def _region_mass(self, reg: Region, a: float, b: float) -> float:
+        if b <= a:
+            return 0.0
+        if reg.fan is None:
+            return reg.state.rho * (b - a)
+        mid, half = 0.5 * (a + b), 0.5 * (b - a)
+        xg = np.polynomial.legendre.leggauss(64)
+        pts = mid + half * xg[0]
+        rho = reg.fan.fan.sample(reg.fan.xi(pts, self.t))[0]
+        return float(np.sum(rho * xg[1]) * half)
+
+    # --- sampling -----------------------------------------------------------------------------
+    def sample(self, x) -> dict[str, np.ndarray]:
+        """``rho, v, P, e`` (float64, NaN outside the material) and ``material`` (int64, -1
+        outside) at positions ``x``."""
+        x = np.asarray(x, dtype=np.float64)
+        shape = x.shape
+        xf = x.ravel()
+        out = {k: np.full(xf.shape, np.nan) for k in ("rho", "v", "P", "e")}
+        mat = np.full(xf.shape, -1, dtype=np.int64)
+        xs = self._x
+        regions = self._structure.regions
+        inside = (xf >= xs[0]) & (xf <= xs[-1])
+        idx = np.searchsorted(xs, xf, side="right") - 1
+        idx = np.clip(idx, 0, len(regions) - 1)
+        for i in np.unique(idx[inside]):
+            m = inside & (idx == i)
+            reg = regions[i]
+            if reg.fan is None:
+                st = reg.state
+                out["rho"][m], out["v"][m], out["P"][m], out["e"][m] = st.rho, st.u, st.p, st.e
+            else:
+                rho, u, p, e = reg.fan.fan.sample(reg.fan.xi(xf[m], self.t))
+                out["rho"][m], out["v"][m], out["P"][m], out["e"][m] = rho, u, p, e
+            mat[m] = reg.material
+        res = {k: v.reshape(shape) for k, v in out.items()}
+        res["material"] = mat.reshape(shape)
+        return res
+
+    # --- waves --------------------------------------------------------------------------------
+    @property
+    def waves(self) -> list[dict[str, Any]]:
+        """Waves at ``t``, left to right: kind ``shock`` / ``rarefaction`` / ``contact``,
+        ``position`` (``[head, tail]`` for fans), ``speed`` (``[head, tail]``), states
+        ``left`` / ``right`` (``None`` for vacuum). Material lines are contacts with
+        ``passive = True``; ``origin`` lists the initial interfaces a contact carries."""
+        s, t = self._structure, self.t
+        out: list[dict[str, Any]] = []
+        seen: set[int] = set()
+        nm = self.names
+
+        def st(reg: Region | None, at: float):
+            if reg is None:
+                return None
+            if reg.fan is None:
+                return reg.state.as_dict(nm)
+            return None
+
+        for i, f in enumerate(s.fronts):
+            lreg = s.regions[i - 1] if i > 0 else None
+            rreg = s.regions[i] if i < len(s.regions) else None
+            if f.kind == "shock":
+                out.append({"kind": "shock", "family": "left" if f.sign < 0 else "right",
+                            "position": float(self._x[i]), "speed": f.speed,
+                            "left": st(lreg, t), "right": st(rreg, t)})
+            elif f.kind in ("contact", "line"):
+                speed = f.speed if f.path is None else float(self.sample(np.array([self._x[i]]))["v"][0])
+                d = {"kind": "contact", "passive": f.kind == "line", "position": float(self._x[i]),
+                     "speed": speed, "left": st(lreg, t), "right": st(rreg, t)}
+                if f.origins:
+                    d["origin"] = list(f.origins)
+                out.append(d)
+            elif f.fan is not None and f.fan.ident not in seen:
+                rec = f.fan
+                seen.add(rec.ident)
+                fan = rec.fan
+                ahead, behind = fan.ahead.as_dict(nm), (None if fan.vacuum else fan.behind.as_dict(nm))
+                left, right = (ahead, behind) if fan.sign < 0 else (behind, ahead)
+                out.append({"kind": "rarefaction", "family": "left" if fan.sign < 0 else "right",
+                            "position": [rec.head(t), rec.tail(t)], "speed": [fan.xi_head, fan.xi_tail],
+                            "head": rec.head(t), "tail": rec.tail(t), "vacuum": fan.vacuum,
+                            "left": left, "right": right})
+        return out
+
+    # --- the Exact dataset --------------------------------------------------------------------
+    def to_dataset(self, points: int = 5601):
+        """The Exact dataset (``../shared/spec/datasets.md``) on a uniform grid over the
+        material domain at ``t``."""
+        import xarray as xr
+
+        from ..io import annotate
+
+        if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
+            raise ExactError(f"points: got {points!r}; allowed: an integer >= 2")
+        xl, xr_ = self.domain
+        x = np.linspace(xl, xr_, int(points))
+        q = self.sample(x)
+        ds = xr.Dataset(
+            {
+                "rho": ("x", q["rho"], {"long_name": "exact density"}),
+                "v": ("x", q["v"], {"long_name": "exact velocity"}),
+                "P": ("x", q["P"], {"long_name": "exact pressure"}),
+                "e": ("x", q["e"], {"long_name": "exact specific internal energy"}),
+                "material": ("x", q["material"].astype(np.int64),
+                             {"long_name": "material index into the `materials` attribute (-1: outside)"}),
+            },
+            coords={"x": ("x", x, {"long_name": "position", "units": "problem length unit"})},
+        )
+        vu = self.valid_until
+        ds.attrs.update({
+            "case": self.case.name,
+            "t": self.t,
+            "waves": json.dumps(self.waves, allow_nan=False),
+            "events": json.dumps(self.events, allow_nan=False),
+            "valid_until": vu,
+            "domain": list(self.domain),
+            "materials": json.dumps(list(self.names)),
+            "case_def": json.dumps(self.case.to_dict(), sort_keys=True),
+            "description": "exact solution: Riemann fans and wave-interaction tracking (docs/exact.md)",
+        })
+        return annotate(ds)
+
+
+# ==========================================================================================
+# Public entry points (cached)
+# ==========================================================================================
+
+_TRACKERS: dict[str, Tracker] = {}
+_SOLUTIONS: dict[tuple[str, float], ExactSolution] = {}
+_CACHE_SIZE = 256
+
+
+def _key(case: Case) -> str:
+    return json.dumps({"name": case.name, **case.to_dict()}, sort_keys=True)
+
+
+def tracker(case: Case, cached: bool = True) -> Tracker:
+    if not cached:
+        return Tracker(case)
+    key = _key(case)
+    tr = _TRACKERS.get(key)
+    if tr is None:
+        if len(_TRACKERS) >= _CACHE_SIZE:
+            _TRACKERS.pop(next(iter(_TRACKERS)))
+        tr = _TRACKERS[key] = Tracker(case)
+    return tr
+
+
+def solve_case(case: Case, t: float, cached: bool = True) -> ExactSolution:
+    """The exact solution of ``case`` at ``t`` (cached per case definition and ``t``)."""
+    t = float(t)
+    if not (math.isfinite(t) and t >= 0.0):
+        raise ExactError(f"t: got {t!r}; allowed: a finite time >= 0")
+    if not cached:
+        return ExactSolution(case, t, Tracker(case))
+    key = (_key(case), t)
+    sol = _SOLUTIONS.get(key)
+    if sol is None:
+        if len(_SOLUTIONS) >= _CACHE_SIZE:
+            _SOLUTIONS.pop(next(iter(_SOLUTIONS)))
+        sol = _SOLUTIONS[key] = ExactSolution(case, t, tracker(case))
+    return sol
+
+
+def valid_until(case: Case) -> float:
+    """The latest time up to which the exact solution of ``case`` holds (``math.inf`` if no
+    interaction without a closed form ever happens)."""
+    return tracker(case).valid_until()
+
+
+def events(case: Case, t_max: float = math.inf) -> list[dict[str, Any]]:
+    """Every event up to ``t_max`` (or up to and including the first unsolved one)."""
+    tr = tracker(case)
+    tr.advance(t_max)
+    return [dict(e) for e in tr.events if e["time"] <= t_max]
+
+
+def clear_caches() -> None:
+    _TRACKERS.clear()
+    _SOLUTIONS.clear()

@@ -1,0 +1,457 @@
+"""The SPH solver's Python layer: particles from a case, the chunked time loop, the Run dataset.
+
+Choices (scheme, integrator, gradient average) are turned into integer codes here, once,
+before the jitted calls of :mod:`pipeline.sph`; the Python loop is over chunks of steps (up to
+the next snapshot, or a slice of it for the progress bar), never over single steps.
+
+Public API (``/work/briefs/solver_api.md``): :class:`Particles`, :func:`initial_particles`,
+:func:`evaluate_rates`, :func:`run_case`, :func:`warmup`.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import os
+import subprocess
+import sys
+import time as _time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from . import sph
+from .config import (GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE, EOS_CODE, RunConfig,
+                     material_table)
+from .sph import eos as _eos
+from .sph.integrate import diagnostics as _diagnostics
+
+#: rough cost used only to decide whether a progress bar is worth showing (s per particle-step)
+_EST_COST = 3e-7
+#: a chunk is cut into slices of about this many particle-steps when a progress bar is shown
+_PROGRESS_SLICE = 2_000_000
+
+_DIAG_NAMES = ("momentum", "abs_momentum", "kinetic_energy", "internal_energy", "abs_energy")
+
+
+class SolverFailure(ValueError):
+    """A rate evaluation found an invalid state (raised by :func:`evaluate_rates` only)."""
+
+
+# --------------------------------------------------------------------------------------------
+# Particles
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class Particles:
+    """Particle state, sorted by ``x``, and the material table the Numba EOS reads.
+
+    ``material[i]`` indexes ``mat_kind``/``mat_par`` rows and ``material_names``.
+    """
+
+    x: np.ndarray
+    v: np.ndarray
+    rho: np.ndarray
+    e: np.ndarray
+    h: np.ndarray
+    m: np.ndarray
+    material: np.ndarray
+    mat_kind: np.ndarray
+    mat_par: np.ndarray
+    material_names: tuple[str, ...] = field(default_factory=tuple)
+
+    def __post_init__(self) -> None:
+        for name in ("x", "v", "rho", "e", "h", "m"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name), dtype=np.float64))
+        self.material = np.ascontiguousarray(self.material, dtype=np.int64)
+        self.mat_kind = np.ascontiguousarray(self.mat_kind, dtype=np.int64)
+        self.mat_par = np.ascontiguousarray(np.atleast_2d(self.mat_par), dtype=np.float64)
+        self.material_names = tuple(self.material_names)
+        n = self.x.shape[0]
+        for name in ("v", "rho", "e", "h", "m", "material"):
+            if getattr(self, name).shape != (n,):
+                raise ValueError(f"Particles.{name}: shape {getattr(self, name).shape}, expected ({n},)")
+        if n < 2:
+            raise ValueError(f"Particles: need at least 2 particles, got {n}")
+        if not np.all(np.diff(self.x) > 0):
+            raise ValueError("Particles.x: positions must be strictly increasing")
+        if self.mat_kind.shape[0] != self.mat_par.shape[0]:
+            raise ValueError("Particles: mat_kind and mat_par have different numbers of materials")
+        if self.material.min() < 0 or self.material.max() >= self.mat_kind.shape[0]:
+            raise ValueError("Particles.material: index outside the material table")
+        if not self.material_names:
+            self.material_names = tuple(f"material{k}" for k in range(self.mat_kind.shape[0]))
+
+    @property
+    def n(self) -> int:
+        return int(self.x.shape[0])
+
+    def copy(self) -> "Particles":
+        return replace(self, **{k: getattr(self, k).copy() for k in
+                                ("x", "v", "rho", "e", "h", "m", "material", "mat_kind", "mat_par")})
+
+
+def region_counts(config: RunConfig) -> list[int]:
+    """Particles per region: ``round(refine * length / spacing)`` (spec §6), at least 1.
+
+    ``spacing`` is the case's ``spacing`` (equal-spacing) or ``mass / rho`` (equal-mass).
+    """
+    case, num = config.case, config.numerics
+    counts = []
+    for r in case.regions:
+        spacing = case.spacing if num.layout == "equal-spacing" else case.mass / r.rho
+        counts.append(max(1, int(round(num.refine * (r.x1 - r.x0) / spacing))))
+    return counts
+
+
+def initial_particles(config: RunConfig) -> Particles:
+    """Particles at the centres of equal cells of each region (spec §6).
+
+    Each region's density is exact (``m = rho * cell``); ``e`` from the region's ``e``, or from
+    its ``P`` through the EOS, or 0 (barotropic); ``h = eta m / rho``.
+    """
+    case, num = config.case, config.numerics
+    kinds, par = material_table(case.materials)
+    xs, vs, rhos, es, ms, mats = [], [], [], [], [], []
+    for r, count in zip(case.regions, region_counts(config)):
+        k = case.material_index(r.material)
+        cell = (r.x1 - r.x0) / count
+        xs.append(r.x0 + (np.arange(count, dtype=np.float64) + 0.5) * cell)
+        vs.append(np.full(count, r.v))
+        rhos.append(np.full(count, r.rho))
+        if r.e is not None:
+            e = float(r.e)
+        elif r.P is not None:
+            e = float(_eos.energy_from_pressure(kinds[k], par[k], r.rho, r.P))
+        else:
+            e = 0.0
+        es.append(np.full(count, e))
+        ms.append(np.full(count, r.rho * cell))
+        mats.append(np.full(count, k, dtype=np.int64))
+    x = np.concatenate(xs)
+    m = np.concatenate(ms)
+    rho = np.concatenate(rhos)
+    return Particles(x=x, v=np.concatenate(vs), rho=rho, e=np.concatenate(es),
+                     h=num.eta * m / rho, m=m, material=np.concatenate(mats),
+                     mat_kind=kinds, mat_par=par,
+                     material_names=tuple(mm.name for mm in case.materials))
+
+
+# --------------------------------------------------------------------------------------------
+# Codes and buffers
+# --------------------------------------------------------------------------------------------
+
+
+def _codes(config: RunConfig) -> tuple:
+    num = config.numerics
+    return (int(SCHEME_CODE[num.scheme]), int(GRADIENT_AVERAGE_CODE[num.gradient_average]),
+            float(num.eta), float(num.q_max), float(num.alpha_p), float(num.alpha_v),
+            float(num.beta_v), float(num.alpha_e))
+
+
+def _pair_buffers(n: int) -> tuple[np.ndarray, ...]:
+    cap = 16 * n + 64  # grown inside the kernels when too small
+    return (np.empty(cap, dtype=np.int64), np.empty(cap), np.empty(cap), np.empty(cap))
+
+
+def _rate_arrays(n: int) -> dict[str, np.ndarray]:
+    return {k: np.zeros(n) for k in ("P", "c", "omega", "drho", "dv", "de", "dh", "drho_scheme", "de_scheme")}
+
+
+def _eos_state(p: Particles, rho: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    P = np.empty_like(rho)
+    c2 = np.empty_like(rho)
+    _eos.eval_eos(p.material, p.mat_kind, p.mat_par, rho, e, P, c2)
+    with np.errstate(invalid="ignore"):
+        c = np.where(c2 > 0, np.sqrt(np.where(c2 > 0, c2, 0.0)), np.nan)
+    return P, c
+
+
+def _reason(status: int, i1: int, i2: int, p: Particles, x: np.ndarray, rho: np.ndarray) -> str:
+    """One-line description of a kernel failure (without the time)."""
+    def who(i: int) -> str:
+        name = p.material_names[int(p.material[i])]
+        return f"particle {i} (material {name}, x={x[i]:.6g})"
+
+    if status == sph.ORDER_SWAP:
+        return (f"particle order violated: particles {i1} and {i2} swapped "
+                f"(x[{i1}]={x[i1]:.9g} >= x[{i2}]={x[i2]:.9g})")
+    if status == sph.C2_NONPOSITIVE:
+        return f"squared sound speed c^2 <= 0 at {who(i1)}"
+    if status == sph.RHO_NONPOSITIVE:
+        return f"density rho <= 0 (rho={rho[i1]:.6g}) at {who(i1)}"
+    if status == sph.H_NONPOSITIVE:
+        return f"smoothing length h <= 0 at {who(i1)}"
+    if status == sph.NONFINITE:
+        return f"non-finite value (NaN or inf) at {who(i1)}"
+    return f"kernel status {status} at particle {i1}"
+
+
+# --------------------------------------------------------------------------------------------
+# Rates
+# --------------------------------------------------------------------------------------------
+
+
+def evaluate_rates(config: RunConfig, p: Particles) -> dict[str, np.ndarray]:
+    """The rates of change at the state ``p`` (does not modify ``p``).
+
+    Keys ``drho, dv, de, dh`` (totals, dissipation included; ``dh`` is zero except for the
+    traditional scheme), ``P, c, omega``, and the non-dissipative parts ``drho_scheme``,
+    ``de_scheme``. For m, n, v the rates use ``h = eta m / rho`` whatever ``p.h`` holds; the
+    traditional scheme uses ``p.h``. Raises :class:`SolverFailure` on an invalid state.
+    """
+    n = p.n
+    out = _rate_arrays(n)
+    h = p.h.copy()
+    inv_h, sw, dw, pc = (np.empty(n) for _ in range(4))
+    fwd, reach = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    start = np.empty(n + 1, dtype=np.int64)
+    pj, gi, gj, gb = _pair_buffers(n)
+    st, i1, *_ = sph.compute_rates(
+        *_codes(config), p.x.copy(), p.v.copy(), p.rho.copy(), p.e.copy(), h, p.m.copy(),
+        p.material.copy(), p.mat_kind, p.mat_par,
+        out["P"], out["c"], out["omega"], out["drho"], out["dv"], out["de"], out["dh"],
+        out["drho_scheme"], out["de_scheme"], inv_h, sw, dw, pc, fwd, reach, start, pj, gi, gj, gb)
+    if st != sph.OK:
+        raise SolverFailure(_reason(int(st), int(i1), -1, p, p.x, p.rho))
+    out["h"] = h
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Time loop
+# --------------------------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=1)
+def version() -> str:
+    """``pipeline.__version__`` plus the git revision of the source tree when available."""
+    try:
+        here = Path(__file__).resolve().parent
+        rev = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=here,
+                             capture_output=True, text=True, timeout=5)
+        if rev.returncode == 0 and rev.stdout.strip():
+            dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", "."],
+                                   cwd=here, capture_output=True, text=True, timeout=5)
+            tag = "+dirty" if dirty.returncode == 0 and dirty.stdout.strip() else ""
+            return f"{__version__}+g{rev.stdout.strip()}{tag}"
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return __version__
+
+
+def step_plan(t_end: float, dt: float, snapshots: int) -> tuple[int, float, list[int], list[float]]:
+    """``(nsteps, dt_last, snapshot_steps, snapshot_times)`` for a run to ``t_end``.
+
+    Steps are ``dt`` except the last, which is shortened to end exactly at ``t_end`` when
+    ``t_end`` is not a whole number of steps (to 1e-9 relative). Snapshots sit at the steps
+    nearest to ``snapshots`` equally spaced times from 0 to ``t_end`` inclusive (duplicates,
+    possible only when there are fewer steps than snapshots, are dropped).
+    """
+    ratio = t_end / dt
+    nsteps = int(round(ratio))
+    if nsteps >= 1 and abs(nsteps - ratio) <= 1e-9 * ratio:
+        dt_last = dt
+    else:
+        nsteps = int(math.floor(ratio)) + 1
+        dt_last = t_end - (nsteps - 1) * dt
+    steps: list[int] = []
+    for k in range(snapshots):
+        s = nsteps if k == snapshots - 1 else min(nsteps, int(round(k * t_end / (snapshots - 1) / dt)))
+        if not steps or s > steps[-1]:
+            steps.append(s)
+    times = [t_end if s == nsteps else s * dt for s in steps]
+    return nsteps, dt_last, steps, times
+
+
+def _want_progress(progress: bool | None, work: float) -> bool:
+    if progress is not None:
+        return bool(progress)
+    try:
+        tty = sys.stderr.isatty()
+    except (AttributeError, ValueError):
+        tty = False
+    return tty and work * _EST_COST > 5.0
+
+
+def run_case(config: RunConfig, particles: Particles | None = None,
+             progress: bool | None = None) -> xr.Dataset:
+    """Run one case and return its Run dataset (``../shared/spec/datasets.md``).
+
+    ``particles`` overrides the initial state (its own material table is used). Never raises
+    on a physical blow-up: the dataset then has ``status='failed'``, ``failure`` =
+    ``'<reason> at t=<time> (step k)'``, the snapshots reached, and the state at failure as a
+    last snapshot when it is finite.
+    """
+    wall0 = _time.perf_counter()
+    num = config.numerics
+    p = (initial_particles(config) if particles is None else particles).copy()
+    n = p.n
+    t_end = float(config.t_end)
+    dt = float(num.dt)
+    nsteps, dt_last, snap_steps, snap_times = step_plan(t_end, dt, num.snapshots)
+    codes = _codes(config)
+    integrator = int(INTEGRATORS.index(num.integrator))
+    scheme = codes[0]
+    if scheme != sph.SCHEME_TRADITIONAL:
+        p.h[:] = num.eta * p.m / p.rho
+
+    rates = _rate_arrays(n)
+    pj, gi, gj, gb = _pair_buffers(n)
+    diag = np.zeros((nsteps // num.diag_every + 3, len(_DIAG_NAMES)))
+    diag_t = np.zeros(diag.shape[0])
+    _diagnostics(p.m, p.v, p.e, diag, 0)
+    ndiag = 1
+
+    snaps: list[dict[str, np.ndarray]] = []
+    times: list[float] = []
+
+    def snapshot(t: float) -> None:
+        P, c = _eos_state(p, p.rho, p.e)
+        snaps.append({"x": p.x.copy(), "v": p.v.copy(), "rho": p.rho.copy(), "P": P,
+                      "e": p.e.copy(), "h": p.h.copy(), "c": c})
+        times.append(t)
+
+    snapshot(0.0)
+    show = _want_progress(progress, float(n) * nsteps)
+    bar = None
+    if show:
+        from tqdm import tqdm
+        bar = tqdm(total=nsteps, unit="step", desc=f"{config.case.name} {num.scheme}", leave=False)
+    slice_steps = max(1, _PROGRESS_SLICE // n) if show else nsteps
+
+    status, failure = "ok", ""
+    have_rates = False
+    step = 0
+    try:
+        for target, t_snap in zip(snap_steps[1:], snap_times[1:]):
+            while step < target:
+                end = min(target, step + slice_steps)
+                # the last step may be shorter (step_plan); run it on its own
+                pieces = [(step, end, dt)]
+                if end == nsteps and dt_last != dt:
+                    pieces = [(step, end - 1, dt), (end - 1, end, dt_last)]
+                for a, b, h_dt in pieces:
+                    if b <= a:
+                        continue
+                    res = sph.advance(
+                        integrator, *codes, p.x, p.v, p.rho, p.e, p.h, p.m, p.material,
+                        p.mat_kind, p.mat_par, rates["P"], rates["c"], rates["omega"],
+                        rates["drho"], rates["dv"], rates["de"], rates["dh"],
+                        rates["drho_scheme"], rates["de_scheme"], bool(have_rates),
+                        int(a), int(b - a), float(a * dt), float(h_dt), int(num.diag_every),
+                        bool(b == nsteps), diag_t, diag, int(ndiag), pj, gi, gj, gb)
+                    st, fail_step, fail_at, i1, i2, ndiag, pj, gi, gj, gb = res
+                    have_rates = True
+                    if st != sph.OK:
+                        t_fail = t_end if fail_at >= nsteps else fail_at * dt
+                        failure = (f"{_reason(int(st), int(i1), int(i2), p, p.x, p.rho)} "
+                                   f"at t={t_fail:.6g} (step {int(fail_step)})")
+                        status = "failed"
+                        finite = all(np.all(np.isfinite(getattr(p, k))) for k in ("x", "v", "rho", "e", "h"))
+                        if finite and t_fail > times[-1]:
+                            snapshot(t_fail)
+                        raise _Stop
+                if bar is not None:
+                    bar.update(end - step)
+                step = end
+            snapshot(t_snap)
+    except _Stop:
+        pass
+    finally:
+        if bar is not None:
+            bar.close()
+
+    wall = _time.perf_counter() - wall0
+    return _dataset(config, p, snaps, times, diag_t[:ndiag], diag[:ndiag], status, failure, wall)
+
+
+class _Stop(Exception):
+    pass
+
+
+def _dataset(config: RunConfig, p: Particles, snaps, times, diag_t, diag, status, failure,
+             wall) -> xr.Dataset:
+    num = config.numerics
+    dims = ("time", "particle")
+    data_vars = {k: (dims, np.stack([s[k] for s in snaps])) for k in ("x", "v", "rho", "P", "e", "h", "c")}
+    data_vars["m"] = (("particle",), p.m.copy())
+    data_vars["material"] = (("particle",), p.material.copy())
+    for k, name in enumerate(_DIAG_NAMES):
+        data_vars[name] = (("diag_time",), diag[:, k].copy())
+    data_vars["total_energy"] = (("diag_time",), diag[:, 2] + diag[:, 3])
+    coords = {"time": ("time", np.asarray(times, dtype=np.float64)),
+              "particle": ("particle", np.arange(p.n, dtype=np.int64)),
+              "diag_time": ("diag_time", np.asarray(diag_t, dtype=np.float64))}
+    attrs = {
+        "run_id": config.run_id,
+        "config": config.to_json(),
+        "case": config.case.name,
+        "scheme": num.scheme,
+        "layout": num.layout,
+        "alpha_p": float(num.alpha_p),
+        "alpha_e": float(num.alpha_e),
+        "alpha_v": float(num.alpha_v),
+        "beta_v": float(num.beta_v),
+        "mach_ratio": float("nan") if num.mach_ratio is None else float(num.mach_ratio),
+        "refine": int(num.refine),
+        "integrator": num.integrator,
+        "gradient_average": num.gradient_average,
+        "dt": float(num.dt),
+        "t_end": float(config.t_end),
+        "n_particles": int(p.n),
+        "status": status,
+        "failure": failure,
+        "wall_time_s": float(wall),
+        "version": version(),
+        "materials": json.dumps(list(p.material_names)),
+    }
+    from .io import annotate
+    return annotate(xr.Dataset(data_vars, coords=coords, attrs=attrs))
+
+
+# --------------------------------------------------------------------------------------------
+# Warm-up
+# --------------------------------------------------------------------------------------------
+
+
+def _warmup_particles() -> Particles:
+    """Ten particles of each EOS kind in a row (exercises every EOS branch)."""
+    from .config import EOS_TABLE_WIDTH
+    n_each = 10
+    kinds = np.array([EOS_CODE["barotropic"], EOS_CODE["ideal"], EOS_CODE["polynomial"]], dtype=np.int64)
+    par = np.zeros((3, EOS_TABLE_WIDTH))
+    par[0, :2] = (1.0, 1.0)
+    par[1, 0] = 5.0 / 3.0
+    par[2, :6] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
+    n = 3 * n_each
+    x = (np.arange(n) + 0.5) * 0.01
+    rho = np.ones(n)
+    m = rho * 0.01
+    return Particles(x=x, v=np.zeros(n), rho=rho, e=np.ones(n), h=1.2 * m / rho, m=m,
+                     material=np.repeat(np.arange(3, dtype=np.int64), n_each), mat_kind=kinds,
+                     mat_par=par, material_names=("baro", "ideal", "poly"))
+
+
+def warmup() -> None:
+    """Compile (or load from the cache) every kernel on a tiny problem: all schemes, both
+    integrators, both gradient averages, all EOS kinds, and the short last step."""
+    from .cases import make_run
+    p = _warmup_particles()
+    x = p.x
+    for scheme in SCHEME_CODE:
+        sph.density_estimate(SCHEME_CODE[scheme], x, p.m, p.rho, p.h, 3.0)
+        sph.omega(SCHEME_CODE[scheme], x, p.m, p.rho, p.h, 3.0)
+        for integrator in INTEGRATORS:
+            for grad in GRADIENT_AVERAGE_CODE:
+                if grad != "mean" and scheme != "traditional":
+                    continue
+                cfg = make_run("test2", scheme=scheme, integrator=integrator, gradient_average=grad,
+                               t_end=2.5e-4, snapshots=2)
+                run_case(cfg, particles=p, progress=False)
+                evaluate_rates(cfg, p)

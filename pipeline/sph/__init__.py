@@ -1,0 +1,50 @@
+"""Pure Numba layer of the SPH solver (imports only numpy, numba and math).
+
+Equations: ``../shared/spec/physics.md`` §1-§5 (which corrects the paper's slips; each module
+says where it departs from the printed text). One dimension, ``n = 1``.
+
+Notation
+========
+
+==================  =========================================================================
+symbol (code)       meaning
+==================  =========================================================================
+``x, v``            particle position and velocity; particles sorted by ``x``
+``rho, e, P, c``    density, specific internal energy, pressure, sound speed (EOS per material)
+``m, V = m/rho``    particle mass, particle volume
+``h``               smoothing length ``eta m / rho`` (m, n, v); evolved for traditional
+``inv_h``           ``1/h``
+``q = r/h``         kernel argument; the kernel is truncated at ``q_max`` (default 3)
+``W_ij(h)``         ``W(|x_i - x_j|, h)``, Gaussian ``exp(-q^2)/(sqrt(pi) h)``
+``G_ij(h)``         ``dW_ij(h)/dx_i = -2 (x_i - x_j)/h^2 W_ij(h)``; ``gi, gj``: at ``h_i, h_j``
+``Gbar_ij``         traditional scheme's averaged gradient (``mean`` or ``hbar``)
+``F_ij``            ``xhat_ij (G_ij(h_i) + G_ij(h_j))/2 <= 0``, dissipation's gradient
+``v_ij, w_ij``      ``v_i - v_j``, ``v_ij xhat_ij`` (``w < 0``: approaching)
+``Omega`` (``om``)  grad-h term of the variational schemes (1 for traditional)
+``d_i, s_i``        per-scheme weights: estimate ``rho_i = d_i sum_j s_j W_ij(h_i)``
+``p_i`` (``pc``)    per-scheme force coefficient (see :mod:`.schemes`)
+``alpha_p``         mass-flux coefficient (eq. 25); not in ``de/dt``
+``alpha_v, beta_v`` viscosity coefficients (eq. 26), approaching pairs only
+``alpha_e``         conduction coefficient (eq. 27, made diffusive)
+``pj, start``       CSR pair list ``j > i`` (:mod:`.neighbours`); ``gi, gj, gb`` pair buffers
+``status``          kernel return code (``OK``, ``NONFINITE``, ``RHO_NONPOSITIVE``,
+                    ``C2_NONPOSITIVE``, ``ORDER_SWAP``, ``H_NONPOSITIVE``)
+==================  =========================================================================
+
+Modules: :mod:`.kernel`, :mod:`.eos`, :mod:`.neighbours`, :mod:`.schemes` (the one pair loop
+with the scheme as an integer switch), :mod:`.dissipation`, :mod:`.integrate` (whole chunks of
+steps per call).
+"""
+
+from .kernel import kernel_dwdh, kernel_dwdx, kernel_w
+from .schemes import (C2_NONPOSITIVE, GRAD_HBAR, GRAD_MEAN, H_NONPOSITIVE, NONFINITE, OK,
+                      ORDER_SWAP, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL,
+                      SCHEME_V, compute_rates, density_estimate, omega)
+from .integrate import KDK, PAPER, advance
+
+__all__ = [
+    "kernel_w", "kernel_dwdx", "kernel_dwdh", "density_estimate", "omega", "compute_rates",
+    "advance", "SCHEME_M", "SCHEME_N", "SCHEME_V", "SCHEME_TRADITIONAL", "GRAD_MEAN",
+    "GRAD_HBAR", "KDK", "PAPER", "OK", "NONFINITE", "RHO_NONPOSITIVE", "C2_NONPOSITIVE",
+    "ORDER_SWAP", "H_NONPOSITIVE",
+]

@@ -1,0 +1,417 @@
+"""Running a study's runs on a Dask cluster: planning, the worker task, failures, progress, cost.
+
+- :func:`plan` splits the runs of a study into those already done (a complete Run dataset with
+  status ok, :func:`pipeline.io.run_status`) and those to run (missing, incomplete or failed).
+- :func:`execute_run` is the task: it runs on a worker, re-creates the configuration from its
+  canonical JSON (nothing is evaluated), runs the solver and writes ``DIR/runs/<run_id>.nc``
+  atomically *on the worker* (a filesystem shared by the client and every worker is assumed).
+- :func:`run_sweep` submits the tasks (longest first), collects them as they finish, keeps
+  going past failures and shows progress. A physical blow-up is a result (status failed, written
+  by the solver). A Python exception in a task is retried once by Dask (``retries=1``); if the
+  retry fails too, the run is recorded as failed: a Run dataset holding only the attributes
+  (status failed, the exception as the reason) and the traceback in ``DIR/failures.log``.
+  Ctrl-C cancels what is queued; finished runs are kept and a rerun completes the study.
+- :class:`CostModel` estimates run times from particles x steps, calibrated by the
+  ``wall_time_s`` of finished runs when there are any (``pipeline sweep --dry-run``).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import math
+import os
+import sys
+import time
+import traceback
+import uuid
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterable, Sequence, TextIO
+
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from .config import RunConfig
+from .io import run_status, write_dataset, write_text
+from .study import RunSpec, Study
+
+# --------------------------------------------------------------------------------------------
+# Provenance
+# --------------------------------------------------------------------------------------------
+
+
+def version_string() -> str:
+    """``pipeline <version>+g<git revision>`` (the solver's :func:`pipeline.solver.version`,
+    the string every Run dataset carries)."""
+    from .solver import version
+
+    return f"pipeline {version()}"
+
+
+# --------------------------------------------------------------------------------------------
+# Cost model: particles x steps
+# --------------------------------------------------------------------------------------------
+
+
+def particle_count(config: RunConfig) -> int:
+    """Particles of the run's initial layout (spec §6; :func:`pipeline.solver.region_counts`)."""
+    from .solver import region_counts
+
+    return int(sum(region_counts(config)))
+
+
+def step_count(config: RunConfig) -> int:
+    """Steps of ``dt = dt0 / refine`` up to ``t_end`` (spec §5; :func:`pipeline.solver.step_plan`)."""
+    from .solver import step_plan
+
+    return int(step_plan(config.t_end, config.numerics.dt, 2)[0])
+
+
+def particle_steps(config: RunConfig) -> float:
+    return float(particle_count(config)) * step_count(config)
+
+
+@dataclass
+class CostModel:
+    """``seconds = overhead_s + s_per_particle_step * particles * steps`` per run.
+
+    The defaults are measured on this project's solver (m-scheme, one core of the 2-core
+    development machine, see docs/sweep.md); :meth:`calibrate` refits them from finished runs.
+    """
+
+    overhead_s: float = 0.15
+    s_per_particle_step: float = 120e-9
+    calibrated_on: int = 0
+
+    def predict(self, config: RunConfig) -> float:
+        return self.overhead_s + self.s_per_particle_step * particle_steps(config)
+
+    def makespan(self, configs: Sequence[RunConfig], workers: int) -> float:
+        """Wall time of the runs on ``workers`` workers, longest first (as submitted)."""
+        loads = [0.0] * max(1, workers)
+        for t in sorted((self.predict(c) for c in configs), reverse=True):
+            i = loads.index(min(loads))
+            loads[i] += t
+        return max(loads)
+
+    @classmethod
+    def calibrate(cls, samples: Iterable[tuple[float, float]]) -> "CostModel":
+        """Fit from ``(particle_steps, wall_time_s)`` of finished runs.
+
+        Least squares for both coefficients when the costs span a factor of two or more;
+        otherwise only the per-particle-step coefficient, keeping the default overhead.
+        """
+        pts = [(c, w) for c, w in samples if c > 0 and math.isfinite(w) and w > 0]
+        if not pts:
+            return cls()
+        cost = np.array([p[0] for p in pts])
+        wall = np.array([p[1] for p in pts])
+        default = cls()
+        if len(pts) >= 3 and cost.max() >= 2 * cost.min():
+            slope, intercept = np.polyfit(cost, wall, 1)
+            if slope > 0 and intercept >= 0:
+                return cls(float(intercept), float(slope), len(pts))
+        over = min(default.overhead_s, 0.5 * float(wall.min()))
+        slope = float(np.median((wall - over) / cost))
+        return cls(over, max(slope, 1e-12), len(pts))
+
+
+def finished_samples(directory: Path, limit: int = 200) -> list[tuple[float, float]]:
+    """``(particle_steps, wall_time_s)`` of up to ``limit`` finished ok runs in ``DIR/runs``."""
+    out: list[tuple[float, float]] = []
+    files = sorted(Path(directory, "runs").glob("*.nc"), key=lambda p: p.stat().st_mtime, reverse=True)
+    for path in files[:limit]:
+        try:
+            with xr.open_dataset(path, engine="netcdf4") as ds:
+                a = ds.attrs
+                if a.get("status") != "ok":
+                    continue
+                n, t_end, dt, wall = (float(a[k]) for k in ("n_particles", "t_end", "dt", "wall_time_s"))
+        except Exception:  # unreadable or without the attributes: not a sample
+            continue
+        out.append((n * max(1.0, round(t_end / dt)), wall))
+    return out
+
+
+def format_duration(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "?"
+    seconds = int(round(seconds))
+    h, rem = divmod(seconds, 3600)
+    m, s = divmod(rem, 60)
+    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
+
+
+# --------------------------------------------------------------------------------------------
+# Planning
+# --------------------------------------------------------------------------------------------
+
+
+def run_path(out: Path, run_id: str) -> Path:
+    return Path(out) / "runs" / f"{run_id}.nc"
+
+
+@dataclass
+class Plan:
+    """The runs of a study split by the state of their files."""
+
+    runs: list[RunSpec]
+    done: list[RunSpec] = field(default_factory=list)      # ok, kept
+    failed: list[RunSpec] = field(default_factory=list)    # a failed result: run again
+    missing: list[RunSpec] = field(default_factory=list)   # no complete file
+
+    @property
+    def todo(self) -> list[RunSpec]:
+        return self.failed + self.missing
+
+
+def plan(study: Study, out: Path, force: bool = False) -> Plan:
+    """Which runs are done (``ok`` file, kept unless ``force``) and which must run."""
+    p = Plan(runs=study.runs())
+    for spec in p.runs:
+        status = run_status(run_path(out, spec.run_id))
+        if status == "ok" and not force:
+            p.done.append(spec)
+        elif status is not None:
+            p.failed.append(spec)
+        else:
+            p.missing.append(spec)
+    return p
+
+
+def prepare_directory(study: Study, out: Path) -> None:
+    """``DIR/runs/``, ``DIR/study.yaml`` (the study file as given) and ``DIR/VERSION``."""
+    out = Path(out)
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    write_text(study.text if study.text is not None else study.to_yaml(), out / "study.yaml")
+    write_text(version_string() + "\n", out / "VERSION")
+
+
+# --------------------------------------------------------------------------------------------
+# The task (runs on a worker)
+# --------------------------------------------------------------------------------------------
+
+
+def execute_run(config_json: str, run_id: str, path: str, force: bool = False) -> dict[str, Any]:
+    """Run one configuration and write its Run dataset to ``path`` (atomically, on the worker).
+
+    Returns a small summary for the client. A physical blow-up is a result (status failed);
+    any exception propagates to Dask, which retries the task once.
+    """
+    from .solver import run_case
+
+    config = RunConfig.from_json(config_json)
+    if config.run_id != run_id:  # the JSON round trip must be exact, or the file is misnamed
+        raise RuntimeError(f"configuration JSON gives run_id {config.run_id}, expected {run_id}")
+    if not force and run_status(path) == "ok":  # finished meanwhile (another sweep of the same DIR)
+        return {"run_id": run_id, "status": "ok", "failure": "", "skipped": True, "pid": os.getpid()}
+    t0 = time.perf_counter()
+    ds = run_case(config, progress=False)
+    write_dataset(ds, path)
+    return {
+        "run_id": run_id,
+        "status": str(ds.attrs.get("status", "")),
+        "failure": str(ds.attrs.get("failure", "")),
+        "wall_time_s": float(ds.attrs.get("wall_time_s", time.perf_counter() - t0)),
+        "skipped": False,
+        "pid": os.getpid(),
+    }
+
+
+def failed_dataset(config: RunConfig, reason: str) -> xr.Dataset:
+    """The record of a run that raised instead of returning: attributes only, status failed."""
+    n = config.numerics
+    mr = n.mach_ratio
+    attrs = {
+        "run_id": config.run_id, "config": config.to_json(), "case": config.case.name,
+        "scheme": n.scheme, "layout": n.layout, "alpha_p": n.alpha_p, "alpha_e": n.alpha_e,
+        "alpha_v": n.alpha_v, "beta_v": n.beta_v,
+        "mach_ratio": math.nan if (mr is None or config.case.mach_material is None) else float(mr),
+        "refine": n.refine, "integrator": n.integrator, "dt": n.dt, "t_end": config.t_end,
+        "n_particles": particle_count(config), "status": "failed", "failure": reason,
+        "failure_kind": "exception", "wall_time_s": math.nan, "version": version_string(),
+    }
+    return xr.Dataset(attrs=attrs)
+
+
+# --------------------------------------------------------------------------------------------
+# Progress
+# --------------------------------------------------------------------------------------------
+
+
+class Progress:
+    """A tqdm bar on a terminal; plain lines every ``every`` seconds otherwise; or nothing.
+
+    ``mode``: ``'bar'``, ``'lines'``, ``'none'``, or ``None`` to choose from the stream
+    (a TTY gets the bar, anything else plain lines).
+    """
+
+    def __init__(self, total: int, initial: int, desc: str, mode: str | None = None,
+                 stream: TextIO | None = None, every: float = 10.0):
+        self.stream = stream if stream is not None else sys.stderr
+        if mode is None:
+            mode = "bar" if getattr(self.stream, "isatty", lambda: False)() else "lines"
+        self.mode, self.total, self.initial, self.desc, self.every = mode, total, initial, desc, every
+        self.n, self.failed = initial, 0
+        self.t0 = self.last = time.monotonic()
+        self.bar = None
+        if mode == "bar":
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, initial=initial, desc=desc, unit="run", file=self.stream,
+                            dynamic_ncols=True, smoothing=0.05)
+            self.bar.set_postfix(failed=0)
+
+    def update(self, failed: bool) -> None:
+        self.n += 1
+        self.failed += int(failed)
+        if self.bar is not None:
+            self.bar.update(1)
+            if failed:
+                self.bar.set_postfix(failed=self.failed)
+        elif self.mode == "lines":
+            now = time.monotonic()
+            if now - self.last >= self.every:
+                self.last = now
+                self._line()
+
+    def _line(self) -> None:
+        elapsed = time.monotonic() - self.t0
+        ran = self.n - self.initial
+        left = (self.total - self.n) * elapsed / ran if ran else math.inf
+        self.stream.write(f"{self.desc}: {self.n}/{self.total} runs done, {self.failed} failed, "
+                          f"{format_duration(elapsed)} elapsed, ~{format_duration(left)} left\n")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+        elif self.mode == "lines" and self.n > self.initial:
+            self._line()
+
+
+# --------------------------------------------------------------------------------------------
+# The sweep
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class SweepResult:
+    total: int                 # runs of the study
+    skipped: int               # already done (ok) before this sweep
+    ok: int = 0                # run now, status ok
+    failed: int = 0            # run now, a physical blow-up (status failed: a result)
+    errors: int = 0            # run now, an exception (after the retry) or a lost worker
+    interrupted: bool = False
+    elapsed_s: float = 0.0
+    pids: set[int] = field(default_factory=set)  # worker processes that ran the tasks
+
+    @property
+    def ran(self) -> int:
+        return self.ok + self.failed + self.errors
+
+    def line(self, study: str) -> str:
+        return (f"study {study}: {self.ok + self.skipped}/{self.total} runs ok ({self.skipped} kept from before, "
+                f"{self.ok} run now), {self.failed} failed (blow-up), {self.errors} errors, "
+                f"{format_duration(self.elapsed_s)}")
+
+
+class FailureLog:
+    """``DIR/failures.log``: one entry per failed run of each sweep (rewritten atomically)."""
+
+    def __init__(self, path: Path, header: str):
+        self.path = Path(path)
+        self.header = header
+        self.started = False
+
+    def add(self, text: str) -> None:
+        old = self.path.read_text() if self.path.is_file() else ""
+        if not self.started:
+            old += f"=== {self.header} ===\n"
+            self.started = True
+        write_text(old + text.rstrip("\n") + "\n", self.path)
+
+
+def _label(spec: RunSpec) -> str:
+    return ", ".join(f"{k}={v}" for k, v in spec.coords.items())
+
+
+def run_sweep(study: Study, out: Path, client: Any, *, force: bool = False, todo: list[RunSpec] | None = None,
+              skipped: int | None = None, progress: str | None = None, stream: TextIO | None = None,
+              echo: Callable[[str], None] | None = None, cost: CostModel | None = None) -> SweepResult:
+    """Run the study's missing or failed runs (all with ``force``) on ``client``'s cluster.
+
+    Writes ``DIR/study.yaml``, ``DIR/VERSION``, the run files and ``DIR/failures.log``.
+    Ctrl-C (KeyboardInterrupt) cancels the queued runs and is re-raised after a summary line.
+    """
+    from distributed import as_completed
+
+    out = Path(out).resolve()  # workers may have another working directory
+    echo = echo or (lambda s: print(s, flush=True))
+    if todo is None:
+        p = plan(study, out, force)
+        todo, skipped = p.todo, len(p.done)
+    skipped = skipped or 0
+    result = SweepResult(total=len(study.runs()), skipped=skipped)
+    prepare_directory(study, out)
+    log = FailureLog(out / "failures.log",
+                     f"{_dt.datetime.now().isoformat(timespec='seconds')} sweep {study.name} ({version_string()})")
+    cost = cost or CostModel()
+    # longest first: the short runs fill the gaps at the end (the makespan of the cost model)
+    order = sorted(todo, key=lambda s: cost.predict(s.config), reverse=True)
+    token = uuid.uuid4().hex[:8]
+    t0 = time.monotonic()
+    futures = {}
+    for rank, spec in enumerate(order):
+        fut = client.submit(execute_run, spec.config.to_json(), spec.run_id, str(run_path(out, spec.run_id)), force,
+                            key=f"run-{spec.run_id}-{token}", retries=1, pure=False, priority=len(order) - rank)
+        futures[fut] = spec
+    bar = Progress(result.total, skipped, f"sweep {study.name}", progress, stream)
+    try:
+        for fut in as_completed(list(futures)):
+            spec = futures.pop(fut)
+            path = run_path(out, spec.run_id)
+            if fut.status == "finished":
+                res = fut.result()
+                if "pid" in res:
+                    result.pids.add(int(res["pid"]))
+                seen = run_status(path)
+                if seen != res["status"]:
+                    # the worker wrote it, the client cannot see it: no shared filesystem?
+                    result.errors += 1
+                    log.add(f"{spec.run_id} error: the worker reported status {res['status']!r} but {path} reads "
+                            f"as {seen!r} here (is {out} on a filesystem shared with the workers?) [{_label(spec)}]")
+                elif res["status"] == "ok":
+                    result.ok += 1
+                else:
+                    result.failed += 1
+                    log.add(f"{spec.run_id} failed (a result): {res['failure']} [{_label(spec)}]")
+                bar.update(failed=res["status"] != "ok")
+            elif fut.status == "error":
+                exc = fut.exception()
+                tb = fut.traceback()
+                tb_text = "".join(traceback.format_exception(type(exc), exc, tb)) if tb is not None else repr(exc)
+                reason = f"exception after a retry: {type(exc).__name__}: {' '.join(str(exc).split())[:300]}"
+                result.errors += 1
+                log.add(f"{spec.run_id} {reason} [{_label(spec)}]\n" + "".join("    " + ln + "\n" for ln in tb_text.splitlines()))
+                try:
+                    write_dataset(failed_dataset(spec.config, reason + " (traceback in failures.log)"), path)
+                except Exception as err:  # e.g. the path is unusable: the log still has it
+                    log.add(f"{spec.run_id} could not record the failure in {path}: {type(err).__name__}: {err}")
+                bar.update(failed=True)
+            # cancelled futures (another client cancelled them) are simply missing: rerun
+    except KeyboardInterrupt:
+        result.interrupted = True
+        bar.close()
+        try:
+            client.cancel(list(futures))
+        except Exception:  # pragma: no cover - the cluster may already be gone
+            pass
+        result.elapsed_s = time.monotonic() - t0
+        echo(f"interrupted: {result.ran} runs finished in this sweep and are kept, {len(futures)} not finished; "
+             f"run the same command again to complete the study")
+        raise
+    bar.close()
+    result.elapsed_s = time.monotonic() - t0
+    return result

@@ -1,0 +1,267 @@
+"""Aggregation: the Summary dataset's cells, the per-run cache, report and figures.
+
+Small real studies (test1 to t = 0.01, a few hundred particles) are run in this process with
+the real solver and scored against the real exact solution; only the Dask test is slow.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from pipeline import aggregate as agg
+from pipeline import figures, metrics
+from pipeline import io as pio
+from pipeline.study import load_study, loads_study
+
+ROOT = Path(__file__).resolve().parents[1]
+
+EXCLUSION_STUDY = """
+name: excl
+groups:
+  - case: test1
+    t_end: 0.01
+    axes:
+      scheme: [m, n]
+      layout: [equal-mass, equal-spacing]
+      alpha_p: [0.0, 0.3]
+    exclude:
+      - scheme: n
+        layout: equal-mass
+  - case: test2
+    t_end: 0.01
+    fixed:
+      scheme: m
+    axes:
+      alpha_e: [0.0, 0.5]
+"""
+
+
+def _record(spec, status="ok", value=0.0, failure=""):
+    rec = {"run_id": spec.run_id, "status": status, "failure": failure, "note": "",
+           "config": spec.config.to_json(), "wall_time_s": 1.0, "n_particles": 560, **metrics.nan_scores()}
+    if status == "ok":
+        rec.update({k: value for k in metrics.SCORES})
+    return rec
+
+
+def test_summary_dimensions_and_missing_cells_on_a_study_with_exclusions(tmp_path):
+    study = loads_study(EXCLUSION_STUDY, "excl.yaml")
+    runs = study.runs()
+    assert len(runs) == 6 + 2  # 8 test1 combinations less 2 excluded, and 2 test2 runs
+    expected = [agg.Expected(r.run_id, r.coords, r.config) for r in runs]
+    # every run but the last scored, each with its own value; run 1 failed
+    records = [_record(r, value=float(i + 1)) for i, r in enumerate(runs[:-1])]
+    records[1] = _record(runs[1], status="failed", failure="blow-up at t=0.005 (step 50)")
+    s = agg.build_summary(records, study.axes, expected)
+
+    assert list(s.dims) == list(study.axes) == ["case", "scheme", "layout", "alpha_p", "alpha_e", "mach_ratio"]
+    assert s["L1_P"].shape == tuple(len(v) for v in study.axes.values())
+    # each scored run sits at its own coordinates
+    for i, r in enumerate(runs[:-1]):
+        cell = s.sel({k: v for k, v in r.coords.items() if not (isinstance(v, float) and math.isnan(v))})
+        if "mach_ratio" in cell.dims:  # test2's mach_ratio is NaN: select it by position
+            cell = cell.isel(mach_ratio=-1)
+        assert str(cell["run_id"].item()) == r.run_id
+        if i == 1:
+            assert cell["status"].item() == "failed" and math.isnan(float(cell["L1_P"]))
+            assert cell["failure"].item() == "blow-up at t=0.005 (step 50)"
+        else:
+            assert cell["status"].item() == "ok" and float(cell["L1_P"]) == i + 1
+    # the excluded combinations are missing values, not zeros, and belong to no run
+    excl = s.sel(case="test1", scheme="n", layout="equal-mass", alpha_e=0.0, mach_ratio=2.0)
+    assert (excl["status"] == "missing").all() and (excl["run_id"] == "").all()
+    assert np.isnan(excl["L1_P"]).all() and np.isnan(excl["momentum_drift"]).all()
+    # the run not scored yet is missing but keeps its run_id
+    last = runs[-1]
+    cell = s.sel(case="test2", scheme="m", layout="equal-mass", alpha_p=0.3, alpha_e=last.coords["alpha_e"]).isel(mach_ratio=-1)
+    assert cell["status"].item() == "missing" and cell["run_id"].item() == last.run_id
+    assert math.isnan(float(cell["L1_P"]))
+    # counts: every cell is ok, failed or missing; no cell holds a zero
+    assert int((s["status"] == "ok").sum()) == 6 and int((s["status"] == "failed").sum()) == 1
+    assert not (s["L1_P"] == 0).any()
+    assert s.attrs["n_runs"] == 8 and s.attrs["n_missing_runs"] == 1
+
+    # it survives a round trip through NetCDF (strings, NaN coordinates, missing values)
+    pio.write_dataset(s, tmp_path / "summary.nc")
+    with xr.open_dataset(tmp_path / "summary.nc") as back:
+        assert back["status"].sel(case="test1", scheme="n", layout="equal-mass").values.ravel().tolist().count("missing") \
+            == back["status"].sel(case="test1", scheme="n", layout="equal-mass").size
+        assert np.isnan(back["mach_ratio"].values[-1])
+        assert float(back["L1_P"].sel(case="test1", scheme="m", layout="equal-mass", alpha_p=0.0,
+                                      alpha_e=0.0, mach_ratio=2.0)) == 1.0
+        for k in ("L1_P", "L1p_P", "blip_P", "status", "run_id", "failure"):
+            assert back[k].attrs["long_name"]
+
+
+def _make_study_dir(tmp_path: Path, text: str, run: slice) -> tuple[Path, list]:
+    from pipeline.solver import run_case
+    from pipeline.sweep import prepare_directory
+
+    study = loads_study(text, "small.yaml")
+    d = tmp_path / study.name
+    prepare_directory(study, d)
+    specs = study.runs()
+    for r in specs[run]:
+        pio.write_dataset(run_case(r.config, progress=False), d / "runs" / f"{r.run_id}.nc")
+    return d, specs
+
+
+SMALL_STUDY = """
+name: small
+case: test1
+t_end: 0.01
+fixed:
+  layout: equal-spacing
+axes:
+  scheme: [m, n]
+  alpha_p: [0.0, 0.3]
+exclude:
+  - scheme: n
+    alpha_p: 0.0
+"""
+
+
+def test_aggregate_a_small_real_study_and_rescore_only_new_runs(tmp_path):
+    d, specs = _make_study_dir(tmp_path, SMALL_STUDY, slice(0, 2))
+    assert len(specs) == 3
+    res = agg.aggregate(d)
+    s = res.summary
+    assert res.collected.n_scored == 2 and res.collected.n_cached == 0
+    assert list(s.dims) == ["case", "scheme", "alpha_p"]
+    ok = s.where(s["status"] == "ok")
+    assert int((s["status"] == "ok").sum()) == 2 and int((s["status"] == "missing").sum()) == 2
+    # physics of the two completed runs: a pressure error of a shock smeared over a few smoothing
+    # lengths (h = 0.003; impact pressure ~0.6 in test1) is far below 0.05 and not zero; momentum
+    # is conserved to round-off by every scheme (spec §2), here within 1e-12 relative
+    l1 = ok["L1_P"].values[np.isfinite(ok["L1_P"].values)]
+    assert l1.size == 2 and np.all((l1 > 0) & (l1 < 0.05))
+    md = ok["momentum_drift"].values[np.isfinite(ok["momentum_drift"].values)]
+    assert md.size == 2 and np.all(md < 1e-12)
+    for name in ("summary.nc", "summary.csv", "report.md"):
+        assert (d / name).is_file()
+    csv_lines = (d / "summary.csv").read_text().splitlines()
+    assert len(csv_lines) == 1 + 3  # header and one row per run of the study (one missing)
+    assert sum(",missing," in line for line in csv_lines) == 1
+    report = (d / "report.md").read_text()
+    for heading in ("## Best settings per case, scheme and layout", "## `L1_P` against `alpha_p`",
+                    "## `blip_P` against `alpha_p`", "## Conservation drift per scheme and integrator",
+                    "## Failures", "## Missing runs (1)"):
+        assert heading in report
+    assert len(list((d / "metrics").glob("*.json"))) == 2
+
+    # figures: files exist, PNG and PDF, and the plotted arrays are not empty
+    for stem in ("L1_P_test1", "blip_P_test1", "drift", "failures"):
+        for ext in ("png", "pdf"):
+            assert (d / "figures" / f"{stem}.{ext}").stat().st_size > 1000
+    figs = figures.study_figures(s, res.rows)
+    heat = figs["L1_P_test1"]
+    meshes = [c for ax in heat.axes for c in ax.collections]
+    assert meshes and all(np.ma.count(c.get_array()) > 0 for c in meshes[:1])
+    values = np.concatenate([np.ma.compressed(c.get_array()) for c in meshes])
+    assert np.allclose(np.sort(values), np.sort(l1))  # the heat map shows exactly the two L1_P values
+    drift_pts = [ln.get_ydata() for ax in figs["drift"].axes for ln in ax.get_lines()]
+    assert sum(len(y) for y in drift_pts) == 4  # 2 runs x (momentum, energy)
+
+    # one more run: only it is scored, the others come from the cache, values unchanged
+    from pipeline.solver import run_case
+    r = specs[2]
+    pio.write_dataset(run_case(r.config, progress=False), d / "runs" / f"{r.run_id}.nc")
+    res2 = agg.aggregate(d, figures=False)
+    assert res2.collected.n_scored == 1 and res2.collected.n_cached == 2
+    assert int((res2.summary["status"] == "ok").sum()) == 3
+    both = np.isfinite(s["L1_P"].values)
+    assert np.array_equal(res2.summary["L1_P"].values[both], s["L1_P"].values[both])
+    # a rewritten run file (new mtime) is rescored
+    p = d / "runs" / f"{specs[0].run_id}.nc"
+    st = p.stat()
+    os.utime(p, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))
+    assert agg.aggregate(d, figures=False).collected.n_scored == 1
+
+
+def test_paper_study_holds_every_run_the_figures_draw():
+    ids = {r.run_id for r in load_study(ROOT / "studies" / "paper.yaml").runs()}
+    missing = [n for n in figures.PAPER_RUNS if figures.paper_config(n).run_id not in ids]
+    assert not missing
+
+
+def test_paper_figures_from_short_runs(tmp_path, monkeypatch):
+    """Figs. 1, 4, 6 and beyond (a) drawn from short versions of their runs (t_end 0.01)."""
+    from pipeline.solver import run_case
+
+    names = ["fig1_top", "fig1_top_inset", "fig1_bottom", "fig1_bottom_inset", "fig4", "fig4_inset",
+             "fig5", "fig5_inset_no_flux", "fig5_inset_m", "trad_equal_mass", "trad_equal_spacing"]
+    short = {n: dict(figures.PAPER_RUNS[n], t_end=0.01) for n in names}
+    monkeypatch.setattr(figures, "PAPER_RUNS", short)
+    for n in names:
+        cfg = figures.paper_config(n)
+        pio.write_dataset(run_case(cfg, progress=False), tmp_path / "runs" / f"{cfg.run_id}.nc")
+    store = figures.RunStore(tmp_path)
+
+    d1 = figures.fig1(store)
+    main_axes = d1.fig.axes[:6]
+    assert len(main_axes) >= 6
+    for ax in main_axes:
+        lines = ax.get_lines()
+        assert len(lines) >= 2  # particles and the exact solution
+        assert all(len(ln.get_xdata()) > 0 for ln in lines)
+    insets = [a for ax in main_axes for a in ax.child_axes]
+    assert len(insets) == 2 and all(len(a.get_lines()[0].get_xdata()) > 0 for a in insets)
+    assert "L1_P = " in d1.caption and "blip_P" in d1.caption
+
+    d4 = figures.fig4(store)
+    assert len([a for ax in d4.fig.axes for a in ax.child_axes]) == 4
+    d6 = figures.fig6(store)
+    ys = [ln.get_ydata() for ax in d6.fig.axes for ln in ax.get_lines()]
+    assert len(ys) == 6 and all(len(y) > 1 for y in ys)
+    # momentum is conserved to round-off (spec §2): the plotted relative variation shows it
+    assert max(float(np.max(np.abs(y))) for y in ys[0::2]) < 1e-12
+    db = figures.beyond_momentum(store)
+    assert "REFUTED" in db.caption or "CONFIRMED" in db.caption
+
+    drawn, skipped = figures.draw_paper_figures(tmp_path, tmp_path / "out", None, only=["fig1", "fig2"])
+    assert set(drawn) == {"fig1"} and len(skipped) == 1 and "fig2_top" in skipped[0]
+    assert (tmp_path / "out" / "fig1.png").is_file() and (tmp_path / "out" / "fig1.pdf").is_file()
+    readme = (tmp_path / "out" / "README.md").read_text()
+    assert "**Fig. 1**" in readme and "Not drawn" in readme
+
+
+def test_cli_aggregate_rejects_bad_input(tmp_path, cli_env):
+    def run(*args):
+        return subprocess.run([sys.executable, "-m", "pipeline", "aggregate", *args], capture_output=True,
+                              text=True, env=cli_env, cwd=tmp_path, timeout=120)
+
+    r = run(str(tmp_path / "nope"))
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "no such study directory" in r.stderr
+    (tmp_path / "runs").mkdir()
+    r = run(str(tmp_path))
+    assert r.returncode == 2 and "no study.yaml" in r.stderr and "Traceback" not in r.stderr
+    r = run(str(tmp_path), "--workers", "-1")
+    assert r.returncode == 2 and "--workers" in r.stderr
+    assert not (tmp_path / "summary.nc").exists()
+
+
+@pytest.mark.slow
+def test_aggregate_on_a_dask_cluster_gives_the_same_summary(tmp_path):
+    from pipeline.study import connect
+
+    d, _ = _make_study_dir(tmp_path, SMALL_STUDY, slice(0, 3))
+    local = agg.aggregate(d, figures=False).summary
+    for f in (d / "metrics").glob("*.json"):
+        f.unlink()
+    client, cluster = connect(workers=2, warmup=False)
+    try:
+        res = agg.aggregate(d, client=client, figures=False)
+    finally:
+        client.close()
+        cluster.close()
+    assert res.collected.n_scored == 3
+    for k in metrics.SCORES:
+        assert np.array_equal(res.summary[k].values, local[k].values, equal_nan=True), k
