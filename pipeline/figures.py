@@ -140,8 +140,7 @@ def heatmap(summary: xr.Dataset, metric: str, case: str, y_axis: str | None) -> 
     nrow = math.ceil(len(panels) / ncol)
     fig = Figure(figsize=(3.2 * ncol + 1.0, 2.8 * nrow + 0.6), layout="constrained")
     axs = np.atleast_1d(fig.subplots(nrow, ncol, squeeze=False)).ravel()
-    cmap = matplotlib.colormaps["viridis"].copy()
-    cmap.set_bad("0.85")
+    cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.85")
     xv = list(red[x_axis].values) if x_axis else [None]
     yv = list(red[y_axis].values) if y_axis else [None]
     mesh = None
@@ -156,8 +155,8 @@ def heatmap(summary: xr.Dataset, metric: str, case: str, y_axis: str | None) -> 
                 if np.isfinite(val):
                     ax.text(i, j, f"{val:.2g}", ha="center", va="center", fontsize=7,
                             color="w" if norm(val) < 0.5 else "k")
-        ax.set_xticks(range(len(xv)), [f"{v:g}" for v in xv] if x_axis else [""])
-        ax.set_yticks(range(len(yv)), [f"{v:g}" for v in yv] if y_axis else [""])
+        _ticks(ax.set_xticks, xv if x_axis else None)
+        _ticks(ax.set_yticks, yv if y_axis else None)
         ax.set_xlabel(x_axis or "")
         ax.set_ylabel(y_axis or "")
         ax.set_title(" / ".join(str(v) for v in (s, lay) if v is not None), fontsize=9)
@@ -166,6 +165,16 @@ def heatmap(summary: xr.Dataset, metric: str, case: str, y_axis: str | None) -> 
     fig.colorbar(mesh, ax=axs[: len(panels)].tolist(), label=metric)
     fig.suptitle(f"{case}: {metric} (minimum over the other axes; grey: no completed run)", fontsize=10)
     return fig
+
+
+def _ticks(setter, values, most: int = 15) -> None:
+    """Category ticks labelled with their values, at most ``most`` of them (a long axis is thinned)."""
+    if values is None:
+        setter([0], [""])
+        return
+    step = max(1, math.ceil(len(values) / most))
+    idx = list(range(0, len(values), step))
+    setter(idx, [f"{values[i]:g}" for i in idx])
 
 
 def heatmap_L1_P(summary: xr.Dataset, case: str, y_axis: str | None, rows=None) -> Figure | None:

@@ -699,7 +699,11 @@ class WarmupPlugin(_WorkerPluginBase):  # type: ignore[misc,valid-type]
 
 
 def _warmup() -> None:
+    """Once per process: a plugin registered again (a second sweep on a cluster whose workers
+    already have it from their start-up) finds the kernels compiled and does nothing."""
     global _WARMUPS
+    if _WARMUPS:
+        return
     from .solver import warmup
 
     warmup()

@@ -1,6 +1,6 @@
 """Aggregation: the Summary dataset's cells, the per-run cache, report and figures.
 
-Small real studies (test1 to t = 0.01, a few hundred particles) are run in this process with
+Small real studies (t = 0.01, a few hundred particles) are run in this process with
 the real solver and scored against the real exact solution; only the Dask test is slow.
 """
 
@@ -114,9 +114,11 @@ def _make_study_dir(tmp_path: Path, text: str, run: slice) -> tuple[Path, list]:
     return d, specs
 
 
+# the shock tube: its contact carries the star pressure from t = 0, so the blip is defined at
+# once (in test1 the shock reaches the interface only at t ~ 0.1)
 SMALL_STUDY = """
 name: small
-case: test1
+case: test2
 t_end: 0.01
 fixed:
   layout: equal-spacing
@@ -136,15 +138,26 @@ def test_aggregate_a_small_real_study_and_rescore_only_new_runs(tmp_path):
     s = res.summary
     assert res.collected.n_scored == 2 and res.collected.n_cached == 0
     assert list(s.dims) == ["case", "scheme", "alpha_p"]
+    # each run's status in its cell is the run file's: the m-scheme with equal spacing and no mass
+    # flux fails on the shock tube (a particle overtakes its neighbour, as the paper reports for
+    # unequal masses without the mass flux); its reason is kept and reported
+    file_status = {r.run_id: pio.open_run(d / "runs" / f"{r.run_id}.nc").attrs for r in specs[:2]}
+    for r in specs[:2]:
+        cell = s.sel(case=r.coords["case"], scheme=r.coords["scheme"], alpha_p=r.coords["alpha_p"])
+        assert cell["status"].item() == file_status[r.run_id]["status"]
+        assert cell["failure"].item() == file_status[r.run_id]["failure"]
+    n_ok = sum(a["status"] == "ok" for a in file_status.values())
+    assert n_ok >= 1
+    assert int((s["status"] == "ok").sum()) == n_ok and int((s["status"] == "missing").sum()) == 2
     ok = s.where(s["status"] == "ok")
-    assert int((s["status"] == "ok").sum()) == 2 and int((s["status"] == "missing").sum()) == 2
-    # physics of the two completed runs: a pressure error of a shock smeared over a few smoothing
-    # lengths (h = 0.003; impact pressure ~0.6 in test1) is far below 0.05 and not zero; momentum
+    assert np.isnan(s["L1_P"].where(s["status"] != "ok")).all()  # failed and missing: NaN, not 0
+    # physics of the completed runs: the pressure error of waves smeared over a few smoothing
+    # lengths (h = 0.003, pressure jump 0.9, on [0, 1]) is far below 0.05 and not zero; momentum
     # is conserved to round-off by every scheme (spec §2), here within 1e-12 relative
     l1 = ok["L1_P"].values[np.isfinite(ok["L1_P"].values)]
-    assert l1.size == 2 and np.all((l1 > 0) & (l1 < 0.05))
+    assert l1.size == n_ok and np.all((l1 > 0) & (l1 < 0.05))
     md = ok["momentum_drift"].values[np.isfinite(ok["momentum_drift"].values)]
-    assert md.size == 2 and np.all(md < 1e-12)
+    assert md.size == n_ok and np.all(md < 1e-12)
     for name in ("summary.nc", "summary.csv", "report.md"):
         assert (d / name).is_file()
     csv_lines = (d / "summary.csv").read_text().splitlines()
@@ -155,20 +168,25 @@ def test_aggregate_a_small_real_study_and_rescore_only_new_runs(tmp_path):
                     "## `blip_P` against `alpha_p`", "## Conservation drift per scheme and integrator",
                     "## Failures", "## Missing runs (1)"):
         assert heading in report
+    for a in file_status.values():
+        if a["status"] == "failed":
+            assert a["failure"] in report
     assert len(list((d / "metrics").glob("*.json"))) == 2
 
     # figures: files exist, PNG and PDF, and the plotted arrays are not empty
-    for stem in ("L1_P_test1", "blip_P_test1", "drift", "failures"):
+    for stem in ("L1_P_test2", "blip_P_test2", "drift", "failures"):
         for ext in ("png", "pdf"):
             assert (d / "figures" / f"{stem}.{ext}").stat().st_size > 1000
     figs = figures.study_figures(s, res.rows)
-    heat = figs["L1_P_test1"]
-    meshes = [c for ax in heat.axes for c in ax.collections]
+    heat = figs["L1_P_test2"]
+    meshes = [c for ax in heat.axes if ax.get_label() != "<colorbar>" for c in ax.collections]
     assert meshes and all(np.ma.count(c.get_array()) > 0 for c in meshes[:1])
     values = np.concatenate([np.ma.compressed(c.get_array()) for c in meshes])
-    assert np.allclose(np.sort(values), np.sort(l1))  # the heat map shows exactly the two L1_P values
+    assert np.allclose(np.sort(values), np.sort(l1))  # the heat map shows exactly the completed runs' L1_P
     drift_pts = [ln.get_ydata() for ax in figs["drift"].axes for ln in ax.get_lines()]
-    assert sum(len(y) for y in drift_pts) == 4  # 2 runs x (momentum, energy)
+    assert sum(len(y) for y in drift_pts) == 2 * n_ok  # completed runs x (momentum, energy)
+    fail_map = figs["failures"].axes[0].collections[0].get_array()
+    assert np.ma.count(fail_map) > 0 and int(np.sum(np.asarray(fail_map) == 2)) == 2 - n_ok  # red cells
 
     # one more run: only it is scored, the others come from the cache, values unchanged
     from pipeline.solver import run_case
@@ -176,7 +194,7 @@ def test_aggregate_a_small_real_study_and_rescore_only_new_runs(tmp_path):
     pio.write_dataset(run_case(r.config, progress=False), d / "runs" / f"{r.run_id}.nc")
     res2 = agg.aggregate(d, figures=False)
     assert res2.collected.n_scored == 1 and res2.collected.n_cached == 2
-    assert int((res2.summary["status"] == "ok").sum()) == 3
+    assert int((res2.summary["status"] == "missing").sum()) == 1  # the excluded cell only
     both = np.isfinite(s["L1_P"].values)
     assert np.array_equal(res2.summary["L1_P"].values[both], s["L1_P"].values[both])
     # a rewritten run file (new mtime) is rescored
@@ -198,7 +216,7 @@ def test_paper_figures_from_short_runs(tmp_path, monkeypatch):
 
     names = ["fig1_top", "fig1_top_inset", "fig1_bottom", "fig1_bottom_inset", "fig4", "fig4_inset",
              "fig5", "fig5_inset_no_flux", "fig5_inset_m", "trad_equal_mass", "trad_equal_spacing"]
-    short = {n: dict(figures.PAPER_RUNS[n], t_end=0.01) for n in names}
+    short = {n: dict(opts, t_end=0.01) for n, opts in figures.PAPER_RUNS.items()}
     monkeypatch.setattr(figures, "PAPER_RUNS", short)
     for n in names:
         cfg = figures.paper_config(n)
@@ -222,7 +240,9 @@ def test_paper_figures_from_short_runs(tmp_path, monkeypatch):
     ys = [ln.get_ydata() for ax in d6.fig.axes for ln in ax.get_lines()]
     assert len(ys) == 6 and all(len(y) > 1 for y in ys)
     # momentum is conserved to round-off (spec §2): the plotted relative variation shows it
-    assert max(float(np.max(np.abs(y))) for y in ys[0::2]) < 1e-12
+    momentum_lines = d6.fig.axes[0].get_lines()
+    assert len(momentum_lines) == 3
+    assert max(float(np.max(np.abs(ln.get_ydata()))) for ln in momentum_lines) < 1e-12
     db = figures.beyond_momentum(store)
     assert "REFUTED" in db.caption or "CONFIRMED" in db.caption
 

@@ -115,7 +115,13 @@ def test_momentum_conserved_over_a_multi_material_run(scheme):
     dt = config.numerics.dt
     assert t[0] == 0.0 and math.isclose(t[-1], config.t_end, rel_tol=1e-12)
     assert np.max(np.diff(t)) <= 10 * dt * (1 + 1e-9), "diagnostics at least every 10 steps"
-    assert math.isclose(J[0], math.fsum(m * snapshot(ds, 0, "v")), rel_tol=1e-14, abs_tol=1e-15)
+    # the diagnostics are the totals of the state at those times (first and last snapshot)
+    for k, i in ((0, 0), (-1, -1)):
+        v, e = snapshot(ds, k, "v"), snapshot(ds, k, "e")
+        assert math.isclose(J[i], math.fsum(m * v), rel_tol=1e-13, abs_tol=1e-15)
+        E = ds["total_energy"].values[i]
+        assert math.isclose(E, total_energy(m, v, e), rel_tol=1e-13)
+        assert math.isclose(E, ds["kinetic_energy"].values[i] + ds["internal_energy"].values[i], rel_tol=1e-13)
     scale = max(math.fsum(m * np.abs(snapshot(ds, k, "v"))) for k in range(ds.sizes["time"]))
     if "abs_momentum" in ds:
         scale = max(scale, float(np.max(ds["abs_momentum"].values)))
@@ -144,30 +150,52 @@ def _sound_wave(config, amplitude=0.01, wavelength=0.25):
                        h=config.numerics.eta * np.asarray(p.m) / rho)
 
 
+DTS = [4e-4, 2e-4, 1e-4]
+
+
+def _sound_wave_drifts(scheme, integrator, dissipation):
+    from pipeline.solver import run_case
+
+    case = uniform_gas_case(length=1.0, spacing=0.01, rho=1.0, P=1.0, t_end=0.1)
+    drifts, series = [], []
+    for dt0 in DTS:
+        config = run_config(case, scheme=scheme, layout="equal-spacing", integrator=integrator,
+                            dt0=dt0, snapshots=2, diag_every=5, **dissipation)
+        ds = run_case(config, particles=_sound_wave(config), progress=False)
+        assert ds.attrs["status"] == "ok", ds.attrs.get("failure")
+        drifts.append(energy_drift(ds))
+        series.append(np.asarray(ds["total_energy"].values))
+    slope = np.polyfit(np.log(DTS), np.log(drifts), 1)[0]
+    return drifts, slope, series
+
+
+@pytest.mark.parametrize("dissipation", [NO_DISSIPATION, ALL_DISSIPATION], ids=["bare", "dissipative"])
 @pytest.mark.parametrize("scheme", SCHEMES)
-def test_kdk_energy_drift_falls_as_dt_squared(scheme):
-    """Smooth problem (sound wave, no dissipation, free ends 0.5 from the wave's centre):
+def test_kdk_energy_drift_falls_as_dt_squared(scheme, dissipation):
+    """Smooth problem (sound wave of amplitude 1e-2, free ends 0.5 from the wave's centre):
     energy drift over t = 0.1 at dt = 4e-4, 2e-4, 1e-4; log-log slope 2 +- 0.25.
 
     Tolerance: a second-order method in its asymptotic range gives slope 2 up to O(dt omega)
     with omega ~ c/h ~ 100, i.e. a few percent at the largest dt; a first-order integrator
-    (the printed scheme) gives 1. The drift must also stand far above the round-off floor
-    (~ sqrt(steps) eps ~ 1e-14), or the slope would measure noise.
+    (the printed scheme, below) gives 1. The drift must also stand far above the round-off
+    floor (~ sqrt(steps) eps ~ 1e-14), or the slope would measure noise. With dissipation on,
+    the viscosity switch (approaching pairs only) makes the rates only Lipschitz at w_ij = 0;
+    each switching event costs O(dt^2) locally, a fixed number of events, so still O(dt^2).
     """
-    from pipeline.solver import run_case
-
-    case = uniform_gas_case(length=1.0, spacing=0.01, rho=1.0, P=1.0, t_end=0.1)
-    drifts = []
-    dts = [4e-4, 2e-4, 1e-4]
-    for dt0 in dts:
-        config = run_config(case, scheme=scheme, layout="equal-spacing", integrator="kdk",
-                            dt0=dt0, snapshots=2, diag_every=5, **NO_DISSIPATION)
-        ds = run_case(config, particles=_sound_wave(config), progress=False)
-        assert ds.attrs["status"] == "ok", ds.attrs.get("failure")
-        drifts.append(energy_drift(ds))
-    slope = np.polyfit(np.log(dts), np.log(drifts), 1)[0]
+    drifts, slope, _ = _sound_wave_drifts(scheme, "kdk", dissipation)
     assert drifts[-1] > 1e-11, f"drift {drifts} at the round-off floor: the test measures nothing"
-    assert 1.75 < slope < 2.25, f"energy drift {drifts} at dt {dts}: slope {slope:.3f}, expected 2"
+    assert 1.75 < slope < 2.25, f"energy drift {drifts} at dt {DTS}: slope {slope:.3f}, expected 2"
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_paper_integrator_energy_grows_linearly_in_dt(scheme):
+    """The printed scheme (eqs. 28-31) raises E by dt^2/2 sum m a^2 > 0 every step (see the
+    one-step test below), so E(t) increases monotonically and E(T) - E(0) = dt/2 int sum m a^2
+    is first order: slope 1 +- 0.2 (the paper's §3.3 attributes its 1e-7 energy error to this)."""
+    drifts, slope, series = _sound_wave_drifts(scheme, "paper", ALL_DISSIPATION)
+    assert 0.8 < slope < 1.2, f"energy drift {drifts} at dt {DTS}: slope {slope:.3f}, expected 1"
+    for E in series:
+        assert np.all(np.diff(E) >= -1e-14 * np.abs(E).max()), "E must increase monotonically"
 
 
 @pytest.mark.parametrize("case,layout", [("test1", "equal-spacing"), ("test2", "equal-mass"),

@@ -1,3 +1,32 @@
-"""Exact solutions (placeholder while being written)."""
-from .material import ExactError, State
-from .riemann import RiemannSolution, riemann
+"""Exact solutions of every case: a two-material Riemann solver for any EOS of the project and
+wave-interaction tracking for layered data with free ends (spec §7; docs/exact.md).
+
+Public API (the aggregation, sweep and figures code against exactly this):
+
+- :func:`solve_case` ``(case, t) -> ExactSolution`` (cached per case definition and ``t``)
+- :class:`ExactSolution`: ``.t``, ``.case``, ``.sample(x)``, ``.domain``,
+  ``.interface_position(x0)``, ``.waves``, ``.events``, ``.to_dataset(points=5601)``
+- :func:`valid_until` ``(case) -> float`` (``math.inf`` if no interaction without a closed form)
+- :class:`ExactError` (a :class:`pipeline.config.ConfigError`: one-line message)
+- :func:`riemann` ``(left_state, right_state, left_material, right_material) -> RiemannSolution``
+"""
+
+from .material import ExactError, MaterialEOS, State
+from .riemann import RiemannSolution, Wave, riemann, solve_states
+from .waves import ExactSolution, Tracker, clear_caches, events, solve_case, valid_until
+
+__all__ = [
+    "ExactError",
+    "ExactSolution",
+    "MaterialEOS",
+    "RiemannSolution",
+    "State",
+    "Tracker",
+    "Wave",
+    "clear_caches",
+    "events",
+    "riemann",
+    "solve_case",
+    "solve_states",
+    "valid_until",
+]

@@ -205,6 +205,7 @@ class _Isentrope:
         self.st = st
         self._sol = None
         self._reach = st.p
+        self._floor = -math.inf  # where an integration broke down (c^2 -> 0 or rho -> 0)
         c = math.sqrt(mat.c2(st.rho, st.e))
         self._atol = np.array([1e-15 * st.rho, 1e-15 * c])
 
@@ -218,20 +219,26 @@ class _Isentrope:
         try:
             sol = solve_ivp(self._rhs, (self.st.p, p_end), [self.st.rho, 0.0], method="DOP853",
                             rtol=_RTOL_ODE, atol=self._atol, dense_output=True)
-        except _Cavitation:
+        except _Cavitation as cav:  # raised by the right-hand side at an inadmissible state
+            self._floor = max(self._floor, float(cav.args[0]))
             raise
-        if sol.status != 0:
-            raise _Cavitation(p_end)
+        if sol.status != 0:  # e.g. the step collapses where c^2 -> 0 (a spinodal)
+            self._floor = max(self._floor, float(sol.t[-1]))
+            raise _Cavitation(float(sol.t[-1]))
         return sol
 
     def at(self, p: float) -> tuple[float, float]:
         if p >= self.st.p:
             return self.st.rho, 0.0
+        if p <= self._floor:
+            raise _Cavitation(self._floor)
         if self._sol is None or p < self._reach:
             target = p - 0.25 * (self.st.p - p)
             try:
                 sol = self._solve(target)
             except _Cavitation:
+                if p <= self._floor:
+                    raise
                 sol = self._solve(p)
                 target = p
             self._sol, self._reach = sol, target
@@ -282,7 +289,7 @@ class WaveCurve:
 
     def __init__(self, mat: MaterialEOS, st: State, sign: int, method: str = "auto") -> None:
         if method not in METHODS:
-            raise ValueError(f"method: got {method!r}; allowed: {', '.join(METHODS)}")
+            raise ExactError(f"method: got {method!r}; allowed: {', '.join(METHODS)}")
         self.mat = mat
         self.st = st
         self.sign = int(sign)
@@ -290,7 +297,9 @@ class WaveCurve:
         if not (math.isfinite(c2) and c2 > 0.0):
             raise ExactError(f"state {describe(st, (mat.name,))}: sound speed squared {c2:.6g} is not positive")
         self.c = math.sqrt(c2)
-        if method == "generic" or mat.eos == "polynomial":
+        if mat.eos == "polynomial" or (method == "generic" and mat.eos != "barotropic"):
+            # (barotropic keeps its closed form: e does not enter P, so the ODE's e(rho, p)
+            # from the EOS would not follow the isentrope)
             self.rare = "ode"
         else:
             self.rare = mat.eos  # 'barotropic' or 'ideal': closed forms
@@ -512,16 +521,27 @@ def solve_states(mats: Sequence[MaterialEOS], left: State, right: State, method:
     step = max(pb - pa, max(zl, zr) * abs(du), 1e-300)
     try:
         fa = F(pa) if pa >= floor else math.inf
-        # expand downwards (rarefactions) until F < 0
-        k = 0
-        while fa > 0.0:
-            if k > 80:
-                raise _Cavitation(pa)
-            if pa == floor:
-                raise _Cavitation(pa)
-            pb, pa = pa, max(pa - step * 2.0 ** k, floor)
-            fa = F(pa)
-            k += 1
+        if fa > 0.0:
+            # expand downwards (rarefactions) until F < 0; a trial pressure past cavitation (or
+            # vacuum) is bisected back towards the last admissible one
+            p_good, p_bad, k = pa, None, 0
+            for _ in range(400):
+                trial = max(p_good - step * 2.0 ** k, floor) if p_bad is None else 0.5 * (p_good + p_bad)
+                try:
+                    ft = F(trial)
+                except _Cavitation:
+                    p_bad = trial
+                    if abs(p_good - p_bad) <= 1e-13 * pscale:
+                        raise
+                    continue
+                if ft <= 0.0:
+                    pa, fa, pb = trial, ft, p_good
+                    break
+                if trial == floor:
+                    raise _Cavitation(trial)
+                p_good, k = trial, k + 1
+            else:
+                raise _Cavitation(p_good)
         fb = F(pb)
         k = 0
         while fb < 0.0:
@@ -568,7 +588,8 @@ def riemann(left_state, right_state, left_material: Material, right_material: Ma
     ``left_state`` / ``right_state``: ``(rho, v, P)``, ``(rho, v, P, e)``, a dict with keys
     ``rho, v`` and ``P`` and/or ``e``, or a :class:`State`. ``left_material`` /
     ``right_material``: :class:`pipeline.config.Material`. ``method='generic'`` forces the ODE
-    isentrope for every EOS (to cross-check the closed forms). Material indices in the result
+    isentrope for the EOS whose ``P`` depends on ``e`` (to cross-check the ideal-gas closed
+    forms; barotropic keeps its exact closed form). Material indices in the result
     are 0 (left) and 1 (right). Raises :class:`ExactError` when no solution is bracketed.
     """
     mats = (MaterialEOS(left_material), MaterialEOS(right_material))

@@ -32,7 +32,8 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field, replace
+import threading
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -215,60 +216,61 @@ class Tracker:
         self.finished = False  # no further event at any time
         self._fan_id = 0
         self.history: list[Structure] = []
+        self._lock = threading.RLock()
         self._setup()
 
     # --- helpers ----------------------------------------------------------------------------
     def _state_dict(self, st: State | None):
         return None if st is None else st.as_dict(self.names)
 
+    def _region_dict(self, reg: "Region | None"):
+        """A region for an event record: its state, ``"rarefaction"`` inside a fan, ``None``
+        outside the material (vacuum)."""
+        if reg is None:
+            return None
+        if reg.fan is not None:
+            return "rarefaction"
+        return reg.state.as_dict(self.names)
+
     def _new_fan(self, fan: Fan, x: float, t: float) -> FanRec:
         self._fan_id += 1
         return FanRec(fan, x, t, self._fan_id)
 
-    def _wave_fronts(self, w: Wave, x: float, t: float) -> tuple[list[Front], list[Region]]:
-        """Fronts and inner regions of one wave from ``(x, t)``, ordered left to right."""
+    def _wave_tokens(self, w: Wave, x: float, t: float) -> list:
+        """One wave from ``(x, t)`` as a left-to-right list of fronts and (fan) regions."""
         if w.kind == "none":
-            return [], []
+            return []
         if w.kind == "shock":
-            return [Front("shock", x, t, float(w.speed), w.sign)], []
+            return [Front("shock", x, t, float(w.speed), w.sign)]
         rec = self._new_fan(w.fan, x, t)
         head = Front("head", x, t, w.fan.xi_head, w.sign, rec)
         tail = Front("tail", x, t, w.fan.xi_tail, w.sign, rec)
-        fr = [tail, head] if w.sign > 0 else [head, tail]
-        return fr, [Region(fan=rec)]
+        return [tail, Region(fan=rec), head] if w.sign > 0 else [head, Region(fan=rec), tail]
 
     def _riemann_fronts(self, left: State, right: State, x: float, t: float,
                         origins: tuple[float, ...]):
-        """Solve the Riemann problem at ``(x, t)``: new fronts and the regions between them."""
+        """Solve the Riemann problem at ``(x, t)``: the new fronts (left to right) and the
+        regions between them (one fewer). The outer states ``left``/``right`` are not included."""
         sol = solve_states(self.mats, left, right, self.method)
-        lf, lr = self._wave_fronts(sol.left_wave, x, t)
-        rf, rr = self._wave_fronts(sol.right_wave, x, t)
-        fronts: list[Front] = list(lf)
-        regions: list[Region] = list(lr)
-        if lf:
-            regions.append(Region(sol.star_left))
         passive = sol.star_left.same_as(sol.star_right)
+        contact = []
         if not passive or origins:
-            fronts.append(Front("line" if passive else "contact", x, t, sol.u_star, 0, None, origins))
-            regions.append(Region(sol.star_right if passive is False else sol.star_left))
-        elif not lf and not rf:
-            pass
-        if not fronts or fronts[-1].kind in ("line", "contact"):
-            pass
-        if rf:
-            if not (fronts and fronts[-1].kind in ("line", "contact")) and lf:
-                pass  # star_left region already appended
-            elif not fronts:
-                pass
-            regions_needed = len(fronts) > 0 and regions and len(regions) == len(fronts)
-            if not regions_needed and fronts:
-                regions.append(Region(sol.star_right))
-            fronts.extend(rf)
-            regions.extend(rr)
-        # regions between consecutive fronts: len(fronts) - 1
-        if fronts and len(regions) != len(fronts) - 1:
-            # the last appended region lies to the right of the last front: drop it
-            regions = regions[: len(fronts) - 1]
+            contact = [Front("line" if passive else "contact", x, t, sol.u_star, 0, None, origins)]
+        seq = (self._wave_tokens(sol.left_wave, x, t) + [Region(sol.star_left)] + contact
+               + [Region(sol.star_right)] + self._wave_tokens(sol.right_wave, x, t))
+        # merge neighbouring regions (no front between them: the star states are the same)
+        merged: list = []
+        for item in seq:
+            if isinstance(item, Region) and merged and isinstance(merged[-1], Region):
+                continue
+            merged.append(item)
+        # the outer regions continue the given left/right states
+        while merged and isinstance(merged[0], Region):
+            merged.pop(0)
+        while merged and isinstance(merged[-1], Region):
+            merged.pop()
+        fronts = [m for m in merged if isinstance(m, Front)]
+        regions = [m for m in merged if isinstance(m, Region)]
         return sol, fronts, regions
 
     def _describe_waves(self, sol) -> list[dict[str, Any]]:
@@ -394,6 +396,10 @@ class Tracker:
     # --- advancing --------------------------------------------------------------------------
     def advance(self, t_target: float) -> None:
         """Process every event with time <= ``t_target`` (stops at the first unsolved one)."""
+        with self._lock:
+            self._advance(t_target)
+
+    def _advance(self, t_target: float) -> None:
         while not self.finished and self.failure is None:
             s = self.history[-1]
             t_ev, i = self._next_event(s, s.t_start)
@@ -421,9 +427,9 @@ class Tracker:
         right = regions[hi] if hi < len(regions) else None
 
         def fail(reason: str) -> None:
-            ev = self._event("unsolved", t, x, group, left.state if left is not None and left.fan is None else None,
-                             right.state if right is not None and right.fan is None else None, None,
+            ev = self._event("unsolved", t, x, group, None, None, None,
                              f"{reason} at t = {t:.9g}, x = {x:.9g} ({', '.join(f.label() for f in group)})")
+            ev["left"], ev["right"] = self._region_dict(left), self._region_dict(right)
             ev["reason"] = reason
             self.events.append(ev)
             self.failure = ev
@@ -451,15 +457,12 @@ class Tracker:
         self.events.append(self._event("riemann", t, x, group, left.state, right.state, sol,
                                        f"{what} meet"))
         if not nf:
-            # no wave, no contact: the outer states are the same; merge the regions
+            # no wave and no contact: the outer states are the same; the regions merge
             new_fronts = fronts[:lo] + fronts[hi + 1:]
-            new_regions = regions[:lo] + [left] + regions[hi + 1:]
+            new_regions = regions[:lo] + regions[hi + 1:]
         else:
             new_fronts = fronts[:lo] + nf + fronts[hi + 1:]
-            new_regions = regions[:lo] + [Region(sol.star_left) if False else r for r in []] + regions[:0]
-            mid = nr
-            new_regions = regions[:lo] + mid + regions[hi:]
-            # fix the outer regions: left of nf[0] is `left`, right of nf[-1] is `right`
+            new_regions = regions[:lo] + nr + regions[hi:]
         st = Structure(t, tuple(new_fronts), tuple(new_regions))
         self._check(st)
         self.history.append(st)
@@ -486,14 +489,15 @@ class Tracker:
         kind = {"shock": "crossing", "head": "enter_fan", "tail": "exit_fan"}[wave.kind]
         if wave.kind == "head" or wave.kind == "tail":
             verb = "enters" if wave.kind == "head" else "leaves"
-            text = f"{', '.join(l.label() for l in lines_left + lines_right)} {verb} the {wave.label()[:-5].strip()}"
+            fam = "left-facing" if wave.sign < 0 else "right-facing"
+            text = f"{', '.join(l.label() for l in lines_left + lines_right)} {verb} the {fam} rarefaction"
         else:
             text = f"{wave.label()} crosses {', '.join(l.label() for l in lines_left + lines_right)}"
         self.events.append({
             "time": float(t), "x": float(x), "kind": kind,
             "incoming": [f.describe() for f in lines_left + [wave] + lines_right],
-            "left": self._state_dict(left.state) if left.fan is None else None,
-            "right": self._state_dict(right.state) if right.fan is None else None,
+            "left": self._region_dict(left),
+            "right": self._region_dict(right),
             "description": text,
         })
         st = Structure(t, tuple(fronts), tuple(regions))
@@ -612,6 +616,9 @@ class ExactSolution:
         regions = self._structure.regions
         inside = (xf >= xs[0]) & (xf <= xs[-1])
         idx = np.searchsorted(xs, xf, side="right") - 1
+        # at the right end, the last region of positive width (not a zero-width fan at t = tc)
+        at_end = xf == xs[-1]
+        idx[at_end] = np.searchsorted(xs, xf[at_end], side="left") - 1
         idx = np.clip(idx, 0, len(regions) - 1)
         for i in np.unique(idx[inside]):
             m = inside & (idx == i)
@@ -668,7 +675,8 @@ class ExactSolution:
                 left, right = (ahead, behind) if fan.sign < 0 else (behind, ahead)
                 out.append({"kind": "rarefaction", "family": "left" if fan.sign < 0 else "right",
                             "position": [rec.head(t), rec.tail(t)], "speed": [fan.xi_head, fan.xi_tail],
-                            "head": rec.head(t), "tail": rec.tail(t), "vacuum": fan.vacuum,
+                            "head": rec.head(t), "tail": rec.tail(t), "centre": [rec.xc, rec.tc],
+                            "vacuum": fan.vacuum,
                             "left": left, "right": right})
         return out
 

@@ -30,16 +30,18 @@ def pair_dissipation(alpha_p, alpha_v, beta_v, alpha_e, F, vij, w, rbar, cbar, d
     ``de_i += m_j (t_heat + t_cond)``, ``de_j += m_i (t_heat - t_cond)``.
     ``dP = P_i - P_j``, ``de_ij = e_i - e_j``.
     """
+    inv_rc = 1.0 / (rbar * cbar)  # the one division of the pair
+    inv_r = inv_rc * cbar           # 1 / rbar
     t_rho = 0.0
     if alpha_p != 0.0:
-        t_rho = alpha_p * dP / (rbar * cbar) * F
+        t_rho = alpha_p * dP * inv_rc * F
     q_v = 0.0
     t_heat = 0.0
     if w < 0.0 and alpha_v != 0.0:
         vsig = cbar - 0.5 * beta_v * w
-        q_v = alpha_v * vsig / rbar * F
+        q_v = alpha_v * vsig * inv_r * F
         t_heat = -0.5 * q_v * w * w
     t_cond = 0.0
     if alpha_e != 0.0:
-        t_cond = alpha_e * cbar * de_ij / rbar * F
+        t_cond = alpha_e * cbar * de_ij * inv_r * F
     return t_rho, q_v, t_heat, t_cond

@@ -154,7 +154,7 @@ def compute_rates(scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_
     """
     n = x.shape[0]
     trad = scheme == SCHEME_TRADITIONAL
-    # ---- per particle: checks, h, EOS, weights, self terms ------------------------------
+    # ---- per particle: checks, h, weights, self terms -------------------------------------
     for i in range(n):
         if not (_isfinite(x[i]) and _isfinite(v[i]) and _isfinite(rho[i]) and _isfinite(e[i])):
             return NONFINITE, i, pj, gi, gj, gb
@@ -167,12 +167,6 @@ def compute_rates(scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_
         elif not h[i] > 0.0:
             return H_NONPOSITIVE, i, pj, gi, gj, gb
         inv_h[i] = 1.0 / h[i]
-        k = material[i]
-        P[i] = pressure(mat_kind[k], mat_par[k], rho[i], e[i])
-        c2 = sound_speed2(mat_kind[k], mat_par[k], rho[i], e[i])
-        if not c2 > 0.0:
-            return C2_NONPOSITIVE, i, pj, gi, gj, gb
-        c[i] = math.sqrt(c2)
         d_i, s_i = scheme_weights(scheme, m[i], rho[i])
         dw[i] = d_i
         sw[i] = s_i
@@ -183,12 +177,25 @@ def compute_rates(scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_
         dv[i] = 0.0
         de[i] = 0.0
 
+    # ---- EOS, one material at a time: the parameter row (an array view, whose reference
+    # counting would cost more than the EOS itself) is taken once per material, not per particle
+    for k in range(mat_kind.shape[0]):
+        kind = mat_kind[k]
+        row = mat_par[k]
+        for i in range(n):
+            if material[i] == k:
+                P[i] = pressure(kind, row, rho[i], e[i])
+                c[i] = sound_speed2(kind, row, rho[i], e[i])  # c^2 for now
+    for i in range(n):
+        if not c[i] > 0.0:
+            return C2_NONPOSITIVE, i, pj, gi, gj, gb
+        c[i] = math.sqrt(c[i])
+
     npairs, pj = build_pairs(x, inv_h, q_max, fwd, reach, start, pj)
+    # grow the gradient buffers with the pair list (gb is only used by traditional/hbar)
     if gi.shape[0] < pj.shape[0]:
         gi = np.empty(pj.shape[0])
         gj = np.empty(pj.shape[0])
-        if grad_avg == GRAD_HBAR:
-            gb = np.empty(pj.shape[0])
     hbar_mode = trad and grad_avg == GRAD_HBAR
     if hbar_mode and gb.shape[0] < pj.shape[0]:
         gb = np.empty(pj.shape[0])

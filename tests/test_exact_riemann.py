@@ -1,0 +1,283 @@
+"""The two-material exact Riemann solver (pipeline.exact.riemann), checked against published
+values and against relations evaluated independently in the test (spec §4, §7)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import cumulative_simpson
+
+from pipeline.config import Material, material_table
+from pipeline.exact import ExactError, riemann
+from pipeline.sph import eos
+
+GAMMA_14 = Material("air", "ideal", (("gamma", 1.4),))
+AL = Material("aluminium", "polynomial", (("rho0", 2.785), ("K1", 0.791), ("K2", 1.325), ("K3", 0.8058),
+                                         ("B0", 2.03), ("B1", 2.03)))
+LIGHT = Material("light", "polynomial", (("rho0", 0.696), ("K1", 2.0), ("K2", 3.0), ("K3", 1.6),
+                                         ("B0", 4.0), ("B1", 4.0)))
+OUTER = Material("outer", "barotropic", (("rho0", 1.0), ("Ma", 1.0)))
+
+
+def _row(m: Material):
+    k, par = material_table([m])
+    return int(k[0]), par[0]
+
+
+def c_of(m: Material, rho, e):
+    k, par = _row(m)
+    return np.sqrt(np.array([eos.sound_speed2(k, par, float(r), float(x)) for r, x in zip(np.atleast_1d(rho), np.atleast_1d(e))]))
+
+
+def p_of(m: Material, rho, e):
+    k, par = _row(m)
+    return np.array([eos.pressure(k, par, float(r), float(x)) for r, x in zip(np.atleast_1d(rho), np.atleast_1d(e))])
+
+
+# --------------------------------------------------------------------------------------------
+# Sod (Toro, Riemann Solvers, 3rd ed., Table 4.3, test 1)
+# --------------------------------------------------------------------------------------------
+
+TORO = {"p": 0.30313, "u": 0.92745, "rhoL": 0.42632, "rhoR": 0.26557}
+
+
+@pytest.mark.parametrize("method", ["auto", "generic"])
+def test_sod_star_state_matches_toro(method):
+    sol = riemann((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), GAMMA_14, GAMMA_14, method=method)
+    # Toro prints 5 decimals: half a unit in the last place plus round-off
+    tol = 6e-6
+    assert sol.p_star == pytest.approx(TORO["p"], abs=tol)
+    assert sol.u_star == pytest.approx(TORO["u"], abs=tol)
+    assert sol.rho_star_left == pytest.approx(TORO["rhoL"], abs=tol)
+    assert sol.rho_star_right == pytest.approx(TORO["rhoR"], abs=tol)
+    assert sol.wave_kinds == ("rarefaction", "shock")
+
+
+def test_sod_wave_positions_at_t02():
+    """Head, tail, contact and shock at t = 0.2 from x0 = 0.5, computed here from Toro's star
+    values with the ideal-gas relations (Toro eqs. 4.53-4.55, 4.59), and the sampled profile
+    switching state exactly there."""
+    g, t, x0 = 1.4, 0.2, 0.5
+    cl, cr = math.sqrt(g * 1.0 / 1.0), math.sqrt(g * 0.1 / 0.125)
+    cstar = cl * (TORO["p"] / 1.0) ** ((g - 1) / (2 * g))
+    expect = {
+        "head": x0 - cl * t,
+        "tail": x0 + (TORO["u"] - cstar) * t,
+        "contact": x0 + TORO["u"] * t,
+        "shock": x0 + cr * math.sqrt((g + 1) / (2 * g) * TORO["p"] / 0.1 + (g - 1) / (2 * g)) * t,
+    }
+    sol = riemann((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), GAMMA_14, GAMMA_14)
+    got = {
+        "head": x0 + sol.left_wave.head_speed * t,
+        "tail": x0 + sol.left_wave.tail_speed * t,
+        "contact": x0 + sol.u_star * t,
+        "shock": x0 + sol.right_wave.speed * t,
+    }
+    for k in expect:
+        # Toro's 5-digit star values propagate to ~1e-5 in the positions
+        assert got[k] == pytest.approx(expect[k], abs=3e-5), k
+    # the sampler switches states at those positions
+    d = 1e-6
+    s = sol.sample((np.array([got["head"] - d, got["tail"] + d, got["contact"] - d, got["contact"] + d,
+                              got["shock"] - d, got["shock"] + d]) - x0) / t)
+    assert s["rho"][0] == 1.0 and s["P"][0] == 1.0
+    assert s["rho"][1] == pytest.approx(TORO["rhoL"], abs=6e-6)
+    assert s["rho"][2] == pytest.approx(TORO["rhoL"], abs=6e-6)
+    assert s["rho"][3] == pytest.approx(TORO["rhoR"], abs=6e-6)
+    assert s["rho"][4] == pytest.approx(TORO["rhoR"], abs=6e-6)
+    assert s["rho"][5] == 0.125
+    # energy from the EOS: e = P / ((gamma - 1) rho)
+    np.testing.assert_allclose(s["e"], s["P"] / (0.4 * s["rho"]), rtol=1e-13)
+
+
+def test_generic_isentrope_agrees_with_closed_form():
+    """The ODE isentrope (used for the polynomial EOS) reproduces the ideal-gas closed forms."""
+    a = riemann((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), GAMMA_14, GAMMA_14)
+    b = riemann((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), GAMMA_14, GAMMA_14, method="generic")
+    assert b.p_star == pytest.approx(a.p_star, rel=1e-11)  # ODE rtol 1e-13, root xtol 1e-15
+    assert b.u_star == pytest.approx(a.u_star, rel=1e-11)
+    xi = np.linspace(a.left_wave.head_speed, a.left_wave.tail_speed, 201)[1:-1]
+    sa, sb = a.sample(xi), b.sample(xi)
+    for q in ("rho", "v", "P", "e"):
+        np.testing.assert_allclose(sb[q], sa[q], rtol=1e-9, atol=1e-12)  # spline inversion ~1e-13
+
+
+# --------------------------------------------------------------------------------------------
+# Two ideal gases with different gamma, checked with formulas written out here
+# --------------------------------------------------------------------------------------------
+
+
+def _ideal_shock_u(p, rho, u, pk, g, sign):
+    """Toro eq. 4.6: velocity behind a shock of family sign (+1: right) into (rho, u, pk)."""
+    A, B = 2.0 / ((g + 1.0) * rho), (g - 1.0) / (g + 1.0) * pk
+    return u + sign * (p - pk) * math.sqrt(A / (p + B))
+
+
+def _ideal_rare_u(p, rho, u, pk, g, sign):
+    c = math.sqrt(g * pk / rho)
+    return u + sign * 2.0 * c / (g - 1.0) * ((p / pk) ** ((g - 1.0) / (2.0 * g)) - 1.0)
+
+
+@pytest.mark.parametrize("left,right", [
+    ((1.0, 0.0, 1.0), (0.5, 0.0, 0.2)),   # rarefaction left, shock right, u* > 0
+    ((1.0, 0.0, 0.1), (1.0, 0.0, 1.0)),   # shock left, rarefaction right, u* < 0
+])
+def test_two_gammas(left, right):
+    gl, gr = 1.4, 3.0
+    ml, mr = GAMMA_14, Material("mono", "ideal", (("gamma", gr),))
+    sol = riemann(left, right, ml, mr)
+    p, u = sol.p_star, sol.u_star
+    (rl, ul, pl), (rr, ur, pr) = left, right
+    # each side's wave curve, evaluated here, gives the same u* (to the root tolerance)
+    u_from_l = (_ideal_rare_u if p < pl else _ideal_shock_u)(p, rl, ul, pl, gl, -1)
+    u_from_r = (_ideal_rare_u if p < pr else _ideal_shock_u)(p, rr, ur, pr, gr, +1)
+    assert u_from_l == pytest.approx(u, rel=1e-10, abs=1e-12)
+    assert u_from_r == pytest.approx(u, rel=1e-10, abs=1e-12)
+    # densities: isentrope rho* = rho (p*/p)^(1/g) or the Hugoniot ratio (Toro eq. 4.50)
+    for rho_star, rho, pk, g in ((sol.rho_star_left, rl, pl, gl), (sol.rho_star_right, rr, pr, gr)):
+        if p < pk:
+            expect = rho * (p / pk) ** (1.0 / g)
+        else:
+            q = (g - 1.0) / (g + 1.0)
+            expect = rho * (p / pk + q) / (q * p / pk + 1.0)
+        assert rho_star == pytest.approx(expect, rel=1e-12)
+    # energies from the EOS on each side of the contact: different gamma, different e*
+    assert sol.e_star_left == pytest.approx(p / ((gl - 1.0) * sol.rho_star_left), rel=1e-12)
+    assert sol.e_star_right == pytest.approx(p / ((gr - 1.0) * sol.rho_star_right), rel=1e-12)
+    # the material switches at the contact xi = u*, not at xi = 0
+    eps = 1e-9
+    s = sol.sample(np.array([u - eps, u + eps, 0.5 * u]))
+    assert list(s["material"][:2]) == [0, 1]
+    assert s["material"][2] == (1 if u < 0 else 0)
+    assert s["rho"][0] == pytest.approx(sol.rho_star_left, rel=1e-14)
+    assert s["rho"][1] == pytest.approx(sol.rho_star_right, rel=1e-14)
+
+
+# --------------------------------------------------------------------------------------------
+# Symmetric impact, each EOS
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("mat,state", [
+    (OUTER, (1.0, None, 0.0)),
+    (Material("gas", "ideal", (("gamma", 5.0 / 3.0),)), (1.0, None, 0.3)),
+    (AL, (2.785, None, 0.0)),
+])
+def test_symmetric_impact_contact_at_rest_in_impact_frame(mat, state):
+    rho, _, p = state
+    U = 0.5328 if mat is AL else 1.0
+    sol = riemann((rho, U, p), (rho, 0.0, p), mat, mat)
+    assert sol.wave_kinds == ("shock", "shock")
+    assert sol.u_star == pytest.approx(U / 2.0, rel=1e-12)
+    # mirror images in the frame moving with U/2
+    assert (sol.left_wave.speed - sol.u_star) == pytest.approx(-(sol.right_wave.speed - sol.u_star), rel=1e-12)
+    assert sol.rho_star_left == pytest.approx(sol.rho_star_right, rel=1e-13)
+    assert sol.e_star_left == pytest.approx(sol.e_star_right, rel=1e-12)
+
+
+# --------------------------------------------------------------------------------------------
+# Rankine-Hugoniot and entropy condition of constructed shocks, all EOS kinds
+# --------------------------------------------------------------------------------------------
+
+
+def rh_residuals(mat: Material, a: dict, b: dict, s: float) -> tuple[float, float, float]:
+    """Relative mass, momentum and energy flux jumps across a shock of speed s (shock frame)."""
+    wa, wb = a["v"] - s, b["v"] - s
+    mass = (a["rho"] * wa - b["rho"] * wb) / abs(a["rho"] * wa)
+    mom_a, mom_b = a["rho"] * wa**2 + a["P"], b["rho"] * wb**2 + b["P"]
+    mom = (mom_a - mom_b) / (abs(a["rho"] * wa**2) + abs(a["P"]) + abs(b["P"]))
+    en_a = a["rho"] * wa * (a["e"] + 0.5 * wa**2) + a["P"] * wa
+    en_b = b["rho"] * wb * (b["e"] + 0.5 * wb**2) + b["P"] * wb
+    scale = abs(a["rho"] * wa) * (abs(a["e"]) + abs(b["e"]) + 0.5 * wa**2) + abs(a["P"] * wa) + abs(b["P"] * wb)
+    return mass, mom, (en_a - en_b) / scale
+
+
+@pytest.mark.parametrize("mats,left,right", [
+    ((LIGHT, AL), (0.696, 1.0, 0.0), (2.785, 0.0, 0.0)),
+    ((AL, LIGHT), (2.785, 0.0, 0.0, 0.0), (0.696, -1.0, 0.0, 0.0)),
+    ((OUTER, Material("mid", "barotropic", (("rho0", 0.25), ("Ma", 2.0)))), (1.0, 2.0, 0.0), (0.25, 0.0, 0.0)),
+])
+def test_constructed_shocks_satisfy_rankine_hugoniot(mats, left, right):
+    sol = riemann(left, right, *mats)
+    for w in (sol.waves[0], sol.waves[2]):
+        assert w["kind"] == "shock"
+        mat = mats[0] if w["family"] == "left" else mats[1]
+        for r in rh_residuals(mat, w["left"], w["right"], w["speed"]):
+            assert abs(r) < 1e-10
+        behind = w["right"] if w["family"] == "left" else w["left"]
+        if mat.eos != "barotropic":  # the state behind lies on the EOS surface
+            assert p_of(mat, behind["rho"], behind["e"])[0] == pytest.approx(behind["P"], rel=1e-11, abs=1e-13)
+
+
+# --------------------------------------------------------------------------------------------
+# Rarefactions: self-similarity, the Riemann invariant and the isentrope, each EOS
+# --------------------------------------------------------------------------------------------
+
+
+def cumint(f: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``int_{x[0]}^{x[i]} f dx`` by cumulative Simpson, for monotone ``x`` either way."""
+    if x[-1] > x[0]:
+        return cumulative_simpson(f, x=x, initial=0.0)
+    F = cumulative_simpson(f[::-1], x=x[::-1], initial=0.0)
+    return F[::-1] - F[-1]
+
+
+def check_fan(mat: Material, sample, xi: np.ndarray, sign: int) -> None:
+    """Along a fan sampled at xi (strictly inside): xi = u + sign c; the Riemann invariant
+    u - sign int c/rho drho and the isentrope e - int P/rho^2 drho constant (Simpson in rho)."""
+    s = sample(xi)
+    rho, u, p, e = s["rho"], s["v"], s["P"], s["e"]
+    c = c_of(mat, rho, e)
+    du = abs(u[-1] - u[0])
+    np.testing.assert_allclose(u + sign * c, xi, rtol=0, atol=1e-10 * (abs(xi).max() + du))
+    inv = u - sign * cumint(c / rho, rho)
+    assert np.max(np.abs(inv - inv[0])) <= 1e-8 * du
+    isen = e - cumint(p / rho**2, rho)
+    assert np.max(np.abs(isen - isen[0])) <= 1e-8 * max(abs(e[-1] - e[0]), 1e-300)
+    if mat.eos != "barotropic":
+        np.testing.assert_allclose(p_of(mat, rho, e), p, rtol=1e-11, atol=1e-13)
+
+
+@pytest.mark.parametrize("mats,left,right", [
+    ((GAMMA_14, GAMMA_14), (1.0, 0.0, 1.0), (0.125, 0.0, 0.1)),                       # ideal
+    ((OUTER, OUTER), (1.0, -0.3, 0.0), (1.0, 0.3, 0.0)),                            # barotropic, tension
+    ((AL, LIGHT), (3.6, 0.0, 0.6, None), (0.696, 0.0, 0.0)),                        # polynomial, strong
+    ((LIGHT, AL), (0.696, -0.03, 0.0), (2.785, 0.03, 0.0)),                         # polynomial, both fans (tension)
+])
+def test_rarefaction_invariants(mats, left, right):
+    sol = riemann(left if left[-1] is not None else left[:3], right, *mats)
+    n_fans = 0
+    for w, mat in ((sol.left_wave, mats[0]), (sol.right_wave, mats[1])):
+        if w.kind != "rarefaction":
+            continue
+        n_fans += 1
+        xi = np.linspace(w.head_speed, w.tail_speed, 4001)[1:-1]
+        check_fan(mat, sol.sample, xi, w.sign)
+    assert n_fans >= 1
+
+
+# --------------------------------------------------------------------------------------------
+# Failures are loud, on one line, with the states
+# --------------------------------------------------------------------------------------------
+
+
+def test_vacuum_is_an_error_naming_the_states():
+    with pytest.raises(ExactError) as err:
+        riemann((1.0, -10.0, 1.0), (1.0, 10.0, 1.0), GAMMA_14, GAMMA_14)
+    msg = str(err.value)
+    assert "\n" not in msg and "vacuum" in msg
+    assert "air(rho=1, v=-10" in msg and "air(rho=1, v=10" in msg
+
+
+def test_cavitation_is_an_error():
+    """Aluminium pulled apart faster than its isentrope allows reaches rho = 0 at finite P."""
+    with pytest.raises(ExactError) as err:
+        riemann((2.785, -5.0, 0.0), (2.785, 5.0, 0.0), AL, AL)
+    assert "cavitat" in str(err.value) and "\n" not in str(err.value)
+
+
+def test_inconsistent_state_is_an_error():
+    with pytest.raises(ExactError):
+        riemann((1.0, 0.0, 0.5), (1.0, 0.0, 0.0), OUTER, OUTER)  # barotropic P must be (rho-rho0)/Ma^2
