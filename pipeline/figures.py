@@ -530,10 +530,26 @@ def _profile_row(axs, store: RunStore, name: str, quantities: Sequence[str], tit
     axs[0].set_title(f"{title}, t = {t:.2f}{status}", fontsize=9, loc="left")
 
 
-def _inset(ax, store: RunStore, name: str, q: str, centre: float, half: float, where=(0.52, 0.08, 0.44, 0.44),
+#: inset positions (axes fractions) in the headroom :func:`_headroom` makes above the data
+INSET_ONE = (0.36, 0.6, 0.61, 0.37)
+INSET_LEFT = (0.06, 0.6, 0.42, 0.37)
+INSET_RIGHT = (0.56, 0.6, 0.42, 0.37)
+
+
+def _headroom(ax, frac: float = 1.0) -> None:
+    """Extend the y range upwards so that insets sit above the data, never over it."""
+    if getattr(ax, "_pipeline_headroom", False):
+        return
+    y0, y1 = ax.get_ylim()
+    ax.set_ylim(y0, y1 + frac * (y1 - y0))
+    ax._pipeline_headroom = True
+
+
+def _inset(ax, store: RunStore, name: str, q: str, centre: float, half: float, where=INSET_ONE,
            label: str = "", color: str = "C3"):
     ds = store.run(name)
     ex = store.exact(name)
+    _headroom(ax)
     ins = ax.inset_axes(list(where))
     lim = (centre - half, centre + half)
     _particles(ins, ds, q, xlim=lim, color=color, ms=2.0)
@@ -541,7 +557,8 @@ def _inset(ax, store: RunStore, name: str, q: str, centre: float, half: float, w
     ins.set_xlim(*lim)
     ins.tick_params(labelsize=6)
     if label:
-        ins.set_title(label, fontsize=6)
+        ins.text(0.03, 0.95, label, transform=ins.transAxes, fontsize=6, va="top", ha="left",
+                 bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1.0))
     return ins
 
 
@@ -591,8 +608,8 @@ def fig1(store: RunStore) -> Drawn:
     store.require("fig1_top", "fig1_top_inset", "fig1_bottom", "fig1_bottom_inset")
     fig = _profile_fig(store, [("fig1_top", "m-scheme, equal mass, alpha_p 0.3"),
                                ("fig1_bottom", "m-scheme, equal spacing, alpha_p 0.3")], ("rho", "P", "v"),
-                       {"fig1_top": [("fig1_top_inset", "alpha_p = 0", (0.08, 0.5, 0.4, 0.42))],
-                        "fig1_bottom": [("fig1_bottom_inset", "alpha_p = 0", (0.08, 0.5, 0.4, 0.42))]})
+                       {"fig1_top": [("fig1_top_inset", "alpha_p = 0, near the interface", INSET_ONE)],
+                        "fig1_bottom": [("fig1_bottom_inset", "alpha_p = 0, near the interface", INSET_ONE)]})
     s = {k: store.scores(k) for k in ("fig1_top", "fig1_top_inset", "fig1_bottom", "fig1_bottom_inset")}
     cap = (
         "**Fig. 1** — test1 (isothermal impact into three layers), t = 0.4, m-scheme, alpha_p = 0.3; "
@@ -632,7 +649,7 @@ def fig3(store: RunStore) -> Drawn:
     store.require("fig3_top", "fig3_top_inset", "fig3_bottom")
     fig = _profile_fig(store, [("fig3_top", "m-scheme, equal mass, Ma_middle 0.5"),
                                ("fig3_bottom", "n-scheme, equal spacing, Ma_middle 0.5")], ("rho", "P", "v"),
-                       {"fig3_top": [("fig3_top_inset", "alpha_p = 0", (0.08, 0.5, 0.4, 0.42))]})
+                       {"fig3_top": [("fig3_top_inset", "alpha_p = 0, near the interface", INSET_ONE)]})
     s = {k: store.scores(k) for k in ("fig3_top", "fig3_top_inset", "fig3_bottom")}
     cap = (
         "**Fig. 3** — test1 with the middle layer's Ma = 0.5 (its sound speed twice the outer one, spec §4), "
@@ -654,8 +671,7 @@ def fig3(store: RunStore) -> Drawn:
 def _contact_inset(axs, store: RunStore, name: str, quantities, half: float = 0.12, label: str = "") -> None:
     xc = _interface_at(store, name)
     for ax, q in zip(axs, quantities):
-        _inset(ax, store, name, q, xc, half, where=(0.55, 0.5, 0.42, 0.44) if q in ("rho", "P") else (0.06, 0.08, 0.42, 0.44),
-               label=label)
+        _inset(ax, store, name, q, xc, half, where=INSET_ONE, label=label)
 
 
 def fig4(store: RunStore) -> Drawn:
@@ -687,8 +703,8 @@ def fig5(store: RunStore) -> Drawn:
     axs = fig.subplots(2, 2).ravel()
     _profile_row(axs, store, "fig5", q, "n-scheme, equal spacing, alpha_p 0.3, alpha_e 4")
     xc = _interface_at(store, "fig5")
-    _inset(axs[1], store, "fig5_inset_no_flux", "P", xc, 0.1, where=(0.06, 0.08, 0.4, 0.38), label="alpha_p = 0")
-    _inset(axs[1], store, "fig5_inset_m", "P", xc, 0.1, where=(0.57, 0.55, 0.4, 0.38), label="m-scheme, equal mass",
+    _inset(axs[1], store, "fig5_inset_no_flux", "P", xc, 0.1, where=INSET_LEFT, label="alpha_p = 0")
+    _inset(axs[1], store, "fig5_inset_m", "P", xc, 0.1, where=INSET_RIGHT, label="m-scheme, equal mass",
            color="C2")
     s = {k: store.scores(k) for k in ("fig5", "fig5_inset_no_flux", "fig5_inset_m")}
     ex_note = ("the exact solution is the general-EOS Riemann solution with wave tracking (spec §7)"
@@ -722,9 +738,10 @@ def _series(ds: xr.Dataset, kind: str, relative_to: str = "initial") -> tuple[np
 def fig6(store: RunStore) -> Drawn:
     """Conservation of momentum and energy in test3: relative variation against time."""
     store.require("fig5")
-    names = [n for n in ("fig5", "fig5_inset_no_flux", "fig5_inset_m") if store.has(n)]
+    names = [n for n in ("fig5", "fig5_inset_no_flux", "fig5_inset_m", "kdk_fig5") if store.has(n)]
     labels = {"fig5": "n, equal spacing, alpha_p 0.3", "fig5_inset_no_flux": "n, equal spacing, alpha_p 0",
-              "fig5_inset_m": "m, equal mass, alpha_p 0.3"}
+              "fig5_inset_m": "m, equal mass, alpha_p 0.3",
+              "kdk_fig5": "n, equal spacing, alpha_p 0.3, integrator kdk (comparison)"}
     fig = Figure(figsize=(7, 5.4), layout="constrained")
     axs = fig.subplots(2, 1, sharex=True)
     nums: dict[str, float] = {}
@@ -732,37 +749,55 @@ def fig6(store: RunStore) -> Drawn:
         ds = store.run(name)
         for ax, kind in ((axs[0], "momentum"), (axs[1], "total_energy")):
             t, r = _series(ds, kind)
-            ax.plot(t, r, "-", lw=1, color=f"C{k}", label=labels[name])
+            ax.plot(t, r, "--" if name.startswith("kdk") else "-", lw=1, color=f"C{k}", label=labels[name])
             nums[f"{name}.{kind}_rel_max"] = float(np.max(np.abs(r)))
     axs[0].set_ylabel(r"$(J - J_0)/J_0$")
     axs[1].set_ylabel(r"$(E - E_0)/E_0$")
     axs[1].set_xlabel("t (us)")
-    axs[0].legend(fontsize=7)
-    axs[0].set_title(f"test3, integrator `{PAPER_INTEGRATOR}`", fontsize=9)
+    axs[1].legend(fontsize=7)
+    axs[0].set_title(f"test3, integrator `{PAPER_INTEGRATOR}` (dashed: kdk)", fontsize=9)
     for ax in axs:
         ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
     m, e = nums.get("fig5.momentum_rel_max", math.nan), nums.get("fig5.total_energy_rel_max", math.nan)
+    ek = nums.get("kdk_fig5.total_energy_rel_max", math.nan)
+    paper_runs = [n for n in names if not n.startswith("kdk")]
     cap = (
         "**Fig. 6** — conservation in test3 (the Fig. 5 runs): relative variation of the total momentum "
         "J = sum m v (top) and total energy E = sum m (v^2/2 + e) (bottom) against time, integrator "
-        f"`{PAPER_INTEGRATOR}` (eqs. 28-31 as printed).\n\n"
+        f"`{PAPER_INTEGRATOR}` (eqs. 28-31 as printed); dashed, for comparison, the Fig. 5 run with `kdk`.\n\n"
         "*Paper:* momentum and energy conserved to 1e-7; energy less accurately because its time integration is "
         "first order.\n\n"
         f"*This reproduction:* Fig. 5 run: max |J - J0|/J0 = {_g(m)}, max |E - E0|/E0 = {_g(e)}"
         + "".join(f"; {labels[n]}: {_g(nums[f'{n}.momentum_rel_max'])} and {_g(nums[f'{n}.total_energy_rel_max'])}"
-                  for n in names[1:])
-        + ". " + _conservation_verdict(m, e)
+                  for n in paper_runs[1:])
+        + ". " + _conservation_verdict(m, e, ek, _half_dt_ratio(store, "fig5", "paper_fig5_half_dt"))
     )
     return Drawn(fig, cap, nums)
 
 
-def _conservation_verdict(m: float, e: float) -> str:
+def _half_dt_ratio(store: RunStore, base: str, half: str) -> float:
+    """Energy drift at dt0 over that at dt0/2 (2: first order, 4: second order), NaN if not run."""
+    if not (store.has(base) and store.has(half)):
+        return math.nan
+    a, b = store.scores(base)["energy_drift"], store.scores(half)["energy_drift"]
+    return a / b if b > 0 else math.nan
+
+
+def _conservation_verdict(m: float, e: float, e_kdk: float = math.nan, half_ratio: float = math.nan) -> str:
     if not (math.isfinite(m) and math.isfinite(e)):
         return ""
-    parts = []
-    parts.append("Momentum is conserved to round-off." if m < 1e-12 else
-                 f"Momentum varies by {_g(m)}, above round-off.")
-    parts.append(f"Energy varies by {_g(e)} ({'below' if e <= 1e-7 else 'above'} the paper's 1e-7).")
+    parts = ["Momentum is conserved to round-off, as the paper says." if m < 1e-12 else
+             f"Momentum varies by {_g(m)}, above round-off."]
+    if e <= 1e-7:
+        parts.append(f"Energy varies by {_g(e)}, within the paper's 1e-7.")
+    else:
+        parts.append(f"Energy varies by {_g(e)}, NOT within the paper's 1e-7: the printed integrator is first order "
+                     "in energy" + (f" (halving dt divides the drift by {half_ratio:.2f}, beyond (b))"
+                                    if math.isfinite(half_ratio) else "") + ".")
+        if math.isfinite(e_kdk):
+            parts.append(f"With `kdk` the same run drifts by {_g(e_kdk)}"
+                         + (", close to the paper's figure, which suggests the paper's runs used a second-order "
+                            "leapfrog rather than eqs. 28-31 as printed." if e_kdk < 1e-6 else "."))
     return " ".join(parts)
 
 
@@ -798,21 +833,31 @@ def beyond_momentum(store: RunStore) -> Drawn:
     mm = max(nums.get("fig1_top.J_rel_max", math.nan), nums.get("fig1_bottom.J_rel_max", math.nan))
     ta = max(nums.get("trad_equal_mass.absJ_rel_max", math.nan), nums.get("trad_equal_spacing.absJ_rel_max", math.nan))
     ma = max(nums.get("fig1_top.absJ_rel_max", math.nan), nums.get("fig1_bottom.absJ_rel_max", math.nan))
-    verdict = ("REFUTED for the traditional scheme as specified: its signed momentum is conserved to round-off "
-               f"(max |J-J0|/J0 = {_g(tr)}, m-scheme {_g(mm)}), because its averaged gradient "
-               "Gbar_ij = (G_ij(h_i)+G_ij(h_j))/2 is antisymmetric in i, j, so the pair forces cancel exactly"
-               if math.isfinite(tr) and tr < 1e-10 else
-               f"CONFIRMED: the traditional scheme's momentum varies by {_g(tr)} (m-scheme {_g(mm)})")
+    abs_same = math.isfinite(ta) and math.isfinite(ma) and max(ta, ma) < 1e-10
+    if math.isfinite(tr) and tr < 1e-10:
+        verdict = ("REFUTED for the traditional scheme as specified: its signed momentum is conserved to round-off "
+                   f"(max |J-J0|/J0 = {_g(tr)}; m-scheme {_g(mm)}), because its averaged gradient "
+                   "Gbar_ij = (G_ij(h_i)+G_ij(h_j))/2 (and G_ij(hbar)) is antisymmetric in i and j, so the pair forces "
+                   "cancel exactly, whatever h_i and h_j are")
+    else:
+        verdict = f"CONFIRMED: the traditional scheme's momentum varies by {_g(tr)} (m-scheme {_g(mm)})"
+    if abs_same:
+        why = (f"The paper's printed J = sum m|v| does not explain the 0.2 % either: no velocity changes sign in "
+               f"test1, so sum m|v| = sum m v here and it varies by {_g(ta)} (traditional) and {_g(ma)} (m-scheme). "
+               "A variation of 0.2 % needs a pair force that is not antisymmetric, e.g. the gradient at h_i alone "
+               "(G_ij(h_i)) with the averaged pressure term; that the paper's traditional code did this is our guess, "
+               "not verified (such a variant is not implemented: the spec defines the traditional scheme with the "
+               "averaged gradient)")
+    else:
+        why = (f"The sum m|v| (the paper's printed J) varies by {_g(ta)} (traditional) and {_g(ma)} (m-scheme): it is "
+               "not a conserved quantity for any scheme, since velocities change sign")
     cap = (
         "**Beyond the paper (a)** — test1, t = 0.4, alpha_p = 0.3: relative variation of the signed momentum "
         "J = sum m v (top) and of A = sum m |v| (bottom, the quantity the paper's text calls J), m-scheme against the "
         f"traditional scheme (spec §2, h evolved), both layouts. Integrator `{PAPER_INTEGRATOR}`.\n\n"
         "*Paper:* traditional schemes' momentum fluctuates at 0.2 % of its original value, the variational schemes "
         "conserve it to machine precision.\n\n"
-        f"*This reproduction:* {verdict}. The sum of |v| varies by {_g(ta)} (traditional) and {_g(ma)} (m-scheme): "
-        "it is not a conserved quantity for any scheme (particles reverse direction in the reflected waves), so a "
-        "variation of order 0.1 % there is no conservation error; a traditional scheme with an unsymmetrised gradient "
-        "G_ij(h_i) (not implemented here) would lose momentum conservation."
+        f"*This reproduction:* {verdict}. {why}."
     )
     return Drawn(fig, cap, nums)
 

@@ -115,16 +115,26 @@ def write_text(text: str, path: str | os.PathLike) -> Path:
 
 
 def check_writable(path: str | os.PathLike) -> Path:
-    """Raise :class:`ConfigError` with a one-line reason if ``path`` cannot be written."""
+    """Raise :class:`ConfigError` with a one-line reason if ``path`` cannot be written.
+
+    Permission bits are not enough (root passes ``os.access`` everywhere, and ``/proc`` refuses
+    new files whatever the bits say): a temporary file is created and removed in the nearest
+    existing ancestor directory, so nothing is left behind.
+    """
     path = Path(path)
-    parent = path.parent if str(path.parent) else Path(".")
-    probe = parent
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
-        raise ConfigError(f"cannot write {str(path)!r}: directory {str(probe)!r} is not writable")
     if path.is_dir():
         raise ConfigError(f"cannot write {str(path)!r}: it is a directory")
+    probe = path.parent if str(path.parent) else Path(".")
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise ConfigError(f"cannot write {str(path)!r}: {str(probe)!r} is not a directory")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".write-probe.", dir=probe)
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as err:
+        raise ConfigError(f"cannot write {str(path)!r}: directory {str(probe)!r} is not writable ({err.strerror})") from None
     return path
 
 

@@ -248,12 +248,16 @@ class Progress:
     """
 
     def __init__(self, total: int, initial: int, desc: str, mode: str | None = None,
-                 stream: TextIO | None = None, every: float = 10.0):
+                 stream: TextIO | None = None, every: float = 10.0, work: float | None = None):
         self.stream = stream if stream is not None else sys.stderr
         if mode is None:
             mode = "bar" if getattr(self.stream, "isatty", lambda: False)() else "lines"
         self.mode, self.total, self.initial, self.desc, self.every = mode, total, initial, desc, every
         self.n, self.failed = initial, 0
+        # the time left of the plain lines is weighted by the predicted cost of the runs (they
+        # are submitted longest first, so a count-based estimate would be pessimistic early)
+        self.work_total = work if work is not None else float(total - initial)
+        self.work_done = 0.0
         self.t0 = self.last = time.monotonic()
         self.bar = None
         if mode == "bar":
@@ -263,9 +267,10 @@ class Progress:
                             dynamic_ncols=True, smoothing=0.05)
             self.bar.set_postfix(failed=0)
 
-    def update(self, failed: bool) -> None:
+    def update(self, failed: bool, work: float = 1.0) -> None:
         self.n += 1
         self.failed += int(failed)
+        self.work_done += work
         if self.bar is not None:
             self.bar.update(1)
             if failed:
@@ -278,8 +283,8 @@ class Progress:
 
     def _line(self) -> None:
         elapsed = time.monotonic() - self.t0
-        ran = self.n - self.initial
-        left = (self.total - self.n) * elapsed / ran if ran else math.inf
+        done = self.work_done
+        left = max(0.0, self.work_total - done) * elapsed / done if done > 0 else math.inf
         self.stream.write(f"{self.desc}: {self.n}/{self.total} runs done, {self.failed} failed, "
                           f"{format_duration(elapsed)} elapsed, ~{format_duration(left)} left\n")
         self.stream.flush()
@@ -367,7 +372,8 @@ def run_sweep(study: Study, out: Path, client: Any, *, force: bool = False, todo
         fut = client.submit(execute_run, spec.config.to_json(), spec.run_id, str(run_path(out, spec.run_id)), force,
                             key=f"run-{spec.run_id}-{token}", retries=1, pure=False, priority=len(order) - rank)
         futures[fut] = spec
-    bar = Progress(result.total, skipped, f"sweep {study.name}", progress, stream)
+    predicted = {spec.run_id: cost.predict(spec.config) for spec in order}
+    bar = Progress(result.total, skipped, f"sweep {study.name}", progress, stream, work=sum(predicted.values()))
     try:
         for fut in as_completed(list(futures)):
             spec = futures.pop(fut)
@@ -387,7 +393,7 @@ def run_sweep(study: Study, out: Path, client: Any, *, force: bool = False, todo
                 else:
                     result.failed += 1
                     log.add(f"{spec.run_id} failed (a result): {res['failure']} [{_label(spec)}]")
-                bar.update(failed=res["status"] != "ok")
+                bar.update(failed=res["status"] != "ok", work=predicted[spec.run_id])
             elif fut.status == "error":
                 exc = fut.exception()
                 tb = fut.traceback()
@@ -399,7 +405,7 @@ def run_sweep(study: Study, out: Path, client: Any, *, force: bool = False, todo
                     write_dataset(failed_dataset(spec.config, reason + " (traceback in failures.log)"), path)
                 except Exception as err:  # e.g. the path is unusable: the log still has it
                     log.add(f"{spec.run_id} could not record the failure in {path}: {type(err).__name__}: {err}")
-                bar.update(failed=True)
+                bar.update(failed=True, work=predicted[spec.run_id])
             # cancelled futures (another client cancelled them) are simply missing: rerun
     except KeyboardInterrupt:
         result.interrupted = True

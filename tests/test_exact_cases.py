@@ -366,3 +366,37 @@ def test_t0_reproduces_initial_data(name):
     assert list(q["material"]) == [case.material_index(r.material) for r in case.regions]
     ends = sol.sample(np.array(case.domain))
     assert list(ends["rho"]) == [case.regions[0].rho, case.regions[-1].rho]
+
+
+def test_user_case_free_ends_of_a_compressed_slab():
+    """A user-defined case: an aluminium slab at rest under P = 0.2 Mbar. Both free ends emit
+    a rarefaction to P = 0 (polynomial EOS: a finite density at P = 0, not vacuum); the heads
+    meet in the middle at t = (L/2)/c, which is then valid_until. Before that, mass and
+    energy are conserved and the ends move outwards at the speed behind the fans."""
+    from pipeline.config import Case
+
+    al = dict(cases.BUILTIN["test3"]["materials"]["aluminium"])
+    case = Case.from_dict("slab", {
+        "materials": {"al": al},
+        "regions": [{"x0": 0.0, "x1": 1.0, "material": "al", "rho": 3.0, "P": 0.2}],
+        "t_end": 0.5, "spacing": 0.01, "mass": 0.03,
+    })
+    k, par = eos_of(case, "al")
+    e0 = eos.energy_from_pressure(k, par, 3.0, 0.2)
+    c0 = math.sqrt(eos.sound_speed2(k, par, 3.0, e0))
+    vu = valid_until(case)
+    assert vu == pytest.approx(0.5 / c0, rel=1e-12)
+    assert exact_events(case)[-1]["reason"].startswith("a rarefaction meets another wave")
+    t = 0.9 * vu
+    sol = solve_case(case, t)
+    kinds = [w["kind"] for w in sol.waves]
+    assert kinds == ["rarefaction", "rarefaction"]
+    left_fan = sol.waves[0]
+    assert left_fan["left"]["P"] == pytest.approx(0.0, abs=1e-12) and not left_fan["vacuum"]
+    u_end = left_fan["left"]["v"]
+    assert u_end < 0 and sol.domain[0] == pytest.approx(u_end * t, rel=1e-12)
+    assert sol.domain[1] == pytest.approx(1.0 - u_end * t, rel=1e-12)  # mirror image
+    m0, J0, E0, _ = initial_totals(case)
+    m, J, E = totals_piecewise(sol, 56001)
+    assert m == pytest.approx(m0, rel=1e-6) and E == pytest.approx(E0, rel=1e-6)
+    assert abs(J) <= 1e-9 * m0 * abs(u_end)

@@ -8,7 +8,8 @@ Setup: test1, equal-spacing layout, all dissipation on (``alpha_p = 0.3``, ``alp
 
 The time is the wall time of :func:`pipeline.solver.run_case` (particle set-up, the chunked
 time loop and the dataset construction included), divided by particles x steps; the median
-over ``repeats`` after one warm-up run of the same configuration. One core (no threads).
+over ``repeats`` after one warm-up run of the same configuration. One core (no threads). The
+process CPU time is reported beside it: on a shared, loaded machine it is the steadier figure.
 """
 
 from __future__ import annotations
@@ -44,17 +45,19 @@ def bench_solver(repeats: int = 5, schemes=SCHEMES, sizes=SIZES, out=print) -> l
             nsteps = step_plan(cfg.t_end, cfg.numerics.dt, 2)[0]
             ds = run_case(cfg, progress=False)  # warm-up of this size (allocation, caches)
             n = int(ds.attrs["n_particles"])
-            times = []
+            times, cpu = [], []
             for _ in range(max(1, int(repeats))):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 ds = run_case(cfg, progress=False)
                 times.append(time.perf_counter() - t0)
+                cpu.append(time.process_time() - c0)
             med = statistics.median(times)
             rows.append({
                 "bench": "solver", "case": "test1", "layout": "equal-spacing", "scheme": scheme,
                 "refine": refine, "n_particles": n, "steps": nsteps, "repeats": len(times),
                 "median_s": med, "min_s": min(times),
                 "ns_per_particle_step": med / (n * nsteps) * 1e9,
+                "cpu_ns_per_particle_step": statistics.median(cpu) / (n * nsteps) * 1e9,
                 "status": ds.attrs["status"],
             })
     out(format_table(rows))
@@ -62,10 +65,12 @@ def bench_solver(repeats: int = 5, schemes=SCHEMES, sizes=SIZES, out=print) -> l
 
 
 def format_table(rows: list[dict]) -> str:
-    head = f"{'scheme':<12} {'refine':>6} {'particles':>9} {'steps':>6} {'median s':>9} {'ns/particle-step':>17}"
+    head = (f"{'scheme':<12} {'refine':>6} {'particles':>9} {'steps':>6} {'median s':>9} "
+            f"{'ns/particle-step':>17} {'(CPU time)':>11}")
     lines = ["solver: test1 equal-spacing, all dissipation on, kdk, one core "
              f"(target <= {TARGET_NS:g} ns for m)", head, "-" * len(head)]
     for r in rows:
         lines.append(f"{r['scheme']:<12} {r['refine']:>6} {r['n_particles']:>9} {r['steps']:>6} "
-                     f"{r['median_s']:>9.3f} {r['ns_per_particle_step']:>17.1f}")
+                     f"{r['median_s']:>9.3f} {r['ns_per_particle_step']:>17.1f} "
+                     f"{r['cpu_ns_per_particle_step']:>11.1f}")
     return "\n".join(lines)

@@ -598,11 +598,14 @@ def riemann(left_state, right_state, left_material: Material, right_material: Ma
     return solve_states(mats, left, right, method)
 
 
-def free_end(mat: MaterialEOS, st: State, sign: int, method: str = "auto",
-             p_out: float = 0.0) -> tuple[State, Wave]:
+#: pressure outside a free end (spec §6: the ends are free surfaces)
+P_OUTSIDE = 0.0
+
+
+def free_end(mat: MaterialEOS, st: State, sign: int, p_out: float, method: str = "auto") -> tuple[State, Wave]:
     """The wave a free end emits into the material: ``sign = +1`` for the left end (the wave
     faces right, into the material on the right), ``-1`` for the right end. The state behind
-    the wave has ``P = p_out`` (0 outside); its velocity is the end's velocity."""
+    the wave has ``P = p_out`` (:data:`P_OUTSIDE` for the cases); its velocity is the end's."""
     wc = WaveCurve(mat, st, sign, method)
     pscale = max(abs(st.p), 1e-300)
     if abs(st.p - p_out) <= NONE_STRENGTH * max(pscale, abs(p_out)):

@@ -40,8 +40,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ..config import Case
-from .material import ExactError, MaterialEOS, State, describe, make_state
-from .riemann import Fan, Wave, free_end, solve_states, _wave_dict
+from .material import ExactError, MaterialEOS, State, make_state
+from .riemann import P_OUTSIDE, Fan, Wave, _wave_dict, free_end, solve_states
 
 #: events after which the tracker gives up (a safeguard; no paper case comes close)
 MAX_EVENTS = 5000
@@ -319,7 +319,7 @@ class Tracker:
         """Fronts (end first for 'left', end last for 'right') and the regions between them,
         not including the region of ``st`` itself."""
         sign = +1 if side == "left" else -1
-        star, w = free_end(self.mats[st.material], st, sign, self.method)
+        star, w = free_end(self.mats[st.material], st, sign, P_OUTSIDE, self.method)
         if w.kind == "none":
             return [Front("end", x, 0.0, st.u, 0, None, (x,), side=side)], []
         self.events.append({
@@ -350,7 +350,8 @@ class Tracker:
         return [head, tail, end], [Region(fan=rec), Region(star)]
 
     def _check(self, s: Structure) -> None:
-        assert len(s.regions) == len(s.fronts) - 1, (len(s.regions), len(s.fronts))
+        if len(s.regions) != len(s.fronts) - 1:  # an internal bookkeeping error, not user input
+            raise RuntimeError(f"tracker: {len(s.fronts)} fronts but {len(s.regions)} regions at t = {s.t_start}")
 
     def _event(self, kind, t, x, incoming, left, right, sol, description) -> dict[str, Any]:
         ev: dict[str, Any] = {

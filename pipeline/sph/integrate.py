@@ -37,18 +37,6 @@ PAPER = 1
 
 
 @njit(cache=True)
-def check_state(x, v, rho, e, h):
-    """``(status, particle)``: the first non-finite value or non-positive density, else OK."""
-    for i in range(x.shape[0]):
-        if not (_isfinite(x[i]) and _isfinite(v[i]) and _isfinite(rho[i]) and _isfinite(e[i])
-                and _isfinite(h[i])):
-            return NONFINITE, i
-        if not rho[i] > 0.0:
-            return RHO_NONPOSITIVE, i
-    return OK, -1
-
-
-@njit(cache=True)
 def diagnostics(m, v, e, out, row):
     """``out[row] = (J, sum m|v|, K, U, sum m (v^2/2 + |e|))``."""
     jm = 0.0
@@ -126,28 +114,31 @@ def advance(integrator, scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, 
                 inv_h, sw, dw, pc, fwd, reach, start, pj, gi, gj, gb)
             if st != OK:
                 return st, step, step, i1, -1, ndiag, pj, gi, gj, gb
-        # first half kick (eq. 29)
+        # first half kick (eq. 29), drift (eq. 30) and, for kdk, the state predicted to k+1;
+        # one fused pass over the particles
+        bad_x = -1
         for i in range(n):
-            v[i] += half * dv[i]
+            vi = v[i] + half * dv[i]
+            v[i] = vi
             rho[i] += half * drho[i]
             e[i] += half * de[i]
             if trad:
                 h[i] += half * dh[i]
-        # drift (eq. 30)
-        for i in range(n):
-            x[i] += dt * v[i]
-        for i in range(n):
-            if not _isfinite(x[i]):
-                return NONFINITE, step, step + 1, i, -1, ndiag, pj, gi, gj, gb
+            xi = x[i] + dt * vi
+            x[i] = xi
+            if bad_x < 0 and not _isfinite(xi):
+                bad_x = i
+            if integrator == KDK:
+                vp[i] = vi + half * dv[i]
+                rp[i] = rho[i] + half * drho[i]
+                ep[i] = e[i] + half * de[i]
+                hp[i] = h[i] + half * dh[i] if trad else h[i]
+        if bad_x >= 0:
+            return NONFINITE, step, step + 1, bad_x, -1, ndiag, pj, gi, gj, gb
         bad = check_order(x)
         if bad >= 0:
             return ORDER_SWAP, step, step + 1, bad, bad + 1, ndiag, pj, gi, gj, gb
         if integrator == KDK:
-            for i in range(n):
-                vp[i] = v[i] + half * dv[i]
-                rp[i] = rho[i] + half * drho[i]
-                ep[i] = e[i] + half * de[i]
-                hp[i] = h[i] + half * dh[i] if trad else h[i]
             st, i1, pj, gi, gj, gb = compute_rates(
                 scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_e,
                 x, vp, rp, ep, hp, m, material, mat_kind, mat_par,
@@ -155,7 +146,9 @@ def advance(integrator, scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, 
                 inv_h, sw, dw, pc, fwd, reach, start, pj, gi, gj, gb)
             if st != OK:
                 return st, step, step + 1, i1, -1, ndiag, pj, gi, gj, gb
-        # second half kick (eq. 31; kdk: with the new rates)
+        # second half kick (eq. 31; kdk: with the new rates), and the state check
+        bad_s = OK
+        bad_i = -1
         for i in range(n):
             v[i] += half * dv[i]
             rho[i] += half * drho[i]
@@ -164,9 +157,15 @@ def advance(integrator, scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, 
                 h[i] += half * dh[i]
             elif rho[i] > 0.0:
                 h[i] = eta * m[i] / rho[i]
-        st, i1 = check_state(x, v, rho, e, h)
-        if st != OK:
-            return st, step, step + 1, i1, -1, ndiag, pj, gi, gj, gb
+            if bad_s == OK:
+                if not (_isfinite(v[i]) and _isfinite(rho[i]) and _isfinite(e[i]) and _isfinite(h[i])):
+                    bad_s = NONFINITE
+                    bad_i = i
+                elif not rho[i] > 0.0:
+                    bad_s = RHO_NONPOSITIVE
+                    bad_i = i
+        if bad_s != OK:
+            return bad_s, step, step + 1, bad_i, -1, ndiag, pj, gi, gj, gb
         done = step + 1
         if done % diag_every == 0 or (diag_last and k == nsteps - 1):
             diag_t[ndiag] = t0 + (k + 1) * dt
