@@ -335,9 +335,13 @@ def _fmt(v: Any) -> str:
     f = float(v)
     if math.isnan(f):
         return "—"
-    if f == int(f) and abs(f) < 1e6 and not isinstance(v, float):
+    if f.is_integer() and abs(f) < 1e7:
         return str(int(f))
     return f"{f:.3g}"
+
+
+def _isnan(v: Any) -> bool:
+    return isinstance(v, float) and math.isnan(v)
 
 
 def _table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
@@ -348,7 +352,7 @@ def _table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
 
 
 def _settings(row: Mapping[str, Any], names: Sequence[str]) -> str:
-    return ", ".join(f"{a}={_fmt(row[a])}" for a in names) or "(only setting)"
+    return ", ".join(f"{a}={_fmt(row[a])}" for a in names) or "(one run)"
 
 
 def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, name: str = "",
@@ -393,7 +397,8 @@ def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, n
                     line += ["—", math.nan, math.nan]
                     continue
                 best = s.loc[s[metric].astype(float).idxmin()]
-                line += [_settings(best, varying), best[metric], best[other]]
+                here = [a for a in varying if sub[a].astype(str).nunique() > 1]  # axes that vary in this group
+                line += [_settings(best, here), best[metric], best[other]]
             body.append(line)
     out += [_table(group + ["best by L1_P", "L1_P", "blip_P there", "best by blip_P", "blip_P", "L1_P there"], body), ""]
 
@@ -416,7 +421,7 @@ def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, n
                         s = s[np.isfinite(s)]
                         line.append(s.min() if len(s) else math.nan)
                     body.append(line)
-            out += [_table(group + [f"{axis}={_fmt(v)}" for v in values], body), ""]
+            out += [_table(group + [f"{axis}={_fmt(v) if not _isnan(v) else 'none'}" for v in values], body), ""]
 
     # --- conservation -----------------------------------------------------------------------
     out += ["## Conservation drift per scheme and integrator", "",
@@ -439,17 +444,19 @@ def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, n
                 + ", ".join(str(v) for v in summary["refine"].values.tolist())
                 + " (least squares on log L1 against log N; NaN with fewer than two completed levels).", ""]
         others = [a for a in axes if a != "refine"]
-        orders = summary[[f"order_L1_{q}" for q in metrics.QUANTITIES]]
-        stacked = orders.stack(cell=others) if others else orders.expand_dims(cell=[0])
+        shown = [a for a in others if summary.sizes[a] > 1 or a in group]
+        part = summary[[f"order_L1_{q}" for q in metrics.QUANTITIES] + ["L1_P", "n_particles"]]
+        stacked = part.stack(cell=others) if others else part.expand_dims(cell=[0])
         body = []
-        for i in range(stacked.sizes["cell"]):
+        for i in range(stacked.sizes["cell"]):  # by position: a NaN coordinate cannot be selected by label
             cell = stacked.isel(cell=i)
             vals = [float(cell[f"order_L1_{q}"]) for q in metrics.QUANTITIES]
             if all(math.isnan(v) for v in vals):
                 continue
-            l1 = summary["L1_P"].sel({a: cell[a].item() for a in others}) if others else summary["L1_P"]
-            body.append([cell[a].item() for a in others] + vals + [" ".join(_fmt(v) for v in l1.values.tolist())])
-        out += [_table(others + [f"p(L1_{q})" for q in metrics.QUANTITIES] + ["L1_P over refine"], body), ""]
+            body.append([cell[a].item() for a in shown] + vals
+                        + [" ".join(_fmt(v) for v in cell["n_particles"].values.tolist()),
+                           " ".join(_fmt(v) for v in cell["L1_P"].values.tolist())])
+        out += [_table(shown + [f"p(L1_{q})" for q in metrics.QUANTITIES] + ["N over refine", "L1_P over refine"], body), ""]
 
     # --- failures -----------------------------------------------------------------------------
     failed = df[df["status"] == "failed"] if len(df) else df
@@ -472,7 +479,8 @@ def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, n
             out += ["", f"... and {len(miss) - len(shown)} more (see summary.csv)."]
         out += [""]
     if figures:
-        out += ["## Figures", ""] + [f"- [{f}](figures/{f})" for f in figures] + [""]
+        stems = sorted({Path(f).stem for f in figures})
+        out += ["## Figures", ""] + [f"- [{st}](figures/{st}.png) ([PDF](figures/{st}.pdf))" for st in stems] + [""]
     return "\n".join(out)
 
 

@@ -70,9 +70,9 @@ def main(args: argparse.Namespace) -> int:
 def _probe_writable(out: Path) -> None:
     """Create the output's directory and a probe file in it, before the run.
 
-    :func:`pipeline.io.check_writable` reasons from permission bits, which say yes to root on
-    a read-only or virtual file system (``/proc``); this tries for real. Only the directory
-    the run would create anyway is left behind.
+    :func:`pipeline.io.check_writable` probes the nearest *existing* ancestor; creating the
+    missing directories can still fail (a read-only mount below it, a name clash), and would
+    otherwise only show after the run. Only the directory the run would create anyway is left.
     """
     parent = out.parent if str(out.parent) else Path(".")
     try:

@@ -101,9 +101,10 @@ def main(args: argparse.Namespace) -> int:
 
 
 def valid_until_or_inf(spec) -> float:
+    """For the note on runs past the exact solution's validity only: never stops a sweep."""
     try:
         return valid_until(spec.config.case)
-    except ConfigError:
+    except Exception:  # an exact solver that cannot handle a user case: no note
         return math.inf
 
 

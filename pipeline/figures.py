@@ -28,8 +28,6 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 import matplotlib
-
-matplotlib.use("Agg", force=False)
 import numpy as np
 import xarray as xr
 from matplotlib import colors as mcolors
@@ -39,7 +37,7 @@ from matplotlib.figure import Figure
 from . import io as pio
 from . import metrics
 from .cases import make_run
-from .config import ConfigError, RunConfig
+from .config import SCHEMES, ConfigError, RunConfig
 
 FORMATS = ("png", "pdf")
 _LABEL = {"rho": r"$\rho$", "P": r"$P$", "v": r"$v$", "e": r"$e$"}
@@ -125,10 +123,17 @@ def heatmap(summary: xr.Dataset, metric: str, case: str, y_axis: str | None) -> 
     panels = _panels(summary, case)
     if not panels:
         return None
-    sub = summary[metric].sel(case=case)
     x_axis = "alpha_p" if _has(summary, "alpha_p") else None
     keep = [d for d in ("scheme", "layout", x_axis, y_axis) if d]
-    red = _reduce_min(sub, keep)
+    sub = summary.sel(case=case)
+    # only the axis values this case has runs at (test2 has no mach_ratio but NaN, for example)
+    in_study = _reduce_any(sub["run_id"] != "", keep)
+    for d in (x_axis, y_axis):
+        if d:
+            present = in_study.any([k for k in in_study.dims if k != d]).values
+            sub = sub.isel({d: np.flatnonzero(present)})
+    red = _reduce_min(sub[metric], keep)
+    failed = _reduce_any(sub["status"] == "failed", keep) & ~_reduce_any(sub["status"] == "ok", keep)
     finite = red.values[np.isfinite(red.values)]
     if finite.size == 0:
         return None
@@ -143,18 +148,21 @@ def heatmap(summary: xr.Dataset, metric: str, case: str, y_axis: str | None) -> 
     cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.85")
     xv = list(red[x_axis].values) if x_axis else [None]
     yv = list(red[y_axis].values) if y_axis else [None]
+    order = [d for d in (y_axis, x_axis) if d]
     mesh = None
     for ax, (s, lay) in zip(axs, panels):
         sel = {k: v for k, v in (("scheme", s), ("layout", lay)) if v is not None}
-        z = red.sel(sel)
-        z = z.transpose(*[d for d in (y_axis, x_axis) if d]).values.reshape(len(yv), len(xv))
+        z = red.sel(sel).transpose(*order).values.reshape(len(yv), len(xv))
+        zf = failed.sel(sel).transpose(*order).values.reshape(len(yv), len(xv))
         mesh = ax.pcolormesh(np.arange(len(xv) + 1) - 0.5, np.arange(len(yv) + 1) - 0.5,
                              np.ma.masked_invalid(z), cmap=cmap, norm=norm)
-        if z.size <= 64:
-            for (j, i), val in np.ndenumerate(z):
-                if np.isfinite(val):
-                    ax.text(i, j, f"{val:.2g}", ha="center", va="center", fontsize=7,
-                            color="w" if norm(val) < 0.5 else "k")
+        small = z.size <= 64
+        for (j, i), val in np.ndenumerate(z):
+            if np.isfinite(val) and small:
+                ax.text(i, j, f"{val:.2g}", ha="center", va="center", fontsize=7,
+                        color="w" if norm(val) < 0.5 else "k")
+            elif zf[j, i]:
+                ax.text(i, j, "failed" if small else "x", ha="center", va="center", fontsize=7, color="tab:red")
         _ticks(ax.set_xticks, xv if x_axis else None)
         _ticks(ax.set_yticks, yv if y_axis else None)
         ax.set_xlabel(x_axis or "")
@@ -165,6 +173,11 @@ def heatmap(summary: xr.Dataset, metric: str, case: str, y_axis: str | None) -> 
     fig.colorbar(mesh, ax=axs[: len(panels)].tolist(), label=metric)
     fig.suptitle(f"{case}: {metric} (minimum over the other axes; grey: no completed run)", fontsize=10)
     return fig
+
+
+def _reduce_any(da: xr.DataArray, keep: Sequence[str]) -> xr.DataArray:
+    drop = [d for d in da.dims if d not in keep]
+    return da.any(drop) if drop else da
 
 
 def _ticks(setter, values, most: int = 15) -> None:
@@ -198,7 +211,8 @@ def drift(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]] | None = None) 
     rows = [r for r in rows if r.get("status") == "ok"]
     if not rows:
         return None
-    schemes = sorted({str(r.get("scheme", "")) for r in rows})
+    present = {str(r.get("scheme", "")) for r in rows}
+    schemes = [sch for sch in SCHEMES if sch in present] + sorted(present - set(SCHEMES))
     integrators = sorted({str(r.get("integrator", "")) for r in rows})
     fig = Figure(figsize=(8, 3.4), layout="constrained")
     axs = fig.subplots(1, 2)
@@ -237,13 +251,25 @@ def failures(summary: xr.Dataset, rows=None) -> Figure | None:
     if not cases:
         return None
     rowdims = [d for d in ("scheme", "layout") if _has(summary, d)]
-    coldims = [d for d in summary.dims if d not in rowdims and d != "case"]
+    allcols = [d for d in summary.dims if d not in rowdims and d != "case"]
     fig = Figure(figsize=(10, 1.2 + 1.6 * len(cases) + 0.25 * len(cases) * 4), layout="constrained")
     axs = np.atleast_1d(fig.subplots(len(cases), 1, squeeze=False)).ravel()
     cmap = mcolors.ListedColormap(["white", "0.75", "tab:red", "tab:green"])
     norm = mcolors.BoundaryNorm([-0.5, 0.5, 1.5, 2.5, 3.5], 4)
     for ax, case in zip(axs, cases):
         sub = summary.sel(case=case)
+        # the columns: the axes whose values vary among this case's runs (others are dropped)
+        inst = sub["run_id"] != ""
+        coldims = []
+        for d in allcols:
+            present = inst.any([k for k in inst.dims if k != d]).values
+            sub = sub.isel({d: np.flatnonzero(present)})
+            inst = sub["run_id"] != ""
+            if sub.sizes[d] > 1:
+                coldims.append(d)
+            else:
+                sub = sub.squeeze(d, drop=True)
+                inst = sub["run_id"] != ""
         code = xr.where(sub["run_id"] == "", 0, xr.where(sub["status"] == "ok", 3, xr.where(sub["status"] == "failed", 2, 1)))
         code = code.transpose(*rowdims, *coldims)
         r = code.stack(row=rowdims) if rowdims else code.expand_dims(row=[0])
@@ -256,13 +282,13 @@ def failures(summary: xr.Dataset, rows=None) -> Figure | None:
                       edgecolors="w", linewidth=0.3)
         rlab = [" / ".join(str(v) for v in (t if isinstance(t, tuple) else (t,))) for t in r["row"].values[keepr]] if rowdims else [""]
         ax.set_yticks(range(z.shape[0]), rlab, fontsize=7)
-        clab = [",".join(f"{v:g}" if isinstance(v, float) else str(v) for v in (t if isinstance(t, tuple) else (t,)))
+        clab = [" / ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in (t if isinstance(t, tuple) else (t,)))
                 for t in r["col"].values[keepc]] if coldims else [""]
         step = max(1, len(clab) // 40)
         ax.set_xticks(range(0, len(clab), step), clab[::step], rotation=90, fontsize=6)
         nf = int((z == 2).sum())
         ax.set_title(f"{case}: {nf} failed, {int((z == 3).sum())} ok, {int((z == 1).sum())} not run yet", fontsize=9)
-        ax.set_xlabel(", ".join(coldims), fontsize=8)
+        ax.set_xlabel(" / ".join(coldims), fontsize=8)
         ax.invert_yaxis()  # first scheme/layout on top
     handles = [mpatches.Patch(facecolor=c, edgecolor="0.5", label=l) for c, l in
                zip(["tab:green", "tab:red", "0.75", "white"], ["ok", "failed", "not run yet", "not in study"])]

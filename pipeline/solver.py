@@ -343,7 +343,8 @@ def run_case(config: RunConfig, particles: Particles | None = None,
                         p.mat_kind, p.mat_par, rates["P"], rates["c"], rates["omega"],
                         rates["drho"], rates["dv"], rates["de"], rates["dh"],
                         rates["drho_scheme"], rates["de_scheme"], bool(have_rates),
-                        int(a), int(b - a), float(a * dt), float(h_dt), int(num.diag_every),
+                        int(a), int(b - a), float(h_dt), float(t_end if b == nsteps else b * dt),
+                        int(num.diag_every),
                         bool(b == nsteps), diag_t, diag, int(ndiag), pj, gi, gj, gb)
                     st, fail_step, fail_at, i1, i2, ndiag, pj, gi, gj, gb = res
                     have_rates = True

@@ -26,7 +26,6 @@ thread each, and compile Numba once per worker with :class:`WarmupPlugin`.
 from __future__ import annotations
 
 import asyncio
-import dataclasses
 import itertools
 import math
 import os
@@ -435,7 +434,13 @@ def valid_until(case: Case) -> float:
             from .exact import valid_until as exact_valid_until
         except ImportError as err:  # pragma: no cover - only before pipeline.exact exists
             raise ConfigError(f"t_end auto needs pipeline.exact.valid_until ({err}); give t_end as a number") from None
-        _VALID_UNTIL[key] = float(exact_valid_until(case))
+        try:
+            _VALID_UNTIL[key] = float(exact_valid_until(case))
+        except ConfigError:
+            raise
+        except Exception as err:  # the exact solver failed on this case: a user-fixable problem
+            raise ConfigError(f"the exact solution of case {case.name!r} failed ({type(err).__name__}: "
+                              f"{' '.join(str(err).split())[:200]}); allowed: give t_end as a number") from None
     return _VALID_UNTIL[key]
 
 

@@ -31,7 +31,6 @@ from typing import Any, Callable, Iterable, Sequence, TextIO
 import numpy as np
 import xarray as xr
 
-from . import __version__
 from .config import RunConfig
 from .io import run_status, write_dataset, write_text
 from .study import RunSpec, Study

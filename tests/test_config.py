@@ -106,7 +106,7 @@ def test_numerics_defaults_are_the_papers():
 def test_numba_layer_imports_no_heavy_libraries():
     code = (
         "import sys, pipeline.sph; "
-        "bad = [m for m in ('xarray', 'dask', 'distributed', 'matplotlib', 'scipy') if m in sys.modules]; "
+        "bad = [m for m in ('xarray', 'dask', 'distributed', 'matplotlib', 'pandas') if m in sys.modules]; "
         "print(','.join(bad))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -7,6 +7,8 @@ conservation series on diag_time, the configuration as JSON. No solver is run he
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -186,3 +188,11 @@ def test_real_run_equal_to_the_exact_solution_scores_zero():
         rec2 = metrics.run_metrics(ds2)
         assert rec2["L1_P"] == pytest.approx(0.01 * p_i, rel=1e-9)  # summation round-off
         assert rec2["blip_P"] == pytest.approx(0.01, rel=1e-9)
+
+
+def test_only_the_figures_module_imports_matplotlib(cli_env):
+    code = ("import sys, pipeline.metrics, pipeline.aggregate, pipeline.cmd_aggregate, pipeline.cmd_figures; "
+            "assert 'matplotlib' not in sys.modules, 'matplotlib imported'; "
+            "import pipeline.figures; assert 'matplotlib' in sys.modules")
+    r = subprocess.run([sys.executable, "-c", code], env=cli_env, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr

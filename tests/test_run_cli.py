@@ -119,7 +119,7 @@ def test_deterministic_and_contract(cli_env, tmp_path):
         for name in a.variables:
             assert a[name].attrs.get("units") and a[name].attrs.get("long_name"), name
         assert set(PARTICLE_VARS + DIAG_VARS + ("m", "material", "time", "diag_time")) <= set(VARIABLES)
-        # times: 0 .. t_end inclusive even though t_end is not a whole number of steps (23.7)
+        # times: 0 .. t_end inclusive although t_end is 23.7 steps (the last step is 0.7 dt)
         t = a["time"].values
         assert t[0] == 0.0 and t[-1] == pytest.approx(0.00237, rel=1e-12) and t.size == 3
         assert a["diag_time"].values[-1] == pytest.approx(0.00237, rel=1e-12)
@@ -147,3 +147,37 @@ def test_default_out_is_results_runs_run_id(cli_env, tmp_path):
     with xr.open_dataset(files[0]) as ds:
         assert files[0].name == f"{ds.attrs['run_id']}.nc"
         assert np.isnan(ds.attrs["mach_ratio"])  # test3 has no Mach number
+
+
+@pytest.mark.parametrize("t_end, dt, snaps, n_exp, last_exp", [
+    (0.4, 1e-4, 5, 4000, 1e-4),          # whole number of steps (4000 up to round-off)
+    (0.00237, 1e-4, 3, 24, 0.7e-4),      # 23 full steps and a short one (0.7 dt) to end at t_end
+    (3e-5, 1e-4, 5, 1, 3e-5),            # shorter than one step
+])
+def test_step_plan(t_end, dt, snaps, n_exp, last_exp):
+    from pipeline.solver import step_plan
+
+    n, dt_last, steps, times = step_plan(t_end, dt, snaps)
+    assert n == n_exp
+    assert dt_last == pytest.approx(last_exp, rel=1e-9)
+    assert (n - 1) * dt + dt_last == pytest.approx(t_end, rel=1e-12)
+    assert steps[0] == 0 and steps[-1] == n and times[0] == 0.0 and times[-1] == t_end
+    assert all(b > a for a, b in zip(steps, steps[1:]))  # no duplicate snapshot
+    assert len(steps) == min(snaps, n + 1)
+    # interior snapshots sit within half a step of the equally spaced target times
+    for k, s in enumerate(steps[1:-1], start=1):
+        assert abs(s * dt - k * t_end / (snaps - 1)) <= 0.5 * dt * (1 + 1e-9)
+
+
+def test_chunking_does_not_change_results(monkeypatch):
+    """The Python loop cuts a run into chunks (snapshots, progress-bar slices); the kdk rates
+    carry over between chunks, so any cut gives bit-identical arrays and times."""
+    from pipeline import solver
+    from pipeline.cases import make_run
+
+    cfg = make_run("test1", refine=2, t_end=0.00637, alpha_e=0.3, snapshots=3)
+    a = solver.run_case(cfg, progress=False)
+    monkeypatch.setattr(solver, "_PROGRESS_SLICE", 7 * 1100)  # chunks of 7 steps
+    b = solver.run_case(cfg, progress=True)
+    for name in a.variables:
+        assert np.array_equal(a[name].values, b[name].values), name

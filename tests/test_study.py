@@ -312,9 +312,8 @@ def test_bad_study_is_one_line_naming_file_key_given_and_allowed(tmp_path, text,
     assert key in msg and given in msg and allowed in msg, msg
 
 
-@pytest.mark.parametrize("name", ["unknown-scheme", "negative-alpha", "unknown-case", "empty-axis", "python-tag"])
-def test_bad_study_on_the_command_line_exits_2_and_writes_nothing(tmp_path, capsys, name):
-    text = dict((b[0], b[1]) for b in BAD)[name]
+@pytest.mark.parametrize("text, key", [b[1:3] for b in BAD], ids=[b[0] for b in BAD])
+def test_bad_study_on_the_command_line_exits_2_and_writes_nothing(tmp_path, capsys, text, key):
     path = tmp_path / "bad_study.yaml"
     path.write_text(text)
     out = tmp_path / "out"
@@ -323,7 +322,8 @@ def test_bad_study_on_the_command_line_exits_2_and_writes_nothing(tmp_path, caps
     captured = capsys.readouterr()
     assert code == 2
     lines = captured.err.strip().splitlines()
-    assert len(lines) == 1 and str(path) in lines[0] and "Traceback" not in captured.err, captured.err
+    assert len(lines) == 1 and str(path) in lines[0] and key in lines[0], captured.err
+    assert "Traceback" not in captured.err
     assert set(tmp_path.iterdir()) == before  # nothing written, not even the output directory
 
 

@@ -64,11 +64,13 @@ def diagnostics(m, v, e, out, row):
 def advance(integrator, scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_e,
             x, v, rho, e, h, m, material, mat_kind, mat_par,
             P, c, om, drho, dv, de, dh, drho_s, de_s, have_rates,
-            step0, nsteps, t0, dt, diag_every, diag_last, diag_t, diag, ndiag,
+            step0, nsteps, dt, t_stop, diag_every, diag_last, diag_t, diag, ndiag,
             pj, gi, gj, gb):
     """Advance the state ``(x, v, rho, e, h)`` by ``nsteps`` steps of ``dt`` in place.
 
-    ``step0``: global index of the first step; time at local step ``k`` is ``t0 + k dt``.
+    ``step0``: global index of the first step; the time after global step ``s`` is ``(s+1) dt``
+    except after the chunk's last step, where it is ``t_stop`` (so that a shortened last step
+    ends exactly at ``t_end``, and the times do not depend on how a run is cut into chunks).
     ``have_rates``: the rate arrays hold ``f`` at the current state (kdk carries them over
     between chunks; on ``False`` they are computed first). Diagnostics rows are appended to
     ``diag_t``/``diag`` from row ``ndiag``.
@@ -168,7 +170,7 @@ def advance(integrator, scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, 
             return bad_s, step, step + 1, bad_i, -1, ndiag, pj, gi, gj, gb
         done = step + 1
         if done % diag_every == 0 or (diag_last and k == nsteps - 1):
-            diag_t[ndiag] = t0 + (k + 1) * dt
+            diag_t[ndiag] = t_stop if k == nsteps - 1 else (step + 1) * dt
             diagnostics(m, v, e, diag, ndiag)
             ndiag += 1
     return OK, step0 + nsteps, step0 + nsteps, -1, -1, ndiag, pj, gi, gj, gb
