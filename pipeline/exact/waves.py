@@ -730,7 +730,10 @@ _CACHE_SIZE = 256
 
 
 def _key(case: Case) -> str:
-    return json.dumps({"name": case.name, **case.to_dict()}, sort_keys=True)
+    # the material order fixes the material indices the solution reports, and sort_keys would
+    # hide it (materials are a mapping in to_dict), so it is part of the key
+    order = [m.name for m in case.materials]
+    return json.dumps({"name": case.name, "material_order": order, **case.to_dict()}, sort_keys=True)
 
 
 def tracker(case: Case, cached: bool = True) -> Tracker:
