@@ -21,7 +21,8 @@ def add_arguments(parser) -> None:
                         help="aggregated study of studies/convergence.yaml for the convergence figure "
                              "(default results/convergence; skipped if it has no summary.nc)")
     parser.add_argument("--only", nargs="+", default=None, metavar="NAME",
-                        help="draw only these figures (fig1 ... fig6, beyond_momentum, beyond_energy, beyond_convergence)")
+                        help="redraw only these figures (fig1 ... fig6, beyond_momentum, beyond_energy, "
+                             "beyond_convergence); README.md is then left as it is")
 
 
 def main(args) -> int:
@@ -43,6 +44,7 @@ def main(args) -> int:
         print(out / f"{name}.png")
     for s in skipped:
         print(f"pipeline figures: skipped {s}", file=sys.stderr)
-    print(out / "README.md")
+    if not args.only:
+        print(out / "README.md")
     missing = [s for s in skipped if not s.startswith("beyond_convergence")]
     return 1 if missing else 0

@@ -43,7 +43,7 @@ def _estimate(todo, out: Path, workers: int) -> str:
     how = (f"calibrated on {model.calibrated_on} finished runs" if model.calibrated_on
            else "uncalibrated defaults")
     return (f"estimated time: {format_duration(span)} on {workers} worker{'s' if workers != 1 else ''} "
-            f"(plus cluster start-up and Numba warm-up; cost model {model.overhead_s:.2f} s per run + "
+            f"(plus cluster start-up and Numba warm-up; cost model {model.overhead_s + model.io_s:.2f} s per run + "
             f"{model.s_per_particle_step * 1e9:.0f} ns per particle-step, {how})")
 
 

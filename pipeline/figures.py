@@ -306,13 +306,20 @@ def convergence(summary: xr.Dataset, rows=None) -> Figure | None:
     fig = Figure(figsize=(4.2 * len(cases), 6.4), layout="constrained")
     axs = fig.subplots(2, len(cases), squeeze=False)
     others = [d for d in summary.dims if d not in ("case", "refine")]
+    from matplotlib.ticker import NullFormatter
+
     for j, case in enumerate(cases):
         sub = summary.sel(case=case)
         stacked = sub.stack(cell=others) if others else sub.expand_dims(cell=[0])
+        cells = [c for c in range(stacked.sizes["cell"])
+                 if int(np.isfinite(stacked.isel(cell=c)["L1_P"].values).sum()) >= 2]
+        # label each line by scheme, layout and whatever else varies between this case's lines
+        vary = [d for d in others if d in ("scheme", "layout")
+                or len({str(stacked.isel(cell=c)[d].item()) for c in cells}) > 1]
         for i, q in enumerate(("P", "rho")):
             ax = axs[i, j]
-            k = 0
-            for c in range(stacked.sizes["cell"]):
+            ticks: set[float] = set()
+            for k, c in enumerate(cells):
                 cell = stacked.isel(cell=c)
                 n = cell["n_particles"].values
                 l1 = cell[f"L1_{q}"].values
@@ -321,13 +328,17 @@ def convergence(summary: xr.Dataset, rows=None) -> Figure | None:
                     continue
                 p = metrics.convergence_order(n, l1)
                 label = ", ".join(f"{cell[d].item():g}" if isinstance(cell[d].item(), float) else str(cell[d].item())
-                                  for d in others if summary.sizes[d] > 1 or d in ("scheme", "layout"))
+                                  for d in vary)
                 ax.loglog(n[ok], l1[ok], "o-", ms=4, color=f"C{k % 10}", label=f"{label}: p={p:.2f}")
-                k += 1
-            if k:
-                nn = np.array(ax.get_xlim())
-                ax.set_xlim(*nn)
+                ticks.update(float(v) for v in n[ok])
+            if cells:
                 ax.legend(fontsize=6)
+                ax.xaxis.set_minor_formatter(NullFormatter())
+                shown: list[float] = []
+                for v in sorted(ticks):  # 550 and 560 particles would print on top of each other
+                    if not shown or v > 1.15 * shown[-1]:
+                        shown.append(v)
+                ax.set_xticks(shown, [f"{v:g}" for v in shown], fontsize=7)
             ax.set_xlabel("particles N")
             ax.set_ylabel(f"L1_{q}")
             ax.set_title(f"{case}: L1_{q} ~ N^-p", fontsize=9)
@@ -567,7 +578,9 @@ def _headroom(ax, frac: float = 1.0) -> None:
     if getattr(ax, "_pipeline_headroom", False):
         return
     y0, y1 = ax.get_ylim()
+    ticks = [t for t in ax.get_yticks() if y0 <= t <= y1]  # no tick labels beside the insets
     ax.set_ylim(y0, y1 + frac * (y1 - y0))
+    ax.set_yticks(ticks)
     ax._pipeline_headroom = True
 
 
@@ -942,7 +955,8 @@ def beyond_convergence(store: RunStore) -> Drawn | None:
     fig = convergence(s)
     if fig is None:
         return None
-    lines = []
+    lines: list[str] = []
+    pairs: list[tuple[float, float]] = []
     if "order_L1_P" in s:
         others = [d for d in s["order_L1_P"].dims]
         st = s[["order_L1_P", "order_L1_rho"]].stack(cell=others)
@@ -950,16 +964,31 @@ def beyond_convergence(store: RunStore) -> Drawn | None:
             c = st.isel(cell=i)
             p, pr = float(c["order_L1_P"]), float(c["order_L1_rho"])
             if math.isfinite(p):
-                lab = ", ".join(str(c[d].item()) for d in others if s.sizes[d] > 1 or d in ("case", "scheme", "layout"))
+                lab = ", ".join(str(c[d].item()) for d in others if d in ("case", "scheme", "layout"))
                 lines.append(f"{lab}: p(L1_P) = {p:.2f}, p(L1_rho) = {_g(pr)}")
+                pairs.append((p, pr))
     cap = (
         "**Beyond the paper (c)** — convergence of L1_P and L1_rho with the particle count over refine = 1, 2, 4, 8 "
         "(dt = dt0/refine) for the settings of studies/convergence.yaml; p is the order in L1 ~ N^-p.\n\n"
         "*Expected:* with shocks and contacts in the solution, L1 errors converge at most at first order "
-        "(p <= 1), contacts smeared over a fixed number of smoothing lengths give p near 1 in L1.\n\n"
+        "(p <= 1).\n\n"
         "*This reproduction:* " + ("; ".join(lines) if lines else "no fitted order (too few completed levels)") + "."
+        + _convergence_verdict(pairs)
     )
     return Drawn(fig, cap, {})
+
+
+def _convergence_verdict(pairs: Sequence[tuple[float, float]]) -> str:
+    ok = [(p, r) for p, r in pairs if math.isfinite(p) and math.isfinite(r)]
+    if not ok:
+        return ""
+    ps = [p for p, _ in ok]
+    text = f" The pressure orders lie in [{min(ps):.2f}, {max(ps):.2f}]"
+    text += " (none above first order)" if max(ps) <= 1.05 else " (some ABOVE first order: check the fits)"
+    slower = sum(r < p for p, r in ok)
+    text += (f"; density converges more slowly than pressure in {slower} of {len(ok)} settings "
+             "(consistent with contacts, which carry density but no pressure jumps, staying more smeared than shocks).")
+    return text
 
 
 #: the figures `pipeline figures` draws, by output name
@@ -980,7 +1009,8 @@ def draw_paper_figures(paper_dir: Path | str, out: Path | str, convergence_dir: 
                        only: Sequence[str] | None = None) -> tuple[dict[str, Drawn], list[str]]:
     """Draw every paper figure whose runs exist; write PNG, PDF and ``out/README.md``.
 
-    Returns the drawn figures and a list of one-line reasons for those skipped.
+    Returns the drawn figures and a list of one-line reasons for those skipped. With ``only``,
+    just those figures are redrawn and ``README.md`` is left as it is (a full run rewrites it).
     """
     store = RunStore(Path(paper_dir), None if convergence_dir is None else Path(convergence_dir))
     drawn: dict[str, Drawn] = {}
@@ -998,7 +1028,8 @@ def draw_paper_figures(paper_dir: Path | str, out: Path | str, convergence_dir: 
             continue
         save(d.fig, Path(out) / name)
         drawn[name] = d
-    pio.write_text(paper_readme(drawn, skipped), Path(out) / "README.md")
+    if not only:
+        pio.write_text(paper_readme(drawn, skipped), Path(out) / "README.md")
     return drawn, skipped
 
 

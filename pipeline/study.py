@@ -720,10 +720,27 @@ def warmup_count() -> int:
     return _WARMUPS
 
 
+class IgnoreInterruptPlugin(_WorkerPluginBase):  # type: ignore[misc,valid-type]
+    """Local workers ignore SIGINT: Ctrl-C in a terminal reaches the whole process group, and
+    only the sweep (the driver) should handle it (cancel, report, close the cluster); a worker
+    dying of it mid-task would only print a traceback."""
+
+    name = "pipeline-ignore-sigint"
+    idempotent = True
+
+    def setup(self, worker: Any) -> None:
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def local_cluster(n_workers: int = 2, *, warmup: bool = True, **kwargs: Any):
     """A ``distributed.LocalCluster`` on 127.0.0.1 only (scheduler, workers, nannies and the
     dashboard), ``n_workers`` processes of one thread each, with :class:`WarmupPlugin`
-    (``warmup=False`` skips it, e.g. for aggregation, which runs no solver)."""
+    (``warmup=False`` skips it, e.g. for aggregation, which runs no solver) and
+    :class:`IgnoreInterruptPlugin` (Ctrl-C is the driver's to handle)."""
     import logging
 
     from distributed import LocalCluster
@@ -732,10 +749,13 @@ def local_cluster(n_workers: int = 2, *, warmup: bool = True, **kwargs: Any):
         raise ConfigError(f"--workers: got {n_workers!r}; allowed: an integer >= 1")
     options: dict[str, Any] = dict(
         n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-        scheduler_port=0, dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+        scheduler_port=0, dashboard_address="127.0.0.1:0",
+        # task errors reach the client through their futures and a lost worker is a warning
+        # of the nanny; what the workers log on their own at ERROR is, in practice, a busy
+        # worker's heartbeat failing while the cluster shuts down (after Ctrl-C): noise
+        silence_logs=logging.CRITICAL,
     )
-    if warmup:
-        options["plugins"] = {WarmupPlugin()}
+    options["plugins"] = {IgnoreInterruptPlugin(), WarmupPlugin()} if warmup else {IgnoreInterruptPlugin()}
     options.update(kwargs)
     return LocalCluster(**options)
 

@@ -73,18 +73,21 @@ def particle_steps(config: RunConfig) -> float:
 
 @dataclass
 class CostModel:
-    """``seconds = overhead_s + s_per_particle_step * particles * steps`` per run.
+    """``seconds = overhead_s + s_per_particle_step * particles * steps + io_s`` per run.
 
-    The defaults are measured on this project's solver (m-scheme, one core of the 2-core
-    development machine, see docs/sweep.md); :meth:`calibrate` refits them from finished runs.
+    The first two terms are the solver's own time (the ``wall_time_s`` a Run dataset records),
+    refitted by :meth:`calibrate` from finished runs; ``io_s`` is what a run costs around the
+    solver (writing its NetCDF file, scheduling), which ``wall_time_s`` does not see. Defaults:
+    about what the 2-core development machine does (docs/sweep.md, "Measured").
     """
 
-    overhead_s: float = 0.15
-    s_per_particle_step: float = 120e-9
+    overhead_s: float = 0.05
+    s_per_particle_step: float = 100e-9
+    io_s: float = 0.05
     calibrated_on: int = 0
 
     def predict(self, config: RunConfig) -> float:
-        return self.overhead_s + self.s_per_particle_step * particle_steps(config)
+        return self.overhead_s + self.s_per_particle_step * particle_steps(config) + self.io_s
 
     def makespan(self, configs: Sequence[RunConfig], workers: int) -> float:
         """Wall time of the runs on ``workers`` workers, longest first (as submitted)."""
@@ -110,10 +113,10 @@ class CostModel:
         if len(pts) >= 3 and cost.max() >= 2 * cost.min():
             slope, intercept = np.polyfit(cost, wall, 1)
             if slope > 0 and intercept >= 0:
-                return cls(float(intercept), float(slope), len(pts))
+                return cls(float(intercept), float(slope), default.io_s, len(pts))
         over = min(default.overhead_s, 0.5 * float(wall.min()))
         slope = float(np.median((wall - over) / cost))
-        return cls(over, max(slope, 1e-12), len(pts))
+        return cls(over, max(slope, 1e-12), default.io_s, len(pts))
 
 
 def finished_samples(directory: Path, limit: int = 200) -> list[tuple[float, float]]:
@@ -207,7 +210,13 @@ def execute_run(config_json: str, run_id: str, path: str, force: bool = False) -
         return {"run_id": run_id, "status": "ok", "failure": "", "skipped": True, "pid": os.getpid()}
     t0 = time.perf_counter()
     ds = run_case(config, progress=False)
-    write_dataset(ds, path)
+    # Inside a worker, xarray would guard the NetCDF write with a *distributed* lock (a
+    # scheduler round trip per file, and a worker-side client that outlives a Ctrl-C); the
+    # dataset is in memory and the file is this task's own, so a local lock is enough.
+    import dask
+
+    with dask.config.set(scheduler="synchronous"):
+        write_dataset(ds, path)
     return {
         "run_id": run_id,
         "status": str(ds.attrs.get("status", "")),
@@ -414,7 +423,9 @@ def run_sweep(study: Study, out: Path, client: Any, *, force: bool = False, todo
         except Exception:  # pragma: no cover - the cluster may already be gone
             pass
         result.elapsed_s = time.monotonic() - t0
-        echo(f"interrupted: {result.ran} runs finished in this sweep and are kept, {len(futures)} not finished; "
+        # count on disk: a run may have finished after its result was last looked at
+        done = skipped + sum(run_status(run_path(out, s.run_id)) == "ok" for s in todo)
+        echo(f"interrupted: {done}/{result.total} runs of the study are done and kept; "
              f"run the same command again to complete the study")
         raise
     bar.close()

@@ -249,8 +249,11 @@ def test_paper_figures_from_short_runs(tmp_path, monkeypatch):
     drawn, skipped = figures.draw_paper_figures(tmp_path, tmp_path / "out", None, only=["fig1", "fig2"])
     assert set(drawn) == {"fig1"} and len(skipped) == 1 and "fig2_top" in skipped[0]
     assert (tmp_path / "out" / "fig1.png").is_file() and (tmp_path / "out" / "fig1.pdf").is_file()
+    assert not (tmp_path / "out" / "README.md").exists()  # --only leaves the README alone
+    drawn, skipped = figures.draw_paper_figures(tmp_path, tmp_path / "out", None)
+    assert {"fig1", "fig4", "fig6", "beyond_momentum"} <= set(drawn)
     readme = (tmp_path / "out" / "README.md").read_text()
-    assert "**Fig. 1**" in readme and "Not drawn" in readme
+    assert "**Fig. 1**" in readme and "**Fig. 6**" in readme and "Not drawn" in readme and "fig2" in readme
 
 
 def test_cli_aggregate_rejects_bad_input(tmp_path, cli_env):

@@ -171,7 +171,7 @@ def test_real_run_equal_to_the_exact_solution_scores_zero():
     """With the real exact solver: particles carrying the exact state at their positions."""
     from pipeline.exact import solve_case
 
-    for name, t in (("test1", 0.4), ("test2", 0.2)):
+    for name, t in (("test1", 0.4), ("test2", 0.2), ("test3", 0.3)):
         cfg = cases.make_run(name, t_end=t)
         ex = solve_case(cfg.case, t)
         a, b = cfg.case.window or ex.domain
@@ -188,6 +188,20 @@ def test_real_run_equal_to_the_exact_solution_scores_zero():
         rec2 = metrics.run_metrics(ds2)
         assert rec2["L1_P"] == pytest.approx(0.01 * p_i, rel=1e-9)  # summation round-off
         assert rec2["blip_P"] == pytest.approx(0.01, rel=1e-9)
+
+
+def test_run_beyond_the_exact_solution_keeps_its_drifts_and_says_why():
+    from pipeline.exact import valid_until
+
+    cfg = cases.make_run("test3", t_end=0.6)
+    assert valid_until(cfg.case) < 0.6  # a shock reaches the free end first (docs/exact.md)
+    x = np.linspace(0.2, 1.39, 100)
+    t = np.linspace(0.0, 0.6, 7)
+    ds = synthetic_run(cfg, x, 0.007, 2.785, 0.0, 0.0, 0.0, diag_time=t, momentum=1 + 1e-3 * t)
+    rec = metrics.run_metrics(ds)
+    assert rec["status"] == "ok" and "no exact solution" in rec["note"]
+    assert all(math.isnan(rec[k]) for k in ("L1_P", "L1_rho", "L1p_P", "blip_P"))
+    assert rec["momentum_drift"] == pytest.approx(6e-4, rel=1e-9)
 
 
 def test_only_the_figures_module_imports_matplotlib(cli_env):

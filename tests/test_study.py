@@ -386,7 +386,8 @@ def test_dry_run_counts_and_estimates_and_writes_nothing(tmp_path, capsys):
     assert cli.main(["sweep", str(ROOT / "studies" / "smoke.yaml"), "--out", str(out), "--dry-run"]) == 0
     text = capsys.readouterr().out
     assert "4 runs, 3 done" in text and "1 to run" in text and "calibrated on 3 finished runs" in text
-    # the smoke runs all have the same cost, so the calibrated estimate of the last one is 2 s
+    # the smoke runs all have the same cost, so the calibrated estimate of the last one is its
+    # solver time 2 s plus the default 0.05 s around the solver
     assert "estimated time: 0:02" in text
 
 
@@ -403,17 +404,19 @@ def test_particle_and_step_counts_follow_spec_section_6():
 
 
 def test_cost_model_recovers_a_linear_law_and_schedules_longest_first():
-    truth = CostModel(overhead_s=0.2, s_per_particle_step=1e-7)
+    truth = CostModel(overhead_s=0.2, s_per_particle_step=1e-7, io_s=0.1)
     costs = [1e6, 3e6, 1e7, 2e7]
     fit = CostModel.calibrate([(c, 0.2 + 1e-7 * c) for c in costs])
     assert fit.calibrated_on == 4
     assert fit.overhead_s == pytest.approx(0.2, rel=1e-6) and fit.s_per_particle_step == pytest.approx(1e-7, rel=1e-6)
     # makespan: 3 runs of 4, 3, 3 s on 2 workers -> longest first gives 6 s (4 | 3 + 3)
     configs = [cases.make_run("test1", t_end=t) for t in (0.4, 0.3, 0.3)]
-    model = CostModel(0.0, 1.0 / particle_count(configs[0]) / 1000)  # 1 s per 1000 steps
+    model = CostModel(0.0, 1.0 / particle_count(configs[0]) / 1000, io_s=0.0)  # 1 s per 1000 steps
     assert model.makespan(configs, 2) == pytest.approx(6.0)
     assert model.makespan(configs, 1) == pytest.approx(10.0)
-    assert truth.predict(configs[0]) == pytest.approx(0.2 + 1e-7 * 550 * 4000)  # equal-mass: 550 particles
+    assert truth.predict(configs[0]) == pytest.approx(0.2 + 1e-7 * 550 * 4000 + 0.1)  # equal-mass: 550 particles
+    # calibration refits the solver's terms only; the cost around the solver keeps its default
+    assert fit.io_s == CostModel().io_s
 
 
 def test_progress_without_a_terminal_prints_plain_lines_or_nothing():
