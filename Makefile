@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export MPLBACKEND := Agg
 
-.PHONY: venv test test-fast sweep smoke aggregate figures convergence bench clean
+.PHONY: venv test test-fast sweep smoke figures convergence bench clean
 
 venv: $(STAMP)
 
@@ -35,9 +35,11 @@ smoke: $(STAMP)
 	$(PY) -m pipeline sweep studies/smoke.yaml
 	$(PY) -m pipeline aggregate results/smoke
 
-## the paper's figures 1-6 and the figures beyond the paper
+## the paper's figures 1-6 and the figures beyond the paper (convergence included)
 figures: $(STAMP)
 	$(PY) -m pipeline sweep studies/paper.yaml
+	$(PY) -m pipeline sweep studies/convergence.yaml
+	$(PY) -m pipeline aggregate results/convergence
 	$(PY) -m pipeline figures
 
 convergence: $(STAMP)

@@ -370,7 +370,7 @@ def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, n
         out += [description.strip(), ""]
     n = {s: int((df["status"] == s).sum()) if len(df) else 0 for s in ("ok", "failed", "missing")}
     out += [f"Runs: {len(df)} in the study; {n['ok']} ok, {n['failed']} failed, {n['missing']} missing (not run yet).",
-            f"Axes: " + ", ".join(f"`{a}` ({summary.sizes[a]})" for a in axes) + ".",
+            "Axes: " + ", ".join(f"`{a}` ({summary.sizes[a]})" for a in axes) + ".",
             f"Scores at each run's final time against the exact solution (docs/aggregate.md); "
             f"pipeline {__version__}" + (f", study written by {version.strip()}" if version else "") + ".", ""]
     if extra_files:

@@ -14,8 +14,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import os
-import tempfile
 
 from .config import INTEGRATORS, LAYOUTS, SCHEMES, ConfigError
 
@@ -49,8 +47,7 @@ def main(args: argparse.Namespace) -> int:
         mach_ratio=args.mach_ratio, refine=args.refine, integrator=args.integrator,
         t_end=args.t_end, snapshots=args.snapshots)
     out = Path(args.out) if args.out else Path("results", "runs", f"{config.run_id}.nc")
-    check_writable(out)
-    _probe_writable(out)
+    check_writable(out, create_parents=True)
 
     from .solver import run_case  # imports numba: only after the input is known good
 
@@ -65,20 +62,3 @@ def main(args: argparse.Namespace) -> int:
         sys.stderr.write(f"pipeline run: run failed: {ds.attrs['failure']}\n")
         return 1
     return 0
-
-
-def _probe_writable(out: Path) -> None:
-    """Create the output's directory and a probe file in it, before the run.
-
-    :func:`pipeline.io.check_writable` probes the nearest *existing* ancestor; creating the
-    missing directories can still fail (a read-only mount below it, a name clash), and would
-    otherwise only show after the run. Only the directory the run would create anyway is left.
-    """
-    parent = out.parent if str(out.parent) else Path(".")
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".probe", dir=parent)
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as err:
-        raise ConfigError(f"cannot write {str(out)!r}: {err.strerror or err}") from None

@@ -20,8 +20,6 @@ PNG and PDF (written to a temporary file in the target directory, then renamed).
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -51,19 +49,12 @@ _LABEL = {"rho": r"$\rho$", "P": r"$P$", "v": r"$v$", "e": r"$e$"}
 def save(fig: Figure, stem: Path | str, formats: Sequence[str] = FORMATS) -> list[Path]:
     """Save ``fig`` as ``stem.png`` and ``stem.pdf``, each atomically. Returns the paths."""
     stem = Path(stem)
-    stem.parent.mkdir(parents=True, exist_ok=True)
     out = []
     for fmt in formats:
         path = stem.with_name(f"{stem.name}.{fmt}")
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        os.close(fd)
-        try:
+        with pio.atomic_target(path) as tmp:
             meta = {"CreationDate": None} if fmt == "pdf" else {}
             fig.savefig(tmp, format=fmt, dpi=150, metadata=meta)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
         out.append(path)
     return out
 

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import os
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Iterable, Iterator
 
 import xarray as xr
 
@@ -54,6 +55,16 @@ VARIABLES: dict[str, tuple[str, str]] = {
 ENCODING_FLOAT = {"zlib": True, "complevel": 4}
 
 
+def _umask_mode() -> int:
+    """The mode a plain ``open()`` would give a new file (0o666 less the umask)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+_FILE_MODE = _umask_mode()
+
+
 def annotate(ds: xr.Dataset) -> xr.Dataset:
     """Attach ``units`` and ``long_name`` from :data:`VARIABLES` to every known variable.
 
@@ -79,52 +90,63 @@ def _encoding(ds: xr.Dataset) -> dict[str, dict[str, Any]]:
     return enc
 
 
-def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
-    """Write ``ds`` to ``path`` atomically (netCDF4 engine, zlib). Returns the final path."""
+@contextmanager
+def atomic_target(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success it is fsynced and renamed to ``path``.
+
+    The one place the pipeline's atomic-write rule lives: a reader never sees a half-written
+    file, and an interrupted or failed write leaves nothing under the final name. The final
+    file gets the mode a plain ``open()`` would (``mkstemp`` alone makes it 0600).
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    annotate(ds)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
+    tmp = Path(tmp_name)
     try:
-        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=_encoding(ds))
+        yield tmp
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
+        os.chmod(tmp, _FILE_MODE)
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
-    return path
+
+
+def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write ``ds`` to ``path`` atomically (netCDF4 engine, zlib). Returns the final path."""
+    annotate(ds)
+    with atomic_target(path) as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=_encoding(ds))
+    return Path(path)
 
 
 def write_text(text: str, path: str | os.PathLike) -> Path:
     """Write a text file atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    with atomic_target(path) as tmp:
+        tmp.write_text(text)
+    return Path(path)
 
 
-def check_writable(path: str | os.PathLike) -> Path:
+def check_writable(path: str | os.PathLike, create_parents: bool = False) -> Path:
     """Raise :class:`ConfigError` with a one-line reason if ``path`` cannot be written.
 
     Permission bits are not enough (root passes ``os.access`` everywhere, and ``/proc`` refuses
     new files whatever the bits say): a temporary file is created and removed in the nearest
-    existing ancestor directory, so nothing is left behind.
+    existing ancestor directory, so nothing is left behind. With ``create_parents`` the missing
+    directories are created first and the probe goes in the file's own directory (catching a
+    read-only mount or a name clash below a writable ancestor before a long run, not after).
     """
     path = Path(path)
     if path.is_dir():
         raise ConfigError(f"cannot write {str(path)!r}: it is a directory")
     probe = path.parent if str(path.parent) else Path(".")
+    if create_parents:
+        try:
+            probe.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise ConfigError(f"cannot write {str(path)!r}: cannot create {str(probe)!r} ({err.strerror or err})") from None
     while not probe.exists():
         probe = probe.parent
     if not probe.is_dir():

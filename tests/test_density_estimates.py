@@ -19,7 +19,6 @@ import pytest
 from _physics_helpers import (ALL_DISSIPATION, LAYOUTS, PAPER_CASES, initial, kernel_dwdh,
                               kernel_w, make_case, material, perturbed, run_config, snapshot,
                               summation_density, uniform_gas_case)
-from pipeline import cases
 from pipeline.config import SCHEME_CODE, SCHEMES, Region
 from pipeline.sph import density_estimate, kernel_dwdh as k_dwdh, kernel_dwdx, kernel_w as k_w, omega
 

@@ -16,7 +16,6 @@ that stays far below the ``1e-9`` bound used.
 
 from __future__ import annotations
 
-import dataclasses
 
 import numpy as np
 import pytest
