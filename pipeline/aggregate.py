@@ -152,8 +152,8 @@ def collect(directory: str | os.PathLike, client: Any = None, *, workers: int = 
     if stale and client is None and connect and (scheduler is not None or len(stale) >= SERIAL_BELOW):
         from .study import connect as _connect
 
-        client, own = _connect(scheduler=scheduler, workers=workers, warmup=False)  # no solver here
-        own = (client, own)
+        own = _connect(scheduler=scheduler, workers=workers, warmup=False)  # (client, cluster); no solver here
+        client = own[0]
     try:
         if stale and client is not None:
             futures = client.map(score_run, [str(f) for f, _ in stale], pure=False)
@@ -162,9 +162,9 @@ def collect(directory: str | os.PathLike, client: Any = None, *, workers: int = 
             results = [score_run(f) for f, _ in stale]
     finally:
         if own is not None:
-            own[0].close()
-            if own[1] is not None:
-                own[1].close()
+            from .study import disconnect
+
+            disconnect(*own)
     for (f, key), rec in zip(stale, results):
         if rec.pop("_error", False):
             out.errors.append(rec["note"])

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from .config import ConfigError
 from .io import check_writable
-from .study import connect, dashboard_line, default_out, load_study, valid_until
+from .study import connect, dashboard_line, default_out, disconnect, load_study, valid_until
 from .sweep import CostModel, finished_samples, format_duration, particle_steps, plan, run_sweep
 
 
@@ -37,8 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _estimate(todo, out: Path, workers: int) -> str:
-    samples = finished_samples(out)
-    model = CostModel.calibrate(samples) if samples else CostModel()
+    model = CostModel.calibrate(finished_samples(out))
     span = model.makespan([s.config for s in todo], workers)
     how = (f"calibrated on {model.calibrated_on} finished runs" if model.calibrated_on
            else "uncalibrated defaults")
@@ -89,11 +88,10 @@ def main(args: argparse.Namespace) -> int:
         n = len(client.scheduler_info().get("workers", {}))
         where = args.scheduler or client.scheduler.address
         print(f"cluster: {where}, {n} workers; {dashboard_line(client)}", flush=True)
-        samples = finished_samples(out)
-        cost = CostModel.calibrate(samples) if samples else CostModel()
+        cost = CostModel.calibrate(finished_samples(out))
         result = run_sweep(study, out, client, force=args.force, todo=todo, skipped=len(p.done), cost=cost)
     finally:
-        _close(client, cluster)
+        disconnect(client, cluster)
     print(result.line(study.name))
     if result.failed or result.errors:
         print(f"failures: {out / 'failures.log'}")
@@ -106,15 +104,3 @@ def valid_until_or_inf(spec) -> float:
         return valid_until(spec.config.case)
     except Exception:  # an exact solver that cannot handle a user case: no note
         return math.inf
-
-
-def _close(client, cluster) -> None:
-    try:
-        client.close(timeout=10)
-    except Exception:  # pragma: no cover - closing after an interrupt
-        pass
-    if cluster is not None:
-        try:
-            cluster.close(timeout=20)
-        except Exception:  # pragma: no cover
-            pass

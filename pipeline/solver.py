@@ -375,20 +375,17 @@ class _Stop(Exception):
     pass
 
 
-def _dataset(config: RunConfig, p: Particles, snaps, times, diag_t, diag, status, failure,
-             wall) -> xr.Dataset:
+def run_attrs(config: RunConfig, n_particles: int, status: str, failure: str, wall_time_s: float,
+              material_names: tuple[str, ...] | None = None) -> dict:
+    """The attributes of a Run dataset (``../shared/spec/datasets.md``), also those of the
+    attributes-only record :func:`pipeline.sweep.failed_dataset` writes for a run that raised.
+
+    ``material_names`` default to the case's materials (the material table's order).
+    """
     num = config.numerics
-    dims = ("time", "particle")
-    data_vars = {k: (dims, np.stack([s[k] for s in snaps])) for k in ("x", "v", "rho", "P", "e", "h", "c")}
-    data_vars["m"] = (("particle",), p.m.copy())
-    data_vars["material"] = (("particle",), p.material.copy())
-    for k, name in enumerate(_DIAG_NAMES):
-        data_vars[name] = (("diag_time",), diag[:, k].copy())
-    data_vars["total_energy"] = (("diag_time",), diag[:, 2] + diag[:, 3])
-    coords = {"time": ("time", np.asarray(times, dtype=np.float64)),
-              "particle": ("particle", np.arange(p.n, dtype=np.int64)),
-              "diag_time": ("diag_time", np.asarray(diag_t, dtype=np.float64))}
-    attrs = {
+    if material_names is None:
+        material_names = tuple(mm.name for mm in config.case.materials)
+    return {
         "run_id": config.run_id,
         "config": config.to_json(),
         "case": config.case.name,
@@ -404,13 +401,28 @@ def _dataset(config: RunConfig, p: Particles, snaps, times, diag_t, diag, status
         "gradient_average": num.gradient_average,
         "dt": float(num.dt),
         "t_end": float(config.t_end),
-        "n_particles": int(p.n),
+        "n_particles": int(n_particles),
         "status": status,
         "failure": failure,
-        "wall_time_s": float(wall),
+        "wall_time_s": float(wall_time_s),
         "version": version(),
-        "materials": json.dumps(list(p.material_names)),
+        "materials": json.dumps(list(material_names)),
     }
+
+
+def _dataset(config: RunConfig, p: Particles, snaps, times, diag_t, diag, status, failure,
+             wall) -> xr.Dataset:
+    dims = ("time", "particle")
+    data_vars = {k: (dims, np.stack([s[k] for s in snaps])) for k in ("x", "v", "rho", "P", "e", "h", "c")}
+    data_vars["m"] = (("particle",), p.m.copy())
+    data_vars["material"] = (("particle",), p.material.copy())
+    for k, name in enumerate(_DIAG_NAMES):
+        data_vars[name] = (("diag_time",), diag[:, k].copy())
+    data_vars["total_energy"] = (("diag_time",), diag[:, 2] + diag[:, 3])
+    coords = {"time": ("time", np.asarray(times, dtype=np.float64)),
+              "particle": ("particle", np.arange(p.n, dtype=np.int64)),
+              "diag_time": ("diag_time", np.asarray(diag_t, dtype=np.float64))}
+    attrs = run_attrs(config, p.n, status, failure, wall, p.material_names)
     from .io import annotate
     return annotate(xr.Dataset(data_vars, coords=coords, attrs=attrs))
 

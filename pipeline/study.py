@@ -789,6 +789,20 @@ def connect(scheduler: str | None = None, workers: int = 2, *, warmup: bool = Tr
     return client, cluster
 
 
+def disconnect(client: Any, cluster: Any = None) -> None:
+    """Close what :func:`connect` returned (the client, then the local cluster if any); errors
+    while closing (e.g. after Ctrl-C, or a cluster already gone) are ignored."""
+    try:
+        client.close(timeout=10)
+    except Exception:  # pragma: no cover - closing after an interrupt
+        pass
+    if cluster is not None:
+        try:
+            cluster.close(timeout=20)
+        except Exception:  # pragma: no cover
+            pass
+
+
 def dashboard_line(client: Any) -> str:
     """One line naming the dashboard address (the dashboard itself needs bokeh)."""
     try:

@@ -32,7 +32,7 @@ import numpy as np
 import xarray as xr
 
 from .config import RunConfig
-from .io import run_status, write_dataset, write_text
+from .io import iter_runs, run_status, write_dataset, write_text
 from .study import RunSpec, Study
 
 # --------------------------------------------------------------------------------------------
@@ -60,11 +60,16 @@ def particle_count(config: RunConfig) -> int:
     return int(sum(region_counts(config)))
 
 
-def step_count(config: RunConfig) -> int:
-    """Steps of ``dt = dt0 / refine`` up to ``t_end`` (spec §5; :func:`pipeline.solver.step_plan`)."""
+def _steps(t_end: float, dt: float) -> int:
+    """Steps of ``dt`` up to ``t_end``, counted as the solver does (:func:`pipeline.solver.step_plan`)."""
     from .solver import step_plan
 
-    return int(step_plan(config.t_end, config.numerics.dt, 2)[0])
+    return int(step_plan(t_end, dt, 2)[0])
+
+
+def step_count(config: RunConfig) -> int:
+    """Steps of ``dt = dt0 / refine`` up to ``t_end`` (spec §5)."""
+    return _steps(config.t_end, config.numerics.dt)
 
 
 def particle_steps(config: RunConfig) -> float:
@@ -122,7 +127,7 @@ class CostModel:
 def finished_samples(directory: Path, limit: int = 200) -> list[tuple[float, float]]:
     """``(particle_steps, wall_time_s)`` of up to ``limit`` finished ok runs in ``DIR/runs``."""
     out: list[tuple[float, float]] = []
-    files = sorted(Path(directory, "runs").glob("*.nc"), key=lambda p: p.stat().st_mtime, reverse=True)
+    files = sorted(iter_runs(directory), key=lambda p: p.stat().st_mtime, reverse=True)
     for path in files[:limit]:
         try:
             with xr.open_dataset(path, engine="netcdf4") as ds:
@@ -132,7 +137,7 @@ def finished_samples(directory: Path, limit: int = 200) -> list[tuple[float, flo
                 n, t_end, dt, wall = (float(a[k]) for k in ("n_particles", "t_end", "dt", "wall_time_s"))
         except Exception:  # unreadable or without the attributes: not a sample
             continue
-        out.append((n * max(1.0, round(t_end / dt)), wall))
+        out.append((n * _steps(t_end, dt), wall))
     return out
 
 
@@ -228,18 +233,12 @@ def execute_run(config_json: str, run_id: str, path: str, force: bool = False) -
 
 
 def failed_dataset(config: RunConfig, reason: str) -> xr.Dataset:
-    """The record of a run that raised instead of returning: attributes only, status failed."""
-    n = config.numerics
-    mr = n.mach_ratio
-    attrs = {
-        "run_id": config.run_id, "config": config.to_json(), "case": config.case.name,
-        "scheme": n.scheme, "layout": n.layout, "alpha_p": n.alpha_p, "alpha_e": n.alpha_e,
-        "alpha_v": n.alpha_v, "beta_v": n.beta_v,
-        "mach_ratio": math.nan if (mr is None or config.case.mach_material is None) else float(mr),
-        "refine": n.refine, "integrator": n.integrator, "dt": n.dt, "t_end": config.t_end,
-        "n_particles": particle_count(config), "status": "failed", "failure": reason,
-        "failure_kind": "exception", "wall_time_s": math.nan, "version": version_string(),
-    }
+    """The record of a run that raised instead of returning: attributes only, status failed
+    (those of a Run dataset, :func:`pipeline.solver.run_attrs`, plus ``failure_kind``)."""
+    from .solver import run_attrs
+
+    attrs = run_attrs(config, particle_count(config), "failed", reason, math.nan)
+    attrs["failure_kind"] = "exception"
     return xr.Dataset(attrs=attrs)
 
 

@@ -17,8 +17,8 @@ import time
 from pathlib import Path
 from typing import Any, Sequence
 
-from ..io import open_run
-from ..study import Study, connect
+from ..io import iter_runs, open_run
+from ..study import Study, connect, disconnect
 
 
 def bench_study(n_runs: int = 40) -> Study:
@@ -56,10 +56,8 @@ def bench_sweep(workers: Sequence[int] = (1, 2), n_runs: int = 40, printed: bool
                 res = run_sweep(study, Path(tmp), client, progress="none", echo=lambda s: None)
                 wall = time.perf_counter() - t1
             finally:
-                client.close()
-                if cluster is not None:
-                    cluster.close()
-            run_walls = [float(open_run(p).attrs["wall_time_s"]) for p in sorted(Path(tmp, "runs").glob("*.nc"))]
+                disconnect(client, cluster)
+            run_walls = [float(open_run(p).attrs["wall_time_s"]) for p in iter_runs(tmp)]
         rows.append({
             "workers": w, "runs": len(study.runs()), "ok": res.ok, "wall_s": wall,
             "runs_per_min": 60.0 * len(study.runs()) / wall,

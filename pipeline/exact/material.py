@@ -2,8 +2,8 @@
 :mod:`pipeline.sph.eos` bound to a :func:`pipeline.config.material_table` row.
 
 No EOS formula is written here a second time: scalar values come from ``eos.pressure``,
-``eos.sound_speed2`` and ``eos.energy_from_pressure``; the array versions below are plain loops
-over those same jitted functions (spec §4).
+``eos.sound_speed2`` and ``eos.energy_from_pressure``; the array versions are one plain loop
+over those same jitted functions (:func:`_eos_array`, spec §4).
 
 :class:`State` is a uniform state ``(material, rho, u, p, e)``; ``material`` indexes the
 materials tuple of whatever owns the state (a :class:`pipeline.config.Case`, or the two
@@ -35,27 +35,21 @@ class ExactError(ConfigError):
 # ----------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
-def _pressure_array(kind, par, rho, e):
-    out = np.empty(rho.shape[0])
-    for i in range(rho.shape[0]):
-        out[i] = _eos.pressure(kind, par, rho[i], e[i])
-    return out
+#: what :func:`_eos_array` evaluates
+_PRESSURE, _SOUND_SPEED2, _ENERGY = 0, 1, 2
 
 
 @njit(cache=True)
-def _sound_speed2_array(kind, par, rho, e):
+def _eos_array(what, kind, par, rho, y):
+    """``P(rho, y)``, ``c^2(rho, y)`` (``y = e``) or ``e(rho, y)`` (``y = P``) element-wise."""
     out = np.empty(rho.shape[0])
     for i in range(rho.shape[0]):
-        out[i] = _eos.sound_speed2(kind, par, rho[i], e[i])
-    return out
-
-
-@njit(cache=True)
-def _energy_array(kind, par, rho, p):
-    out = np.empty(rho.shape[0])
-    for i in range(rho.shape[0]):
-        out[i] = _eos.energy_from_pressure(kind, par, rho[i], p[i])
+        if what == _PRESSURE:
+            out[i] = _eos.pressure(kind, par, rho[i], y[i])
+        elif what == _SOUND_SPEED2:
+            out[i] = _eos.sound_speed2(kind, par, rho[i], y[i])
+        else:
+            out[i] = _eos.energy_from_pressure(kind, par, rho[i], y[i])
     return out
 
 
@@ -89,13 +83,13 @@ class MaterialEOS:
 
     # arrays ------------------------------------------------------------------------------
     def pressure_array(self, rho, e) -> np.ndarray:
-        return _pressure_array(self.kind, self.par, _f64(rho), _f64(e))
+        return _eos_array(_PRESSURE, self.kind, self.par, _f64(rho), _f64(e))
 
     def c2_array(self, rho, e) -> np.ndarray:
-        return _sound_speed2_array(self.kind, self.par, _f64(rho), _f64(e))
+        return _eos_array(_SOUND_SPEED2, self.kind, self.par, _f64(rho), _f64(e))
 
     def energy_array(self, rho, p) -> np.ndarray:
-        return _energy_array(self.kind, self.par, _f64(rho), _f64(p))
+        return _eos_array(_ENERGY, self.kind, self.par, _f64(rho), _f64(p))
 
     def __repr__(self) -> str:
         return f"MaterialEOS({self.name!r}, {self.eos})"

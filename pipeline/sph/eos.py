@@ -50,8 +50,7 @@ def sound_speed2(kind, par, rho, e):
         mu = rho / rho0 - 1.0
         dpdrho = (par[1] + 2.0 * par[2] * mu + 3.0 * par[3] * mu * mu) / rho0 + par[5] * e
         dpde = (par[4] + par[5] * mu) * rho0
-        p = par[1] * mu + par[2] * mu * mu + par[3] * mu * mu * mu + (par[4] + par[5] * mu) * rho0 * e
-        return dpdrho + p / (rho * rho) * dpde
+        return dpdrho + pressure(kind, par, rho, e) / (rho * rho) * dpde
 
 
 @njit(cache=True)

@@ -96,19 +96,10 @@ def advance(integrator, scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, 
     hp = np.empty(n)
     half = 0.5 * dt
 
-    if integrator == KDK and not have_rates:
-        st, i1, pj, gi, gj, gb = compute_rates(
-            scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_e,
-            x, v, rho, e, h, m, material, mat_kind, mat_par,
-            P, c, om, drho, dv, de, dh, drho_s, de_s,
-            inv_h, sw, dw, pc, fwd, reach, start, pj, gi, gj, gb)
-        if st != OK:
-            return st, step0, step0, i1, -1, ndiag, pj, gi, gj, gb
-
     for k in range(nsteps):
         step = step0 + k
-        if integrator == PAPER:
-            # eq. (28): rates at step k
+        if integrator == PAPER or (k == 0 and not have_rates):
+            # eq. (28): rates at step k (paper: every step; kdk: only when not carried over)
             st, i1, pj, gi, gj, gb = compute_rates(
                 scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_e,
                 x, v, rho, e, h, m, material, mat_kind, mat_par,
