@@ -362,7 +362,10 @@ def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, n
 
     df = pd.DataFrame(list(rows))
     axes = [str(a) for a in summary.dims]
-    group = [a for a in ("case", "scheme", "layout") if a in axes]
+    # the problem (case, its mach_ratio) and the resolution (refine) are not settings to choose:
+    # the best settings are looked for within each of them, never across them
+    group = [a for a in ("case", "mach_ratio", "refine", "scheme", "layout")
+             if a in axes and (a in ("case", "scheme", "layout") or summary.sizes[a] > 1)]
     varying = [a for a in axes if a not in group and summary.sizes[a] > 1]
     ok = df[df["status"] == "ok"] if len(df) else df
     out: list[str] = [f"# Study report: {name}", ""]
@@ -384,10 +387,11 @@ def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, n
     # --- best settings ---------------------------------------------------------------------
     out += ["## Best settings per case, scheme and layout", "",
             "Lowest volume-weighted pressure error `L1_P`, and lowest interface pressure blip `blip_P`, "
-            "over the other axes (" + (", ".join(f"`{a}`" for a in varying) or "none swept") + ").", ""]
+            "over the other axes (" + (", ".join(f"`{a}`" for a in varying) or "none swept") + "), "
+            "separately for each " + ", ".join(f"`{g}`" for g in group) + ".", ""]
     body = []
     if len(ok) and group:
-        for key, sub in ok.groupby(group, sort=True):
+        for key, sub in ok.groupby(group, sort=True, dropna=False):
             key = key if isinstance(key, tuple) else (key,)
             line: list[Any] = list(key)
             for metric, other in (("L1_P", "blip_P"), ("blip_P", "L1_P")):
@@ -406,13 +410,14 @@ def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, n
         if axis not in axes or summary.sizes[axis] < 2:
             continue
         values = [v for v in summary[axis].values.tolist()]
-        others = [a for a in varying if a != axis]
+        tgroup = [g for g in group if g != axis]
+        others = [a for a in axes if a not in tgroup and a != axis and summary.sizes[a] > 1]
         for metric in ("L1_P", "blip_P"):
             out += [f"## `{metric}` against `{axis}`", "",
                     f"Minimum over the other axes ({', '.join(f'`{a}`' for a in others) or 'none'}) of the completed runs; — : no completed run.", ""]
             body = []
-            if len(ok) and group:
-                for key, sub in ok.groupby(group, sort=True):
+            if len(ok) and tgroup:
+                for key, sub in ok.groupby(tgroup, sort=True, dropna=False):
                     key = key if isinstance(key, tuple) else (key,)
                     line = list(key)
                     for v in values:
@@ -420,7 +425,7 @@ def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, n
                         s = s[np.isfinite(s)]
                         line.append(s.min() if len(s) else math.nan)
                     body.append(line)
-            out += [_table(group + [f"{axis}={_fmt(v) if not _isnan(v) else 'none'}" for v in values], body), ""]
+            out += [_table(tgroup + [f"{axis}={_fmt(v) if not _isnan(v) else 'none'}" for v in values], body), ""]
 
     # --- conservation -----------------------------------------------------------------------
     out += ["## Conservation drift per scheme and integrator", "",
