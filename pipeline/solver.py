@@ -183,6 +183,11 @@ def _reason(status: int, i1: int, i2: int, p: Particles, x: np.ndarray, rho: np.
     if status == sph.C2_NONPOSITIVE:
         return f"squared sound speed c^2 <= 0 at {who(i1)}"
     if status == sph.RHO_NONPOSITIVE:
+        if rho[i1] > 0.0:
+            # kdk evaluates its second rates at the state predicted to step k+1; that
+            # prediction went non-positive while the stored half-step density is still positive
+            return (f"density rho <= 0 in the state predicted to the next step "
+                    f"(rho at the half step {rho[i1]:.6g}) at {who(i1)}")
         return f"density rho <= 0 (rho={rho[i1]:.6g}) at {who(i1)}"
     if status == sph.H_NONPOSITIVE:
         return f"smoothing length h <= 0 at {who(i1)}"
