@@ -23,6 +23,26 @@ from .config import Case, ConfigError, Numerics, RunConfig
 
 _AL = {"eos": "polynomial", "rho0": 2.785, "K1": 0.791, "K2": 1.325, "K3": 0.8058, "B0": 2.03, "B1": 2.03}
 
+
+
+def _shock_tube(rho_right: float, description: str) -> dict[str, Any]:
+    """test2 and its Price (2008) variant: left (rho 1, P 1), right (rho_right, P 0.1) at x = 0.5,
+    padded with the same states to [-0.5, 1.5] and measured on [0, 1] (spec §6)."""
+    return {
+        "description": description,
+        "materials": {"gas": {"eos": "ideal", "gamma": 5.0 / 3.0}},
+        "regions": [
+            {"x0": -0.5, "x1": 0.5, "material": "gas", "rho": 1.0, "P": 1.0},
+            {"x0": 0.5, "x1": 1.5, "material": "gas", "rho": rho_right, "P": 0.1},
+        ],
+        "t_end": 0.2,
+        "spacing": 1.0 / 400.0,
+        "mass": 0.001,
+        "window": [0.0, 1.0],
+        "blip_interface": 0.5,
+    }
+
+
 BUILTIN: dict[str, dict[str, Any]] = {
     "test1": {
         "description": "Isothermal impact into a three-layer structure (paper §3.1, Figs. 1-3)",
@@ -44,32 +64,8 @@ BUILTIN: dict[str, dict[str, Any]] = {
         "blip_interface": 0.8,
         "mach_material": "middle",
     },
-    "test2": {
-        "description": "Shock tube, ideal gas gamma 5/3, density ratio 10 (paper §3.2, Fig. 4)",
-        "materials": {"gas": {"eos": "ideal", "gamma": 5.0 / 3.0}},
-        "regions": [
-            {"x0": -0.5, "x1": 0.5, "material": "gas", "rho": 1.0, "P": 1.0},
-            {"x0": 0.5, "x1": 1.5, "material": "gas", "rho": 0.1, "P": 0.1},
-        ],
-        "t_end": 0.2,
-        "spacing": 1.0 / 400.0,
-        "mass": 0.001,
-        "window": [0.0, 1.0],
-        "blip_interface": 0.5,
-    },
-    "test2-price": {
-        "description": "Shock tube of Price (2008): as test2 with right density 0.125",
-        "materials": {"gas": {"eos": "ideal", "gamma": 5.0 / 3.0}},
-        "regions": [
-            {"x0": -0.5, "x1": 0.5, "material": "gas", "rho": 1.0, "P": 1.0},
-            {"x0": 0.5, "x1": 1.5, "material": "gas", "rho": 0.125, "P": 0.1},
-        ],
-        "t_end": 0.2,
-        "spacing": 1.0 / 400.0,
-        "mass": 0.001,
-        "window": [0.0, 1.0],
-        "blip_interface": 0.5,
-    },
+    "test2": _shock_tube(0.1, "Shock tube, ideal gas gamma 5/3, density ratio 10 (paper §3.2, Fig. 4)"),
+    "test2-price": _shock_tube(0.125, "Shock tube of Price (2008): as test2 with right density 0.125"),
     "test3": {
         "description": "Isentropic impact, polynomial EOS, aluminium and a light layer (paper §3.3, Figs. 5-6); cm, g, us, Mbar",
         "materials": {
