@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 
 
-from .config import INTEGRATORS, LAYOUTS, SCHEMES, ConfigError
+from .config import GRADIENT_AVERAGES, INTEGRATORS, LAYOUTS, SCHEMES, ConfigError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -30,6 +30,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="Ma of the case's middle material (test1 only; default the case's own)")
     p.add_argument("--refine", type=int, default=None, help="particle-count multiplier >= 1 (default 1)")
     p.add_argument("--integrator", default=None, help=f"one of {', '.join(INTEGRATORS)} (default kdk)")
+    p.add_argument("--gradient-average", default=None,
+                   help=f"traditional scheme's pair gradient: one of {', '.join(GRADIENT_AVERAGES)} "
+                        "(default mean; own is not momentum-conserving, docs/solver.md)")
     p.add_argument("--t-end", type=float, default=None, help="end time (default the case's)")
     p.add_argument("--snapshots", type=int, default=None, help="number of snapshots >= 2 (default 5)")
     p.add_argument("--out", default=None, help="output file (default results/runs/<run_id>.nc)")
@@ -45,7 +48,7 @@ def main(args: argparse.Namespace) -> int:
         args.case, scheme=args.scheme, layout=args.layout, alpha_p=args.alpha_p,
         alpha_e=args.alpha_e, alpha_v=args.alpha_v, beta_v=args.beta_v,
         mach_ratio=args.mach_ratio, refine=args.refine, integrator=args.integrator,
-        t_end=args.t_end, snapshots=args.snapshots)
+        gradient_average=args.gradient_average, t_end=args.t_end, snapshots=args.snapshots)
     out = Path(args.out) if args.out else Path("results", "runs", f"{config.run_id}.nc")
     check_writable(out, create_parents=True)
 

@@ -39,8 +39,16 @@ EOS_TABLE_WIDTH = 8
 
 LAYOUTS = ("equal-mass", "equal-spacing")
 INTEGRATORS = ("kdk", "paper")
-#: how the traditional scheme averages the kernel gradient (spec §2)
-GRADIENT_AVERAGES = ("mean", "hbar")
+#: how the traditional scheme evaluates the kernel gradient of a pair (spec §2); ignored by the
+#: m, n and v schemes. ``mean`` (code 0, the default): ``Gbar_ij = (G_ij(h_i) + G_ij(h_j))/2``;
+#: ``hbar`` (1): ``G_ij((h_i + h_j)/2)``; both antisymmetric, so momentum is conserved to
+#: round-off. ``own`` (2) is NOT the spec's scheme: each particle uses its own smoothing length
+#: in its own equations, ``dv_i/dt = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) G_ij(h_i)`` and
+#: ``drho_i/dt = sum_j m_j v_ij G_ij(h_i)`` (the common "gather" form), whose pair forces do not
+#: cancel where ``h_i != h_j``. It does not conserve momentum (nor energy) and is kept only to
+#: test the paper's claim that traditional schemes' momentum fluctuates at 0.2 %
+#: (docs/aggregate.md, beyond (a)).
+GRADIENT_AVERAGES = ("mean", "hbar", "own")
 GRADIENT_AVERAGE_CODE = {name: i for i, name in enumerate(GRADIENT_AVERAGES)}
 
 

@@ -398,6 +398,25 @@ def draw_study_figures(summary: xr.Dataset, outdir: Path | str, rows=None) -> li
 PAPER_INTEGRATOR = "paper"
 _P = {"integrator": PAPER_INTEGRATOR}
 
+def _own_runs() -> dict[str, dict[str, Any]]:
+    """Beyond (a), NOT the spec's scheme: the traditional scheme with each particle's own h
+    (``gradient_average = own``, not momentum-conserving; docs/solver.md), test1 with the
+    traditional runs' settings, both layouts, integrators ``paper`` and ``kdk``, refine 1, 2, 4.
+    Named ``trad_own_<layout>[_kdk][_r<refine>]``."""
+    out: dict[str, dict[str, Any]] = {}
+    for lay in ("equal-mass", "equal-spacing"):
+        for integ in (PAPER_INTEGRATOR, "kdk"):
+            for ref in OWN_REFINES:
+                name = (f"trad_own_{lay.replace('-', '_')}" + ("" if integ == PAPER_INTEGRATOR else f"_{integ}")
+                        + ("" if ref == 1 else f"_r{ref}"))
+                out[name] = dict(case="test1", scheme="traditional", layout=lay, alpha_p=0.3,
+                                 gradient_average="own", integrator=integ, refine=ref)
+    return out
+
+
+#: refinement levels of the own-h traditional runs (beyond (a))
+OWN_REFINES = (1, 2, 4)
+
 #: every run the paper figures draw, by name: options of :func:`pipeline.cases.make_run`
 #: (studies/paper.yaml must contain each; tests/test_aggregate.py checks it). End times are the
 #: cases' defaults (paper: 0.4 for test1, 0.3 for Fig. 3's ratio 0.5, 0.2 test2, 0.3 test3).
@@ -428,6 +447,8 @@ PAPER_RUNS: dict[str, dict[str, Any]] = {
     "trad_equal_spacing": dict(case="test1", scheme="traditional", layout="equal-spacing", alpha_p=0.3, **_P),
     "trad_equal_spacing_hbar": dict(case="test1", scheme="traditional", layout="equal-spacing", alpha_p=0.3,
                                     gradient_average="hbar", **_P),
+    # Beyond (a), not the spec's scheme: traditional with each particle's own h (_own_runs)
+    **_own_runs(),
     # Beyond (b): paper integrator against kdk, at dt0 and dt0/2 (test3 Fig. 5 and test1 Fig. 1 top)
     "kdk_fig5": dict(case="test3", scheme="n", layout="equal-spacing", alpha_p=0.3, alpha_e=4.0, integrator="kdk"),
     "kdk_fig1_top": dict(case="test1", scheme="m", layout="equal-mass", alpha_p=0.3, integrator="kdk"),
@@ -831,34 +852,98 @@ def _conservation_verdict(m: float, e: float, e_kdk: float = math.nan, half_rati
     return " ".join(parts)
 
 
+#: the paper's reported variation of the traditional schemes' momentum (0.2 %)
+PAPER_TRAD_MOMENTUM = 2e-3
+#: a relative momentum variation above this counts as "not conserved" (round-off is ~1e-14)
+_NOT_CONSERVED = 1e-6
+
+
+def _own_summary(store: RunStore) -> tuple[dict[str, float], list[str]]:
+    """Numbers of the own-h traditional runs present: max |J-J0|/J0, its value at t_end, the
+    time it first exceeds ``_NOT_CONSERVED``; and caption fragments per (layout, integrator)."""
+    nums: dict[str, float] = {}
+    parts: list[str] = []
+    for lay in ("equal-mass", "equal-spacing"):
+        for integ in (PAPER_INTEGRATOR, "kdk"):
+            vals = []
+            for ref in OWN_REFINES:
+                name = (f"trad_own_{lay.replace('-', '_')}" + ("" if integ == PAPER_INTEGRATOR else f"_{integ}")
+                        + ("" if ref == 1 else f"_r{ref}"))
+                if not store.has(name):
+                    continue
+                ds = store.run(name)
+                if ds.attrs.get("status") != "ok":
+                    vals.append(f"refine {ref}: failed")
+                    continue
+                t, r = _series(ds, "momentum")
+                big = np.nonzero(np.abs(r) > _NOT_CONSERVED)[0]
+                nums[f"{name}.J_rel_max"] = float(np.max(np.abs(r)))
+                nums[f"{name}.J_rel_end"] = float(r[-1])
+                nums[f"{name}.t_onset"] = float(t[big[0]]) if big.size else math.nan
+                vals.append(f"{_g(nums[f'{name}.J_rel_max'])} (refine {ref})")
+            if vals:
+                parts.append(f"{lay}, `{integ}`: " + ", ".join(vals))
+    return nums, parts
+
+
 def beyond_momentum(store: RunStore) -> Drawn:
-    """Beyond the paper (a): momentum drift against time, traditional against m-scheme, test1."""
+    """Beyond the paper (a): momentum drift against time, traditional against m-scheme, test1,
+    and the traditional scheme with each particle's own h (not the spec's, not conservative)."""
     pairs = [("fig1_top", "m, equal mass"), ("trad_equal_mass", "traditional, equal mass"),
              ("fig1_bottom", "m, equal spacing"), ("trad_equal_spacing", "traditional, equal spacing"),
              ("trad_equal_spacing_hbar", "traditional, equal spacing, G(hbar)")]
+    own = [("trad_own_equal_mass", "own h, equal mass", "k"), ("trad_own_equal_spacing", "own h, equal spacing", "C6")]
     store.require("fig1_top", "trad_equal_mass", "fig1_bottom", "trad_equal_spacing")
     pairs = [p for p in pairs if store.has(p[0])]
-    fig = Figure(figsize=(7.5, 5.6), layout="constrained")
-    axs = fig.subplots(2, 1, sharex=True)
+    own = [o for o in own if store.has(o[0])]
+    fig = Figure(figsize=(7.5, 8.2), layout="constrained")
+    axs = fig.subplots(3, 1, sharex=True)
     nums: dict[str, float] = {}
+    floor = 1e-17  # |J - J0| is exactly 0 at t = 0 (and at times for round-off): shown at the floor
     for k, (name, label) in enumerate(pairs):
         ds = store.run(name)
         t, r = _series(ds, "momentum")
-        axs[0].plot(t, r, "-", lw=1, color=f"C{k}", label=label)
+        axs[0].plot(t, np.maximum(np.abs(r), floor), "-", lw=1, color=f"C{k}", label=label)
         nums[f"{name}.J_rel_max"] = float(np.max(np.abs(r)))
         if "abs_momentum" in ds:
             t, ra = _series(ds, "abs_momentum")
-            axs[1].plot(t, ra, "-", lw=1, color=f"C{k}", label=label)
+            axs[2].plot(t, ra, "-", lw=1, color=f"C{k}", label=label)
             nums[f"{name}.absJ_rel_max"] = float(np.max(np.abs(ra)))
-    axs[0].set_ylabel(r"$(J-J_0)/J_0$, $J=\sum m v$")
-    axs[1].set_ylabel(r"$(A-A_0)/A_0$, $A=\sum m|v|$")
-    axs[1].axhline(0.002, color="0.5", ls=":", lw=0.8)
-    axs[1].axhline(-0.002, color="0.5", ls=":", lw=0.8)
-    axs[1].set_xlabel("t")
-    axs[0].legend(fontsize=7)
+    # the own-h variant: log panel (refine 1, both integrators) and a signed panel in per cent
+    for name, label, color in own:
+        for suffix, style, lab in (("", "-", f"`{PAPER_INTEGRATOR}`"), ("_kdk", "--", "`kdk`")):
+            if not store.has(name + suffix):
+                continue
+            t, r = _series(store.run(name + suffix), "momentum")
+            axs[0].plot(t, np.maximum(np.abs(r), floor), style, lw=1, color=color,
+                        label=f"trad., {label}, {lab} (not spec)")
+            for ref, alpha in zip(OWN_REFINES, (1.0, 0.7, 0.45)):
+                run = name + suffix + ("" if ref == 1 else f"_r{ref}")
+                if not store.has(run):
+                    continue
+                t, r = _series(store.run(run), "momentum")
+                axs[1].plot(t, 100.0 * r, style, lw=1, color=color, alpha=alpha,
+                            label=f"{label}, {lab}, refine {ref}")
+    axs[0].axhline(PAPER_TRAD_MOMENTUM, color="0.4", ls=":", lw=0.9)
+    axs[0].set_yscale("log")
+    axs[0].set_ylim(floor / 2, 1.0)
+    axs[0].set_ylabel(r"$|J-J_0|/J_0$, $J=\sum m v$")
+    axs[0].legend(fontsize=6, ncol=2, loc="center left", framealpha=0.9)
     axs[0].set_title("test1: momentum, m-scheme against traditional (dotted: the paper's 0.2 %)", fontsize=9)
-    for ax in axs:
-        ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
+    for y in (100 * PAPER_TRAD_MOMENTUM, -100 * PAPER_TRAD_MOMENTUM):
+        axs[1].axhline(y, color="0.4", ls=":", lw=0.9)
+    axs[1].axhline(0.0, color="0.8", lw=0.6)
+    axs[1].set_ylabel(r"$(J-J_0)/J_0$ (%)")
+    axs[1].set_title("traditional with each particle's own h, G_ij(h_i) (not the spec's scheme; dashed: kdk)",
+                     fontsize=9)
+    if own:
+        axs[1].legend(fontsize=6, ncol=2)
+    else:
+        axs[1].text(0.5, 0.5, "no own-h runs", transform=axs[1].transAxes, ha="center", fontsize=8)
+    axs[2].set_ylabel(r"$(A-A_0)/A_0$, $A=\sum m|v|$")
+    axs[2].ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
+    axs[2].set_xlabel("t")
+    axs[2].set_title("the paper's printed J = sum m|v| (spec's schemes)", fontsize=9)
     tr = max(nums.get("trad_equal_mass.J_rel_max", math.nan), nums.get("trad_equal_spacing.J_rel_max", math.nan))
     mm = max(nums.get("fig1_top.J_rel_max", math.nan), nums.get("fig1_bottom.J_rel_max", math.nan))
     ta = max(nums.get("trad_equal_mass.absJ_rel_max", math.nan), nums.get("trad_equal_spacing.absJ_rel_max", math.nan))
@@ -873,21 +958,57 @@ def beyond_momentum(store: RunStore) -> Drawn:
         verdict = f"CONFIRMED: the traditional scheme's momentum varies by {_g(tr)} (m-scheme {_g(mm)})"
     if abs_same:
         why = (f"The paper's printed J = sum m|v| does not explain the 0.2 % either: no velocity changes sign in "
-               f"test1, so sum m|v| = sum m v here and it varies by {_g(ta)} (traditional) and {_g(ma)} (m-scheme). "
-               "A variation of 0.2 % needs a pair force that is not antisymmetric, e.g. the gradient at h_i alone "
-               "(G_ij(h_i)) with the averaged pressure term; that the paper's traditional code did this is our guess, "
-               "not verified (such a variant is not implemented: the spec defines the traditional scheme with the "
-               "averaged gradient)")
+               f"test1, so sum m|v| = sum m v here and it varies by {_g(ta)} (traditional) and {_g(ma)} (m-scheme)")
     else:
         why = (f"The sum m|v| (the paper's printed J) varies by {_g(ta)} (traditional) and {_g(ma)} (m-scheme): it is "
                "not a conserved quantity for any scheme, since velocities change sign")
+    own_nums, own_parts = _own_summary(store)
+    nums.update(own_nums)
+    own_text = ""
+    if own_parts:
+        labels = {n: lab for n, lab, _ in own}
+        base = [own_nums.get(f"{n}.J_rel_max", math.nan) for n in labels]
+        lo, hi = min(base, default=math.nan), max(base, default=math.nan)
+        if 0.1 * PAPER_TRAD_MOMENTUM <= lo and hi <= 10 * PAPER_TRAD_MOMENTUM:
+            size = "the order of magnitude of the paper's 0.2 %"
+        else:
+            size = "NOT the order of magnitude of the paper's 0.2 %"
+        ratio = f"{lo / PAPER_TRAD_MOMENTUM:.1f}-{hi / PAPER_TRAD_MOMENTUM:.1f} times it at refine 1, `{PAPER_INTEGRATOR}`"
+        ends = "; ".join(f"{labels[n]}: {own_nums[f'{n}.J_rel_end']:+.3g}" for n in labels if f"{n}.J_rel_end" in own_nums)
+        onset = ", ".join(f"{_g(own_nums[f'{n}.t_onset'])} ({labels[n]})" for n in labels
+                          if math.isfinite(own_nums.get(f"{n}.t_onset", math.nan)))
+        fine = max(OWN_REFINES)
+        conv = []
+        for n in labels:
+            a, b = own_nums.get(f"{n}.J_rel_max", math.nan), own_nums.get(f"{n}_r{fine}.J_rel_max", math.nan)
+            if math.isfinite(a) and math.isfinite(b) and a > 0 and b > 0:
+                p = math.log(a / b) / math.log(fine)
+                nums[f"{n}.refine_order"] = p
+                conv.append(f"x{b / a:.2f}, order {p:.2f} in N, {labels[n].removeprefix('own h, ')}")
+        conv_text = (f" (refine 1 to {fine}: " + "; ".join(conv) + ")") if conv else ""
+        own_text = (
+            " A common traditional implementation that is NOT the spec's scheme, each particle's own smoothing length "
+            "in its own equations (`gradient_average: own`: dv_i/dt = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) G_ij(h_i), "
+            "drho_i/dt = sum_j m_j v_ij G_ij(h_i)), does not conserve momentum (its pair forces cancel only where "
+            "h_i = h_j): max |J-J0|/J0 = " + "; ".join(own_parts)
+            + f". That is {size} ({ratio}), but it is not a fluctuation: J stays at round-off while the impact at "
+            "x = 0.6 is mirror-symmetric (the errors of its two shocks, across which h jumps, cancel), leaves it "
+            f"(> {_NOT_CONSERVED:g}) at t = {onset}, as the right shock reaches the x = 0.8 interface (exactly at t = 0.156) "
+            f"and the symmetry breaks, and then drifts one way (J(0.4)/J0 - 1 = {ends}). It hardly depends on the "
+            f"integrator and hardly falls with resolution{conv_text}: the error sits in the few particles across "
+            "each jump of h, whose force per pair does not shrink with the spacing. So the paper's 0.2 % is "
+            "consistent in size with a non-conservative own-h traditional code, not with the traditional scheme it "
+            "writes down; that its code did this is our inference, not verified"
+        )
     cap = (
         "**Beyond the paper (a)** — test1, t = 0.4, alpha_p = 0.3: relative variation of the signed momentum "
-        "J = sum m v (top) and of A = sum m |v| (bottom, the quantity the paper's text calls J), m-scheme against the "
-        f"traditional scheme (spec §2, h evolved), both layouts. Integrator `{PAPER_INTEGRATOR}`.\n\n"
+        "J = sum m v (top, log scale: |J-J0|/J0, exact zeros shown at 1e-17), m-scheme against the traditional "
+        f"scheme (spec §2, h evolved), both layouts, integrator `{PAPER_INTEGRATOR}`; middle: (J-J0)/J0 in per cent "
+        "for the traditional scheme with each particle's own h (not the spec's scheme; `paper` solid, `kdk` dashed; "
+        "lighter: refine 2, 4); bottom: A = sum m |v| (the quantity the paper's text calls J).\n\n"
         "*Paper:* traditional schemes' momentum fluctuates at 0.2 % of its original value, the variational schemes "
         "conserve it to machine precision.\n\n"
-        f"*This reproduction:* {verdict}. {why}."
+        f"*This reproduction:* {verdict}. {why}.{own_text}."
     )
     return Drawn(fig, cap, nums)
 

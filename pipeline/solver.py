@@ -457,7 +457,8 @@ def _warmup_particles() -> Particles:
 
 def warmup() -> None:
     """Compile (or load from the cache) every kernel on a tiny problem: all schemes, both
-    integrators, both gradient averages, all EOS kinds, and the short last step."""
+    integrators, every traditional gradient average (mean, hbar, own: the same compiled code,
+    since the option is an integer argument), all EOS kinds, and the short last step."""
     from .cases import make_run
     p = _warmup_particles()
     x = p.x

@@ -13,7 +13,8 @@ name: paper
 description: >-
   The paper's Figs. 1-6 (test1 m/n/v schemes and layouts with and without mass flux, test1 at
   Mach ratio 0.5, the test2 shock tube, test3 polynomial-EOS impact and its conservation), and
-  beyond the paper: traditional vs m-scheme momentum, paper vs kdk integrator energy drift.
+  beyond the paper: traditional vs m-scheme momentum (and the non-conservative own-h variant of
+  the traditional scheme), paper vs kdk integrator energy drift.
 fixed:
   integrator: paper
 groups:
@@ -92,6 +93,21 @@ groups:
       layout: equal-spacing
       alpha_p: 0.3
       gradient_average: hbar
+  # NOT the spec's scheme: each particle's own h in its own equations (gradient_average: own,
+  # docs/solver.md), the common non-conservative "gather" form; the only variant that could give
+  # the paper's 0.2 % momentum variation. Same settings as the traditional runs above, plus kdk
+  # and refine 2, 4 (dt = dt0/refine) to show that the loss does not fall with resolution.
+  - name: Beyond (a) - traditional scheme with each particle's own h (not momentum-conserving)
+    case: test1
+    t_end: 0.4
+    fixed:
+      scheme: traditional
+      alpha_p: 0.3
+      gradient_average: own
+    axes:
+      layout: [equal-mass, equal-spacing]
+      integrator: [paper, kdk]
+      refine: [1, 2, 4]
   - name: Beyond (b) - test3 Fig. 5 run, paper and kdk integrators, dt0 and dt0/2
     case: test3
     t_end: 0.3

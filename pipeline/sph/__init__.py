@@ -17,7 +17,8 @@ symbol (code)       meaning
 ``q = r/h``         kernel argument; the kernel is truncated at ``q_max`` (default 3)
 ``W_ij(h)``         ``W(|x_i - x_j|, h)``, Gaussian ``exp(-q^2)/(sqrt(pi) h)``
 ``G_ij(h)``         ``dW_ij(h)/dx_i = -2 (x_i - x_j)/h^2 W_ij(h)``; ``gi, gj``: at ``h_i, h_j``
-``Gbar_ij``         traditional scheme's averaged gradient (``mean`` or ``hbar``)
+``Gbar_ij``         traditional scheme's averaged gradient (``mean`` or ``hbar``; ``own``:
+                    no average, ``G_ij(h_i)`` in i's equations, not momentum-conserving)
 ``F_ij``            ``xhat_ij (G_ij(h_i) + G_ij(h_j))/2 <= 0``, dissipation's gradient
 ``v_ij, w_ij``      ``v_i - v_j``, ``v_ij xhat_ij`` (``w < 0``: approaching)
 ``Omega`` (``om``)  grad-h term of the variational schemes (1 for traditional)
@@ -37,14 +38,14 @@ steps per call).
 """
 
 from .kernel import kernel_dwdh, kernel_dwdx, kernel_w
-from .schemes import (C2_NONPOSITIVE, GRAD_HBAR, GRAD_MEAN, H_NONPOSITIVE, NONFINITE, OK,
-                      ORDER_SWAP, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL,
+from .schemes import (C2_NONPOSITIVE, GRAD_HBAR, GRAD_MEAN, GRAD_OWN, H_NONPOSITIVE, NONFINITE,
+                      OK, ORDER_SWAP, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL,
                       SCHEME_V, compute_rates, density_estimate, omega)
 from .integrate import KDK, PAPER, advance
 
 __all__ = [
     "kernel_w", "kernel_dwdx", "kernel_dwdh", "density_estimate", "omega", "compute_rates",
     "advance", "SCHEME_M", "SCHEME_N", "SCHEME_V", "SCHEME_TRADITIONAL", "GRAD_MEAN",
-    "GRAD_HBAR", "KDK", "PAPER", "OK", "NONFINITE", "RHO_NONPOSITIVE", "C2_NONPOSITIVE",
-    "ORDER_SWAP", "H_NONPOSITIVE",
+    "GRAD_HBAR", "GRAD_OWN", "KDK", "PAPER", "OK", "NONFINITE", "RHO_NONPOSITIVE",
+    "C2_NONPOSITIVE", "ORDER_SWAP", "H_NONPOSITIVE",
 ]

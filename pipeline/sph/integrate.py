@@ -15,6 +15,12 @@ Two integrators (codes as ``pipeline.config.INTEGRATORS``' order):
   ``u^{k+1} = u^k + dt f^k`` and ``x^{k+1} = x^k + dt (v^k + dt/2 dv^k)``. First order in the
   rates of ``rho`` and ``e``.
 
+``scheme`` and ``grad_avg`` are passed through to :func:`.schemes.compute_rates` (for the
+traditional scheme ``grad_avg`` is ``GRAD_MEAN``, ``GRAD_HBAR`` or the non-conservative
+``GRAD_OWN``). Numba compiles ``compute_rates`` into ``advance`` and keys this file's cache on
+its *content* (a hash, not its time stamp): after an edit of ``schemes.py`` alone, ``advance``
+would keep the old ``compute_rates`` from the cache; clear the cache (``make clean``) then.
+
 For m, n, v ``h`` is not a state variable: it is ``eta m / rho`` of the state (spec §1); for
 traditional it is kicked with ``dh/dt``. After every drift the particle order is checked; after
 every step the state is checked for non-finite values and ``rho <= 0``; each rate evaluation

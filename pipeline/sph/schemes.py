@@ -24,6 +24,15 @@ P_i/Omega_i`` gives ``dv_i = -(1/rho_i) sum_j V_j [...]``). The traditional sche
 averaged gradient ``Gbar_ij`` (``mean``: ``(G_ij(h_i)+G_ij(h_j))/2``; ``hbar``:
 ``G_ij((h_i+h_j)/2)``) in both its density and force sums, and evolves ``h``.
 
+Not the spec's scheme: traditional with ``own`` (``GRAD_OWN``) uses each particle's own
+smoothing length in its own equations (the "gather" form),
+``drho_i/dt|scheme = sum_j m_j v_ij G_ij(h_i)`` and
+``dv_i/dt = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) G_ij(h_i)``. In the symmetric pair loop the
+pair's contribution to ``j`` is then ``-m_i (p_i + p_j) G_ji(h_j) = +m_i (p_i + p_j) G_ij(h_j)``
+while ``i`` gets ``-m_j (p_i + p_j) G_ij(h_i)``: the pair forces cancel only where
+``h_i = h_j``, so momentum (and energy) are not conserved. It is kept to compare with the
+paper's "traditional schemes fluctuate at 0.2 % of momentum" (docs/aggregate.md, beyond (a)).
+
 Departures from the printed paper (all as in the spec): the second gradient of each
 acceleration is at ``h_j`` (eqs. 19, 21 print ``h_i``), ``Omega_i`` not ``Omega_j`` in eqs.
 (16)-(17), the n-scheme estimate has no ``m_j`` (eq. 2), ``dh/dt = -h/(n rho) drho/dt`` (not
@@ -53,6 +62,7 @@ SCHEME_TRADITIONAL = 3
 # traditional gradient average: pipeline.config.GRADIENT_AVERAGE_CODE
 GRAD_MEAN = 0
 GRAD_HBAR = 1
+GRAD_OWN = 2  # not the spec's: each particle's own h, not momentum-conserving (docstring)
 
 # status codes returned by the kernels; pipeline.solver formats the one-line reason
 OK = 0
@@ -197,6 +207,11 @@ def compute_rates(scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_
         gi = np.empty(pj.shape[0])
         gj = np.empty(pj.shape[0])
     hbar_mode = trad and grad_avg == GRAD_HBAR
+    # own_mode: traditional with each particle's own h (not the spec's; module docstring). Its
+    # density sums are those of the m-scheme branch (s = m for traditional); avg_mode marks
+    # the spec's averaged-gradient forms and is the same flag as trad for mean and hbar
+    own_mode = trad and grad_avg == GRAD_OWN
+    avg_mode = trad and not own_mode
     if hbar_mode and gb.shape[0] < pj.shape[0]:
         gb = np.empty(pj.shape[0])
 
@@ -234,7 +249,7 @@ def compute_rates(scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_
             acc_om += sj * wi * (2.0 * qi2 - 1.0) * ihi
             om[j] += si * wj * (2.0 * qj2 - 1.0) * ihj
             vij = vi - v[j]
-            if trad:
+            if avg_mode:
                 if hbar_mode:
                     hb = 0.5 * (h[i] + h[j])
                     wb, qb2 = kernel_wq(r, 1.0 / hb, q_max)
@@ -246,6 +261,7 @@ def compute_rates(scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_
                 drho_s[j] += mi * vij * g_b
             else:
                 # drho_i: s_j v_ij G_ij(h_i); drho_j: s_i v_ji G_ji(h_j) = s_i v_ij G_ij(h_j)
+                # (m, n, v; and traditional with own h, s = m)
                 acc_rho += sj * vij * g_i
                 drho_s[j] += si * vij * g_j
             # dissipation (spec §3): xhat_ij = -1, F = -(G_i + G_j)/2, w_ij = -v_ij
@@ -287,13 +303,21 @@ def compute_rates(scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_
         si = sw[i]
         pci = pc[i]
         acc = 0.0
-        if trad:
+        if avg_mode:
             for k in range(start[i], start[i + 1]):
                 j = pj[k]
                 g_b = gb[k] if hbar_mode else 0.5 * (gi[k] + gj[k])
                 f = si * sw[j] * (pci + pc[j]) * g_b
                 acc -= f
                 dv[j] += f
+        elif own_mode:
+            # m_i dv_i -= m_i m_j (p_i + p_j) G_ij(h_i); m_j dv_j -= m_j m_i (p_i + p_j) G_ji(h_j)
+            # with G_ji(h_j) = -G_ij(h_j): not antisymmetric unless h_i = h_j
+            for k in range(start[i], start[i + 1]):
+                j = pj[k]
+                f = si * sw[j] * (pci + pc[j])
+                acc -= f * gi[k]
+                dv[j] += f * gj[k]
         else:
             for k in range(start[i], start[i + 1]):
                 j = pj[k]
