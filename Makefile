@@ -11,6 +11,15 @@ export MPLBACKEND := Agg
 
 venv: $(STAMP)
 
+# Numba's cache does not notice an edit to a jitted helper in another file (it is keyed on each
+# file's own content): clear it whenever any file of the Numba layer is newer than the cache.
+SPH_SOURCES := $(wildcard pipeline/sph/*.py)
+CACHE_STAMP := $(NUMBA_CACHE_DIR)/.sources
+$(CACHE_STAMP): $(SPH_SOURCES)
+	rm -rf $(NUMBA_CACHE_DIR)
+	mkdir -p $(NUMBA_CACHE_DIR)
+	touch $@
+
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
@@ -18,36 +27,36 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 ## run the whole test suite (what CI runs)
-test: $(STAMP)
+test: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pytest -q
 
 ## the fast tier only (no Dask clusters, no end-to-end sweeps)
-test-fast: $(STAMP)
+test-fast: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pytest -q -m "not slow"
 
 ## the main job: the default study on a local Dask cluster, then aggregation
-sweep: $(STAMP)
+sweep: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/sweep.yaml
 	$(PY) -m pipeline aggregate results/sweep
 
 ## a study of a few seconds, for a first look
-smoke: $(STAMP)
+smoke: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/smoke.yaml
 	$(PY) -m pipeline aggregate results/smoke
 
 ## the paper's figures 1-6 and the figures beyond the paper (convergence included)
-figures: $(STAMP)
+figures: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/paper.yaml
 	$(PY) -m pipeline sweep studies/convergence.yaml
 	$(PY) -m pipeline aggregate results/convergence
 	$(PY) -m pipeline figures
 
-convergence: $(STAMP)
+convergence: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/convergence.yaml
 	$(PY) -m pipeline aggregate results/convergence
 
 ## speed: ns per particle-step, exact-solution time, sweep throughput
-bench: $(STAMP)
+bench: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline bench
 
 clean:
