@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import sys
 from pathlib import Path
 
@@ -12,6 +13,23 @@ ROOT = Path(__file__).resolve().parents[1]
 # before anything imports numba: the cache lives in the repo (ignored), as in the Makefile
 os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache"))
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+def _clear_stale_numba_cache() -> None:
+    """The Makefile's rule, for a direct pytest call: Numba's cache does not notice an edit to a
+    jitted helper in another file, so the repo's cache is cleared when pipeline/sph changed."""
+    cache = Path(os.environ["NUMBA_CACHE_DIR"])
+    if cache != ROOT / ".numba_cache":
+        return  # someone else's cache directory: not ours to clear
+    stamp = cache / ".sources"
+    newest = max(p.stat().st_mtime for p in (ROOT / "pipeline" / "sph").glob("*.py"))
+    if not stamp.exists() or stamp.stat().st_mtime < newest:
+        shutil.rmtree(cache, ignore_errors=True)
+        cache.mkdir(parents=True, exist_ok=True)
+        stamp.touch()
+
+
+_clear_stale_numba_cache()
 
 
 @pytest.fixture(scope="session", autouse=True)
