@@ -288,3 +288,43 @@ def test_aggregate_on_a_dask_cluster_gives_the_same_summary(tmp_path):
     assert res.collected.n_scored == 3
     for k in metrics.SCORES:
         assert np.array_equal(res.summary[k].values, local[k].values, equal_nan=True), k
+
+
+def test_convergence_orders_along_refine_from_known_power_laws():
+    """Per cell, the order p of L1 ~ N^-p over the refine axis (metrics.convergence_order): the
+    records carry L1_P = 3 N^-2 for scheme m and 0.2 N^-0.5 for scheme n (orders 2 and 1/2,
+    chosen != 1 so that fitting log N on log L1 instead would show), and L1_rho = N^-1.5 with
+    one level missing (a failed run): still fitted from the other two levels."""
+    study = loads_study("name: conv\ncase: test2\nt_end: 0.01\naxes: {scheme: [m, n], refine: [1, 2, 4]}\n", "c.yaml")
+    runs = study.runs()
+    assert len(runs) == 6 and list(study.axes) == ["case", "scheme", "refine"]
+    records = []
+    for r in runs:
+        n = 400.0 * r.coords["refine"]  # any N growing with refine
+        rec = _record(r, value=0.5)
+        rec["n_particles"] = n
+        rec["L1_P"] = 3.0 * n**-2.0 if r.coords["scheme"] == "m" else 0.2 * n**-0.5
+        rec["L1_rho"] = math.nan if r.coords["refine"] == 2 else n**-1.5
+        records.append(rec)
+    s = agg.build_summary(records, study.axes, [agg.Expected(r.run_id, r.coords, r.config) for r in runs])
+    assert "refine" not in s["order_L1_P"].dims
+    # tolerance: a least-squares line through exact power-law points, round-off only
+    assert float(s["order_L1_P"].sel(case="test2", scheme="m").squeeze()) == pytest.approx(2.0, rel=1e-10)
+    assert float(s["order_L1_P"].sel(case="test2", scheme="n").squeeze()) == pytest.approx(0.5, rel=1e-10)
+    assert float(s["order_L1_rho"].sel(case="test2", scheme="m").squeeze()) == pytest.approx(1.5, rel=1e-10)
+    # L1_v = 0.5 at every level: no convergence, order 0 (to the round-off of the fit)
+    assert np.allclose(s["order_L1_v"].values, 0.0, atol=1e-12)
+
+
+def test_two_runs_in_one_cell_keep_the_first_and_list_the_clash():
+    """build_summary's contract: a cell two runs map to (an option varies that is not an axis)
+    keeps the first run of the study's order and names both in the 'collisions' attribute."""
+    study = loads_study("name: one\ncase: test2\nt_end: 0.01\naxes: {scheme: [m]}\n", "o.yaml")
+    (r,) = study.runs()
+    first = agg.Expected("first0000000000a", dict(r.coords), r.config)
+    second = agg.Expected("second000000000b", dict(r.coords), r.config)
+    recs = [dict(_record(r, value=1.0), run_id=first.run_id), dict(_record(r, value=2.0), run_id=second.run_id)]
+    s = agg.build_summary(recs, study.axes, [first, second])
+    cell = s.isel({d: 0 for d in s.dims})
+    assert cell["run_id"].item() == "first0000000000a" and float(cell["L1_P"]) == 1.0
+    assert "first0000000000a" in s.attrs["collisions"] and "second000000000b" in s.attrs["collisions"]

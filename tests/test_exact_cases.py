@@ -400,3 +400,56 @@ def test_user_case_free_ends_of_a_compressed_slab():
     m, J, E = totals_piecewise(sol, 56001)
     assert m == pytest.approx(m0, rel=1e-6) and E == pytest.approx(E0, rel=1e-6)
     assert abs(J) <= 1e-9 * m0 * abs(u_end)
+
+
+@pytest.mark.parametrize("x0", [0.3, 0.7])
+def test_valid_until_is_when_the_first_shock_reaches_either_free_end(x0):
+    """A barotropic slab (rho0 1, Ma 1: c = 1, spec §4) on [0, 1], its part left of x0 moving at
+    v = 1 into the part at rest. Both ends are at P = 0 (rho = rho0), so they emit nothing and
+    move with the material (spec §6). By hand: symmetric impact, u* = 1/2; the right shock of
+    speed s satisfies mass rho0 s = rho* (s - u*) and momentum P* = rho0 s u* with
+    P* = c^2 (rho* - rho0), so s (s - u*) = c^2, s = (u* + sqrt(u*^2 + 4 c^2))/2; the left shock
+    is its mirror image about u*, speed 1 - s. The left shock meets the left end (speed 1) at
+    t = x0/s, the right shock the right end (at rest) at t = (1 - x0)/s: valid_until is the
+    earlier one, at whichever end it is (x0 = 0.7: the right end, the last pair of fronts)."""
+    from pipeline.config import Case
+
+    case = Case.from_dict("slab-impact", {
+        "materials": {"b": {"eos": "barotropic", "rho0": 1.0, "Ma": 1.0}},
+        "regions": [{"x0": 0.0, "x1": x0, "material": "b", "rho": 1.0, "v": 1.0},
+                    {"x0": x0, "x1": 1.0, "material": "b", "rho": 1.0}],
+        "t_end": 0.1, "spacing": 0.01, "mass": 0.01,
+    })
+    u_star, c = 0.5, 1.0
+    s = 0.5 * (u_star + math.sqrt(u_star**2 + 4.0 * c**2))
+    t_left, t_right = x0 / s, (1.0 - x0) / s
+    want = min(t_left, t_right)
+    # tolerance: the tracker's meeting time gap/ds is exact up to round-off of a few operations
+    assert valid_until(case) == pytest.approx(want, rel=1e-12)
+    last = exact_events(case)[-1]
+    assert last["kind"] == "unsolved" and "free end" in last["reason"]
+    x_meet = t_left if t_left < t_right else 1.0  # the left end has moved to x = t
+    assert last["x"] == pytest.approx(x_meet, abs=1e-12)
+    # the shock speeds the tracker uses are the hand values (round-off of the Hugoniot root)
+    speeds = sorted(w["speed"] for w in solve_case(case, 0.5 * want).waves if w["kind"] == "shock")
+    assert speeds == pytest.approx([1.0 - s, s], rel=1e-12)
+
+
+def test_untracked_material_points_move_by_hand_kinematics_test1():
+    """Material points that start inside a region (not at an interface) are located by their
+    Lagrangian mass coordinate. At t = 0.1 in test1 (Ma = 2), by hand (barotropic, c = 1 in
+    the outer layers, spec §4): the impact at 0.6 sends shocks of speed s and 1 - s,
+    s (s - 1/2) = 1, behind which the material moves at u* = 1/2. The right shock reaches the
+    light layer only at t = 0.2/s > 0.1, so the point from 1.0 (rho 0.25: its mass coordinate
+    0.85 differs from its length coordinate) is still at rest; the point from 0.7 was hit at
+    0.1/s and has since moved at 1/2; the point from 0.3 still moves at v = 1 (the left shock
+    reaches it at 0.3/s = 0.234)."""
+    run = run_of("test1")
+    t = 0.1
+    sol = solve_case(run.case, t)
+    s = 0.5 * (0.5 + math.sqrt(0.25 + 4.0))
+    assert 0.2 / s > t and 0.3 / s > t > 0.1 / s
+    # tolerance: the brentq root in x (xtol 1e-14 L) and the Hugoniot round-off
+    assert sol.interface_position(1.0) == pytest.approx(1.0, abs=1e-11)
+    assert sol.interface_position(0.7) == pytest.approx(0.7 + 0.5 * (t - 0.1 / s), abs=1e-11)
+    assert sol.interface_position(0.3) == pytest.approx(0.3 + t, abs=1e-11)

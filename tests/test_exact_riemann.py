@@ -281,3 +281,37 @@ def test_cavitation_is_an_error():
 def test_inconsistent_state_is_an_error():
     with pytest.raises(ExactError):
         riemann((1.0, 0.0, 0.5), (1.0, 0.0, 0.0), OUTER, OUTER)  # barotropic P must be (rho-rho0)/Ma^2
+
+
+# --------------------------------------------------------------------------------------------
+# Galilean invariance: a moving frame (the fan formulas carry u_K, which Sod's u = 0 hides)
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("U", [0.75, -1.3])
+def test_sod_in_a_moving_frame_is_sod_shifted(U):
+    """Euler's equations are Galilean invariant: adding U to both velocities of Sod's problem
+    leaves p*, rho*_L, rho*_R (Toro Table 4.3) and every wave's kind unchanged and adds U to
+    u* and to every wave speed; the profile at xi + U is Sod's at xi with v + U. The ideal-gas
+    fan (Toro eq. 4.56: u = 2/(g+1) (c_L + (g-1)/2 u_L + xi)) is checked along the way with the
+    characteristic and Riemann invariant of :func:`check_fan`."""
+    sod = riemann((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), GAMMA_14, GAMMA_14)
+    mov = riemann((1.0, U, 1.0), (0.125, U, 0.1), GAMMA_14, GAMMA_14)
+    tol = 6e-6  # Toro's 5 printed decimals
+    assert mov.p_star == pytest.approx(TORO["p"], abs=tol)
+    assert mov.u_star == pytest.approx(TORO["u"] + U, abs=tol)
+    assert mov.wave_kinds == ("rarefaction", "shock")
+    # against the solver's own frame-at-rest solution: only round-off of the root (xtol 1e-15)
+    assert mov.p_star == pytest.approx(sod.p_star, rel=1e-12)
+    assert mov.left_wave.head_speed == pytest.approx(sod.left_wave.head_speed + U, abs=1e-12)
+    assert mov.left_wave.tail_speed == pytest.approx(sod.left_wave.tail_speed + U, abs=1e-12)
+    assert mov.right_wave.speed == pytest.approx(sod.right_wave.speed + U, abs=1e-12)
+    # head: u_L - c_L exactly (c_L = sqrt(1.4))
+    assert mov.left_wave.head_speed == pytest.approx(U - math.sqrt(1.4), abs=1e-14)
+    xi = np.linspace(-1.5, 2.0, 701)
+    a, b = sod.sample(xi), mov.sample(xi + U)
+    for q in ("rho", "P", "e"):
+        np.testing.assert_allclose(b[q], a[q], rtol=1e-11, atol=1e-13)  # round-off only
+    np.testing.assert_allclose(b["v"], a["v"] + U, rtol=1e-11, atol=1e-12)
+    w = mov.left_wave
+    check_fan(GAMMA_14, mov.sample, np.linspace(w.head_speed, w.tail_speed, 4001)[1:-1], w.sign)

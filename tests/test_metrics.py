@@ -210,3 +210,23 @@ def test_only_the_figures_module_imports_matplotlib(cli_env):
             "import pipeline.figures; assert 'matplotlib' in sys.modules")
     r = subprocess.run([sys.executable, "-c", code], env=cli_env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
+
+
+def test_blip_is_measured_around_the_interface_where_it_is_at_t_not_where_it_started():
+    """test1's blip interface starts at x = 0.8; at t the exact solution has moved it (here a
+    known solution puts it at 0.9). The band |x - x_I| <= 0.05 and the scale P_exact(x_I) are
+    taken there (spec §8): a spike 0.03 right of x = 0.9 (0.13 from 0.8) is the blip, a spike
+    0.02 left of the initial position 0.8 (0.12 from 0.9) is not."""
+    cfg = cases.make_run("test1", t_end=0.1)
+    assert cfg.case.blip_interface == 0.8
+    ex = StepExact(x_i=0.9)
+    x = np.linspace(0.5, 1.3, 801)  # spacing 0.001
+    truth = ex.sample(x)
+    P = truth["P"].copy()
+    P[np.argmin(abs(x - 0.93))] += 0.6
+    P[np.argmin(abs(x - 0.78))] += 7.0
+    ds = synthetic_run(cfg, x, m=0.001, rho=1.0, v=0.5, P=P, e=0.0)
+    rec = metrics.run_metrics(ds, exact=ex)
+    assert rec["x_interface"] == 0.9
+    # P_exact at x_I = 0.9 is 3 (StepExact is right-continuous); tolerance: one division
+    assert rec["blip_P"] == pytest.approx(0.6 / 3.0, rel=1e-12)

@@ -434,3 +434,69 @@ def test_progress_without_a_terminal_prints_plain_lines_or_nothing():
     bar.update(failed=False)
     bar.close()
     assert quiet.getvalue() == ""
+
+
+# --------------------------------------------------------------------------------------------
+# t_end auto never goes past the exact solution; canonical JSON is key-order free
+# --------------------------------------------------------------------------------------------
+
+SLAB_IMPACT = """
+name: beyond
+cases:
+  slab:
+    materials: {b: {eos: barotropic, rho0: 1.0, Ma: 1.0}}
+    regions:
+      - {x0: 0.0, x1: 0.7, material: b, rho: 1.0, v: 1.0}
+      - {x0: 0.7, x1: 1.0, material: b, rho: 1.0}
+    t_end: 1.0
+    spacing: 0.01
+    mass: 0.01
+case: slab
+t_end: auto
+axes: {scheme: [m, n]}
+"""
+
+
+def test_t_end_auto_stops_at_valid_until_when_the_case_asks_for_more():
+    """The case asks for t_end = 1, but its exact solution holds only until the right shock
+    reaches the right free end. By hand (barotropic, c = 1/Ma = 1, spec §4): symmetric impact
+    at v = 1, u* = 1/2; the shock speed s solves s (s - u*) = c^2 (mass and momentum with
+    P = c^2 (rho - rho0)), s = (u* + sqrt(u*^2 + 4 c^2))/2; it starts at 0.7 and reaches the end
+    at rest at x = 1 at t = 0.3/s (the left shock reaches the left end only at 0.7/s)."""
+    s = 0.5 * (0.5 + math.sqrt(0.25 + 4.0))
+    runs = loads_study(SLAB_IMPACT, "beyond.yaml").runs()
+    assert len(runs) == 2
+    for r in runs:
+        # tolerance: round-off of the tracker's meeting time and of the Hugoniot root
+        assert r.config.t_end == pytest.approx(0.3 / s, rel=1e-12)
+    # an explicit t_end is used as given, even past valid_until (the user's choice)
+    explicit = loads_study(SLAB_IMPACT.replace("t_end: auto", "t_end: 0.9"), "b.yaml").runs()
+    assert {r.config.t_end for r in explicit} == {0.9}
+
+
+def test_canonical_json_sorts_keys_at_every_level():
+    """run_id hashes the canonical JSON (datasets.md: 'stable hash of the canonical
+    configuration'): mappings equal up to key order must give the same text and hash."""
+    from pipeline.config import canonical_json
+
+    a = {"numerics": {"scheme": "m", "alpha_p": 0.3}, "case": "x", "case_def": {"b": [{"y": 1, "x": 2}], "a": None}}
+    b = {"case_def": {"a": None, "b": [{"x": 2, "y": 1}]}, "case": "x", "numerics": {"alpha_p": 0.3, "scheme": "m"}}
+    assert canonical_json(a) == canonical_json(b)
+    assert canonical_json(a).index('"case"') < canonical_json(a).index('"case_def"') < canonical_json(a).index('"numerics"')
+    cfg = cases.make_run("test2", scheme="n", alpha_p=0.3)
+    import hashlib
+    import json
+
+    # the id is the hash of the sorted JSON of the configuration's dict, whatever order it is in
+    rev = dict(reversed(list(json.loads(cfg.to_json()).items())))
+    assert cfg.run_id == hashlib.sha256(canonical_json(rev).encode()).hexdigest()[:16]
+
+
+def test_axis_values_are_sorted_whatever_order_they_are_written_in():
+    """Study.axes: numbers ascending, choices in their allowed order (config.SCHEMES,
+    LAYOUTS), whatever order the study file lists them in."""
+    study = loads_study("name: o\ncase: test2\nt_end: 0.01\naxes:\n  alpha_p: [1.0, 0.0, 0.3]\n"
+                        "  scheme: [traditional, m, v]\n  layout: [equal-spacing, equal-mass]\n", "o.yaml")
+    assert study.axes["alpha_p"] == [0.0, 0.3, 1.0]
+    assert study.axes["scheme"] == ["m", "v", "traditional"]
+    assert study.axes["layout"] == ["equal-mass", "equal-spacing"]
