@@ -21,6 +21,8 @@ particle count, per-run scores indexed by the swept axes stay rectangular.
 from __future__ import annotations
 
 import csv
+import functools
+import hashlib
 import io as _io
 import json
 import math
@@ -60,11 +62,26 @@ _EXTRA_META = {
 # --------------------------------------------------------------------------------------------
 
 
+@functools.lru_cache(maxsize=1)
+def scoring_code_hash() -> str:
+    """Hash of the source of everything a score depends on besides the run file: the metrics,
+    the exact solutions and the EOS they call. Any edit there invalidates the cached scores, so
+    nobody has to remember to bump ``METRICS_VERSION``."""
+    root = Path(__file__).resolve().parent
+    files = [root / "metrics.py", root / "sph" / "eos.py", *sorted((root / "exact").glob("*.py"))]
+    digest = hashlib.sha256()
+    for f in files:
+        digest.update(f.name.encode())
+        digest.update(f.read_bytes())
+    return digest.hexdigest()[:16]
+
+
 def cache_key(path: str | os.PathLike) -> dict[str, Any]:
     """What a cached score depends on: the run file's size and mtime, and the scoring code."""
     st = os.stat(path)
     return {"size": st.st_size, "mtime_ns": st.st_mtime_ns,
-            "metrics_version": metrics.METRICS_VERSION, "version": __version__}
+            "metrics_version": metrics.METRICS_VERSION, "version": __version__,
+            "code": scoring_code_hash()}
 
 
 def score_run(path: str | os.PathLike) -> dict[str, Any]:

@@ -131,6 +131,8 @@ def drift_series(series: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """``(s(t) - s(0)) / max_t scale(t)``: the signed drift against time (for figures)."""
     s = np.asarray(series, dtype=float)
     top = float(np.max(np.abs(np.asarray(scale, dtype=float))))
+    if not top > 0.0:  # nothing moves and nothing is stored: no scale to measure a drift against
+        return np.full_like(s, math.nan)
     return (s - s[0]) / top
 
 

@@ -131,7 +131,7 @@ exclude:
 """
 
 
-def test_aggregate_a_small_real_study_and_rescore_only_new_runs(tmp_path):
+def test_aggregate_a_small_real_study_and_rescore_only_new_runs(tmp_path, monkeypatch):
     d, specs = _make_study_dir(tmp_path, SMALL_STUDY, slice(0, 2))
     assert len(specs) == 3
     res = agg.aggregate(d)
@@ -202,6 +202,9 @@ def test_aggregate_a_small_real_study_and_rescore_only_new_runs(tmp_path):
     st = p.stat()
     os.utime(p, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))
     assert agg.aggregate(d, figures=False).collected.n_scored == 1
+    # an edit to the scoring code (metrics, exact solutions) invalidates every cached score
+    monkeypatch.setattr(agg, "scoring_code_hash", lambda: "edited-code")
+    assert agg.aggregate(d, figures=False).collected.n_scored == 3
 
 
 def test_paper_study_holds_every_run_the_figures_draw():

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -146,6 +147,17 @@ def test_known_drift_gives_its_drift():
     assert rec["momentum_drift"] == pytest.approx(np.max(np.abs(1e-3 * np.sin(10 * t))) / 0.64, rel=1e-12)
     assert rec["momentum_drift"] == pytest.approx(1e-3 / 0.64, rel=1e-3)  # sampled peak of the sine
     assert rec["energy_drift"] == pytest.approx(8e-5 / 0.4, rel=1e-9)
+
+
+def test_drift_series_without_a_scale_is_nan_not_a_division_warning():
+    # a state at rest with e = 0 has sum m|v| = 0 at every time: no scale, so no drift value
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        out = metrics.drift_series(np.zeros(5), np.zeros(5))
+    assert out.shape == (5,) and np.isnan(out).all()
+    # and with a scale it is the signed drift over the largest scale
+    assert np.allclose(metrics.drift_series(np.array([1.0, 1.5, 0.5]), np.array([2.0, 4.0, 3.0])),
+                       [0.0, 0.125, -0.125])
 
 
 def test_failed_run_has_nan_scores_and_keeps_its_reason():
