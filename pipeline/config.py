@@ -39,6 +39,9 @@ EOS_TABLE_WIDTH = 8
 
 LAYOUTS = ("equal-mass", "equal-spacing")
 INTEGRATORS = ("kdk", "paper")
+#: how the time step is chosen (docs/equations.md, time step): ``fixed`` is the paper's
+#: ``dt0 / refine``; ``cfl`` is chosen every step from the signal velocity and the acceleration
+TIMESTEPS = ("fixed", "cfl")
 #: how the traditional scheme evaluates the kernel gradient of a pair (spec §2); ignored by the
 #: m, n and v schemes. ``mean`` (code 0, the default): ``Gbar_ij = (G_ij(h_i) + G_ij(h_j))/2``;
 #: ``hbar`` (1): ``G_ij((h_i + h_j)/2)``; both antisymmetric, so momentum is conserved to
@@ -401,9 +404,21 @@ class Numerics:
     eta: float = 1.2
     q_max: float = 3.0
     gradient_average: str = "mean"
+    # --- options added after version 0.1: they enter the canonical JSON (and so the run_id)
+    # only when set away from their default, so that every earlier run keeps its id
+    timestep: str = "fixed"
+    cfl: float = 0.3
+    cfl_force: float = 0.25
+    dt_max: float | None = None
+
+    #: fields of version 0.1: always written to the canonical JSON
+    V01_FIELDS = ("scheme", "layout", "alpha_p", "alpha_v", "beta_v", "alpha_e", "mach_ratio",
+                  "refine", "integrator", "t_end", "dt0", "snapshots", "diag_every", "eta", "q_max",
+                  "gradient_average")
 
     def __post_init__(self) -> None:
         as_choice(self.scheme, "scheme", SCHEMES)
+        as_choice(self.timestep, "timestep", TIMESTEPS)
         as_choice(self.layout, "layout", LAYOUTS)
         as_choice(self.integrator, "integrator", INTEGRATORS)
         as_choice(self.gradient_average, "gradient_average", GRADIENT_AVERAGES)
@@ -423,6 +438,10 @@ class Numerics:
         as_int(self.diag_every, "diag_every", minimum=1)
         put("eta", as_float(self.eta, "eta", minimum=0.0, exclusive=True))
         put("q_max", as_float(self.q_max, "q_max", minimum=0.0, exclusive=True))
+        put("cfl", as_float(self.cfl, "cfl", minimum=0.0, exclusive=True, maximum=1.0))
+        put("cfl_force", as_float(self.cfl_force, "cfl_force", minimum=0.0, exclusive=True, maximum=1.0))
+        if self.dt_max is not None:
+            put("dt_max", as_float(self.dt_max, "dt_max", minimum=0.0, exclusive=True))
 
     @property
     def dt(self) -> float:
@@ -443,7 +462,11 @@ class Numerics:
             raise ConfigError(f"{ctx}.{err}" if ctx else str(err)) from None
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        """Every field of version 0.1, and each later field only where it is not its default
+        (so that adding an option never changes an earlier run's ``run_id``)."""
+        d = dataclasses.asdict(self)
+        defaults = {f.name: f.default for f in dataclasses.fields(self)}
+        return {k: v for k, v in d.items() if k in self.V01_FIELDS or v != defaults[k]}
 
 
 # --------------------------------------------------------------------------------------------

@@ -24,7 +24,7 @@ import xarray as xr
 
 from . import __version__
 from . import sph
-from .config import (GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE, EOS_CODE, RunConfig,
+from .config import (ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE, EOS_CODE, RunConfig,
                      material_table)
 from .sph import eos as _eos
 from .sph.integrate import diagnostics as _diagnostics
@@ -294,6 +294,8 @@ def run_case(config: RunConfig, particles: Particles | None = None,
     """
     wall0 = _time.perf_counter()
     num = config.numerics
+    if num.timestep != "fixed":  # the CFL step of the 1D solver is being built (issue 9)
+        raise ConfigError(f"timestep: got {num.timestep!r}; allowed in 1D for now: fixed")
     p = (initial_particles(config) if particles is None else particles).copy()
     n = p.n
     t_end = float(config.t_end)
