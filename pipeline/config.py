@@ -52,6 +52,9 @@ TIMESTEPS = ("fixed", "cfl")
 #: test the paper's claim that traditional schemes' momentum fluctuates at 0.2 %
 #: (docs/aggregate.md, beyond (a)).
 GRADIENT_AVERAGES = ("mean", "hbar", "own")
+#: what an end of a 1D domain can be (docs/equations.md, boundaries): ``free`` (a free surface
+#: at zero pressure), ``wall`` (reflecting) or ``periodic`` (both ends, period = the domain)
+BOUNDARY_KINDS = ("free", "wall", "periodic")
 GRADIENT_AVERAGE_CODE = {name: i for i, name in enumerate(GRADIENT_AVERAGES)}
 
 
@@ -252,9 +255,11 @@ class Case:
     mach_material: str | None = None
     t_end_by_mach: tuple[tuple[float, float], ...] = ()
     description: str = ""
+    #: ``(left, right)``: each ``free`` or ``wall``, or both ``periodic``
+    boundaries: tuple[str, str] = ("free", "free")
 
     KEYS = ("materials", "regions", "t_end", "spacing", "mass", "window", "blip_interface",
-            "mach_material", "t_end_by_mach", "description")
+            "mach_material", "t_end_by_mach", "description", "boundaries")
 
     def __post_init__(self) -> None:
         ctx = f"cases.{self.name}"
@@ -278,6 +283,7 @@ class Case:
         as_float(self.mass, f"{ctx}.mass", minimum=0.0, exclusive=True)
         if self.window is not None and not self.window[0] < self.window[1]:
             raise ConfigError(f"{ctx}.window: expected [a, b] with a < b, got {list(self.window)}")
+        _check_boundaries(self.boundaries, f"{ctx}.boundaries")
         if self.mach_material is not None:
             if self.mach_material not in names:
                 raise ConfigError(f"{ctx}.mach_material: got {self.mach_material!r}; allowed: {', '.join(sorted(names))}")
@@ -336,6 +342,9 @@ class Case:
         }
         if self.description:
             d["description"] = self.description
+        if self.boundaries != ("free", "free"):  # a later key: written only when not the default
+            d["boundaries"] = ("periodic" if self.boundaries == ("periodic", "periodic")
+                               else {"left": self.boundaries[0], "right": self.boundaries[1]})
         return d
 
     @classmethod
@@ -372,7 +381,25 @@ class Case:
             mach_material=None if data.get("mach_material") is None else as_str(data["mach_material"], f"{ctx}.mach_material"),
             t_end_by_mach=tuple((as_float(a, f"{ctx}.t_end_by_mach"), as_float(b, f"{ctx}.t_end_by_mach", minimum=0.0, exclusive=True)) for a, b in tbm),
             description=str(data.get("description", "")),
+            boundaries=_parse_boundaries(data.get("boundaries"), f"{ctx}.boundaries"),
         )
+
+
+def _parse_boundaries(value: Any, ctx: str) -> tuple[str, str]:
+    """``None`` (free ends), ``"periodic"``, or ``{left: free|wall, right: free|wall}``."""
+    if value is None:
+        return ("free", "free")
+    if value == "periodic":
+        return ("periodic", "periodic")
+    if not isinstance(value, Mapping):
+        raise ConfigError(f"{ctx}: got {value!r}; allowed: periodic, or a mapping with keys left, right (free or wall)")
+    check_keys(value, ("left", "right"), ctx)
+    return tuple(as_choice(value.get(side, "free"), f"{ctx}.{side}", ("free", "wall")) for side in ("left", "right"))  # type: ignore[return-value]
+
+
+def _check_boundaries(b: tuple[str, str], ctx: str) -> None:
+    if len(b) != 2 or any(k not in BOUNDARY_KINDS for k in b) or (("periodic" in b) and b != ("periodic", "periodic")):
+        raise ConfigError(f"{ctx}: got {b!r}; allowed: (free|wall, free|wall) or both periodic")
 
 
 # --------------------------------------------------------------------------------------------

@@ -296,6 +296,8 @@ def run_case(config: RunConfig, particles: Particles | None = None,
     num = config.numerics
     if num.timestep != "fixed":  # the CFL step of the 1D solver is being built (issue 9)
         raise ConfigError(f"timestep: got {num.timestep!r}; allowed in 1D for now: fixed")
+    if config.case.boundaries != ("free", "free"):  # walls and periodic ends: issue 9
+        raise ConfigError(f"boundaries: got {config.case.boundaries!r}; allowed in 1D for now: free ends")
     p = (initial_particles(config) if particles is None else particles).copy()
     n = p.n
     t_end = float(config.t_end)
