@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export MPLBACKEND := Agg
 
-.PHONY: venv test test-fast sweep smoke figures convergence bench clean
+.PHONY: venv test test-fast sweep smoke figures convergence bench golden clean
 
 venv: $(STAMP)
 
@@ -58,6 +58,10 @@ convergence: $(STAMP) $(CACHE_STAMP)
 ## speed: ns per particle-step, exact-solution time, sweep throughput
 bench: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline bench
+
+## regenerate tests/golden/golden_1d.npz: deliberately, only when a change of results is intended
+golden: $(STAMP) $(CACHE_STAMP)
+	$(PY) -m tests.golden.make_golden
 
 clean:
 	rm -rf $(NUMBA_CACHE_DIR) .pytest_cache
