@@ -1,11 +1,12 @@
 """The SPH solver's Python layer: particles from a case, the chunked time loop, the Run dataset.
 
-Choices (scheme, integrator, gradient average) are turned into integer codes here, once,
-before the jitted calls of :mod:`pipeline.sph`; the Python loop is over chunks of steps (up to
-the next snapshot, or a slice of it for the progress bar), never over single steps.
+Choices (scheme, integrator, gradient average) are turned into integer codes here, once, in
+the :data:`pipeline.sph.Params` of a run, before the jitted calls of :mod:`pipeline.sph`; the
+Python loop is over chunks of steps (up to the next snapshot, or a slice of it for the progress
+bar), never over single steps.
 
-Public API (``/work/briefs/solver_api.md``): :class:`Particles`, :func:`initial_particles`,
-:func:`evaluate_rates`, :func:`run_case`, :func:`warmup`.
+Public API: :class:`Particles`, :func:`initial_particles`, :func:`evaluate_rates`,
+:func:`run_case`, :func:`step_plan`, :func:`warmup`.
 """
 
 from __future__ import annotations
@@ -146,20 +147,27 @@ def initial_particles(config: RunConfig) -> Particles:
 # --------------------------------------------------------------------------------------------
 
 
-def _codes(config: RunConfig) -> tuple:
+def _params(config: RunConfig) -> sph.Params:
+    """The run's scalars for the kernels, with fixed types (so that every kernel compiles once)."""
     num = config.numerics
-    return (int(SCHEME_CODE[num.scheme]), int(GRADIENT_AVERAGE_CODE[num.gradient_average]),
-            float(num.eta), float(num.q_max), float(num.alpha_p), float(num.alpha_v),
-            float(num.beta_v), float(num.alpha_e))
+    return sph.Params(
+        scheme=int(SCHEME_CODE[num.scheme]), grad_avg=int(GRADIENT_AVERAGE_CODE[num.gradient_average]),
+        integrator=int(INTEGRATORS.index(num.integrator)), eta=float(num.eta), q_max=float(num.q_max),
+        alpha_p=float(num.alpha_p), alpha_v=float(num.alpha_v), beta_v=float(num.beta_v),
+        alpha_e=float(num.alpha_e))
 
 
-def _pair_buffers(n: int) -> tuple[np.ndarray, ...]:
-    cap = 16 * n + 64  # grown inside the kernels when too small
-    return (np.empty(cap, dtype=np.int64), np.empty(cap), np.empty(cap), np.empty(cap))
+def _state(p: Particles) -> sph.State:
+    return sph.State(p.x, p.v, p.rho, p.e, p.h)
 
 
-def _rate_arrays(n: int) -> dict[str, np.ndarray]:
-    return {k: np.zeros(n) for k in ("P", "c", "omega", "drho", "dv", "de", "dh", "drho_scheme", "de_scheme")}
+def _materials(p: Particles) -> sph.Materials:
+    return sph.Materials(p.material, p.mat_kind, p.mat_par)
+
+
+#: keys of :func:`evaluate_rates` and the :data:`pipeline.sph.Rates` fields they are
+_RATE_KEYS = (("drho", "drho"), ("dv", "dv"), ("de", "de"), ("dh", "dh"), ("P", "P"), ("c", "c"),
+              ("omega", "om"), ("drho_scheme", "drho_s"), ("de_scheme", "de_s"), ("vsig", "vsig"))
 
 
 def _eos_state(p: Particles, rho: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -205,25 +213,21 @@ def evaluate_rates(config: RunConfig, p: Particles) -> dict[str, np.ndarray]:
     """The rates of change at the state ``p`` (does not modify ``p``).
 
     Keys ``drho, dv, de, dh`` (totals, dissipation included; ``dh`` is zero except for the
-    traditional scheme), ``P, c, omega``, and the non-dissipative parts ``drho_scheme``,
-    ``de_scheme``. For m, n, v the rates use ``h = eta m / rho`` whatever ``p.h`` holds; the
-    traditional scheme uses ``p.h``. Raises :class:`SolverFailure` on an invalid state.
+    traditional scheme), ``P, c, omega``, the non-dissipative parts ``drho_scheme``,
+    ``de_scheme``, ``vsig`` (each particle's largest signal velocity ``max(c_i, max_j
+    vsig_ij)``) and ``h``. For m, n, v the rates use ``h = eta m / rho`` whatever ``p.h``
+    holds; the traditional scheme uses ``p.h``. Raises :class:`SolverFailure` on an invalid state.
     """
     n = p.n
-    out = _rate_arrays(n)
-    h = p.h.copy()
-    inv_h, sw, dw, pc = (np.empty(n) for _ in range(4))
-    fwd, reach = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
-    start = np.empty(n + 1, dtype=np.int64)
-    pj, gi, gj, gb = _pair_buffers(n)
-    st, i1, *_ = sph.compute_rates(
-        *_codes(config), p.x.copy(), p.v.copy(), p.rho.copy(), p.e.copy(), h, p.m.copy(),
-        p.material.copy(), p.mat_kind, p.mat_par,
-        out["P"], out["c"], out["omega"], out["drho"], out["dv"], out["de"], out["dh"],
-        out["drho_scheme"], out["de_scheme"], inv_h, sw, dw, pc, fwd, reach, start, pj, gi, gj, gb)
+    rates = sph.new_rates(n)
+    state = sph.State(p.x.copy(), p.v.copy(), p.rho.copy(), p.e.copy(), p.h.copy())
+    mats = sph.Materials(p.material.copy(), p.mat_kind, p.mat_par)
+    st, i1, _ = sph.compute_rates(_params(config), state, p.m.copy(), mats, rates,
+                                  sph.new_work(n), sph.new_pairs(n))
     if st != sph.OK:
         raise SolverFailure(_reason(int(st), int(i1), -1, p, p.x, p.rho))
-    out["h"] = h
+    out = {key: getattr(rates, name) for key, name in _RATE_KEYS}
+    out["h"] = state.h
     return out
 
 
@@ -283,9 +287,98 @@ def _want_progress(progress: bool | None, work: float) -> bool:
     return tty and work * _EST_COST > 5.0
 
 
+def _check_supported(config: RunConfig) -> None:
+    num = config.numerics
+    if num.timestep != "fixed":  # the CFL step of the 1D solver is being built (issue 9)
+        raise ConfigError(f"timestep: got {num.timestep!r}; allowed in 1D for now: fixed")
+    if config.case.boundaries != ("free", "free"):  # walls and periodic ends: issue 9
+        raise ConfigError(f"boundaries: got {config.case.boundaries!r}; allowed in 1D for now: free ends")
+
+
+@dataclass
+class _Loop:
+    """One run's time loop: the particles (advanced in place), the grouped kernel arguments
+    that persist between chunks (rates, pair buffers, diagnostics), and the snapshots."""
+
+    p: Particles
+    params: sph.Params
+    nsteps: int
+    dt: float
+    t_end: float
+    rates: sph.Rates
+    pairs: sph.Pairs
+    diag: sph.Diag
+    ndiag: int = 1
+    have_rates: bool = False
+    snaps: list = field(default_factory=list)
+    times: list = field(default_factory=list)
+
+    @classmethod
+    def start(cls, config: RunConfig, p: Particles, nsteps: int) -> "_Loop":
+        num = config.numerics
+        rows = nsteps // num.diag_every + 3
+        diag = sph.Diag(np.zeros(rows), np.zeros((rows, len(_DIAG_NAMES))), int(num.diag_every))
+        _diagnostics(p.m, p.v, p.e, diag.values, 0)
+        loop = cls(p, _params(config), nsteps, float(num.dt), float(config.t_end),
+                   sph.new_rates(p.n), sph.new_pairs(p.n), diag)
+        loop.snapshot(0.0)
+        return loop
+
+    def snapshot(self, t: float) -> None:
+        p = self.p
+        P, c = _eos_state(p, p.rho, p.e)
+        self.snaps.append({"x": p.x.copy(), "v": p.v.copy(), "rho": p.rho.copy(), "P": P,
+                           "e": p.e.copy(), "h": p.h.copy(), "c": c})
+        self.times.append(t)
+
+    def advance(self, a: int, b: int, dt: float) -> str:
+        """Global steps ``a`` to ``b`` of ``dt``; returns ``''`` or the failure line (the state at
+        failure is then added as a snapshot when it is finite)."""
+        last = b == self.nsteps
+        chunk = sph.Chunk(int(a), int(b - a), float(dt), float(self.t_end if last else b * self.dt),
+                          bool(last), bool(self.have_rates))
+        st, fail_step, fail_at, i1, i2, ndiag, self.pairs = sph.advance(
+            self.params, _state(self.p), self.p.m, _materials(self.p), self.rates, self.pairs,
+            self.diag, int(self.ndiag), chunk)
+        self.ndiag = int(ndiag)
+        self.have_rates = True
+        if st == sph.OK:
+            return ""
+        p = self.p
+        t_fail = self.t_end if fail_at >= self.nsteps else fail_at * self.dt
+        failure = (f"{_reason(int(st), int(i1), int(i2), p, p.x, p.rho)} "
+                   f"at t={t_fail:.6g} (step {int(fail_step)})")
+        finite = all(np.all(np.isfinite(getattr(p, k))) for k in ("x", "v", "rho", "e", "h"))
+        if finite and t_fail > self.times[-1]:
+            self.snapshot(t_fail)
+        return failure
+
+    def march(self, plan: tuple, slice_steps: int, bar) -> str:
+        """Run ``plan`` (:func:`step_plan`) snapshot by snapshot, in chunks of at most
+        ``slice_steps``; returns ``''`` or the failure line."""
+        nsteps, dt_last, snap_steps, snap_times = plan
+        step = 0
+        for target, t_snap in zip(snap_steps[1:], snap_times[1:]):
+            while step < target:
+                end = min(target, step + slice_steps)
+                # the last step may be shorter (step_plan); run it on its own
+                pieces = [(step, end, self.dt)]
+                if end == nsteps and dt_last != self.dt:
+                    pieces = [(step, end - 1, self.dt), (end - 1, end, dt_last)]
+                for a, b, h_dt in pieces:
+                    failure = self.advance(a, b, h_dt) if b > a else ""
+                    if failure:
+                        return failure
+                if bar is not None:
+                    bar.update(end - step)
+                step = end
+            self.snapshot(t_snap)
+        return ""
+
+
 def run_case(config: RunConfig, particles: Particles | None = None,
              progress: bool | None = None) -> xr.Dataset:
-    """Run one case and return its Run dataset (``../shared/spec/datasets.md``).
+    """Run one case and return its Run dataset (docs/datasets.md).
 
     ``particles`` overrides the initial state (its own material table is used). Never raises
     on a physical blow-up: the dataset then has ``status='failed'``, ``failure`` =
@@ -293,95 +386,29 @@ def run_case(config: RunConfig, particles: Particles | None = None,
     last snapshot when it is finite.
     """
     wall0 = _time.perf_counter()
+    _check_supported(config)
     num = config.numerics
-    if num.timestep != "fixed":  # the CFL step of the 1D solver is being built (issue 9)
-        raise ConfigError(f"timestep: got {num.timestep!r}; allowed in 1D for now: fixed")
-    if config.case.boundaries != ("free", "free"):  # walls and periodic ends: issue 9
-        raise ConfigError(f"boundaries: got {config.case.boundaries!r}; allowed in 1D for now: free ends")
     p = (initial_particles(config) if particles is None else particles).copy()
-    n = p.n
-    t_end = float(config.t_end)
-    dt = float(num.dt)
-    nsteps, dt_last, snap_steps, snap_times = step_plan(t_end, dt, num.snapshots)
-    codes = _codes(config)
-    integrator = int(INTEGRATORS.index(num.integrator))
-    scheme = codes[0]
-    if scheme != sph.SCHEME_TRADITIONAL:
+    if SCHEME_CODE[num.scheme] != sph.SCHEME_TRADITIONAL:
         p.h[:] = num.eta * p.m / p.rho
-
-    rates = _rate_arrays(n)
-    pj, gi, gj, gb = _pair_buffers(n)
-    diag = np.zeros((nsteps // num.diag_every + 3, len(_DIAG_NAMES)))
-    diag_t = np.zeros(diag.shape[0])
-    _diagnostics(p.m, p.v, p.e, diag, 0)
-    ndiag = 1
-
-    snaps: list[dict[str, np.ndarray]] = []
-    times: list[float] = []
-
-    def snapshot(t: float) -> None:
-        P, c = _eos_state(p, p.rho, p.e)
-        snaps.append({"x": p.x.copy(), "v": p.v.copy(), "rho": p.rho.copy(), "P": P,
-                      "e": p.e.copy(), "h": p.h.copy(), "c": c})
-        times.append(t)
-
-    snapshot(0.0)
-    show = _want_progress(progress, float(n) * nsteps)
+    plan = step_plan(float(config.t_end), float(num.dt), num.snapshots)
+    nsteps = plan[0]
+    loop = _Loop.start(config, p, nsteps)
+    show = _want_progress(progress, float(p.n) * nsteps)
     bar = None
     if show:
         from tqdm import tqdm
         bar = tqdm(total=nsteps, unit="step", desc=f"{config.case.name} {num.scheme}", leave=False)
-    slice_steps = max(1, _PROGRESS_SLICE // n) if show else nsteps
-
-    status, failure = "ok", ""
-    have_rates = False
-    step = 0
     try:
-        for target, t_snap in zip(snap_steps[1:], snap_times[1:]):
-            while step < target:
-                end = min(target, step + slice_steps)
-                # the last step may be shorter (step_plan); run it on its own
-                pieces = [(step, end, dt)]
-                if end == nsteps and dt_last != dt:
-                    pieces = [(step, end - 1, dt), (end - 1, end, dt_last)]
-                for a, b, h_dt in pieces:
-                    if b <= a:
-                        continue
-                    res = sph.advance(
-                        integrator, *codes, p.x, p.v, p.rho, p.e, p.h, p.m, p.material,
-                        p.mat_kind, p.mat_par, rates["P"], rates["c"], rates["omega"],
-                        rates["drho"], rates["dv"], rates["de"], rates["dh"],
-                        rates["drho_scheme"], rates["de_scheme"], bool(have_rates),
-                        int(a), int(b - a), float(h_dt), float(t_end if b == nsteps else b * dt),
-                        int(num.diag_every),
-                        bool(b == nsteps), diag_t, diag, int(ndiag), pj, gi, gj, gb)
-                    st, fail_step, fail_at, i1, i2, ndiag, pj, gi, gj, gb = res
-                    have_rates = True
-                    if st != sph.OK:
-                        t_fail = t_end if fail_at >= nsteps else fail_at * dt
-                        failure = (f"{_reason(int(st), int(i1), int(i2), p, p.x, p.rho)} "
-                                   f"at t={t_fail:.6g} (step {int(fail_step)})")
-                        status = "failed"
-                        finite = all(np.all(np.isfinite(getattr(p, k))) for k in ("x", "v", "rho", "e", "h"))
-                        if finite and t_fail > times[-1]:
-                            snapshot(t_fail)
-                        raise _Stop
-                if bar is not None:
-                    bar.update(end - step)
-                step = end
-            snapshot(t_snap)
-    except _Stop:
-        pass
+        failure = loop.march(plan, max(1, _PROGRESS_SLICE // p.n) if show else nsteps, bar)
     finally:
         if bar is not None:
             bar.close()
-
+    status = "failed" if failure else "ok"
     wall = _time.perf_counter() - wall0
-    return _dataset(config, p, snaps, times, diag_t[:ndiag], diag[:ndiag], status, failure, wall)
-
-
-class _Stop(Exception):
-    pass
+    nd = loop.ndiag
+    return _dataset(config, p, loop.snaps, loop.times, loop.diag.t[:nd], loop.diag.values[:nd],
+                    status, failure, wall)
 
 
 def run_attrs(config: RunConfig, n_particles: int, status: str, failure: str, wall_time_s: float,

@@ -38,14 +38,18 @@ steps per call).
 """
 
 from .kernel import kernel_dwdh, kernel_dwdx, kernel_w
-from .schemes import (C2_NONPOSITIVE, GRAD_HBAR, GRAD_MEAN, GRAD_OWN, H_NONPOSITIVE, NONFINITE,
-                      OK, ORDER_SWAP, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL,
-                      SCHEME_V, compute_rates, density_estimate, omega)
-from .integrate import KDK, PAPER, advance
+from .state import (C2_NONPOSITIVE, H_NONPOSITIVE, NONFINITE, OK, ORDER_SWAP, RHO_NONPOSITIVE,
+                    Chunk, Diag, Materials, Pairs, Params, Rates, State, Work, new_pairs, new_rates,
+                    new_work)
+from .schemes import (GRAD_HBAR, GRAD_MEAN, GRAD_OWN, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL,
+                      SCHEME_V, density_estimate, omega)
+from .rates import compute_rates
+from .integrate import KDK, PAPER, advance, diagnostics
 
 __all__ = [
     "kernel_w", "kernel_dwdx", "kernel_dwdh", "density_estimate", "omega", "compute_rates",
-    "advance", "SCHEME_M", "SCHEME_N", "SCHEME_V", "SCHEME_TRADITIONAL", "GRAD_MEAN",
-    "GRAD_HBAR", "GRAD_OWN", "KDK", "PAPER", "OK", "NONFINITE", "RHO_NONPOSITIVE",
-    "C2_NONPOSITIVE", "ORDER_SWAP", "H_NONPOSITIVE",
+    "advance", "diagnostics", "State", "Params", "Materials", "Rates", "Work", "Pairs", "Diag",
+    "Chunk", "new_rates", "new_pairs", "new_work", "SCHEME_M", "SCHEME_N", "SCHEME_V",
+    "SCHEME_TRADITIONAL", "GRAD_MEAN", "GRAD_HBAR", "GRAD_OWN", "KDK", "PAPER", "OK", "NONFINITE",
+    "RHO_NONPOSITIVE", "C2_NONPOSITIVE", "ORDER_SWAP", "H_NONPOSITIVE",
 ]

@@ -15,11 +15,12 @@ Two integrators (codes as ``pipeline.config.INTEGRATORS``' order):
   ``u^{k+1} = u^k + dt f^k`` and ``x^{k+1} = x^k + dt (v^k + dt/2 dv^k)``. First order in the
   rates of ``rho`` and ``e``.
 
-``scheme`` and ``grad_avg`` are passed through to :func:`.schemes.compute_rates` (for the
-traditional scheme ``grad_avg`` is ``GRAD_MEAN``, ``GRAD_HBAR`` or the non-conservative
-``GRAD_OWN``). Numba compiles ``compute_rates`` into ``advance`` and keys this file's cache on
-its *content* (a hash, not its time stamp): after an edit of ``schemes.py`` alone, ``advance``
-would keep the old ``compute_rates`` from the cache; clear the cache (``make clean``) then.
+One step is three phases around the rate evaluation :func:`.rates.compute_rates`:
+:func:`kick_drift` (first half kick, drift, kdk prediction), the order check, :func:`kick`
+(second half kick and state check); :func:`advance` runs whole chunks of steps. Numba compiles
+the callees into ``advance`` and keys this file's cache on this file only: after an edit of
+another file of ``pipeline/sph`` the cache must be cleared (``make`` and the tests' conftest do
+it when any file there is newer than the cache).
 
 For m, n, v ``h`` is not a state variable: it is ``eta m / rho`` of the state (spec §1); for
 traditional it is kicked with ``dh/dt``. After every drift the particle order is checked; after
@@ -35,8 +36,9 @@ import numpy as np
 from numba import njit
 
 from .neighbours import check_order
-from .schemes import (NONFINITE, OK, ORDER_SWAP, RHO_NONPOSITIVE, SCHEME_TRADITIONAL,
-                      compute_rates, _isfinite)
+from .rates import compute_rates
+from .schemes import SCHEME_TRADITIONAL
+from .state import NONFINITE, OK, ORDER_SWAP, RHO_NONPOSITIVE, State, isfinite, new_work
 
 KDK = 0
 PAPER = 1
@@ -67,107 +69,110 @@ def diagnostics(m, v, e, out, row):
 
 
 @njit(cache=True)
-def advance(integrator, scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_e,
-            x, v, rho, e, h, m, material, mat_kind, mat_par,
-            P, c, om, drho, dv, de, dh, drho_s, de_s, have_rates,
-            step0, nsteps, dt, t_stop, diag_every, diag_last, diag_t, diag, ndiag,
-            pj, gi, gj, gb):
-    """Advance the state ``(x, v, rho, e, h)`` by ``nsteps`` steps of ``dt`` in place.
-
-    ``step0``: global index of the first step; the time after global step ``s`` is ``(s+1) dt``
-    except after the chunk's last step, where it is ``t_stop`` (so that a shortened last step
-    ends exactly at ``t_end``, and the times do not depend on how a run is cut into chunks).
-    ``have_rates``: the rate arrays hold ``f`` at the current state (kdk carries them over
-    between chunks; on ``False`` they are computed first). Diagnostics rows are appended to
-    ``diag_t``/``diag`` from row ``ndiag``.
-
-    Returns ``(status, fail_step, fail_at, i1, i2, ndiag, pj, gi, gj, gb)``: ``fail_step`` is
-    the global index of the step in which the failure happened, ``fail_at`` the global step
-    index of the time the failing state belongs to (``fail_step`` for the paper integrator's
-    rates at step k, ``fail_step + 1`` after the drift), ``i1, i2`` the particles (``i2`` only
-    for an order swap, else -1). On success ``fail_step = fail_at = step0 + nsteps``.
-    """
-    n = x.shape[0]
-    trad = scheme == SCHEME_TRADITIONAL
-    inv_h = np.empty(n)
-    sw = np.empty(n)
-    dw = np.empty(n)
-    pc = np.empty(n)
-    fwd = np.empty(n, dtype=np.int64)
-    reach = np.empty(n, dtype=np.int64)
-    start = np.empty(n + 1, dtype=np.int64)
-    vp = np.empty(n)
-    rp = np.empty(n)
-    ep = np.empty(n)
-    hp = np.empty(n)
+def kick_drift(params, state, rates, pred, dt):
+    """First half kick (eq. 29) and drift (eq. 30); for kdk also the state ``pred`` predicted
+    to the step's end with the same rates. One fused pass; returns the first particle whose
+    new position is not finite, else -1."""
+    x, v, rho, e, h = state.x, state.v, state.rho, state.e, state.h
+    dv, drho, de, dh = rates.dv, rates.drho, rates.de, rates.dh
+    vp, rp, ep, hp = pred.v, pred.rho, pred.e, pred.h
+    trad = params.scheme == SCHEME_TRADITIONAL
+    kdk = params.integrator == KDK
     half = 0.5 * dt
+    bad_x = -1
+    for i in range(x.shape[0]):
+        vi = v[i] + half * dv[i]
+        v[i] = vi
+        rho[i] += half * drho[i]
+        e[i] += half * de[i]
+        if trad:
+            h[i] += half * dh[i]
+        xi = x[i] + dt * vi
+        x[i] = xi
+        if bad_x < 0 and not isfinite(xi):
+            bad_x = i
+        if kdk:
+            vp[i] = vi + half * dv[i]
+            rp[i] = rho[i] + half * drho[i]
+            ep[i] = e[i] + half * de[i]
+            hp[i] = h[i] + half * dh[i] if trad else h[i]
+    return bad_x
 
+
+@njit(cache=True)
+def kick(params, state, m, rates, dt):
+    """Second half kick (eq. 31; kdk: with the new rates), ``h = eta m/rho`` (m, n, v), and the
+    state check; returns ``(status, particle)`` of the first non-finite value or ``rho <= 0``."""
+    v, rho, e, h = state.v, state.rho, state.e, state.h
+    dv, drho, de, dh = rates.dv, rates.drho, rates.de, rates.dh
+    trad = params.scheme == SCHEME_TRADITIONAL
+    eta = params.eta
+    half = 0.5 * dt
+    bad_s = OK
+    bad_i = -1
+    for i in range(v.shape[0]):
+        v[i] += half * dv[i]
+        rho[i] += half * drho[i]
+        e[i] += half * de[i]
+        if trad:
+            h[i] += half * dh[i]
+        elif rho[i] > 0.0:
+            h[i] = eta * m[i] / rho[i]
+        if bad_s == OK:
+            if not (isfinite(v[i]) and isfinite(rho[i]) and isfinite(e[i]) and isfinite(h[i])):
+                bad_s = NONFINITE
+                bad_i = i
+            elif not rho[i] > 0.0:
+                bad_s = RHO_NONPOSITIVE
+                bad_i = i
+    return bad_s, bad_i
+
+
+@njit(cache=True)
+def advance(params, state, m, mats, rates, pairs, diag, ndiag, chunk):
+    """Advance ``state`` by ``chunk.nsteps`` steps of ``chunk.dt`` in place.
+
+    ``chunk.step0``: global index of the first step; the time after global step ``s`` is
+    ``(s+1) dt`` except after the chunk's last step, where it is ``chunk.t_stop`` (so that a
+    shortened last step ends exactly at ``t_end``, and the times do not depend on how a run is
+    cut into chunks). ``chunk.have_rates``: ``rates`` hold ``f`` at the current state (kdk
+    carries them over between chunks; on ``False`` they are computed first). Diagnostics rows
+    are appended to ``diag`` from row ``ndiag`` at every global step that is a multiple of
+    ``diag.every`` and, with ``chunk.diag_last``, at the chunk's last step.
+
+    Returns ``(status, fail_step, fail_at, i1, i2, ndiag, pairs)``: ``fail_step`` is the global
+    index of the step in which the failure happened, ``fail_at`` the global step index of the
+    time the failing state belongs to (``fail_step`` for the paper integrator's rates at step k,
+    ``fail_step + 1`` after the drift), ``i1, i2`` the particles (``i2`` only for an order swap,
+    else -1). On success ``fail_step = fail_at = step0 + nsteps``.
+    """
+    n = state.x.shape[0]
+    work = new_work(n)
+    pred = State(state.x, np.empty(n), np.empty(n), np.empty(n), np.empty(n))
+    nsteps, dt = chunk.nsteps, chunk.dt
     for k in range(nsteps):
-        step = step0 + k
-        if integrator == PAPER or (k == 0 and not have_rates):
+        step = chunk.step0 + k
+        if params.integrator == PAPER or (k == 0 and not chunk.have_rates):
             # eq. (28): rates at step k (paper: every step; kdk: only when not carried over)
-            st, i1, pj, gi, gj, gb = compute_rates(
-                scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_e,
-                x, v, rho, e, h, m, material, mat_kind, mat_par,
-                P, c, om, drho, dv, de, dh, drho_s, de_s,
-                inv_h, sw, dw, pc, fwd, reach, start, pj, gi, gj, gb)
+            st, i1, pairs = compute_rates(params, state, m, mats, rates, work, pairs)
             if st != OK:
-                return st, step, step, i1, -1, ndiag, pj, gi, gj, gb
-        # first half kick (eq. 29), drift (eq. 30) and, for kdk, the state predicted to k+1;
-        # one fused pass over the particles
-        bad_x = -1
-        for i in range(n):
-            vi = v[i] + half * dv[i]
-            v[i] = vi
-            rho[i] += half * drho[i]
-            e[i] += half * de[i]
-            if trad:
-                h[i] += half * dh[i]
-            xi = x[i] + dt * vi
-            x[i] = xi
-            if bad_x < 0 and not _isfinite(xi):
-                bad_x = i
-            if integrator == KDK:
-                vp[i] = vi + half * dv[i]
-                rp[i] = rho[i] + half * drho[i]
-                ep[i] = e[i] + half * de[i]
-                hp[i] = h[i] + half * dh[i] if trad else h[i]
+                return st, step, step, i1, -1, ndiag, pairs
+        bad_x = kick_drift(params, state, rates, pred, dt)
         if bad_x >= 0:
-            return NONFINITE, step, step + 1, bad_x, -1, ndiag, pj, gi, gj, gb
-        bad = check_order(x)
+            return NONFINITE, step, step + 1, bad_x, -1, ndiag, pairs
+        bad = check_order(state.x)
         if bad >= 0:
-            return ORDER_SWAP, step, step + 1, bad, bad + 1, ndiag, pj, gi, gj, gb
-        if integrator == KDK:
-            st, i1, pj, gi, gj, gb = compute_rates(
-                scheme, grad_avg, eta, q_max, alpha_p, alpha_v, beta_v, alpha_e,
-                x, vp, rp, ep, hp, m, material, mat_kind, mat_par,
-                P, c, om, drho, dv, de, dh, drho_s, de_s,
-                inv_h, sw, dw, pc, fwd, reach, start, pj, gi, gj, gb)
+            return ORDER_SWAP, step, step + 1, bad, bad + 1, ndiag, pairs
+        if params.integrator == KDK:
+            st, i1, pairs = compute_rates(params, pred, m, mats, rates, work, pairs)
             if st != OK:
-                return st, step, step + 1, i1, -1, ndiag, pj, gi, gj, gb
-        # second half kick (eq. 31; kdk: with the new rates), and the state check
-        bad_s = OK
-        bad_i = -1
-        for i in range(n):
-            v[i] += half * dv[i]
-            rho[i] += half * drho[i]
-            e[i] += half * de[i]
-            if trad:
-                h[i] += half * dh[i]
-            elif rho[i] > 0.0:
-                h[i] = eta * m[i] / rho[i]
-            if bad_s == OK:
-                if not (_isfinite(v[i]) and _isfinite(rho[i]) and _isfinite(e[i]) and _isfinite(h[i])):
-                    bad_s = NONFINITE
-                    bad_i = i
-                elif not rho[i] > 0.0:
-                    bad_s = RHO_NONPOSITIVE
-                    bad_i = i
-        if bad_s != OK:
-            return bad_s, step, step + 1, bad_i, -1, ndiag, pj, gi, gj, gb
-        done = step + 1
-        if done % diag_every == 0 or (diag_last and k == nsteps - 1):
-            diag_t[ndiag] = t_stop if k == nsteps - 1 else (step + 1) * dt
-            diagnostics(m, v, e, diag, ndiag)
+                return st, step, step + 1, i1, -1, ndiag, pairs
+        st, i1 = kick(params, state, m, rates, dt)
+        if st != OK:
+            return st, step, step + 1, i1, -1, ndiag, pairs
+        if (step + 1) % diag.every == 0 or (chunk.diag_last and k == nsteps - 1):
+            diag.t[ndiag] = chunk.t_stop if k == nsteps - 1 else (step + 1) * dt
+            diagnostics(m, state.v, state.e, diag.values, ndiag)
             ndiag += 1
-    return OK, step0 + nsteps, step0 + nsteps, -1, -1, ndiag, pj, gi, gj, gb
+    end = chunk.step0 + nsteps
+    return OK, end, end, -1, -1, ndiag, pairs
