@@ -17,7 +17,7 @@ from __future__ import annotations
 import statistics
 import time
 
-SCHEMES = ("m", "n", "v", "traditional")
+from ..config import SCHEMES
 SIZES = ((1, None), (64, 200))  # (refine, steps or None for the full run)
 TARGET_NS = 150.0
 

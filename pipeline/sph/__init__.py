@@ -1,7 +1,16 @@
 """Pure Numba layer of the SPH solver (imports only numpy, numba and math).
 
-Equations: ``../shared/spec/physics.md`` §1-§5 (which corrects the paper's slips; each module
-says where it departs from the printed text). One dimension, ``n = 1``.
+Equations: ``docs/equations.md`` (kernel and smoothing length, density estimates and Omega,
+rates, dissipation, equations of state, integrators), which corrects the paper's slips; each
+module says where it departs from the printed text. One dimension, ``n = 1``.
+
+Organisation (``docs/solver.md``): the kernels take a few module-level namedtuples defined
+once in :mod:`.state` -- ``State(x, v, rho, e, h)``, ``Params`` (scalars and integer codes),
+``Materials(material, kind, par)``, ``Rates``, ``Work``, ``Pairs``, ``Diag``, ``Chunk`` --
+never long argument lists. One rate evaluation (:func:`.rates.compute_rates`) runs seven
+phases: ``prepare`` (checks, ``h``), ``equation_of_state``, ``pair_list``, ``pair_pass``,
+``force_coefficients``, ``force_pass``, ``totals``; one call of :func:`.integrate.advance`
+runs a chunk of steps (``kick_drift``, order check, rates, ``kick``, diagnostics).
 
 Notation
 ========
@@ -21,20 +30,24 @@ symbol (code)       meaning
                     no average, ``G_ij(h_i)`` in i's equations, not momentum-conserving)
 ``F_ij``            ``xhat_ij (G_ij(h_i) + G_ij(h_j))/2 <= 0``, dissipation's gradient
 ``v_ij, w_ij``      ``v_i - v_j``, ``v_ij xhat_ij`` (``w < 0``: approaching)
+``vsig``            largest signal velocity ``max(c_i, max_j vsig_ij)``,
+                    ``vsig_ij = cbar - beta_v min(w_ij, 0)/2`` (for a CFL step)
 ``Omega`` (``om``)  grad-h term of the variational schemes (1 for traditional)
-``d_i, s_i``        per-scheme weights: estimate ``rho_i = d_i sum_j s_j W_ij(h_i)``
+``d_i, s_i``        per-scheme weights (``dw, sw``): estimate ``rho_i = d_i sum_j s_j W_ij(h_i)``
 ``p_i`` (``pc``)    per-scheme force coefficient (see :mod:`.schemes`)
 ``alpha_p``         mass-flux coefficient (eq. 25); not in ``de/dt``
 ``alpha_v, beta_v`` viscosity coefficients (eq. 26), approaching pairs only
 ``alpha_e``         conduction coefficient (eq. 27, made diffusive)
 ``pj, start``       CSR pair list ``j > i`` (:mod:`.neighbours`); ``gi, gj, gb`` pair buffers
+``drho_s, de_s``    the scheme's (non-dissipative) parts of ``drho/dt``, ``de/dt``
 ``status``          kernel return code (``OK``, ``NONFINITE``, ``RHO_NONPOSITIVE``,
                     ``C2_NONPOSITIVE``, ``ORDER_SWAP``, ``H_NONPOSITIVE``)
 ==================  =========================================================================
 
-Modules: :mod:`.kernel`, :mod:`.eos`, :mod:`.neighbours`, :mod:`.schemes` (the one pair loop
-with the scheme as an integer switch), :mod:`.dissipation`, :mod:`.integrate` (whole chunks of
-steps per call).
+Modules: :mod:`.state` (the namedtuples, status codes), :mod:`.kernel`, :mod:`.eos`,
+:mod:`.neighbours`, :mod:`.schemes` (the schemes as weights and force coefficients, with the
+scheme as an integer code), :mod:`.dissipation`, :mod:`.rates` (the one pair loop for all four
+schemes), :mod:`.integrate` (whole chunks of steps per call).
 """
 
 from .kernel import kernel_dwdh, kernel_dwdx, kernel_w
