@@ -97,7 +97,8 @@ class Particles:
 
 
 def region_counts(config: RunConfig) -> list[int]:
-    """Particles per region: ``round(refine * length / spacing)`` (spec §6), at least 1.
+    """Particles per region: ``round(refine * length / spacing)``, at least 1 (docs/equations.md,
+    cases).
 
     ``spacing`` is the case's ``spacing`` (equal-spacing) or ``mass / rho`` (equal-mass).
     """
@@ -110,7 +111,7 @@ def region_counts(config: RunConfig) -> list[int]:
 
 
 def initial_particles(config: RunConfig) -> Particles:
-    """Particles at the centres of equal cells of each region (spec §6).
+    """Particles at the centres of equal cells of each region (docs/equations.md, cases).
 
     Each region's density is exact (``m = rho * cell``); ``e`` from the region's ``e``, or from
     its ``P`` through the EOS, or 0 (barotropic); ``h = eta m / rho``.

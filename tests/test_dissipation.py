@@ -261,3 +261,38 @@ def test_conduction_spreads_an_energy_step_and_keeps_the_total(scheme):
     tol = 1e-14
     assert np.all(np.diff(emax) <= tol) and np.all(np.diff(emin) >= -tol), "max principle"
     assert emax[-1] < 1.0 - 1e-6 and emin[-1] > 1e-6, "e_max decreases, e_min increases"
+
+
+@pytest.mark.parametrize("beta_v", [0.0, 2.0])
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_signal_velocity_is_the_largest_over_the_neighbours(scheme, beta_v):
+    """``vsig_i = max(c_i, max_j vsig_ij)``, ``vsig_ij = cbar - beta_v min(w_ij, 0)/2`` over the
+    partners within either particle's support (the viscosity's signal velocity of
+    docs/equations.md, kept per particle for a CFL step), on a perturbed
+    three-material state with approaching and receding pairs. The reference is a brute-force
+    numpy loop over all pairs; the pair list's support test uses ``r/h`` where numpy uses the
+    same ``r * (1/h)`` form, so both see the same partners. The values are maxima of the same
+    float expressions, hence equal to round-off: 1e-14 relative (a few ulps of ``cbar``)."""
+    from _physics_helpers import multi_material_case, perturbed
+
+    config = run_config(multi_material_case(), scheme=scheme, layout="equal-spacing",
+                        alpha_v=1.0, beta_v=beta_v)
+    p = perturbed(initial(config), config.numerics.eta, v_amp=0.3)
+    r = rates(config, p)
+    x, v, c, h = p.x, p.v, r["c"], r["h"]
+    q_max = config.numerics.q_max
+    want = np.array(c)
+    approaching = 0
+    for i in range(x.size):
+        for j in range(i + 1, x.size):
+            d = x[j] - x[i]
+            if d * (1.0 / h[i]) <= q_max or d * (1.0 / h[j]) <= q_max:
+                w = -(v[i] - v[j])  # v_ij xhat_ij with xhat_ij = -1 (x_i < x_j)
+                vs = 0.5 * (c[i] + c[j]) - 0.5 * beta_v * min(w, 0.0)
+                approaching += w < 0.0
+                want[i] = max(want[i], vs)
+                want[j] = max(want[j], vs)
+    assert approaching > 10  # the state exercises the beta_v term
+    if beta_v > 0.0:
+        assert np.any(want > c * (1.0 + 1e-3))  # and vsig differs from c somewhere
+    np.testing.assert_allclose(r["vsig"], want, rtol=1e-14, atol=0.0)

@@ -1,4 +1,5 @@
-"""Artificial dissipation of one pair (spec §3; paper eqs. 24-27).
+"""Artificial dissipation of one pair (docs/equations.md, artificial dissipation; paper eqs.
+24-27).
 
 Pair quantities (for the pair ``(i, j)``): ``xhat = sign(x_i - x_j)``,
 ``F = xhat (G_ij(h_i) + G_ij(h_j)) / 2 <= 0``, ``rhobar``, ``cbar`` the arithmetic means,
@@ -11,7 +12,7 @@ Pair quantities (for the pair ``(i, j)``): ``xhat = sign(x_i - x_j)``,
   ``de_i += -m_j alpha_v vsig w^2 / (2 rhobar) F``;
 - conduction (eq. 27, second term, all pairs): ``de_i += m_j alpha_e cbar (e_i - e_j) / rhobar F``.
   Departure from the printed paper: eq. (27) has an overall minus sign that makes this term
-  anti-diffusive; the spec (§3) makes it diffusive (``F <= 0`` so heat flows from hot to cold).
+  anti-diffusive; it is made diffusive here (``F <= 0`` so heat flows from hot to cold).
 
 Each term is antisymmetric (mass flux, viscous force, conduction) or symmetric with the
 matching kinetic-energy loss (heating), so ``J`` and ``E`` are conserved pairwise.

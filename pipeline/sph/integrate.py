@@ -1,4 +1,5 @@
-"""Time integration (spec §5; paper eqs. 28-31): whole chunks of fixed steps in one call.
+"""Time integration, whole chunks of fixed steps in one call (docs/equations.md, time step and
+integrators; paper eqs. 28-31).
 
 Two integrators (codes as ``pipeline.config.INTEGRATORS``' order):
 
@@ -22,7 +23,7 @@ the callees into ``advance`` and keys this file's cache on this file only: after
 another file of ``pipeline/sph`` the cache must be cleared (``make`` and the tests' conftest do
 it when any file there is newer than the cache).
 
-For m, n, v ``h`` is not a state variable: it is ``eta m / rho`` of the state (spec §1); for
+For m, n, v ``h`` is not a state variable: it is ``eta m / rho`` of the state; for
 traditional it is kicked with ``dh/dt``. After every drift the particle order is checked; after
 every step the state is checked for non-finite values and ``rho <= 0``; each rate evaluation
 checks ``c^2 > 0``. A failure stops the chunk and is returned as a status code, the step and

@@ -1,4 +1,4 @@
-"""Truncated Gaussian kernel in one dimension (spec §1).
+"""Truncated Gaussian kernel in one dimension (docs/equations.md, kernel and smoothing length).
 
 ``W(r, h) = exp(-(r/h)^2) / (sqrt(pi) h)`` for ``r <= q_max h``, else 0. Normalised so that
 ``int W dx = 1`` up to the truncation (``erf(q_max)``, ``1 - 2.2e-5`` at ``q_max = 3``).

@@ -48,7 +48,7 @@ def gradient_modes(params):
 def compute_rates(params, state, m, mats, rates, work, pairs):
     """Rates of change of ``(rho, v, e, h)`` at ``state`` (``x`` strictly increasing).
 
-    For m, n, v ``state.h`` is overwritten with ``eta m/rho`` (spec: smoothing length); for
+    For m, n, v ``state.h`` is overwritten with ``eta m/rho`` (docs/equations.md); for
     traditional it is read. Fills every field of ``rates``; ``work`` is scratch. Returns
     ``(status, particle, pairs)``: ``OK`` or the first failure found (``NONFINITE``,
     ``RHO_NONPOSITIVE``, ``C2_NONPOSITIVE``, ``H_NONPOSITIVE``) with the particle's index, and
@@ -199,7 +199,7 @@ def pair_pass(params, state, m, rates, work, pairs):
                 # (m, n, v; and traditional with own h, s = m)
                 acc_rho += sj * vij * g_i
                 drho_s[j] += si * vij * g_j
-            # dissipation (spec §3): xhat_ij = -1, F = -(G_i + G_j)/2, w_ij = -v_ij
+            # dissipation (docs/equations.md): xhat_ij = -1, F = -(G_i + G_j)/2, w_ij = -v_ij
             F = -0.5 * (g_i + g_j)
             w = -vij
             cbar = 0.5 * (ci + c[j])
@@ -291,8 +291,8 @@ def totals(params, state, m, rates):
         de[i] += de_s[i]
         drho[i] += drho_s[i]
         if trad:
-            # dh/dt = -h/(n rho) drho/dt (spec §2), with the total drho so that h rho stays
-            # eta m as for the other schemes
+            # dh/dt = -h/(n rho) drho/dt (docs/equations.md), with the total drho so that
+            # h rho stays eta m as for the other schemes
             dh[i] = -h[i] / rho[i] * drho[i]
         else:
             dh[i] = 0.0

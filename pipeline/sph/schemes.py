@@ -1,4 +1,6 @@
-"""The four SPH schemes (spec §2) as one pair loop with the scheme as an integer switch.
+"""The four SPH schemes (docs/equations.md, density estimates and rates) as data: integer codes,
+the weights ``d_i, s_i`` and the force coefficient ``p_i`` read by the one pair loop of
+:mod:`.rates`; reference forms of the estimate and of Omega.
 
 Every scheme is written with two per-particle weights, ``d_i`` and ``s_i``:
 
@@ -11,7 +13,7 @@ v (2)          rho_i    ``V_j``    ``rho_i sum_j V_j W_ij(h_i)``   ``P_i / Omega
 traditional(3) 1        ``m_j``    as m, ``Omega = 1``             ``P_i / rho_i^2``
 =============  =======  =========  ======================  ==================================
 
-so that (spec §2 table and accelerations; ``V = m/rho``, ``G_ij(h) = dW_ij(h)/dx_i``)
+so that (``V = m/rho``, ``G_ij(h) = dW_ij(h)/dx_i``)
 
 - estimate       ``rho_i = d_i sum_j s_j W_ij(h_i)`` (self term included),
 - ``Omega_i = 1 + h_i/(n rho_i) d_i sum_j s_j dW_ij(h_i)/dh``  (``n = 1``),
@@ -19,12 +21,12 @@ so that (spec §2 table and accelerations; ``V = m/rho``, ``G_ij(h) = dW_ij(h)/d
 - ``m_i dv_i/dt = -sum_j s_i s_j [p_i G_ij(h_i) + p_j G_ij(h_j)]``,
 - ``de_i/dt|scheme = P_i/rho_i^2 drho_i/dt|scheme``,
 
-which reproduces the spec's equations for m, n and v (check: for v, ``s_i s_j p_i = V_i V_j
-P_i/Omega_i`` gives ``dv_i = -(1/rho_i) sum_j V_j [...]``). The traditional scheme uses the
-averaged gradient ``Gbar_ij`` (``mean``: ``(G_ij(h_i)+G_ij(h_j))/2``; ``hbar``:
+which reproduces the equations of docs/equations.md for m, n and v (check: for v,
+``s_i s_j p_i = V_i V_j P_i/Omega_i`` gives ``dv_i = -(1/rho_i) sum_j V_j [...]``). The traditional scheme
+uses the averaged gradient ``Gbar_ij`` (``mean``: ``(G_ij(h_i)+G_ij(h_j))/2``; ``hbar``:
 ``G_ij((h_i+h_j)/2)``) in both its density and force sums, and evolves ``h``.
 
-Not the spec's scheme: traditional with ``own`` (``GRAD_OWN``) uses each particle's own
+Not the documented scheme: traditional with ``own`` (``GRAD_OWN``) uses each particle's own
 smoothing length in its own equations (the "gather" form),
 ``drho_i/dt|scheme = sum_j m_j v_ij G_ij(h_i)`` and
 ``dv_i/dt = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) G_ij(h_i)``. In the symmetric pair loop the
@@ -33,15 +35,15 @@ while ``i`` gets ``-m_j (p_i + p_j) G_ij(h_i)``: the pair forces cancel only whe
 ``h_i = h_j``, so momentum (and energy) are not conserved. It is kept to compare with the
 paper's "traditional schemes fluctuate at 0.2 % of momentum" (docs/aggregate.md, beyond (a)).
 
-Departures from the printed paper (all as in the spec): the second gradient of each
+Departures from the printed paper (all as in docs/equations.md): the second gradient of each
 acceleration is at ``h_j`` (eqs. 19, 21 print ``h_i``), ``Omega_i`` not ``Omega_j`` in eqs.
 (16)-(17), the n-scheme estimate has no ``m_j`` (eq. 2), ``dh/dt = -h/(n rho) drho/dt`` (not
 ``eta``).
 
-Cost: one ``exp`` per side of a pair (``W(r, h_i)``, ``W(r, h_j)``) in a symmetric pass over
-``j > i`` that also accumulates the Omega sums, the scheme's density rate and all the
-dissipation; the gradients are kept in a pair buffer for the force pass, which needs the
-finished Omegas. (Traditional with ``hbar`` costs one more ``exp`` per pair.)
+Cost (:mod:`.rates`): one ``exp`` per side of a pair (``W(r, h_i)``, ``W(r, h_j)``) in a
+symmetric pass over ``j > i`` that also accumulates the Omega sums, the scheme's density rate
+and all the dissipation; the gradients are kept in a pair buffer for the force pass, which
+needs the finished Omegas. (Traditional with ``hbar`` costs one more ``exp`` per pair.)
 """
 
 import numpy as np
@@ -57,7 +59,7 @@ SCHEME_TRADITIONAL = 3
 # traditional gradient average: pipeline.config.GRADIENT_AVERAGE_CODE
 GRAD_MEAN = 0
 GRAD_HBAR = 1
-GRAD_OWN = 2  # not the spec's: each particle's own h, not momentum-conserving (docstring)
+GRAD_OWN = 2  # not the documented form: each particle's own h, not momentum-conserving (docstring)
 
 
 @njit(cache=True)
@@ -108,7 +110,7 @@ def _estimate_and_dh(scheme, x, m, rho, h, q_max, est, dsum):
 
 @njit(cache=True)
 def density_estimate(scheme_code, x, m, rho, h, q_max):
-    """The scheme's density estimate at the given ``h`` (spec §2 table; self term included).
+    """The scheme's density estimate at the given ``h`` (the table above; self term included).
 
     m and traditional: ``sum_j m_j W_ij(h_i)``; n: ``m_i sum_j W_ij(h_i)``;
     v: ``rho_i sum_j W_ij(h_i) m_j / rho_j`` (uses the given ``rho``).
@@ -122,7 +124,7 @@ def density_estimate(scheme_code, x, m, rho, h, q_max):
 
 @njit(cache=True)
 def omega(scheme_code, x, m, rho, h, q_max):
-    """``Omega_i = 1 + h_i/(n rho_i) d_i sum_j s_j dW_ij(h_i)/dh`` (spec §2; 1 for traditional)."""
+    """``Omega_i = 1 + h_i/(n rho_i) d_i sum_j s_j dW_ij(h_i)/dh`` (1 for traditional)."""
     n = x.shape[0]
     est = np.empty(n)
     dsum = np.empty(n)
