@@ -1,4 +1,4 @@
-"""Shared fixtures for the physics tests of the SPH solver (spec ``../shared/spec/physics.md``).
+"""Shared fixtures for the physics tests of the SPH solver (equations: ``docs/equations.md``).
 
 Everything here is built from the specification alone, never from the solver's code:
 

@@ -17,7 +17,7 @@ import xarray as xr
 from pipeline.config import RunConfig
 from pipeline.io import VARIABLES
 
-#: the Run dataset contract (../shared/spec/datasets.md) plus the solver brief's additions
+#: the Run dataset contract (docs/datasets.md)
 PARTICLE_VARS = ("x", "v", "rho", "P", "e", "h", "c")
 DIAG_VARS = ("momentum", "abs_momentum", "kinetic_energy", "internal_energy", "abs_energy", "total_energy")
 ATTRS = ("run_id", "config", "case", "scheme", "layout", "alpha_p", "alpha_e", "alpha_v", "beta_v",
