@@ -6,12 +6,13 @@ cluster when a client is given), caches each run's scores in ``DIR/metrics/<run_
 (keyed on the run file's size and modification time, so re-aggregating after a few new runs
 rescores only those), and writes, atomically through :mod:`pipeline.io`:
 
-- ``DIR/summary.nc``: the Summary dataset (``../shared/spec/datasets.md``) over the study's axes
+- ``DIR/summary.nc``: the Summary dataset (``docs/datasets.md``) over the study's axes
   (``pipeline.study.Study.axes``: ``case`` first, then every swept axis). A cell the study did
   not run is a missing value (NaN; status ``missing``), never a zero.
 - ``DIR/summary.csv``: one row per run of the study (missing ones too, with their status).
-- ``DIR/report.md``: best settings, tables against the dissipation axes, conservation drift per
-  scheme and integrator, convergence orders, every failure with its reason.
+- ``DIR/report.md`` (:mod:`pipeline.report`): best settings, tables against the dissipation
+  axes, conservation drift per scheme and integrator, convergence orders, every failure with
+  its reason.
 - ``DIR/figures/``: :func:`pipeline.figures.draw_study_figures`.
 
 Aggregate scalars, not particle arrays (style habit 8): layouts and refinements change the
@@ -36,8 +37,12 @@ import xarray as xr
 
 from . import __version__
 from . import io as pio
-from . import metrics
+from . import metrics, registry
 from .config import ConfigError, RunConfig
+from .provenance import version
+from .report import report_markdown
+from .study import same_value
+from .variables import MIXED, annotate, axis_variable, summary_unit_system
 
 #: float variables of the summary, in order
 FLOAT_VARS = metrics.SCORES + ("wall_time_s", "n_particles")
@@ -45,16 +50,6 @@ FLOAT_VARS = metrics.SCORES + ("wall_time_s", "n_particles")
 STRING_VARS = ("status", "run_id", "failure", "note")
 #: fewer stale runs than this are scored in-process: starting a cluster would cost more
 SERIAL_BELOW = 8
-#: axes the report tabulates the scores against (when the study sweeps them)
-TABLE_AXES = ("alpha_p", "alpha_e", "mach_ratio")
-
-_EXTRA_META = {
-    "n_particles": ("1", "number of particles of the run"),
-    "failure": ("1", "why and when a failed run failed (empty otherwise)"),
-    "note": ("1", "why a score is missing for a completed run (e.g. no exact solution), or empty"),
-    **{f"order_L1_{q}": ("1", f"convergence order p of L1_{q} ~ N^-p: minus the least-squares slope of log L1_{q} on log n_particles over refine")
-       for q in metrics.QUANTITIES},
-}
 
 
 # --------------------------------------------------------------------------------------------
@@ -87,13 +82,16 @@ def cache_key(path: str | os.PathLike) -> dict[str, Any]:
 def score_run(path: str | os.PathLike) -> dict[str, Any]:
     """Scores of one run file (never raises: an unreadable file gives status ``missing``).
 
-    This is the task a Dask worker executes: one file read, one (per-process cached) exact
-    solve, and sampling at the particle positions.
+    This is the task a Dask worker executes: the file opened lazily (the metrics read what
+    they need: the final snapshot and the conservation series), one (per-process cached) exact
+    solve, and sampling at the particle positions. The metrics are those of the solver of the
+    run's ``dimension`` attribute (default 1; :mod:`pipeline.registry`).
     """
     path = Path(path)
     try:
-        ds = metrics.load_for_metrics(path)
-        rec = metrics.run_metrics(ds)
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            solver = registry.solver_for(int(ds.attrs.get("dimension", 1)))
+            rec = registry.load(solver.metrics)(ds)
     except Exception as err:  # a damaged file or an unexpected error: reported, not fatal
         rec = {"run_id": path.stem, "status": "missing", "failure": "", "config": None,
                "note": f"could not score {path.name}: {type(err).__name__}: {err}",
@@ -144,7 +142,7 @@ def collect(directory: str | os.PathLike, client: Any = None, *, workers: int = 
     """Score every run file of ``directory`` (cached ones are read back, not recomputed).
 
     ``client``: a ``distributed.Client`` to score on. With ``connect=True`` and no client, a
-    cluster is obtained with :func:`pipeline.study.connect` (``scheduler`` / ``workers``), but
+    cluster is obtained with :func:`pipeline.cluster.connect` (``scheduler`` / ``workers``), but
     only when at least :data:`SERIAL_BELOW` runs need scoring (or a scheduler is named);
     otherwise scoring runs in this process.
     """
@@ -167,7 +165,7 @@ def collect(directory: str | os.PathLike, client: Any = None, *, workers: int = 
 
     own = None
     if stale and client is None and connect and (scheduler is not None or len(stale) >= SERIAL_BELOW):
-        from .study import connect as _connect
+        from .cluster import connect as _connect
 
         own = _connect(scheduler=scheduler, workers=workers, warmup=False)  # (client, cluster); no solver here
         client = own[0]
@@ -179,7 +177,7 @@ def collect(directory: str | os.PathLike, client: Any = None, *, workers: int = 
             results = [score_run(f) for f, _ in stale]
     finally:
         if own is not None:
-            from .study import disconnect
+            from .cluster import disconnect
 
             disconnect(*own)
     for (f, key), rec in zip(stale, results):
@@ -197,18 +195,9 @@ def collect(directory: str | os.PathLike, client: Any = None, *, workers: int = 
 # --------------------------------------------------------------------------------------------
 
 
-def _same(a: Any, b: Any) -> bool:
-    if isinstance(a, str) or isinstance(b, str):
-        return a == b
-    fa, fb = float(a), float(b)
-    if math.isnan(fa) or math.isnan(fb):
-        return math.isnan(fa) and math.isnan(fb)
-    return math.isclose(fa, fb, rel_tol=1e-12, abs_tol=1e-15)
-
-
 def _position(values: Sequence[Any], v: Any, axis: str) -> int:
     for i, u in enumerate(values):
-        if _same(u, v):
+        if same_value(u, v):
             return i
     raise ValueError(f"axis {axis!r}: value {v!r} is not among the study's values {list(values)!r}")
 
@@ -222,6 +211,58 @@ class Expected:
     config: RunConfig | None = None
 
 
+@dataclass
+class _Cells:
+    """The values of the summary's cells, filled from the runs and their records."""
+
+    names: list[str]
+    shape: tuple[int, ...]
+    data: dict[str, np.ndarray]
+    strings: dict[str, np.ndarray]
+    collisions: list[str]
+
+    @classmethod
+    def fill(cls, records: Iterable[Mapping[str, Any]], axes: Mapping[str, Sequence[Any]],
+             expected: Sequence[Expected]) -> "_Cells":
+        names = list(axes)
+        shape = tuple(len(axes[a]) for a in names)
+        by_id = {str(r["run_id"]): r for r in records}
+        cells = cls(names, shape, {k: np.full(shape, np.nan) for k in FLOAT_VARS},
+                    {k: np.full(shape, "", dtype=object) for k in STRING_VARS}, [])
+        cells.strings["status"][...] = "missing"
+        taken: dict[tuple[int, ...], str] = {}
+        for exp in expected:
+            idx = tuple(_position(axes[a], exp.coords[a], a) for a in names)
+            if idx in taken:
+                cells.collisions.append(f"{exp.run_id} and {taken[idx]} share cell "
+                                        f"{dict(zip(names, [axes[a][i] for a, i in zip(names, idx)]))}")
+                continue
+            taken[idx] = exp.run_id
+            cells.strings["run_id"][idx] = exp.run_id
+            rec = by_id.get(exp.run_id)
+            if rec is not None:
+                cells.put(idx, rec)
+        return cells
+
+    def put(self, idx: tuple[int, ...], rec: Mapping[str, Any]) -> None:
+        self.strings["status"][idx] = rec.get("status", "missing")
+        self.strings["failure"][idx] = rec.get("failure", "") or ""
+        self.strings["note"][idx] = rec.get("note", "") or ""
+        for k in FLOAT_VARS:
+            v = rec.get(k)
+            self.data[k][idx] = math.nan if v is None else float(v)
+
+
+def _unit_system(ds: xr.Dataset, expected: Sequence[Expected]) -> str:
+    """The summary's unit system (pipeline.variables); a ``unit_system`` coordinate on ``case``
+    when its cases use different ones."""
+    by_case = {e.config.case.name: e.config.case.units for e in expected if e.config is not None}
+    system = summary_unit_system(by_case.values()) if by_case else "dimensionless"
+    if system == MIXED and "case" in ds.dims:
+        ds.coords["unit_system"] = ("case", np.array([by_case.get(c, "") for c in ds["case"].values], dtype=object))
+    return system
+
+
 def build_summary(records: Iterable[Mapping[str, Any]], axes: Mapping[str, Sequence[Any]],
                   expected: Sequence[Expected], attrs: Mapping[str, Any] | None = None) -> xr.Dataset:
     """The Summary dataset over ``axes`` from per-run ``records`` and the study's runs.
@@ -230,61 +271,31 @@ def build_summary(records: Iterable[Mapping[str, Any]], axes: Mapping[str, Seque
     a run without a record is ``missing``. Cells no run maps to are missing too. Records of runs
     the study does not ask for are ignored. Two runs mapping to one cell is an error in the
     study's axes (a varied option that is not an axis): the first is kept and the clash listed in
-    the ``collisions`` attribute.
+    the ``collisions`` attribute. Units: those of the cases' unit system (pipeline.variables).
     """
-    names = list(axes)
-    shape = tuple(len(axes[a]) for a in names)
-    by_id = {str(r["run_id"]): r for r in records}
-    data = {k: np.full(shape, np.nan) for k in FLOAT_VARS}
-    strings = {k: np.full(shape, "", dtype=object) for k in STRING_VARS}
-    strings["status"][...] = "missing"
-    taken: dict[tuple[int, ...], str] = {}
-    collisions: list[str] = []
-    for exp in expected:
-        idx = tuple(_position(axes[a], exp.coords[a], a) for a in names)
-        if idx in taken:
-            collisions.append(f"{exp.run_id} and {taken[idx]} share cell {dict(zip(names, [axes[a][i] for a, i in zip(names, idx)]))}")
-            continue
-        taken[idx] = exp.run_id
-        strings["run_id"][idx] = exp.run_id
-        rec = by_id.get(exp.run_id)
-        if rec is None:
-            continue
-        strings["status"][idx] = rec.get("status", "missing")
-        strings["failure"][idx] = rec.get("failure", "") or ""
-        strings["note"][idx] = rec.get("note", "") or ""
-        for k in FLOAT_VARS:
-            v = rec.get(k)
-            data[k][idx] = math.nan if v is None else float(v)
-
-    coords = {a: _coord_array(axes[a]) for a in names}
-    ds = xr.Dataset(coords=coords)
+    cells = _Cells.fill(records, axes, expected)
+    names, strings = cells.names, cells.strings
+    ds = xr.Dataset(coords={a: _coord_array(axes[a]) for a in names})
     for k in FLOAT_VARS:
-        ds[k] = (names, data[k])
+        ds[k] = (names, cells.data[k])
     for k in STRING_VARS:
         ds[k] = (names, strings[k])
-    for k in metrics.LONG_NAMES:
-        ds[k].attrs.update(units=metrics.UNITS[k], long_name=metrics.LONG_NAMES[k])
-    for a in names:
-        ds[a].attrs.update(units="1", long_name=f"study axis {a}")
     if "refine" in names and len(axes["refine"]) >= 2:
         for q in metrics.QUANTITIES:
             ds[f"order_L1_{q}"] = _orders(ds[f"L1_{q}"], ds["n_particles"])
-    for k, (units, long_name) in _EXTRA_META.items():
-        if k in ds:
-            ds[k].attrs.update(units=units, long_name=long_name)
     n_status = {s: int(np.sum(strings["status"] == s)) for s in ("ok", "failed", "missing")}
     ds.attrs.update({
         "title": "Summary dataset: per-run scores against the exact solution over the study's axes",
         "n_runs": len(expected), "n_ok": n_status["ok"], "n_failed": n_status["failed"],
         "n_missing_runs": len(expected) - n_status["ok"] - n_status["failed"],
-        "n_cells": int(np.prod(shape)) if shape else 1,
+        "n_cells": int(np.prod(cells.shape)) if cells.shape else 1,
         "metrics_version": metrics.METRICS_VERSION, "pipeline_version": __version__,
-        "collisions": "\n".join(collisions),
+        "version": version(), "collisions": "\n".join(cells.collisions),
     })
     if attrs:
         ds.attrs.update({k: v for k, v in attrs.items() if v is not None})
-    return pio.annotate(ds)
+    system = _unit_system(ds, expected)
+    return annotate(ds, system, extra=[axis_variable(a) for a in names])
 
 
 def _coord_array(values: Sequence[Any]) -> np.ndarray:
@@ -343,168 +354,6 @@ def to_csv(rows: Sequence[Mapping[str, Any]]) -> str:
     return buf.getvalue()
 
 
-def _fmt(v: Any) -> str:
-    if v is None:
-        return "—"
-    if isinstance(v, str):
-        return v
-    f = float(v)
-    if math.isnan(f):
-        return "—"
-    if f.is_integer() and abs(f) < 1e7:
-        return str(int(f))
-    return f"{f:.3g}"
-
-
-def _isnan(v: Any) -> bool:
-    return isinstance(v, float) and math.isnan(v)
-
-
-def _table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    for r in rows:
-        lines.append("| " + " | ".join(_fmt(v) for v in r) + " |")
-    return "\n".join(lines)
-
-
-def _settings(row: Mapping[str, Any], names: Sequence[str]) -> str:
-    return ", ".join(f"{a}={_fmt(row[a])}" for a in names) or "(one run)"
-
-
-def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, name: str = "",
-                    description: str = "", version: str = "", figures: Sequence[str] = (),
-                    extra_files: int = 0, errors: Sequence[str] = ()) -> str:
-    """The study report (Markdown) from the summary and the per-run rows."""
-    import pandas as pd
-
-    df = pd.DataFrame(list(rows))
-    axes = [str(a) for a in summary.dims]
-    # the problem (case, its mach_ratio) and the resolution (refine) are not settings to choose:
-    # the best settings are looked for within each of them, never across them
-    group = [a for a in ("case", "mach_ratio", "refine", "scheme", "layout")
-             if a in axes and (a in ("case", "scheme", "layout") or summary.sizes[a] > 1)]
-    varying = [a for a in axes if a not in group and summary.sizes[a] > 1]
-    ok = df[df["status"] == "ok"] if len(df) else df
-    out: list[str] = [f"# Study report: {name}", ""]
-    if description:
-        out += [description.strip(), ""]
-    n = {s: int((df["status"] == s).sum()) if len(df) else 0 for s in ("ok", "failed", "missing")}
-    out += [f"Runs: {len(df)} in the study; {n['ok']} ok, {n['failed']} failed, {n['missing']} missing (not run yet).",
-            "Axes: " + ", ".join(f"`{a}` ({summary.sizes[a]})" for a in axes) + ".",
-            f"Scores at each run's final time against the exact solution (docs/aggregate.md); "
-            f"pipeline {__version__}" + (f", study written by {version.strip()}" if version else "") + ".", ""]
-    if extra_files:
-        out += [f"{extra_files} run file(s) in runs/ are not part of this study and were not scored into the summary.", ""]
-    if errors:
-        out += ["**Run files that could not be scored:**", ""] + [f"- {e}" for e in errors] + [""]
-    if summary.attrs.get("collisions"):
-        out += ["**Runs sharing a summary cell** (an option varies that is not an axis; the first is kept):", ""]
-        out += [f"- {c}" for c in str(summary.attrs["collisions"]).splitlines()] + [""]
-
-    # --- best settings ---------------------------------------------------------------------
-    out += ["## Best settings per case, scheme and layout", "",
-            "Lowest volume-weighted pressure error `L1_P`, and lowest interface pressure blip `blip_P`, "
-            "over the other axes (" + (", ".join(f"`{a}`" for a in varying) or "none swept") + "), "
-            "separately for each " + ", ".join(f"`{g}`" for g in group) + ".", ""]
-    body = []
-    if len(ok) and group:
-        for key, sub in ok.groupby(group, sort=True, dropna=False):
-            key = key if isinstance(key, tuple) else (key,)
-            line: list[Any] = list(key)
-            for metric, other in (("L1_P", "blip_P"), ("blip_P", "L1_P")):
-                s = sub[np.isfinite(sub[metric].astype(float))]
-                if len(s) == 0:
-                    line += ["—", math.nan, math.nan]
-                    continue
-                best = s.loc[s[metric].astype(float).idxmin()]
-                here = [a for a in varying if sub[a].astype(str).nunique() > 1]  # axes that vary in this group
-                line += [_settings(best, here), best[metric], best[other]]
-            body.append(line)
-    out += [_table(group + ["best by L1_P", "L1_P", "blip_P there", "best by blip_P", "blip_P", "L1_P there"], body), ""]
-
-    # --- tables against the dissipation axes ------------------------------------------------
-    for axis in TABLE_AXES:
-        if axis not in axes or summary.sizes[axis] < 2:
-            continue
-        values = [v for v in summary[axis].values.tolist()]
-        tgroup = [g for g in group if g != axis]
-        others = [a for a in axes if a not in tgroup and a != axis and summary.sizes[a] > 1]
-        for metric in ("L1_P", "blip_P"):
-            out += [f"## `{metric}` against `{axis}`", "",
-                    f"Minimum over the other axes ({', '.join(f'`{a}`' for a in others) or 'none'}) of the completed runs; — : no completed run.", ""]
-            body = []
-            if len(ok) and tgroup:
-                for key, sub in ok.groupby(tgroup, sort=True, dropna=False):
-                    key = key if isinstance(key, tuple) else (key,)
-                    line = list(key)
-                    for v in values:
-                        s = sub[[_same(u, v) for u in sub[axis]]][metric].astype(float)
-                        s = s[np.isfinite(s)]
-                        line.append(s.min() if len(s) else math.nan)
-                    body.append(line)
-            out += [_table(tgroup + [f"{axis}={_fmt(v) if not _isnan(v) else 'none'}" for v in values], body), ""]
-
-    # --- conservation -----------------------------------------------------------------------
-    out += ["## Conservation drift per scheme and integrator", "",
-            "`momentum_drift = max_t |J(t)-J(0)| / max_t sum m|v|`, "
-            "`energy_drift = max_t |E(t)-E(0)| / max_t sum m(v^2/2+|e|)`; completed runs.", ""]
-    body = []
-    gkeys = [k for k in ("scheme", "integrator") if k in df.columns]
-    if len(ok) and gkeys:
-        for key, sub in ok.groupby(gkeys, sort=True):
-            key = key if isinstance(key, tuple) else (key,)
-            md = sub["momentum_drift"].astype(float)
-            ed = sub["energy_drift"].astype(float)
-            body.append(list(key) + [len(sub), md.median(), md.max(), ed.median(), ed.max()])
-    out += [_table(gkeys + ["runs", "momentum median", "momentum max", "energy median", "energy max"], body), ""]
-
-    # --- convergence -------------------------------------------------------------------------
-    if "order_L1_P" in summary:
-        out += ["## Convergence orders", "",
-                "Order `p` of `L1 ~ N^-p` fitted over `refine` = "
-                + ", ".join(str(v) for v in summary["refine"].values.tolist())
-                + " (least squares on log L1 against log N; NaN with fewer than two completed levels).", ""]
-        others = [a for a in axes if a != "refine"]
-        shown = [a for a in others if summary.sizes[a] > 1 or a in group]
-        part = summary[[f"order_L1_{q}" for q in metrics.QUANTITIES] + ["L1_P", "n_particles"]]
-        stacked = part.stack(cell=others) if others else part.expand_dims(cell=[0])
-        body = []
-        for i in range(stacked.sizes["cell"]):  # by position: a NaN coordinate cannot be selected by label
-            cell = stacked.isel(cell=i)
-            vals = [float(cell[f"order_L1_{q}"]) for q in metrics.QUANTITIES]
-            if all(math.isnan(v) for v in vals):
-                continue
-            body.append([cell[a].item() for a in shown] + vals
-                        + [" ".join(_fmt(v) for v in cell["n_particles"].values.tolist()),
-                           " ".join(_fmt(v) for v in cell["L1_P"].values.tolist())])
-        out += [_table(shown + [f"p(L1_{q})" for q in metrics.QUANTITIES] + ["N over refine", "L1_P over refine"], body), ""]
-
-    # --- failures -----------------------------------------------------------------------------
-    failed = df[df["status"] == "failed"] if len(df) else df
-    out += ["## Failures", ""]
-    if len(failed) == 0:
-        out += ["No run failed.", ""]
-    else:
-        out += [_table(["run_id"] + axes + ["reason"],
-                       [[r["run_id"]] + [r[a] for a in axes] + [r["failure"] or "(no reason recorded)"] for _, r in failed.iterrows()]), ""]
-    noted = ok[ok["note"].astype(str) != ""] if len(ok) else ok
-    if len(noted):
-        out += ["## Completed runs with unscored errors", "",
-                _table(["run_id"] + axes + ["note"], [[r["run_id"]] + [r[a] for a in axes] + [r["note"]] for _, r in noted.iterrows()]), ""]
-    if n["missing"]:
-        miss = df[df["status"] == "missing"]
-        out += [f"## Missing runs ({n['missing']})", "", "Not run yet (or unreadable): `pipeline sweep` runs them.", ""]
-        shown = miss.head(50)
-        out += [_table(["run_id"] + axes, [[r["run_id"]] + [r[a] for a in axes] for _, r in shown.iterrows()])]
-        if len(miss) > len(shown):
-            out += ["", f"... and {len(miss) - len(shown)} more (see summary.csv)."]
-        out += [""]
-    if figures:
-        stems = sorted({Path(f).stem for f in figures})
-        out += ["## Figures", ""] + [f"- [{st}](figures/{st}.png) ([PDF](figures/{st}.pdf))" for st in stems] + [""]
-    return "\n".join(out)
-
-
 # --------------------------------------------------------------------------------------------
 # The whole step
 # --------------------------------------------------------------------------------------------
@@ -538,9 +387,9 @@ def aggregate(directory: str | os.PathLike, client: Any = None, *, workers: int 
     col = collect(directory, client, workers=workers, scheduler=scheduler, connect=connect)
     ids = {e.run_id for e in expected}
     extra = sum(1 for r in col.records if str(r["run_id"]) not in ids)
-    version = (directory / "VERSION").read_text().strip() if (directory / "VERSION").is_file() else ""
+    study_version = (directory / "VERSION").read_text().strip() if (directory / "VERSION").is_file() else ""
     summary = build_summary(col.records, axes, expected,
-                            attrs={"study": study.name, "description": study.description or "", "study_version": version})
+                            attrs={"study": study.name, "description": study.description or "", "study_version": study_version})
     rows = run_table(col.records, axes, expected)
     paths = {"summary.nc": directory / "summary.nc", "summary.csv": directory / "summary.csv",
              "report.md": directory / "report.md"}
@@ -554,7 +403,7 @@ def aggregate(directory: str | os.PathLike, client: Any = None, *, workers: int 
             drawn.append(p.name)
             paths[f"figures/{p.name}"] = p
     text = report_markdown(summary, rows, name=study.name, description=study.description or "",
-                           version=version, figures=drawn, extra_files=extra, errors=col.errors)
+                           version=study_version, figures=drawn, extra_files=extra, errors=col.errors)
     pio.write_text(text + "\n", paths["report.md"])
     if log is not None:
         log(f"aggregate {directory}: {len(expected)} runs ({summary.attrs['n_ok']} ok, {summary.attrs['n_failed']} failed, "

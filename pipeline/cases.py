@@ -4,8 +4,9 @@ Each case is a plain dictionary in the same form a study file uses for a user-de
 (``cases:`` mapping in YAML), so built-in and user cases go through one loader
 (:meth:`pipeline.config.Case.from_dict`). Nothing here is a code path per case.
 
-Units: test1 and test2 are dimensionless (lengths in the problem's unit, velocities in units of
-the impact speed for test1); test3 is in cm, g, microseconds and Mbar.
+Units (each case's ``units`` key, pipeline.variables): test1 and test2 are dimensionless
+(lengths in the problem's unit, velocities in units of the impact speed for test1); test3 is in
+cm, g, microseconds and Mbar (``units: cm-g-us``).
 
 Layout choices the paper does not state, documented in the README:
 
@@ -20,6 +21,7 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from .config import Case, ConfigError, Numerics, RunConfig
+from .registry import case_from_dict
 
 _AL = {"eos": "polynomial", "rho0": 2.785, "K1": 0.791, "K2": 1.325, "K3": 0.8058, "B0": 2.03, "B1": 2.03}
 
@@ -68,6 +70,7 @@ BUILTIN: dict[str, dict[str, Any]] = {
     "test2-price": _shock_tube(0.125, "Shock tube of Price (2008): as test2 with right density 0.125"),
     "test3": {
         "description": "Isentropic impact, polynomial EOS, aluminium and a light layer (paper §3.3, Figs. 5-6); cm, g, us, Mbar",
+        "units": "cm-g-us",
         "materials": {
             "aluminium": dict(_AL),
             "light": {"eos": "polynomial", "rho0": 0.696, "K1": 2.0, "K2": 3.0, "K3": 1.6, "B0": 4.0, "B1": 4.0},
@@ -92,13 +95,14 @@ def names() -> tuple[str, ...]:
 
 
 def get(name: str, extra: Mapping[str, Mapping[str, Any]] | None = None) -> Case:
-    """The case ``name``: a built-in one, or one defined in ``extra`` (a study's ``cases:``)."""
+    """The case ``name``: a built-in one, or one defined in ``extra`` (a study's ``cases:``),
+    built by the solver of the dimension it declares (:func:`pipeline.registry.case_from_dict`)."""
     if extra and name in extra:
-        return Case.from_dict(name, extra[name])
+        return case_from_dict(name, extra[name])
     if name not in BUILTIN:
         allowed = sorted(set(BUILTIN) | set(extra or {}))
         raise ConfigError(f"case: got {name!r}; allowed: {', '.join(allowed)}")
-    return Case.from_dict(name, BUILTIN[name])
+    return case_from_dict(name, BUILTIN[name])
 
 
 def make_run(case: str | Case, extra: Mapping[str, Mapping[str, Any]] | None = None, **options: Any) -> RunConfig:
@@ -107,7 +111,7 @@ def make_run(case: str | Case, extra: Mapping[str, Mapping[str, Any]] | None = N
     Options are :class:`pipeline.config.Numerics` fields; ``None`` values are dropped (so CLI
     flags left unset take the defaults). ``mach_ratio`` is applied to the case's materials.
     """
-    base = case if isinstance(case, Case) else get(case, extra)
+    base = get(case, extra) if isinstance(case, str) else case
     opts = {k: v for k, v in options.items() if v is not None}
     if base.mach_material is not None and opts.get("mach_ratio") is None:
         # canonical form: the effective ratio is always explicit, so that leaving it unset and

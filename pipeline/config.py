@@ -15,7 +15,7 @@ import hashlib
 import json
 import math
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, ClassVar, Mapping
 
 # --------------------------------------------------------------------------------------------
 # Allowed choices (names used in files and on the command line). The integer codes are the
@@ -53,6 +53,10 @@ TIMESTEPS = ("fixed", "cfl")
 #: (docs/aggregate.md, beyond (a)).
 GRADIENT_AVERAGES = ("mean", "hbar", "own")
 GRADIENT_AVERAGE_CODE = {name: i for i, name in enumerate(GRADIENT_AVERAGES)}
+#: unit systems a case may declare (its ``units`` key; pipeline.variables gives each output
+#: variable's units in each): ``dimensionless`` (test1, test2) and ``cm-g-us`` (cm, g, us, Mbar;
+#: test3)
+UNIT_SYSTEMS = ("dimensionless", "cm-g-us")
 
 
 class ConfigError(ValueError):
@@ -239,7 +243,17 @@ class Case:
       ``t`` centres the pressure-blip metric (spec §8).
     - ``mach_material``: the material whose ``Ma`` the run option ``mach_ratio`` sets (test1).
     - ``t_end_by_mach``: end times that depend on ``mach_ratio`` (test1: 0.3 for ratio 0.5).
+    - ``units``: the unit system of every number of the case (:data:`UNIT_SYSTEMS`); it labels
+      the output variables (pipeline.variables) and changes no computed value.
+    - ``dimension`` (class constant 1): the solver a case dictionary is built by
+      (pipeline.registry); a case dictionary omits it or says 1.
     """
+
+    #: the dimension of every case of this class (pipeline.registry.SOLVERS)
+    dimension: ClassVar[int] = 1
+    #: keys of the case dictionary that label the case without changing any computed value:
+    #: left out of the run_id (so labelling a case never renames its runs)
+    LABEL_KEYS: ClassVar[tuple[str, ...]] = ("units",)
 
     name: str
     materials: tuple[Material, ...]
@@ -252,12 +266,14 @@ class Case:
     mach_material: str | None = None
     t_end_by_mach: tuple[tuple[float, float], ...] = ()
     description: str = ""
+    units: str = "dimensionless"
 
     KEYS = ("materials", "regions", "t_end", "spacing", "mass", "window", "blip_interface",
-            "mach_material", "t_end_by_mach", "description")
+            "mach_material", "t_end_by_mach", "description", "units", "dimension")
 
     def __post_init__(self) -> None:
         ctx = f"cases.{self.name}"
+        as_choice(self.units, f"{ctx}.units", UNIT_SYSTEMS)
         if not self.regions:
             raise ConfigError(f"{ctx}.regions: a case needs at least one region")
         names = {m.name for m in self.materials}
@@ -336,6 +352,8 @@ class Case:
         }
         if self.description:
             d["description"] = self.description
+        if self.units != "dimensionless":  # added after version 0.1: only when not the default
+            d["units"] = self.units
         return d
 
     @classmethod
@@ -359,6 +377,8 @@ class Case:
         tbm = data.get("t_end_by_mach") or []
         if not isinstance(tbm, (list, tuple)) or any(not isinstance(p, (list, tuple)) or len(p) != 2 for p in tbm):
             raise ConfigError(f"{ctx}.t_end_by_mach: expected a list of [mach_ratio, t_end] pairs, got {tbm!r}")
+        if data.get("dimension", 1) != 1:
+            raise ConfigError(f"{ctx}.dimension: got {data['dimension']!r}; allowed for this case class: 1")
         blip = data.get("blip_interface")
         return cls(
             name=name,
@@ -372,12 +392,23 @@ class Case:
             mach_material=None if data.get("mach_material") is None else as_str(data["mach_material"], f"{ctx}.mach_material"),
             t_end_by_mach=tuple((as_float(a, f"{ctx}.t_end_by_mach"), as_float(b, f"{ctx}.t_end_by_mach", minimum=0.0, exclusive=True)) for a, b in tbm),
             description=str(data.get("description", "")),
+            units=as_choice(data.get("units", "dimensionless"), f"{ctx}.units", UNIT_SYSTEMS),
         )
+
+
+def case_from_dict(name: str, data: Mapping[str, Any]) -> Case:
+    """The 1D case ``name`` from its dictionary (the 1D entry of pipeline.registry)."""
+    return Case.from_dict(name, data)
 
 
 # --------------------------------------------------------------------------------------------
 # Numerics: every run option and its default (the paper's, spec §2-§5)
 # --------------------------------------------------------------------------------------------
+
+
+def _option(default: Any, help: str, **meta: Any) -> Any:
+    """A :class:`Numerics` field: its default (the only place it is written) and its metadata."""
+    return field(default=default, metadata={"help": help, **meta})
 
 
 @dataclass(frozen=True)
@@ -388,28 +419,35 @@ class Numerics:
     ``mach_ratio = None`` keeps the case's own Mach numbers (test1's default ratio is 2).
     """
 
-    scheme: str = "m"
-    layout: str = "equal-mass"
-    alpha_p: float = 0.3
-    alpha_v: float = 1.0
-    beta_v: float = 2.0
-    alpha_e: float = 0.0
-    mach_ratio: float | None = None
-    refine: int = 1
-    integrator: str = "kdk"
-    t_end: float | None = None
-    dt0: float = 1e-4
-    snapshots: int = 5
-    diag_every: int = 10
-    eta: float = 1.2
-    q_max: float = 3.0
-    gradient_average: str = "mean"
+    # Each field's metadata: ``help`` (the ``pipeline run`` flag's help text, which adds the
+    # default), ``choices`` (names allowed), ``unset`` (what ``None`` means), ``quantity`` (its
+    # units: pipeline.variables; "1" when absent).
+    scheme: str = _option("m", "SPH scheme", choices=SCHEMES)
+    layout: str = _option("equal-mass", "particle layout", choices=LAYOUTS)
+    alpha_p: float = _option(0.3, "mass-flux coefficient (paper eq. 25)")
+    alpha_v: float = _option(1.0, "artificial viscosity coefficient")
+    beta_v: float = _option(2.0, "artificial viscosity beta (signal velocity)")
+    alpha_e: float = _option(0.0, "artificial conduction coefficient")
+    mach_ratio: float | None = _option(None, "Ma of the case's mach_material (test1's middle layer)",
+                                       unset="the case's own")
+    refine: int = _option(1, "particle-count multiplier >= 1 (dt = dt0 / refine)")
+    integrator: str = _option("kdk", "time integrator", choices=INTEGRATORS)
+    t_end: float | None = _option(None, "end time", unset="the case's, which may depend on mach_ratio",
+                                  quantity="time")
+    dt0: float = _option(1e-4, "time step at refine 1", quantity="time")
+    snapshots: int = _option(5, "number of snapshots >= 2, equally spaced from 0 to t_end")
+    diag_every: int = _option(10, "steps between two points of the conservation series")
+    eta: float = _option(1.2, "smoothing-length factor: h = eta m / rho")
+    q_max: float = _option(3.0, "kernel support in units of h")
+    gradient_average: str = _option("mean", "traditional scheme's pair gradient (own is not "
+                                    "momentum-conserving, docs/solver.md)", choices=GRADIENT_AVERAGES)
     # --- options added after version 0.1: they enter the canonical JSON (and so the run_id)
     # only when set away from their default, so that every earlier run keeps its id
-    timestep: str = "fixed"
-    cfl: float = 0.3
-    cfl_force: float = 0.25
-    dt_max: float | None = None
+    timestep: str = _option("fixed", "time step: fixed (dt0 / refine) or cfl (chosen every step)",
+                            choices=TIMESTEPS)
+    cfl: float = _option(0.3, "Courant number of the cfl time step (0, 1]")
+    cfl_force: float = _option(0.25, "force factor of the cfl time step (0, 1]")
+    dt_max: float | None = _option(None, "largest cfl time step", unset="no limit", quantity="time")
 
     #: fields of version 0.1: always written to the canonical JSON
     V01_FIELDS = ("scheme", "layout", "alpha_p", "alpha_v", "beta_v", "alpha_e", "mach_ratio",
@@ -453,6 +491,20 @@ class Numerics:
         return tuple(f.name for f in dataclasses.fields(cls))
 
     @classmethod
+    def field_metadata(cls, name: str) -> Mapping[str, Any]:
+        """The metadata of field ``name`` (``help``, and ``choices``, ``unset``, ``quantity``
+        where given); empty for a name that is not a field."""
+        for f in dataclasses.fields(cls):
+            if f.name == name:
+                return f.metadata
+        return {}
+
+    @classmethod
+    def defaults(cls) -> dict[str, Any]:
+        """Every field's default."""
+        return {f.name: f.default for f in dataclasses.fields(cls)}
+
+    @classmethod
     def from_dict(cls, data: Mapping[str, Any], ctx: str = "") -> "Numerics":
         check_keys(data, cls.field_names(), ctx)
         kwargs = dict(data)
@@ -465,7 +517,7 @@ class Numerics:
         """Every field of version 0.1, and each later field only where it is not its default
         (so that adding an option never changes an earlier run's ``run_id``)."""
         d = dataclasses.asdict(self)
-        defaults = {f.name: f.default for f in dataclasses.fields(self)}
+        defaults = self.defaults()
         return {k: v for k, v in d.items() if k in self.V01_FIELDS or v != defaults[k]}
 
 
@@ -496,13 +548,21 @@ class RunConfig:
 
     @property
     def run_id(self) -> str:
-        """Stable 16-hex-digit hash of the canonical configuration (key order does not matter)."""
-        return hashlib.sha256(self.to_json().encode()).hexdigest()[:16]
+        """Stable 16-hex-digit hash of the canonical configuration (key order does not matter),
+        without the case's label keys (``Case.LABEL_KEYS``: they change no computed value)."""
+        d = self.to_dict()
+        labels = getattr(self.case, "LABEL_KEYS", ())
+        d["case_def"] = {k: v for k, v in d["case_def"].items() if k not in labels}
+        return hashlib.sha256(canonical_json(d).encode()).hexdigest()[:16]
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "RunConfig":
+        """The configuration from its dictionary; the case is built by the solver of the
+        dimension its ``case_def`` declares (pipeline.registry)."""
+        from .registry import case_from_dict as _case_from_dict
+
         check_keys(data, ("case", "case_def", "numerics"), "config")
-        case = Case.from_dict(as_str(data["case"], "config.case"), data["case_def"])
+        case = _case_from_dict(as_str(data["case"], "config.case"), data["case_def"])
         return cls(case=case, numerics=Numerics.from_dict(data.get("numerics", {}), "numerics"))
 
     @classmethod

@@ -1,9 +1,10 @@
-"""NetCDF contracts (``../shared/spec/datasets.md``): variable metadata, atomic writes, reading.
+"""Files: atomic writes and reading of the NetCDF datasets (contracts: ``docs/datasets.md``).
 
-Every file the pipeline writes goes through :func:`write_dataset` (NetCDF) or
-:func:`write_text` (CSV, Markdown, logs): written to a temporary file in the target directory,
-flushed, then renamed into place, so a reader never sees a half-written file and an interrupted
-write leaves nothing under the final name.
+The variables' metadata is declared in :mod:`pipeline.variables`. Every file the pipeline
+writes goes through :func:`write_dataset` (NetCDF) or :func:`write_text` (CSV, Markdown, logs):
+written to a temporary file in the target directory, flushed, then renamed into place, so a
+reader never sees a half-written file and an interrupted write leaves nothing under the final
+name.
 """
 
 from __future__ import annotations
@@ -18,40 +19,6 @@ import xarray as xr
 
 from .config import ConfigError
 
-#: units and long_name of every variable of the three dataset kinds. Names are the contract.
-VARIABLES: dict[str, tuple[str, str]] = {
-    # run dataset
-    "time": ("problem time unit", "model time of the snapshot"),
-    "x": ("problem length unit", "particle position"),
-    "v": ("problem velocity unit", "particle velocity"),
-    "rho": ("problem density unit", "particle density"),
-    "P": ("problem pressure unit", "particle pressure"),
-    "e": ("problem specific energy unit", "particle specific internal energy"),
-    "h": ("problem length unit", "particle smoothing length"),
-    "c": ("problem velocity unit", "particle sound speed"),
-    "m": ("problem mass unit (per unit area)", "particle mass"),
-    "material": ("1", "material index into the `materials` attribute"),
-    "diag_time": ("problem time unit", "time of the conservation diagnostics"),
-    "momentum": ("problem momentum unit", "total momentum J = sum m_i v_i"),
-    "abs_momentum": ("problem momentum unit", "sum m_i |v_i| (scale of the momentum drift)"),
-    "kinetic_energy": ("problem energy unit", "total kinetic energy sum m_i v_i^2 / 2"),
-    "internal_energy": ("problem energy unit", "total internal energy sum m_i e_i"),
-    "abs_energy": ("problem energy unit", "sum m_i (v_i^2/2 + |e_i|) (scale of the energy drift)"),
-    "total_energy": ("problem energy unit", "total energy E = sum m_i (v_i^2/2 + e_i)"),
-    "particle": ("1", "particle index, ordered by initial position"),
-    # summary dataset
-    "L1_rho": ("problem density unit", "volume-weighted L1 error of rho: sum V_i |q_i - q_exact(x_i)| / sum V_i"),
-    "L1_v": ("problem velocity unit", "volume-weighted L1 error of v: sum V_i |q_i - q_exact(x_i)| / sum V_i"),
-    "L1_P": ("problem pressure unit", "volume-weighted L1 error of P: sum V_i |q_i - q_exact(x_i)| / sum V_i"),
-    "L1_e": ("problem specific energy unit", "volume-weighted L1 error of e: sum V_i |q_i - q_exact(x_i)| / sum V_i"),
-    "blip_P": ("1", "interface pressure blip: max |P_i - P_exact(x_i)| / |P_exact at the interface| within 0.05 of it"),
-    "momentum_drift": ("1", "max_t |J(t) - J(0)| / max_t sum m_i |v_i|"),
-    "energy_drift": ("1", "max_t |E(t) - E(0)| / max_t sum m_i (v_i^2/2 + |e_i|)"),
-    "wall_time_s": ("s", "wall-clock time of the run"),
-    "status": ("1", "run status: ok, failed, or missing"),
-    "run_id": ("1", "run identifier: file runs/<run_id>.nc"),
-}
-
 ENCODING_FLOAT = {"zlib": True, "complevel": 4}
 
 
@@ -65,20 +32,14 @@ def _umask_mode() -> int:
 _FILE_MODE = _umask_mode()
 
 
-def annotate(ds: xr.Dataset) -> xr.Dataset:
-    """Attach ``units`` and ``long_name`` from :data:`VARIABLES` to every known variable.
-
-    Variables not in the table must already carry both attributes; a missing one raises, so
-    the "every variable is described" contract cannot silently break.
-    """
-    for name in list(ds.variables):
-        var = ds[name]
-        if name in VARIABLES:
-            units, long_name = VARIABLES[name]
-            var.attrs.setdefault("units", units)
-            var.attrs.setdefault("long_name", long_name)
+def check_described(ds: xr.Dataset) -> xr.Dataset:
+    """Raise ``ValueError`` unless every variable has ``units`` and ``long_name`` and the
+    dataset says its ``Conventions`` (what :func:`pipeline.variables.annotate` sets)."""
+    for name, var in ds.variables.items():
         if "units" not in var.attrs or "long_name" not in var.attrs:
             raise ValueError(f"variable {name!r} lacks units or long_name")
+    if "Conventions" not in ds.attrs:
+        raise ValueError("dataset lacks the Conventions attribute")
     return ds
 
 
@@ -115,8 +76,10 @@ def atomic_target(path: str | os.PathLike) -> Iterator[Path]:
 
 
 def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
-    """Write ``ds`` to ``path`` atomically (netCDF4 engine, zlib). Returns the final path."""
-    annotate(ds)
+    """Write ``ds`` to ``path`` atomically (netCDF4 engine, zlib). Returns the final path.
+
+    ``ds`` must describe itself (:func:`check_described`)."""
+    check_described(ds)
     with atomic_target(path) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=_encoding(ds))
     return Path(path)

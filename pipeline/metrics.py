@@ -52,12 +52,6 @@ SCORES = (
 #: bump when a score's definition changes: cached per-run metrics are then recomputed
 METRICS_VERSION = 1
 
-#: long names of the scores that pipeline.io.VARIABLES does not describe
-LONG_NAMES = {
-    **{f"L1p_{q}": f"particle-averaged L1 error of {q}: (1/N_w) sum_i |q_i - q_exact(x_i)| over the window" for q in QUANTITIES},
-}
-UNITS = {"L1p_rho": "problem density unit", "L1p_v": "problem velocity unit",
-         "L1p_P": "problem pressure unit", "L1p_e": "problem specific energy unit"}
 
 
 # --------------------------------------------------------------------------------------------
@@ -160,26 +154,12 @@ def nan_scores() -> dict[str, float]:
     return {k: math.nan for k in SCORES}
 
 
-def load_for_metrics(path) -> xr.Dataset:
-    """The parts of a Run dataset the scores need: final snapshot, masses, conservation series.
-
-    Reads only the last snapshot (a run file holds several), so scoring costs one small read.
-    """
-    with xr.open_dataset(path, engine="netcdf4") as ds:
-        keep = [v for v in ("x", "v", "rho", "P", "e", "m", "material", "momentum", "abs_momentum",
-                             "total_energy", "abs_energy") if v in ds.variables]
-        sub = ds[keep]
-        if "time" in ds.dims and ds.sizes["time"] > 0:
-            sub = sub.isel(time=[-1])
-        return sub.load()
-
-
 def run_metrics(ds: xr.Dataset, exact: Any = None) -> dict[str, Any]:
     """Every score of one Run dataset, as a flat record (JSON-able apart from NaN floats).
 
     ``exact`` is an object with ``sample(x) -> dict`` and ``interface_position(x0)`` (a
     :class:`pipeline.exact.ExactSolution`); by default the exact solution of the run's case at
-    its final snapshot time (``pipeline.exact.solve_case``, cached per process).
+    its final snapshot time (:func:`pipeline.registry.exact_solution`, cached per process).
 
     The record holds ``run_id``, ``status``, ``failure``, ``note``, ``config`` (JSON),
     ``t`` (the time scored), ``n_particles``, ``n_scored``, ``n_outside``, ``wall_time_s`` and
@@ -219,10 +199,11 @@ def run_metrics(ds: xr.Dataset, exact: Any = None) -> dict[str, Any]:
     # errors against the exact solution at t
     case = config.case
     if exact is None:
-        from .exact import ExactError, solve_case
+        from .exact import ExactError
+        from .registry import exact_solution
 
         try:
-            exact = solve_case(case, t)
+            exact = exact_solution(case, t)
         except ExactError as err:
             rec["note"] = f"no exact solution at t={t:g}: {err}"
             return rec

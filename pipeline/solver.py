@@ -10,24 +10,22 @@ Public API (``/work/briefs/solver_api.md``): :class:`Particles`, :func:`initial_
 
 from __future__ import annotations
 
-import functools
 import json
 import math
-import subprocess
 import sys
 import time as _time
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from . import __version__
 from . import sph
 from .config import (ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE, EOS_CODE, RunConfig,
                      material_table)
 from .sph import eos as _eos
 from .sph.integrate import diagnostics as _diagnostics
+from .provenance import version
+from .variables import CONVENTIONS, annotate
 
 #: rough cost used only to decide whether a progress bar is worth showing (s per particle-step)
 _EST_COST = 3e-7
@@ -232,23 +230,6 @@ def evaluate_rates(config: RunConfig, p: Particles) -> dict[str, np.ndarray]:
 # --------------------------------------------------------------------------------------------
 
 
-@functools.lru_cache(maxsize=1)
-def version() -> str:
-    """``pipeline.__version__`` plus the git revision of the source tree when available."""
-    try:
-        here = Path(__file__).resolve().parent
-        rev = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=here,
-                             capture_output=True, text=True, timeout=5)
-        if rev.returncode == 0 and rev.stdout.strip():
-            dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", "."],
-                                   cwd=here, capture_output=True, text=True, timeout=5)
-            tag = "+dirty" if dirty.returncode == 0 and dirty.stdout.strip() else ""
-            return f"{__version__}+g{rev.stdout.strip()}{tag}"
-    except (OSError, subprocess.SubprocessError):
-        pass
-    return __version__
-
-
 def step_plan(t_end: float, dt: float, snapshots: int) -> tuple[int, float, list[int], list[float]]:
     """``(nsteps, dt_last, snapshot_steps, snapshot_times)`` for a run to ``t_end``.
 
@@ -384,7 +365,7 @@ class _Stop(Exception):
 
 def run_attrs(config: RunConfig, n_particles: int, status: str, failure: str, wall_time_s: float,
               material_names: tuple[str, ...] | None = None) -> dict:
-    """The attributes of a Run dataset (``../shared/spec/datasets.md``), also those of the
+    """The attributes of a Run dataset (``docs/datasets.md``), also those of the
     attributes-only record :func:`pipeline.sweep.failed_dataset` writes for a run that raised.
 
     ``material_names`` default to the case's materials (the material table's order).
@@ -414,6 +395,9 @@ def run_attrs(config: RunConfig, n_particles: int, status: str, failure: str, wa
         "wall_time_s": float(wall_time_s),
         "version": version(),
         "materials": json.dumps(list(material_names)),
+        "dimension": int(config.case.dimension),
+        "units": config.case.units,
+        "Conventions": CONVENTIONS,
     }
 
 
@@ -430,8 +414,7 @@ def _dataset(config: RunConfig, p: Particles, snaps, times, diag_t, diag, status
               "particle": ("particle", np.arange(p.n, dtype=np.int64)),
               "diag_time": ("diag_time", np.asarray(diag_t, dtype=np.float64))}
     attrs = run_attrs(config, p.n, status, failure, wall, p.material_names)
-    from .io import annotate
-    return annotate(xr.Dataset(data_vars, coords=coords, attrs=attrs))
+    return annotate(xr.Dataset(data_vars, coords=coords, attrs=attrs), config.case.units)
 
 
 # --------------------------------------------------------------------------------------------

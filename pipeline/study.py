@@ -18,14 +18,11 @@ raise :class:`~pipeline.config.ConfigError` naming the file, the key, what was g
 allowed. :func:`load_study` expands the study once, so every run configuration is validated
 before anything runs or is written.
 
-:func:`local_cluster` and :func:`connect` give the Dask cluster used by ``pipeline sweep`` and
-``pipeline aggregate``: local clusters listen on 127.0.0.1 only, use worker processes of one
-thread each, and compile Numba once per worker with :class:`WarmupPlugin`.
+The Dask cluster the runs go to is :mod:`pipeline.cluster`'s.
 """
 
 from __future__ import annotations
 
-import asyncio
 import itertools
 import math
 import os
@@ -38,8 +35,8 @@ from typing import Any, Iterable, Mapping
 import yaml
 
 from . import cases as _cases
-from .config import (GRADIENT_AVERAGES, INTEGRATORS, LAYOUTS, SCHEMES, Case, ConfigError,
-                     Numerics, RunConfig, canonical_json)
+from .config import GRADIENT_AVERAGES, INTEGRATORS, LAYOUTS, SCHEMES, Case, ConfigError, Numerics, RunConfig
+from .registry import case_from_dict
 
 #: run options a study may fix, sweep, zip or exclude on (t_end is a group key of its own)
 OPTION_KEYS: tuple[str, ...] = tuple(f for f in Numerics.field_names() if f != "t_end")
@@ -116,6 +113,17 @@ def _sort_values(axis: str, values: Iterable[Any]) -> list[Any]:
     else:
         distinct.sort()
     return distinct + ([math.nan] if nan else [])
+
+
+def same_value(a: Any, b: Any) -> bool:
+    """Whether two values of an axis are the same: strings equal; numbers to 1e-12 relative,
+    NaN the same as NaN (the ``mach_ratio`` of a case without one)."""
+    if isinstance(a, str) or isinstance(b, str):
+        return a == b
+    fa, fb = float(a), float(b)
+    if math.isnan(fa) or math.isnan(fb):
+        return math.isnan(fa) and math.isnan(fb)
+    return math.isclose(fa, fb, rel_tol=1e-12, abs_tol=1e-15)
 
 
 # --------------------------------------------------------------------------------------------
@@ -298,15 +306,8 @@ class Group:
         return d
 
 
-def _parse_group(data: Mapping[str, Any], defaults: Mapping[str, Any], known_cases: tuple[str, ...],
-                 ctx: _Ctx, where: str) -> Group:
-    ctx.keys(data, GROUP_KEYS, where, "a mapping with keys " + ", ".join(GROUP_KEYS))
-    at = (lambda key: f"{where}.{key}") if where else (lambda key: key)
-
-    label = data.get("name", "")
-    if not isinstance(label, str):
-        raise ctx.error(at("name"), f"got {_show(label)}; allowed: a string")
-
+def _parse_cases(data: Mapping[str, Any], known_cases: tuple[str, ...], ctx: _Ctx, at) -> tuple[str, ...]:
+    """The group's ``case`` (one name or a list of distinct names of ``known_cases``)."""
     if "case" not in data:
         raise ctx.error(at("case"), f"missing; allowed: a case or a list of cases of {', '.join(known_cases)}")
     raw_cases = data["case"]
@@ -321,81 +322,101 @@ def _parse_group(data: Mapping[str, Any], defaults: Mapping[str, Any], known_cas
         if c in names:
             raise ctx.error(loc, f"case {c!r} appears twice; allowed: distinct cases")
         names.append(c)
+    return tuple(names)
 
-    def parse_fixed(base: Any, loc: str) -> dict[str, Any]:
-        if base is None:
-            return {}
-        if not isinstance(base, Mapping):
-            raise ctx.error(loc, f"got {_show(base)}; allowed: a mapping of run option to value")
-        return {key: ctx.option(key, value, f"{loc}.{key}") for key, value in base.items()}
 
-    # the top-level fixed options are defaults: the group's own fixed options and axes win
-    default_fixed = parse_fixed(defaults.get("fixed"), "fixed")
-    fixed = parse_fixed(data.get("fixed"), at("fixed"))
-    taken: dict[str, str] = {}
+def _parse_fixed(base: Any, ctx: _Ctx, loc: str) -> dict[str, Any]:
+    """A ``fixed:`` mapping of run option to value, each value in its normal form."""
+    if base is None:
+        return {}
+    if not isinstance(base, Mapping):
+        raise ctx.error(loc, f"got {_show(base)}; allowed: a mapping of run option to value")
+    return {key: ctx.option(key, value, f"{loc}.{key}") for key, value in base.items()}
 
-    def claim(key: str, loc: str) -> None:
-        if key in taken:
-            raise ctx.error(loc, f"{key!r} is already swept at {taken[key]}; allowed: an option swept once")
-        if key in fixed:
-            raise ctx.error(loc, f"{key!r} is also fixed; allowed: an option either fixed or swept")
-        taken[key] = loc
 
-    axes: list[tuple[str, tuple[Any, ...]]] = []
-    raw_axes = data.get("axes") or {}
+class _Claims:
+    """The options a group sweeps, each claimed once (and never also fixed)."""
+
+    def __init__(self, ctx: _Ctx, fixed: Mapping[str, Any]) -> None:
+        self.ctx, self.fixed, self.taken = ctx, fixed, {}
+
+    def claim(self, key: Any, loc: str) -> None:
+        self.ctx.known(key, loc)
+        if key in self.taken:
+            raise self.ctx.error(loc, f"{key!r} is already swept at {self.taken[key]}; allowed: an option swept once")
+        if key in self.fixed:
+            raise self.ctx.error(loc, f"{key!r} is also fixed; allowed: an option either fixed or swept")
+        self.taken[key] = loc
+
+
+def _parse_axes(raw_axes: Any, claims: _Claims, ctx: _Ctx, loc0: str) -> tuple[tuple[str, tuple[Any, ...]], ...]:
+    """``axes:``: a mapping of run option to a non-empty list of distinct values."""
+    raw_axes = raw_axes or {}
     if not isinstance(raw_axes, Mapping):
-        raise ctx.error(at("axes"), f"got {_show(raw_axes)}; allowed: a mapping of run option to a list of values")
+        raise ctx.error(loc0, f"got {_show(raw_axes)}; allowed: a mapping of run option to a list of values")
+    axes = []
     for key, vals in raw_axes.items():
-        loc = f"{at('axes')}.{key}"
-        ctx.known(key, loc)
-        claim(key, loc)
+        loc = f"{loc0}.{key}"
+        claims.claim(key, loc)
         axes.append((key, ctx.values(key, vals, loc)))
+    return tuple(axes)
 
-    zips: list[tuple[tuple[str, tuple[Any, ...]], ...]] = []
-    raw_zip = data.get("zip")
-    if raw_zip is not None:
-        zip_list = raw_zip if isinstance(raw_zip, list) else [raw_zip]
-        for zi, z in enumerate(zip_list):
-            zloc = at("zip") if not isinstance(raw_zip, list) else f"{at('zip')}[{zi}]"
-            if not isinstance(z, Mapping) or len(z) < 2:
-                raise ctx.error(zloc, f"got {_show(z)}; allowed: a mapping of two or more run options to lists of equal length")
-            entries: list[tuple[str, tuple[Any, ...]]] = []
-            for key, vals in z.items():
-                loc = f"{zloc}.{key}"
+
+def _parse_zips(raw_zip: Any, claims: _Claims, ctx: _Ctx, loc0: str):
+    """``zip:``: one or a list of mappings of two or more run options to equal-length lists."""
+    if raw_zip is None:
+        return ()
+    zips = []
+    zip_list = raw_zip if isinstance(raw_zip, list) else [raw_zip]
+    for zi, z in enumerate(zip_list):
+        zloc = loc0 if not isinstance(raw_zip, list) else f"{loc0}[{zi}]"
+        if not isinstance(z, Mapping) or len(z) < 2:
+            raise ctx.error(zloc, f"got {_show(z)}; allowed: a mapping of two or more run options to lists of equal length")
+        entries = []
+        for key, vals in z.items():
+            claims.claim(key, f"{zloc}.{key}")
+            entries.append((key, ctx.values(key, vals, f"{zloc}.{key}")))
+        n0 = len(entries[0][1])
+        for key, vals in entries[1:]:
+            if len(vals) != n0:
+                raise ctx.error(f"{zloc}.{key}", f"got {len(vals)} values but {entries[0][0]} has {n0}; "
+                                "allowed: zipped axes of equal lengths")
+        zips.append(tuple(entries))
+    return tuple(zips)
+
+
+def _parse_excludes(raw_ex: Any, names: tuple[str, ...], ctx: _Ctx, loc0: str):
+    """``exclude:``: a list of rules, each a mapping of key (``case`` or a run option) to a
+    value or a list of values."""
+    if raw_ex is None:
+        return ()
+    if not isinstance(raw_ex, list):
+        raise ctx.error(loc0, f"got {_show(raw_ex)}; allowed: a list of rules (mappings of key to value or list of values)")
+    exclude = []
+    for ei, rule in enumerate(raw_ex):
+        rloc = f"{loc0}[{ei}]"
+        if not isinstance(rule, Mapping) or not rule:
+            raise ctx.error(rloc, f"got {_show(rule)}; allowed: a non-empty mapping of key to value or list of values")
+        entries = []
+        for key, vals in rule.items():
+            loc = f"{rloc}.{key}"
+            vlist = vals if isinstance(vals, list) else [vals]
+            if not vlist:
+                raise ctx.error(loc, "empty list; allowed: a value or a non-empty list of values")
+            if key == "case":
+                for c in vlist:
+                    if not isinstance(c, str) or c not in names:
+                        raise ctx.error(loc, f"got {_show(c)}; allowed: the group's cases {', '.join(names)}")
+                entries.append((key, tuple(vlist)))
+            else:
                 ctx.known(key, loc)
-                claim(key, loc)
-                entries.append((key, ctx.values(key, vals, loc)))
-            n0 = len(entries[0][1])
-            for key, vals in entries[1:]:
-                if len(vals) != n0:
-                    raise ctx.error(f"{zloc}.{key}", f"got {len(vals)} values but {entries[0][0]} has {n0}; allowed: zipped axes of equal lengths")
-            zips.append(tuple(entries))
+                entries.append((key, tuple(ctx.option(key, v, loc) for v in vlist)))
+        exclude.append(tuple(entries))
+    return tuple(exclude)
 
-    exclude: list[tuple[tuple[str, tuple[Any, ...]], ...]] = []
-    raw_ex = data.get("exclude")
-    if raw_ex is not None:
-        if not isinstance(raw_ex, list):
-            raise ctx.error(at("exclude"), f"got {_show(raw_ex)}; allowed: a list of rules (mappings of key to value or list of values)")
-        for ei, rule in enumerate(raw_ex):
-            rloc = f"{at('exclude')}[{ei}]"
-            if not isinstance(rule, Mapping) or not rule:
-                raise ctx.error(rloc, f"got {_show(rule)}; allowed: a non-empty mapping of key to value or list of values")
-            entries = []
-            for key, vals in rule.items():
-                loc = f"{rloc}.{key}"
-                vlist = vals if isinstance(vals, list) else [vals]
-                if not vlist:
-                    raise ctx.error(loc, "empty list; allowed: a value or a non-empty list of values")
-                if key == "case":
-                    for i, c in enumerate(vlist):
-                        if not isinstance(c, str) or c not in names:
-                            raise ctx.error(loc, f"got {_show(c)}; allowed: the group's cases {', '.join(names)}")
-                    entries.append((key, tuple(vlist)))
-                else:
-                    ctx.known(key, loc)
-                    entries.append((key, tuple(ctx.option(key, v, loc) for v in vlist)))
-            exclude.append(tuple(entries))
 
+def _parse_t_end(data: Mapping[str, Any], defaults: Mapping[str, Any], ctx: _Ctx, at) -> tuple[float | str, float]:
+    """``(t_end, t_end_cap)`` of the group: its own, else the study's defaults."""
     t_end = data.get("t_end", defaults.get("t_end", "auto"))
     t_loc = at("t_end") if "t_end" in data else "t_end"
     if t_end != "auto":
@@ -404,11 +425,31 @@ def _parse_group(data: Mapping[str, Any], defaults: Mapping[str, Any], known_cas
         t_end = ctx.number(t_end, t_loc)
     cap = data.get("t_end_cap", defaults.get("t_end_cap", T_END_CAP))
     cap = ctx.number(cap, at("t_end_cap") if "t_end_cap" in data else "t_end_cap")
+    return t_end, cap
 
-    merged = {k: v for k, v in default_fixed.items() if k not in taken}
+
+def _parse_group(data: Mapping[str, Any], defaults: Mapping[str, Any], known_cases: tuple[str, ...],
+                 ctx: _Ctx, where: str) -> Group:
+    """One group of a study file, validated (``where``: its place in the file, e.g.
+    ``groups[2]``; empty for a one-group study written at the top level)."""
+    ctx.keys(data, GROUP_KEYS, where, "a mapping with keys " + ", ".join(GROUP_KEYS))
+    at = (lambda key: f"{where}.{key}") if where else (lambda key: key)
+    label = data.get("name", "")
+    if not isinstance(label, str):
+        raise ctx.error(at("name"), f"got {_show(label)}; allowed: a string")
+    names = _parse_cases(data, known_cases, ctx, at)
+    # the top-level fixed options are defaults: the group's own fixed options and axes win
+    default_fixed = _parse_fixed(defaults.get("fixed"), ctx, "fixed")
+    fixed = _parse_fixed(data.get("fixed"), ctx, at("fixed"))
+    claims = _Claims(ctx, fixed)
+    axes = _parse_axes(data.get("axes"), claims, ctx, at("axes"))
+    zips = _parse_zips(data.get("zip"), claims, ctx, at("zip"))
+    exclude = _parse_excludes(data.get("exclude"), names, ctx, at("exclude"))
+    t_end, cap = _parse_t_end(data, defaults, ctx, at)
+    merged = {k: v for k, v in default_fixed.items() if k not in claims.taken}
     merged.update(fixed)
-    return Group(label=label, cases=tuple(names), fixed=tuple(sorted(merged.items())), axes=tuple(axes),
-                 zips=tuple(zips), exclude=tuple(exclude), t_end=t_end, t_end_cap=cap, where=where)
+    return Group(label=label, cases=names, fixed=tuple(sorted(merged.items())), axes=axes,
+                 zips=zips, exclude=exclude, t_end=t_end, t_end_cap=cap, where=where)
 
 
 def _excluded(rule: tuple[tuple[str, tuple[Any, ...]], ...], config: RunConfig) -> bool:
@@ -423,25 +464,18 @@ def _excluded(rule: tuple[tuple[str, tuple[Any, ...]], ...], config: RunConfig) 
 # t_end: auto
 # --------------------------------------------------------------------------------------------
 
-_VALID_UNTIL: dict[str, float] = {}
-
-
 def valid_until(case: Case) -> float:
-    """``pipeline.exact.valid_until(case)``, cached on the case's canonical definition."""
-    key = canonical_json(case.to_dict()) + case.name
-    if key not in _VALID_UNTIL:
-        try:
-            from .exact import valid_until as exact_valid_until
-        except ImportError as err:  # pragma: no cover - only before pipeline.exact exists
-            raise ConfigError(f"t_end auto needs pipeline.exact.valid_until ({err}); give t_end as a number") from None
-        try:
-            _VALID_UNTIL[key] = float(exact_valid_until(case))
-        except ConfigError:
-            raise
-        except Exception as err:  # the exact solver failed on this case: a user-fixable problem
-            raise ConfigError(f"the exact solution of case {case.name!r} failed ({type(err).__name__}: "
-                              f"{' '.join(str(err).split())[:200]}); allowed: give t_end as a number") from None
-    return _VALID_UNTIL[key]
+    """The exact solution's ``valid_until`` of ``case`` (pipeline.exact caches it per case);
+    a failure of the exact solver on a user case becomes a one-line :class:`ConfigError`."""
+    from .exact import valid_until as exact_valid_until
+
+    try:
+        return float(exact_valid_until(case))
+    except ConfigError:
+        raise
+    except Exception as err:  # the exact solver failed on this case: a user-fixable problem
+        raise ConfigError(f"the exact solution of case {case.name!r} failed ({type(err).__name__}: "
+                          f"{' '.join(str(err).split())[:200]}); allowed: give t_end as a number") from None
 
 
 def paper_ran(base: Case, mach_ratio: float | None) -> bool:
@@ -485,8 +519,56 @@ class Study:
     def case(self, name: str) -> Case:
         return _cases.get(name, self.extra_cases)
 
+    def _group_configs(self, g: Group, ctx: _Ctx) -> list[RunConfig]:
+        """Every run configuration of group ``g`` in written order (cases, then axes), its
+        exclusions applied; duplicates inside the group are kept."""
+        at = (lambda key: f"{g.where}.{key}") if g.where else (lambda key: key)
+        matched = [0] * len(g.exclude)
+        out: list[RunConfig] = []
+        for cname in g.cases:
+            base = self.case(cname)
+            for opts in g.combos():
+                if "mach_ratio" in opts and opts["mach_ratio"] is not None and base.mach_material is None:
+                    src = "axes" if "mach_ratio" in g.swept else "fixed"
+                    raise ctx.error(f"{at(src)}.mach_ratio", f"got it for case {cname!r}, which has no material with a Mach number; "
+                                    f"allowed: mach_ratio only for cases with mach_material (move {cname} to its own group)")
+                try:
+                    config0 = _cases.make_run(base, **opts)
+                except ConfigError as err:
+                    raise ctx.error(at("case"), f"{cname}: {err}") from None
+                hits = [ri for ri, rule in enumerate(g.exclude) if _excluded(rule, config0)]
+                for ri in hits:
+                    matched[ri] += 1
+                if hits:
+                    continue
+                t_end = self._t_end(g, base, config0, ctx, at)
+                try:
+                    out.append(_cases.make_run(base, **opts, t_end=t_end))
+                except ConfigError as err:
+                    raise ctx.error(at("case"), f"{cname}: {err}") from None
+        for ri, n in enumerate(matched):
+            if n == 0:
+                raise ctx.error(f"{at('exclude')}[{ri}]", "matches no run of the group; "
+                                "allowed: rules that match at least one combination (check the values)")
+        return out
+
+    @staticmethod
+    def _t_end(g: Group, base: Case, config0: RunConfig, ctx: _Ctx, at) -> float:
+        """The end time of a run of group ``g``: the group's number, or ``auto``."""
+        if g.t_end != "auto":
+            return float(g.t_end)
+        cname = base.name
+        try:
+            t_end = auto_t_end(base, config0.case, config0.numerics.mach_ratio, g.t_end_cap)
+        except ConfigError as err:
+            raise ctx.error(at("t_end"), f"auto for case {cname}: {err}") from None
+        if not t_end > 0:
+            raise ctx.error(at("t_end"), f"auto for case {cname}: the exact solution holds only "
+                            f"until t = {t_end:g}; allowed: give t_end as a number")
+        return t_end
+
     @cached_property
-    def _expanded(self) -> tuple[tuple[RunSpec, ...], dict[str, list[Any]]]:
+    def _expanded(self) -> tuple[tuple[RunSpec, ...], dict[str, list[Any]], tuple[tuple[str, ...], ...]]:
         ctx = _Ctx(self.path)
         total = sum(g.size() for g in self.groups)
         if total > MAX_RUNS:
@@ -494,50 +576,17 @@ class Study:
         seen: dict[str, int] = {}
         configs: list[tuple[RunConfig, int]] = []
         swept: set[str] = set()
+        group_ids: list[tuple[str, ...]] = []
         for gi, g in enumerate(self.groups):
             swept.update(g.swept)
-            at = (lambda key, g=g: f"{g.where}.{key}" if g.where else key)
-            matched = [0] * len(g.exclude)
-            for cname in g.cases:
-                base = self.case(cname)
-                for opts in g.combos():
-                    if "mach_ratio" in opts and opts["mach_ratio"] is not None and base.mach_material is None:
-                        src = "axes" if "mach_ratio" in g.swept else "fixed"
-                        raise ctx.error(f"{at(src)}.mach_ratio", f"got it for case {cname!r}, which has no material with a Mach number; "
-                                        f"allowed: mach_ratio only for cases with mach_material (move {cname} to its own group)")
-                    try:
-                        config0 = _cases.make_run(base, **opts)
-                    except ConfigError as err:
-                        raise ctx.error(at("case"), f"{cname}: {err}") from None
-                    hit = False
-                    for ri, rule in enumerate(g.exclude):
-                        if _excluded(rule, config0):
-                            matched[ri] += 1
-                            hit = True
-                    if hit:
-                        continue
-                    if g.t_end == "auto":
-                        try:
-                            t_end = auto_t_end(base, config0.case, config0.numerics.mach_ratio, g.t_end_cap)
-                        except ConfigError as err:
-                            raise ctx.error(at("t_end"), f"auto for case {cname}: {err}") from None
-                        if not t_end > 0:
-                            raise ctx.error(at("t_end"), f"auto for case {cname}: the exact solution holds only "
-                                            f"until t = {t_end:g}; allowed: give t_end as a number")
-                    else:
-                        t_end = float(g.t_end)
-                    try:
-                        config = _cases.make_run(base, **opts, t_end=t_end)
-                    except ConfigError as err:
-                        raise ctx.error(at("case"), f"{cname}: {err}") from None
-                    rid = config.run_id
-                    if rid not in seen:
-                        seen[rid] = gi
-                        configs.append((config, gi))
-            for ri, n in enumerate(matched):
-                if n == 0:
-                    raise ctx.error(f"{at('exclude')}[{ri}]", "matches no run of the group; "
-                                    "allowed: rules that match at least one combination (check the values)")
+            ids = []
+            for config in self._group_configs(g, ctx):
+                rid = config.run_id
+                ids.append(rid)
+                if rid not in seen:
+                    seen[rid] = gi
+                    configs.append((config, gi))
+            group_ids.append(tuple(ids))
         # summary dimensions: 'case', then every swept option, plus any option whose value
         # differs between runs (so that no two runs share a summary cell), in Numerics order
         keys = ["case"] + [k for k in OPTION_KEYS
@@ -546,7 +595,17 @@ class Study:
         for config, gi in configs:
             specs.append(RunSpec(config=config, run_id=config.run_id, coords=coords_of(config, keys), group=gi))
         axes = {k: _sort_values(k, (s.coords[k] for s in specs)) for k in keys}
-        return tuple(specs), axes
+        return tuple(specs), axes, tuple(group_ids)
+
+    def group_runs(self, label: str) -> list[RunSpec]:
+        """Every run of the group named ``label``, in written order, including the runs an
+        earlier group already holds (:meth:`runs` lists those once, under the earlier group).
+        :class:`ConfigError` naming the groups when no group has that name."""
+        labels = [g.label for g in self.groups]
+        if label not in labels:
+            raise ConfigError(f"{self.path}: no group named {label!r}; groups: {', '.join(map(repr, labels))}")
+        by_id = {r.run_id: r for r in self._expanded[0]}
+        return [by_id[rid] for rid in self._expanded[2][labels.index(label)]]
 
     def runs(self) -> list[RunSpec]:
         """Every run of the study: deterministic order (groups, cases, axes as written),
@@ -601,7 +660,7 @@ class Study:
             if not isinstance(cdef, Mapping):
                 raise ctx.error(loc, f"got {_show(cdef)}; allowed: a case definition (materials, regions, t_end, spacing, mass)")
             try:
-                Case.from_dict(cname, cdef)
+                case_from_dict(cname, cdef)
             except ConfigError as err:
                 msg = str(err)
                 raise ctx.error("", msg if msg.startswith(loc) else f"{loc}.{msg}") from None
@@ -673,144 +732,3 @@ def load_study(path: str | os.PathLike) -> Study:
 def default_out(study: Study) -> Path:
     """``results/<study name>``: the study directory when ``--out`` is not given."""
     return Path("results") / study.name
-
-
-# --------------------------------------------------------------------------------------------
-# Dask: the cluster the runs go to
-# --------------------------------------------------------------------------------------------
-
-_WARMUPS = 0  # how many times this process ran the warm-up (tests check: once per worker)
-
-try:
-    from distributed import WorkerPlugin as _WorkerPluginBase
-except ImportError:  # pragma: no cover - distributed is a dependency
-    _WorkerPluginBase = object  # type: ignore[assignment,misc]
-
-
-class WarmupPlugin(_WorkerPluginBase):  # type: ignore[misc,valid-type]
-    """Compiles (or loads from the Numba cache) every solver kernel once per worker process,
-    before the worker accepts tasks: ``setup`` calls :func:`pipeline.solver.warmup`.
-
-    ``idempotent``: registering it again on a worker that has it (a second sweep on the same
-    cluster) does nothing. The compilation runs in a thread so the worker's event loop keeps
-    answering the scheduler's heartbeats meanwhile.
-    """
-
-    name = "pipeline-warmup"
-    idempotent = True
-
-    async def setup(self, worker: Any) -> None:
-        await asyncio.to_thread(_warmup)
-
-
-def _warmup() -> None:
-    """Once per process: a plugin registered again (a second sweep on a cluster whose workers
-    already have it from their start-up) finds the kernels compiled and does nothing."""
-    global _WARMUPS
-    if _WARMUPS:
-        return
-    from .solver import warmup
-
-    warmup()
-    _WARMUPS += 1
-
-
-def warmup_count() -> int:
-    """Number of warm-ups run in this process (a worker's is 1)."""
-    return _WARMUPS
-
-
-class IgnoreInterruptPlugin(_WorkerPluginBase):  # type: ignore[misc,valid-type]
-    """Local workers ignore SIGINT: Ctrl-C in a terminal reaches the whole process group, and
-    only the sweep (the driver) should handle it (cancel, report, close the cluster); a worker
-    dying of it mid-task would only print a traceback."""
-
-    name = "pipeline-ignore-sigint"
-    idempotent = True
-
-    def setup(self, worker: Any) -> None:
-        import signal
-        import threading
-
-        if threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def local_cluster(n_workers: int = 2, *, warmup: bool = True, **kwargs: Any):
-    """A ``distributed.LocalCluster`` on 127.0.0.1 only (scheduler, workers, nannies and the
-    dashboard), ``n_workers`` processes of one thread each, with :class:`WarmupPlugin`
-    (``warmup=False`` skips it, e.g. for aggregation, which runs no solver) and
-    :class:`IgnoreInterruptPlugin` (Ctrl-C is the driver's to handle)."""
-    import logging
-
-    from distributed import LocalCluster
-
-    if isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1:
-        raise ConfigError(f"--workers: got {n_workers!r}; allowed: an integer >= 1")
-    options: dict[str, Any] = dict(
-        n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-        scheduler_port=0, dashboard_address="127.0.0.1:0",
-        # task errors reach the client through their futures and a lost worker is a warning
-        # of the nanny; what the workers log on their own at ERROR is, in practice, a busy
-        # worker's heartbeat failing while the cluster shuts down (after Ctrl-C): noise
-        silence_logs=logging.CRITICAL,
-    )
-    options["plugins"] = {IgnoreInterruptPlugin(), WarmupPlugin()} if warmup else {IgnoreInterruptPlugin()}
-    options.update(kwargs)
-    return LocalCluster(**options)
-
-
-def connect(scheduler: str | None = None, workers: int = 2, *, warmup: bool = True):
-    """``(client, cluster)``: a new :func:`local_cluster` of ``workers`` processes (cluster
-    returned so the caller closes it), or a client of the running scheduler at ``scheduler``
-    (an address such as ``tcp://127.0.0.1:8786``, or a scheduler JSON file; cluster ``None``).
-    On an existing cluster the warm-up plugin is registered (once per worker)."""
-    from distributed import Client
-
-    if scheduler:
-        try:
-            if scheduler.endswith(".json") and Path(scheduler).is_file():
-                client = Client(scheduler_file=scheduler, timeout="10s")
-            else:
-                client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError, ValueError) as err:
-            msg = " ".join(str(err).split()) or err.__class__.__name__
-            raise ConfigError(f"--scheduler {scheduler}: cannot connect ({msg[:200]}); allowed: the address of a "
-                              "running Dask scheduler, e.g. tcp://127.0.0.1:8786, or its scheduler file") from None
-        if warmup:
-            client.register_plugin(WarmupPlugin())
-        return client, None
-    cluster = local_cluster(workers, warmup=warmup)
-    try:
-        client = Client(cluster)
-    except BaseException:
-        cluster.close()
-        raise
-    return client, cluster
-
-
-def disconnect(client: Any, cluster: Any = None) -> None:
-    """Close what :func:`connect` returned (the client, then the local cluster if any); errors
-    while closing (e.g. after Ctrl-C, or a cluster already gone) are ignored."""
-    try:
-        client.close(timeout=10)
-    except Exception:  # pragma: no cover - closing after an interrupt
-        pass
-    if cluster is not None:
-        try:
-            cluster.close(timeout=20)
-        except Exception:  # pragma: no cover
-            pass
-
-
-def dashboard_line(client: Any) -> str:
-    """One line naming the dashboard address (the dashboard itself needs bokeh)."""
-    try:
-        link = client.dashboard_link
-    except Exception:  # pragma: no cover - no HTTP server
-        link = None
-    import importlib.util
-
-    if importlib.util.find_spec("bokeh") is None:
-        return f"dashboard: {link} (its pages need bokeh, which is not installed)" if link else "dashboard: none"
-    return f"dashboard: {link}" if link else "dashboard: none"

@@ -31,22 +31,11 @@ from typing import Any, Callable, Iterable, Sequence, TextIO
 import numpy as np
 import xarray as xr
 
+from . import registry
 from .config import RunConfig
 from .io import iter_runs, run_status, write_dataset, write_text
+from .provenance import version_line
 from .study import RunSpec, Study
-
-# --------------------------------------------------------------------------------------------
-# Provenance
-# --------------------------------------------------------------------------------------------
-
-
-def version_string() -> str:
-    """``pipeline <version>+g<git revision>`` (the solver's :func:`pipeline.solver.version`,
-    the string every Run dataset carries)."""
-    from .solver import version
-
-    return f"pipeline {version()}"
-
 
 # --------------------------------------------------------------------------------------------
 # Cost model: particles x steps
@@ -192,7 +181,7 @@ def prepare_directory(study: Study, out: Path) -> None:
     out = Path(out)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     write_text(study.text if study.text is not None else study.to_yaml(), out / "study.yaml")
-    write_text(version_string() + "\n", out / "VERSION")
+    write_text(version_line() + "\n", out / "VERSION")
 
 
 # --------------------------------------------------------------------------------------------
@@ -204,17 +193,16 @@ def execute_run(config_json: str, run_id: str, path: str, force: bool = False) -
     """Run one configuration and write its Run dataset to ``path`` (atomically, on the worker).
 
     Returns a small summary for the client. A physical blow-up is a result (status failed);
-    any exception propagates to Dask, which retries the task once.
+    any exception propagates to Dask, which retries the task once. The solver is the one of the
+    case's dimension (:func:`pipeline.registry.run`).
     """
-    from .solver import run_case
-
     config = RunConfig.from_json(config_json)
     if config.run_id != run_id:  # the JSON round trip must be exact, or the file is misnamed
         raise RuntimeError(f"configuration JSON gives run_id {config.run_id}, expected {run_id}")
     if not force and run_status(path) == "ok":  # finished meanwhile (another sweep of the same DIR)
         return {"run_id": run_id, "status": "ok", "failure": "", "skipped": True, "pid": os.getpid()}
     t0 = time.perf_counter()
-    ds = run_case(config, progress=False)
+    ds = registry.run(config, progress=False)
     # Inside a worker, xarray would guard the NetCDF write with a *distributed* lock (a
     # scheduler round trip per file, and a worker-side client that outlives a Ctrl-C); the
     # dataset is in memory and the file is this task's own, so a local lock is enough.
@@ -349,6 +337,58 @@ def _label(spec: RunSpec) -> str:
     return ", ".join(f"{k}={v}" for k, v in spec.coords.items())
 
 
+class _Collector:
+    """Records each finished task of a sweep: counts, ``failures.log``, the progress bar."""
+
+    def __init__(self, result: SweepResult, out: Path, log: FailureLog, bar: Progress,
+                 predicted: dict[str, float]) -> None:
+        self.result, self.out, self.log, self.bar, self.predicted = result, out, log, bar, predicted
+
+    def finished(self, fut: Any, spec: RunSpec) -> None:
+        """A task that returned: its run file must read as the worker said it wrote it."""
+        result, path = self.result, run_path(self.out, spec.run_id)
+        res = fut.result()
+        if "pid" in res:
+            result.pids.add(int(res["pid"]))
+        seen = run_status(path)
+        if seen != res["status"]:
+            # the worker wrote it, the client cannot see it: no shared filesystem?
+            result.errors += 1
+            self.log.add(f"{spec.run_id} error: the worker reported status {res['status']!r} but {path} reads "
+                         f"as {seen!r} here (is {self.out} on a filesystem shared with the workers?) [{_label(spec)}]")
+        elif res["status"] == "ok":
+            result.ok += 1
+        else:
+            result.failed += 1
+            self.log.add(f"{spec.run_id} failed (a result): {res['failure']} [{_label(spec)}]")
+        self.bar.update(failed=res["status"] != "ok", work=self.predicted[spec.run_id])
+
+    def error(self, fut: Any, spec: RunSpec) -> None:
+        """A task that raised after its retry: the traceback to the log, a failed record."""
+        path = run_path(self.out, spec.run_id)
+        exc, tb = fut.exception(), fut.traceback()
+        tb_text = "".join(traceback.format_exception(type(exc), exc, tb)) if tb is not None else repr(exc)
+        reason = f"exception after a retry: {type(exc).__name__}: {' '.join(str(exc).split())[:300]}"
+        self.result.errors += 1
+        self.log.add(f"{spec.run_id} {reason} [{_label(spec)}]\n" + "".join("    " + ln + "\n" for ln in tb_text.splitlines()))
+        try:
+            write_dataset(failed_dataset(spec.config, reason + " (traceback in failures.log)"), path)
+        except Exception as err:  # e.g. the path is unusable: the log still has it
+            self.log.add(f"{spec.run_id} could not record the failure in {path}: {type(err).__name__}: {err}")
+        self.bar.update(failed=True, work=self.predicted[spec.run_id])
+
+
+def _submit(client: Any, order: Sequence[RunSpec], out: Path, force: bool) -> dict[Any, RunSpec]:
+    """Submit the runs in ``order`` (highest priority first); futures to their runs."""
+    token = uuid.uuid4().hex[:8]
+    futures = {}
+    for rank, spec in enumerate(order):
+        fut = client.submit(execute_run, spec.config.to_json(), spec.run_id, str(run_path(out, spec.run_id)), force,
+                            key=f"run-{spec.run_id}-{token}", retries=1, pure=False, priority=len(order) - rank)
+        futures[fut] = spec
+    return futures
+
+
 def run_sweep(study: Study, out: Path, client: Any, *, force: bool = False, todo: list[RunSpec] | None = None,
               skipped: int | None = None, progress: str | None = None, stream: TextIO | None = None,
               echo: Callable[[str], None] | None = None, cost: CostModel | None = None) -> SweepResult:
@@ -368,51 +408,22 @@ def run_sweep(study: Study, out: Path, client: Any, *, force: bool = False, todo
     result = SweepResult(total=len(study.runs()), skipped=skipped)
     prepare_directory(study, out)
     log = FailureLog(out / "failures.log",
-                     f"{_dt.datetime.now().isoformat(timespec='seconds')} sweep {study.name} ({version_string()})")
+                     f"{_dt.datetime.now().isoformat(timespec='seconds')} sweep {study.name} ({version_line()})")
     cost = cost or CostModel()
     # longest first: the short runs fill the gaps at the end (the makespan of the cost model)
     order = sorted(todo, key=lambda s: cost.predict(s.config), reverse=True)
-    token = uuid.uuid4().hex[:8]
     t0 = time.monotonic()
-    futures = {}
-    for rank, spec in enumerate(order):
-        fut = client.submit(execute_run, spec.config.to_json(), spec.run_id, str(run_path(out, spec.run_id)), force,
-                            key=f"run-{spec.run_id}-{token}", retries=1, pure=False, priority=len(order) - rank)
-        futures[fut] = spec
+    futures = _submit(client, order, out, force)
     predicted = {spec.run_id: cost.predict(spec.config) for spec in order}
     bar = Progress(result.total, skipped, f"sweep {study.name}", progress, stream, work=sum(predicted.values()))
+    collect = _Collector(result, out, log, bar, predicted)
     try:
         for fut in as_completed(list(futures)):
             spec = futures.pop(fut)
-            path = run_path(out, spec.run_id)
             if fut.status == "finished":
-                res = fut.result()
-                if "pid" in res:
-                    result.pids.add(int(res["pid"]))
-                seen = run_status(path)
-                if seen != res["status"]:
-                    # the worker wrote it, the client cannot see it: no shared filesystem?
-                    result.errors += 1
-                    log.add(f"{spec.run_id} error: the worker reported status {res['status']!r} but {path} reads "
-                            f"as {seen!r} here (is {out} on a filesystem shared with the workers?) [{_label(spec)}]")
-                elif res["status"] == "ok":
-                    result.ok += 1
-                else:
-                    result.failed += 1
-                    log.add(f"{spec.run_id} failed (a result): {res['failure']} [{_label(spec)}]")
-                bar.update(failed=res["status"] != "ok", work=predicted[spec.run_id])
+                collect.finished(fut, spec)
             elif fut.status == "error":
-                exc = fut.exception()
-                tb = fut.traceback()
-                tb_text = "".join(traceback.format_exception(type(exc), exc, tb)) if tb is not None else repr(exc)
-                reason = f"exception after a retry: {type(exc).__name__}: {' '.join(str(exc).split())[:300]}"
-                result.errors += 1
-                log.add(f"{spec.run_id} {reason} [{_label(spec)}]\n" + "".join("    " + ln + "\n" for ln in tb_text.splitlines()))
-                try:
-                    write_dataset(failed_dataset(spec.config, reason + " (traceback in failures.log)"), path)
-                except Exception as err:  # e.g. the path is unusable: the log still has it
-                    log.add(f"{spec.run_id} could not record the failure in {path}: {type(err).__name__}: {err}")
-                bar.update(failed=True, work=predicted[spec.run_id])
+                collect.error(fut, spec)
             # cancelled futures (another client cancelled them) are simply missing: rerun
     except KeyboardInterrupt:
         result.interrupted = True

@@ -57,7 +57,7 @@ def bench_exact(repeats: int = 5, points: int = 5601, verbose: bool = True) -> l
             times.append(time.perf_counter() - t0)
         med = statistics.median(times)
         # valid_until: tracking every interaction up to the first without a closed form
-        from ..exact.waves import Tracker
+        from ..exact.tracking import Tracker
 
         vt = []
         for _ in range(max(1, int(repeats))):

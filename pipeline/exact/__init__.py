@@ -1,5 +1,10 @@
 """Exact solutions of every case: a two-material Riemann solver for any EOS of the project and
-wave-interaction tracking for layered data with free ends (spec §7; docs/exact.md).
+wave-interaction tracking for layered data with free ends (docs/exact.md, docs/equations.md).
+
+- :mod:`.material`: one material's EOS and the uniform :class:`State`;
+- :mod:`.riemann`: the two-material Riemann problem (solve once, sample many);
+- :mod:`.tracking`: the fronts and zones of a layered case through time, event by event;
+- :mod:`.solution`: the solution at one time (:class:`ExactSolution`) and the Exact dataset.
 
 Public API (the aggregation, sweep and figures code against exactly this):
 
@@ -13,7 +18,8 @@ Public API (the aggregation, sweep and figures code against exactly this):
 
 from .material import ExactError, MaterialEOS, State
 from .riemann import RiemannSolution, Wave, riemann, solve_states
-from .waves import ExactSolution, Tracker, clear_caches, events, solve_case, valid_until
+from .solution import ExactSolution, clear_caches, solve_case
+from .tracking import Tracker, events, valid_until
 
 __all__ = [
     "ExactError",

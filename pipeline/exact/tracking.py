@@ -3,7 +3,7 @@
 The exact solution of a :class:`~pipeline.config.Case` is a superposition of Riemann fans
 until two waves meet. The tracker keeps the solution as an ordered sequence
 
-    end | region | front | region | ... | front | region | end
+    end | zone | front | zone | ... | front | zone | end
 
 where a *region* is a uniform :class:`~.material.State` or part of a centred rarefaction
 (:class:`FanRec`), and a *front* is a shock, a contact (material interface, or a jump in ``e``
@@ -30,7 +30,7 @@ Free ends have ``P = 0`` outside. At ``t = 0`` an end whose inside pressure is 0
 
 from __future__ import annotations
 
-import json
+import functools
 import math
 import threading
 from dataclasses import dataclass
@@ -170,8 +170,9 @@ class Front:
 
 
 @dataclass(frozen=True, eq=False)
-class Region:
-    """A uniform state, or (``fan`` not None) part of a centred rarefaction."""
+class Zone:
+    """What lies between two fronts: a uniform state, or (``fan`` not None) part of a centred
+    rarefaction. (Not a case's region: :class:`pipeline.config.Region` is initial data.)"""
 
     state: State | None = None
     fan: FanRec | None = None
@@ -187,16 +188,12 @@ class Structure:
 
     t_start: float
     fronts: tuple[Front, ...]
-    regions: tuple[Region, ...]
+    regions: tuple[Zone, ...]
 
 
 # ==========================================================================================
 # The tracker
 # ==========================================================================================
-
-
-def _wave_result(w: Wave, names) -> dict[str, Any]:
-    return _wave_dict(w, names)
 
 
 class Tracker:
@@ -223,7 +220,7 @@ class Tracker:
     def _state_dict(self, st: State | None):
         return None if st is None else st.as_dict(self.names)
 
-    def _region_dict(self, reg: "Region | None"):
+    def _region_dict(self, reg: "Zone | None"):
         """A region for an event record: its state, ``"rarefaction"`` inside a fan, ``None``
         outside the material (vacuum)."""
         if reg is None:
@@ -245,7 +242,7 @@ class Tracker:
         rec = self._new_fan(w.fan, x, t)
         head = Front("head", x, t, w.fan.xi_head, w.sign, rec)
         tail = Front("tail", x, t, w.fan.xi_tail, w.sign, rec)
-        return [tail, Region(fan=rec), head] if w.sign > 0 else [head, Region(fan=rec), tail]
+        return [tail, Zone(fan=rec), head] if w.sign > 0 else [head, Zone(fan=rec), tail]
 
     def _riemann_fronts(self, left: State, right: State, x: float, t: float,
                         origins: tuple[float, ...]):
@@ -256,28 +253,28 @@ class Tracker:
         contact = []
         if not passive or origins:
             contact = [Front("line" if passive else "contact", x, t, sol.u_star, 0, None, origins)]
-        seq = (self._wave_tokens(sol.left_wave, x, t) + [Region(sol.star_left)] + contact
-               + [Region(sol.star_right)] + self._wave_tokens(sol.right_wave, x, t))
+        seq = (self._wave_tokens(sol.left_wave, x, t) + [Zone(sol.star_left)] + contact
+               + [Zone(sol.star_right)] + self._wave_tokens(sol.right_wave, x, t))
         # merge neighbouring regions (no front between them: the star states are the same)
         merged: list = []
         for item in seq:
-            if isinstance(item, Region) and merged and isinstance(merged[-1], Region):
+            if isinstance(item, Zone) and merged and isinstance(merged[-1], Zone):
                 continue
             merged.append(item)
         # the outer regions continue the given left/right states
-        while merged and isinstance(merged[0], Region):
+        while merged and isinstance(merged[0], Zone):
             merged.pop(0)
-        while merged and isinstance(merged[-1], Region):
+        while merged and isinstance(merged[-1], Zone):
             merged.pop()
         fronts = [m for m in merged if isinstance(m, Front)]
-        regions = [m for m in merged if isinstance(m, Region)]
+        regions = [m for m in merged if isinstance(m, Zone)]
         return sol, fronts, regions
 
     def _describe_waves(self, sol) -> list[dict[str, Any]]:
         out = []
         for w in (sol.left_wave, sol.right_wave):
             if w.kind != "none":
-                out.append(_wave_result(w, self.names))
+                out.append(_wave_dict(w, self.names))
         return out
 
     # --- t = 0 ------------------------------------------------------------------------------
@@ -289,18 +286,18 @@ class Tracker:
             states.append(make_state(self.mats[k], k, r.rho, r.v, r.P, r.e, ctx=f"cases.{case.name}.regions[{i}]"))
         xl, xr = case.domain
         fronts: list[Front] = []
-        regions: list[Region] = []
+        regions: list[Zone] = []
         # left end
         f_end, r_end = self._free_end(states[0], xl, "left")
         fronts.extend(f_end)
         regions.extend(r_end)
-        regions.append(Region(states[0]))
+        regions.append(Zone(states[0]))
         for k in range(1, len(states)):
             x0 = case.regions[k].x0
             a, b = states[k - 1], states[k]
             if a.same_as(b):
                 fronts.append(Front("line", x0, 0.0, a.u, 0, None, (x0,)))
-                regions.append(Region(b))
+                regions.append(Zone(b))
                 continue
             sol, nf, nr = self._riemann_fronts(a, b, x0, 0.0, (x0,))
             if sol.left_wave.kind != "none" or sol.right_wave.kind != "none":
@@ -308,7 +305,7 @@ class Tracker:
                                                f"initial discontinuity at x = {x0:g}"))
             fronts.extend(nf)
             regions.extend(nr)
-            regions.append(Region(b))
+            regions.append(Zone(b))
         f_end, r_end = self._free_end(states[-1], xr, "right")
         regions.extend(r_end)
         fronts.extend(f_end)
@@ -327,27 +324,27 @@ class Tracker:
             "incoming": [{"kind": "end", "label": f"{side} free end"}],
             "left": None if side == "left" else self._state_dict(st),
             "right": self._state_dict(st) if side == "left" else None,
-            "result": [_wave_result(w, self.names)],
+            "result": [_wave_dict(w, self.names)],
             "description": f"{side} free end at x = {x:g} emits a {w.kind} to P = 0",
         })
         if w.kind == "shock":
             sh = Front("shock", x, 0.0, float(w.speed), w.sign)
             end = Front("end", x, 0.0, star.u, 0, None, (x,), side=side)
             if side == "left":
-                return [end, sh], [Region(star)]
-            return [sh, end], [Region(star)]
+                return [end, sh], [Zone(star)]
+            return [sh, end], [Zone(star)]
         rec = self._new_fan(w.fan, x, 0.0)
         head = Front("head", x, 0.0, w.fan.xi_head, w.sign, rec)
         if w.fan.vacuum:
             end = Front("end", x, 0.0, w.fan.xi_tail, w.sign, rec, (x,), side=side)
             if side == "left":
-                return [end, head], [Region(fan=rec)]
-            return [head, end], [Region(fan=rec)]
+                return [end, head], [Zone(fan=rec)]
+            return [head, end], [Zone(fan=rec)]
         tail = Front("tail", x, 0.0, w.fan.xi_tail, w.sign, rec)
         end = Front("end", x, 0.0, star.u, 0, None, (x,), side=side)
         if side == "left":
-            return [end, tail, head], [Region(star), Region(fan=rec)]
-        return [head, tail, end], [Region(fan=rec), Region(star)]
+            return [end, tail, head], [Zone(star), Zone(fan=rec)]
+        return [head, tail, end], [Zone(fan=rec), Zone(star)]
 
     def _check(self, s: Structure) -> None:
         if len(s.regions) != len(s.fronts) - 1:  # an internal bookkeeping error, not user input
@@ -367,7 +364,7 @@ class Tracker:
         return ev
 
     # --- event search -----------------------------------------------------------------------
-    def _pair_time(self, a: Front, b: Front, region: Region, t_now: float) -> float:
+    def _pair_time(self, a: Front, b: Front, region: Zone, t_now: float) -> float:
         """When ``a`` (left) and ``b`` (right) meet, or inf."""
         if region.fan is None:
             if not (a.straight and b.straight):
@@ -476,7 +473,7 @@ class Tracker:
         left = regions[lo - 1]
         right = regions[hi]
         new_f: list[Front] = []
-        new_r: list[Region] = []
+        new_r: list[Zone] = []
         # lines that were right of the wave go to its left, in the region left of the group
         for ln in lines_right:
             new_f.append(self._line_in(ln, left, t, x))
@@ -505,7 +502,7 @@ class Tracker:
         self._check(st)
         self.history.append(st)
 
-    def _line_in(self, ln: Front, region: Region, t: float, x: float) -> Front:
+    def _line_in(self, ln: Front, region: Zone, t: float, x: float) -> Front:
         if region.fan is None:
             return Front("line", x, t, region.state.u, 0, None, ln.origins)
         return Front("line", x, t, 0.0, 0, None, ln.origins, path=FanPath(region.fan, t, x))
@@ -532,236 +529,20 @@ class Tracker:
 
 
 # ==========================================================================================
-# The exact solution at one time
+# Cached trackers and the queries that need only the tracking
 # ==========================================================================================
 
 
-class ExactSolution:
-    """The exact solution of ``case`` at time ``t`` (see the package docstring)."""
-
-    def __init__(self, case: Case, t: float, tracker: Tracker) -> None:
-        self.case = case
-        self.t = float(t)
-        self._tracker = tracker
-        s = tracker.structure_at(self.t)
-        self._structure = s
-        xs = np.array([f.position(self.t) for f in s.fronts], dtype=np.float64)
-        self._x = np.maximum.accumulate(xs)  # guard against round-off reordering at events
-        self.names = tracker.names
-
-    # --- geometry -----------------------------------------------------------------------------
-    @property
-    def domain(self) -> tuple[float, float]:
-        return float(self._x[0]), float(self._x[-1])
-
-    @property
-    def valid_until(self) -> float:
-        return self._tracker.valid_until()
-
-    @property
-    def events(self) -> list[dict[str, Any]]:
-        """Every event up to ``t`` (and the unsolved one, if it happens at ``t``)."""
-        tol = 1e-12 * max(1.0, self.t)
-        return [dict(e) for e in self._tracker.events if e["time"] <= self.t + tol]
-
-    def interface_position(self, x0: float) -> float:
-        """Position at ``t`` of the material line that started at ``x0``: tracked for the
-        initial interfaces and ends; otherwise by its Lagrangian mass coordinate."""
-        for f, x in zip(self._structure.fronts, self._x):
-            if any(math.isclose(o, x0, rel_tol=0.0, abs_tol=1e-12 * self._tracker.length) for o in f.origins):
-                return float(x)
-        return self._mass_line(float(x0))
-
-    def _mass_line(self, x0: float) -> float:
-        xl0, xr0 = self.case.domain
-        if not xl0 <= x0 <= xr0:
-            raise ExactError(f"interface_position: x0 = {x0:g} is outside the initial domain [{xl0:g}, {xr0:g}]")
-        target = 0.0
-        for r in self.case.regions:
-            a, b = r.x0, min(r.x1, x0)
-            if b > a:
-                target += r.rho * (b - a)
-        cum = 0.0
-        for i, reg in enumerate(self._structure.regions):
-            a, b = self._x[i], self._x[i + 1]
-            m = self._region_mass(reg, a, b)
-            if cum + m >= target and m > 0.0:
-                from scipy.optimize import brentq
-
-                return float(brentq(lambda y: cum + self._region_mass(reg, a, y) - target, a, b,
-                                    xtol=1e-14 * self._tracker.length))
-            cum += m
-        return self.domain[1]
-
-    def _region_mass(self, reg: Region, a: float, b: float) -> float:
-        if b <= a:
-            return 0.0
-        if reg.fan is None:
-            return reg.state.rho * (b - a)
-        mid, half = 0.5 * (a + b), 0.5 * (b - a)
-        xg = np.polynomial.legendre.leggauss(64)
-        pts = mid + half * xg[0]
-        rho = reg.fan.fan.sample(reg.fan.xi(pts, self.t))[0]
-        return float(np.sum(rho * xg[1]) * half)
-
-    # --- sampling -----------------------------------------------------------------------------
-    def sample(self, x) -> dict[str, np.ndarray]:
-        """``rho, v, P, e`` (float64, NaN outside the material) and ``material`` (int64, -1
-        outside) at positions ``x``."""
-        x = np.asarray(x, dtype=np.float64)
-        shape = x.shape
-        xf = x.ravel()
-        out = {k: np.full(xf.shape, np.nan) for k in ("rho", "v", "P", "e")}
-        mat = np.full(xf.shape, -1, dtype=np.int64)
-        xs = self._x
-        regions = self._structure.regions
-        inside = (xf >= xs[0]) & (xf <= xs[-1])
-        idx = np.searchsorted(xs, xf, side="right") - 1
-        # at the right end, the last region of positive width (not a zero-width fan at t = tc)
-        at_end = xf == xs[-1]
-        idx[at_end] = np.searchsorted(xs, xf[at_end], side="left") - 1
-        idx = np.clip(idx, 0, len(regions) - 1)
-        for i in np.unique(idx[inside]):
-            m = inside & (idx == i)
-            reg = regions[i]
-            if reg.fan is None:
-                st = reg.state
-                out["rho"][m], out["v"][m], out["P"][m], out["e"][m] = st.rho, st.u, st.p, st.e
-            else:
-                rho, u, p, e = reg.fan.fan.sample(reg.fan.xi(xf[m], self.t))
-                out["rho"][m], out["v"][m], out["P"][m], out["e"][m] = rho, u, p, e
-            mat[m] = reg.material
-        res = {k: v.reshape(shape) for k, v in out.items()}
-        res["material"] = mat.reshape(shape)
-        return res
-
-    # --- waves --------------------------------------------------------------------------------
-    @property
-    def waves(self) -> list[dict[str, Any]]:
-        """Waves at ``t``, left to right: kind ``shock`` / ``rarefaction`` / ``contact``,
-        ``position`` (``[head, tail]`` for fans), ``speed`` (``[head, tail]``), states
-        ``left`` / ``right`` (``None`` for vacuum). Material lines are contacts with
-        ``passive = True``; ``origin`` lists the initial interfaces a contact carries."""
-        s, t = self._structure, self.t
-        out: list[dict[str, Any]] = []
-        seen: set[int] = set()
-        nm = self.names
-
-        def st(reg: Region | None, at: float):
-            if reg is None:
-                return None
-            if reg.fan is None:
-                return reg.state.as_dict(nm)
-            return None
-
-        for i, f in enumerate(s.fronts):
-            lreg = s.regions[i - 1] if i > 0 else None
-            rreg = s.regions[i] if i < len(s.regions) else None
-            if f.kind == "shock":
-                out.append({"kind": "shock", "family": "left" if f.sign < 0 else "right",
-                            "position": float(self._x[i]), "speed": f.speed,
-                            "left": st(lreg, t), "right": st(rreg, t)})
-            elif f.kind in ("contact", "line"):
-                speed = f.speed if f.path is None else float(self.sample(np.array([self._x[i]]))["v"][0])
-                d = {"kind": "contact", "passive": f.kind == "line", "position": float(self._x[i]),
-                     "speed": speed, "left": st(lreg, t), "right": st(rreg, t)}
-                if f.origins:
-                    d["origin"] = list(f.origins)
-                out.append(d)
-            elif f.fan is not None and f.fan.ident not in seen:
-                rec = f.fan
-                seen.add(rec.ident)
-                fan = rec.fan
-                ahead, behind = fan.ahead.as_dict(nm), (None if fan.vacuum else fan.behind.as_dict(nm))
-                left, right = (ahead, behind) if fan.sign < 0 else (behind, ahead)
-                out.append({"kind": "rarefaction", "family": "left" if fan.sign < 0 else "right",
-                            "position": [rec.head(t), rec.tail(t)], "speed": [fan.xi_head, fan.xi_tail],
-                            "head": rec.head(t), "tail": rec.tail(t), "centre": [rec.xc, rec.tc],
-                            "vacuum": fan.vacuum,
-                            "left": left, "right": right})
-        return out
-
-    # --- the Exact dataset --------------------------------------------------------------------
-    def to_dataset(self, points: int = 5601):
-        """The Exact dataset (``../shared/spec/datasets.md``) on a uniform grid over the
-        material domain at ``t``."""
-        import xarray as xr
-
-        from ..io import annotate
-
-        if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
-            raise ExactError(f"points: got {points!r}; allowed: an integer >= 2")
-        xl, xr_ = self.domain
-        x = np.linspace(xl, xr_, int(points))
-        q = self.sample(x)
-        ds = xr.Dataset(
-            {
-                "rho": ("x", q["rho"], {"long_name": "exact density"}),
-                "v": ("x", q["v"], {"long_name": "exact velocity"}),
-                "P": ("x", q["P"], {"long_name": "exact pressure"}),
-                "e": ("x", q["e"], {"long_name": "exact specific internal energy"}),
-                "material": ("x", q["material"].astype(np.int64),
-                             {"long_name": "material index into the `materials` attribute (-1: outside)"}),
-            },
-            coords={"x": ("x", x, {"long_name": "position", "units": "problem length unit"})},
-        )
-        vu = self.valid_until
-        ds.attrs.update({
-            "case": self.case.name,
-            "t": self.t,
-            "waves": json.dumps(self.waves, allow_nan=False),
-            "events": json.dumps(self.events, allow_nan=False),
-            "valid_until": vu,
-            "domain": list(self.domain),
-            "materials": json.dumps(list(self.names)),
-            "case_def": json.dumps(self.case.to_dict(), sort_keys=True),
-            "description": "exact solution: Riemann fans and wave-interaction tracking (docs/exact.md)",
-        })
-        return annotate(ds)
-
-
-# ==========================================================================================
-# Public entry points (cached)
-# ==========================================================================================
-
-_TRACKERS: dict[str, Tracker] = {}
-_SOLUTIONS: dict[tuple[str, float], ExactSolution] = {}
-_CACHE_SIZE = 256
-
-
-def _key(case: Case) -> str:
-    # the material order fixes the material indices the solution reports, and sort_keys would
-    # hide it (materials are a mapping in to_dict), so it is part of the key
-    order = [m.name for m in case.materials]
-    return json.dumps({"name": case.name, "material_order": order, **case.to_dict()}, sort_keys=True)
+@functools.lru_cache(maxsize=256)
+def _cached_tracker(case: Case) -> Tracker:
+    return Tracker(case)
 
 
 def tracker(case: Case, cached: bool = True) -> Tracker:
-    if not cached:
-        return Tracker(case)
-    key = _key(case)
-    tr = _TRACKERS.get(key)
-    if tr is None:
-        if len(_TRACKERS) >= _CACHE_SIZE:
-            _TRACKERS.pop(next(iter(_TRACKERS)))
-        tr = _TRACKERS[key] = Tracker(case)
-    return tr
-
-
-def solve_case(case: Case, t: float, cached: bool = True) -> ExactSolution:
-    """The exact solution of ``case`` at ``t`` (cached per case definition and ``t``)."""
-    t = float(t)
-    if not (math.isfinite(t) and t >= 0.0):
-        raise ExactError(f"t: got {t!r}; allowed: a finite time >= 0")
-    if not cached:
-        return ExactSolution(case, t, Tracker(case))
-    key = (_key(case), t)
-    sol = _SOLUTIONS.get(key)
-    if sol is None:
-        if len(_SOLUTIONS) >= _CACHE_SIZE:
-            _SOLUTIONS.pop(next(iter(_SOLUTIONS)))
-        sol = _SOLUTIONS[key] = ExactSolution(case, t, tracker(case))
-    return sol
+    """The tracker of ``case``, cached per case definition (a :class:`~pipeline.config.Case`
+    is frozen and compares by value, material order included: the order fixes the material
+    indices the solution reports)."""
+    return _cached_tracker(case) if cached else Tracker(case)
 
 
 def valid_until(case: Case) -> float:
@@ -775,8 +556,3 @@ def events(case: Case, t_max: float = math.inf) -> list[dict[str, Any]]:
     tr = tracker(case)
     tr.advance(t_max)
     return [dict(e) for e in tr.events if e["time"] <= t_max]
-
-
-def clear_caches() -> None:
-    _TRACKERS.clear()
-    _SOLUTIONS.clear()

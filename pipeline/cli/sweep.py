@@ -17,10 +17,11 @@ import math
 import sys
 from pathlib import Path
 
-from .config import ConfigError
-from .io import check_writable
-from .study import connect, dashboard_line, default_out, disconnect, load_study, valid_until
-from .sweep import CostModel, finished_samples, format_duration, particle_steps, plan, run_sweep
+from ..cluster import connect, dashboard_line, disconnect
+from ..config import ConfigError
+from ..io import check_writable
+from ..study import default_out, load_study, valid_until
+from ..sweep import CostModel, finished_samples, format_duration, particle_steps, plan, run_sweep
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -83,7 +84,7 @@ def main(args: argparse.Namespace) -> int:
         print("nothing to run: every run of the study is done (--force reruns them)")
         return 0
 
-    client, cluster = connect(args.scheduler, workers)
+    client, cluster = connect(args.scheduler, workers, dimensions={s.config.case.dimension for s in todo})
     try:
         n = len(client.scheduler_info().get("workers", {}))
         where = args.scheduler or client.scheduler.address

@@ -1,8 +1,8 @@
 """``pipeline bench [--only solver,exact,sweep] [--repeats N]``: the speed benchmarks.
 
-Runs :func:`pipeline.benchmarks.solver.bench_solver` and, when their modules exist,
-``pipeline.benchmarks.exact.bench_exact()`` and ``pipeline.benchmarks.sweep.bench_sweep()``
-(a missing one is skipped with a note). Timings are noisy on a shared machine.
+Runs :func:`pipeline.benchmarks.solver.bench_solver`, :func:`pipeline.benchmarks.exact.bench_exact`
+and :func:`pipeline.benchmarks.sweep.bench_sweep` (those that take ``repeats`` get it). Timings
+are noisy on a shared machine.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import argparse
 import importlib
 import inspect
 
-from .config import ConfigError, as_int
+from ..config import ConfigError, as_int
 
 BENCHES = {
     "solver": ("pipeline.benchmarks.solver", "bench_solver"),
@@ -36,14 +36,7 @@ def main(args: argparse.Namespace) -> int:
     repeats = as_int(args.repeats, "--repeats", minimum=1)
     for name in names:
         module_name, func_name = BENCHES[name]
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as err:
-            if err.name != module_name:
-                raise
-            print(f"{name}: skipped ({module_name} is not available)")
-            continue
-        func = getattr(module, func_name)
+        func = getattr(importlib.import_module(module_name), func_name)
         if "repeats" in inspect.signature(func).parameters:
             func(repeats=repeats)
         else:

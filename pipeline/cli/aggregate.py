@@ -3,7 +3,7 @@
 Scores every run of the study directory ``DIR`` against the exact solution and writes
 ``DIR/summary.nc``, ``DIR/summary.csv``, ``DIR/report.md`` and ``DIR/figures/``
 (:mod:`pipeline.aggregate`). Scores are cached in ``DIR/metrics/``: re-aggregating after new
-runs rescores only those. Runs are scored on a Dask cluster (:func:`pipeline.study.connect`)
+runs rescores only those. Runs are scored on a Dask cluster (:func:`pipeline.cluster.connect`)
 when there are at least a few to score; ``--workers 0`` scores in this process.
 """
 
@@ -22,8 +22,8 @@ def add_arguments(parser) -> None:
 
 
 def main(args) -> int:
-    from .aggregate import aggregate
-    from .config import ConfigError
+    from ..aggregate import aggregate
+    from ..config import ConfigError
 
     if args.workers < 0:
         raise ConfigError(f"--workers: got {args.workers}; allowed: an integer >= 0 (0: score in this process)")

@@ -26,9 +26,9 @@ def add_arguments(parser) -> None:
 
 
 def main(args) -> int:
-    from . import io as pio
-    from .config import ConfigError
-    from .figures import PAPER_FIGURES, draw_paper_figures
+    from .. import io as pio
+    from ..config import ConfigError
+    from ..figures import PAPER_FIGURES, draw_paper_figures
 
     paper_dir = Path(args.paper_dir)
     if not (paper_dir / "runs").is_dir():

@@ -1,8 +1,9 @@
 """Command line: ``pipeline run | exact | sweep | aggregate | figures | bench``.
 
-Each subcommand lives in its own module ``pipeline.cmd_<name>`` exposing
+Each command is a module of this package (``pipeline.cli.<name>``) exposing
 ``add_arguments(parser)`` and ``main(args) -> int``; this module only dispatches and turns
-user errors into one line on stderr with exit code 2 (no traceback, nothing written).
+user errors (:class:`pipeline.config.ConfigError`) into one line on stderr with exit code 2
+(no traceback, nothing written). A new command is a module plus one :data:`COMMANDS` entry.
 """
 
 from __future__ import annotations
@@ -11,8 +12,9 @@ import argparse
 import importlib
 import sys
 
-from .config import ConfigError
+from ..config import ConfigError
 
+#: every command and its one-line help; the module pipeline.cli.<name> implements it
 COMMANDS = {
     "run": "run one case with the SPH solver and write a Run dataset",
     "exact": "exact solution of a case at a time (Exact dataset), or its wave-interaction events",
@@ -23,10 +25,6 @@ COMMANDS = {
 }
 
 
-#: a user error detected by a command (bad path, bad combination): one line, exit 2
-UsageError = ConfigError
-
-
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one line, exit 2, no usage dump
         sys.stderr.write(f"{self.prog}: error: {message}\n")
@@ -34,17 +32,19 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The parser of every command (each module adds its own arguments)."""
     parser = _Parser(prog="pipeline", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name, help_text in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
-        module = importlib.import_module(f"pipeline.cmd_{name}")
+        module = importlib.import_module(f"{__name__}.{name}")
         module.add_arguments(p)
         p.set_defaults(_module=module)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` (default ``sys.argv[1:]``), run the command; its exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -55,7 +55,3 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write(f"pipeline {args.command}: interrupted\n")
         return 130
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

@@ -1,6 +1,6 @@
 """``pipeline exact CASE [--mach-ratio R] [--t T] [--points N] [--out FILE] [--events]``.
 
-Writes the Exact dataset (``../shared/spec/datasets.md``) of a case at time ``t`` (default: the
+Writes the Exact dataset (``docs/datasets.md``) of a case at time ``t`` (default: the
 case's end time, which depends on ``mach_ratio``) on ``N`` uniform points over the material
 domain at ``t`` (default 5601), to ``results/exact/<case>[-Ma<R>]-t<T>.nc`` unless ``--out`` is
 given. ``--events`` prints the wave-interaction list as a table instead (up to and including
@@ -14,8 +14,8 @@ import argparse
 import math
 from pathlib import Path
 
-from .cases import make_run, names
-from .config import ConfigError
+from ..cases import make_run, names
+from ..config import ConfigError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -64,8 +64,8 @@ def format_events(evs: list[dict], valid_until: float, t_end: float) -> str:
 
 
 def main(args: argparse.Namespace) -> int:
-    from . import exact
-    from .io import check_writable, write_dataset
+    from .. import exact, registry
+    from ..io import check_writable, write_dataset
 
     run = make_run(args.case, mach_ratio=args.mach_ratio)
     case = run.case
@@ -79,12 +79,12 @@ def main(args: argparse.Namespace) -> int:
         print(format_events(exact.events(case), vu, run.t_end))
         return 0
     if t > vu * (1.0 + 1e-12):
-        tr = exact.waves.tracker(case)
+        tr = exact.tracking.tracker(case)
         what = tr.failure["description"] if tr.failure else "an interaction without a closed form"
         raise exact.ExactError(f"t = {t:g} is beyond valid_until = {vu:.9g} of case {case.name!r}: {what}")
     out = Path(args.out) if args.out is not None else default_out(case.name, args.mach_ratio, t)
     check_writable(out)
-    sol = exact.solve_case(case, t)
+    sol = registry.exact_solution(case, t)
     ds = sol.to_dataset(args.points)
     try:
         write_dataset(ds, out)

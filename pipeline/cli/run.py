@@ -1,0 +1,73 @@
+"""``pipeline run CASE [options]``: one solver run, written as a Run dataset.
+
+Every run option is a flag generated from a :class:`pipeline.config.Numerics` field
+(``--alpha-p`` for ``alpha_p``; its help text and default come from the field), so a new option
+is one field and nothing here. Flags left unset take the field's default.
+
+Every option is validated before anything runs (unknown case or scheme, negative alpha,
+refine 0, an unwritable ``--out``): a bad one is one line on stderr and exit code 2, and no
+file is written. The dataset is written atomically (:func:`pipeline.io.write_dataset`). A run
+that blows up is a result: its dataset is written with ``status = failed``, the reason goes to
+stderr on one line, and the exit code is 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+from pathlib import Path
+
+from ..cases import names
+from ..config import ConfigError, Numerics
+
+#: Python type of a flag, from the field's annotation
+_TYPES = {"str": str, "float": float, "float | None": float, "int": int}
+
+
+def option_help(f: dataclasses.Field) -> str:
+    """The help text of a Numerics field's flag: what it is, its choices, its default."""
+    meta = f.metadata
+    text = meta.get("help", f.name)
+    if meta.get("choices"):
+        text += f": one of {', '.join(meta['choices'])}"
+    default = meta.get("unset", "") if f.default is None else f"{f.default:g}" if isinstance(f.default, float) else f.default
+    return f"{text} (default {default})"
+
+
+def add_numerics_flags(p: argparse.ArgumentParser) -> None:
+    """One ``--flag`` per :class:`Numerics` field, each ``default=None`` (the field's own
+    default then applies, in one place: pipeline/config.py)."""
+    group = p.add_argument_group("run options (pipeline.config.Numerics)")
+    for f in dataclasses.fields(Numerics):
+        group.add_argument(f"--{f.name.replace('_', '-')}", dest=f.name, type=_TYPES[str(f.type)],
+                           default=None, help=option_help(f))
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("case", help=f"case name ({', '.join(names())})")
+    add_numerics_flags(p)
+    p.add_argument("--out", default=None, help="output file (default results/runs/<run_id>.nc)")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="progress bar (default: when stderr is a terminal and the run is long)")
+
+
+def main(args: argparse.Namespace) -> int:
+    from .. import cases, registry
+    from ..io import check_writable, write_dataset
+
+    config = cases.make_run(args.case, **{name: getattr(args, name) for name in Numerics.field_names()})
+    out = Path(args.out) if args.out else Path("results", "runs", f"{config.run_id}.nc")
+    check_writable(out, create_parents=True)
+
+    ds = registry.run(config, progress=args.progress)  # imports numba: only after the input is known good
+    try:
+        path = write_dataset(ds, out)
+    except OSError as err:  # the probe passed but the write did not (disk full, race)
+        raise ConfigError(f"cannot write {str(out)!r}: {err.strerror or err}") from None
+    status = ds.attrs["status"]
+    print(f"{path}: status {status}, wall time {ds.attrs['wall_time_s']:.2f} s")
+    if status != "ok":
+        sys.stderr.write(f"pipeline run: run failed: {ds.attrs['failure']}\n")
+        return 1
+    return 0

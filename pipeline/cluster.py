@@ -1,0 +1,157 @@
+"""The Dask cluster the runs and the scoring go to (``pipeline sweep``, ``pipeline aggregate``).
+
+:func:`local_cluster` and :func:`connect` give the cluster: local clusters listen on 127.0.0.1
+only and use worker processes of one thread each; every worker compiles the kernels of the
+solvers a study needs once, before it accepts tasks (:class:`WarmupPlugin`, through
+:mod:`pipeline.registry`), and ignores Ctrl-C, which is the driver's to handle
+(:class:`IgnoreInterruptPlugin`).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import importlib.util
+import logging
+import signal
+import threading
+from pathlib import Path
+from typing import Any, Iterable
+
+from distributed import Client, LocalCluster, WorkerPlugin
+
+from . import registry
+from .config import ConfigError
+
+#: solver dimensions whose kernels this process has compiled (a worker: those of its studies)
+_WARMED: set[int] = set()
+_WARMUPS = 0  # how many warm-ups this process ran (tests check: once per worker and solver)
+
+
+def warmup(dimensions: Iterable[int] = (1,)) -> None:
+    """Compile (or load from the Numba cache) the kernels of the solvers of ``dimensions``,
+    each once per process: a second call (a plugin registered again by a second sweep on a
+    cluster whose workers already have it) does nothing."""
+    global _WARMUPS
+    for dim in sorted(set(dimensions)):
+        if dim in _WARMED:
+            continue
+        registry.load(registry.solver_for(dim).warmup)()
+        _WARMED.add(dim)
+        _WARMUPS += 1
+
+
+def warmup_count() -> int:
+    """Number of warm-ups run in this process (a worker's is 1 per solver it runs)."""
+    return _WARMUPS
+
+
+class WarmupPlugin(WorkerPlugin):
+    """Runs :func:`warmup` for ``dimensions`` once per worker process, before the worker
+    accepts tasks.
+
+    ``idempotent``: registering it again on a worker that has it (a second sweep on the same
+    cluster) does nothing. The compilation runs in a thread so the worker's event loop keeps
+    answering the scheduler's heartbeats meanwhile.
+    """
+
+    idempotent = True
+
+    def __init__(self, dimensions: Iterable[int] = (1,)) -> None:
+        self.dimensions = tuple(sorted(set(dimensions)))
+        self.name = "pipeline-warmup-" + "-".join(str(d) for d in self.dimensions)
+
+    async def setup(self, worker: Any) -> None:
+        await asyncio.to_thread(warmup, self.dimensions)
+
+
+class IgnoreInterruptPlugin(WorkerPlugin):
+    """Local workers ignore SIGINT: Ctrl-C in a terminal reaches the whole process group, and
+    only the sweep (the driver) should handle it (cancel, report, close the cluster); a worker
+    dying of it mid-task would only print a traceback."""
+
+    name = "pipeline-ignore-sigint"
+    idempotent = True
+
+    def setup(self, worker: Any) -> None:
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def local_cluster(n_workers: int = 2, *, warmup: bool = True, dimensions: Iterable[int] = (1,),
+                  **kwargs: Any) -> LocalCluster:
+    """A ``distributed.LocalCluster`` on 127.0.0.1 only (scheduler, workers, nannies and the
+    dashboard), ``n_workers`` processes of one thread each, with :class:`WarmupPlugin` for the
+    solvers of ``dimensions`` (``warmup=False`` skips it, e.g. for aggregation, which runs no
+    solver) and :class:`IgnoreInterruptPlugin` (Ctrl-C is the driver's to handle)."""
+    if isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1:
+        raise ConfigError(f"--workers: got {n_workers!r}; allowed: an integer >= 1")
+    options: dict[str, Any] = dict(
+        n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+        scheduler_port=0, dashboard_address="127.0.0.1:0",
+        # task errors reach the client through their futures and a lost worker is a warning
+        # of the nanny; what the workers log on their own at ERROR is, in practice, a busy
+        # worker's heartbeat failing while the cluster shuts down (after Ctrl-C): noise
+        silence_logs=logging.CRITICAL,
+    )
+    plugins = {IgnoreInterruptPlugin()}
+    if warmup:
+        plugins.add(WarmupPlugin(dimensions))
+    options["plugins"] = plugins
+    options.update(kwargs)
+    return LocalCluster(**options)
+
+
+def _client_of(scheduler: str) -> Client:
+    try:
+        if scheduler.endswith(".json") and Path(scheduler).is_file():
+            return Client(scheduler_file=scheduler, timeout="10s")
+        return Client(scheduler, timeout="10s")
+    except (OSError, TimeoutError, ValueError) as err:
+        msg = " ".join(str(err).split()) or err.__class__.__name__
+        raise ConfigError(f"--scheduler {scheduler}: cannot connect ({msg[:200]}); allowed: the address of a "
+                          "running Dask scheduler, e.g. tcp://127.0.0.1:8786, or its scheduler file") from None
+
+
+def connect(scheduler: str | None = None, workers: int = 2, *, warmup: bool = True,
+            dimensions: Iterable[int] = (1,)):
+    """``(client, cluster)``: a new :func:`local_cluster` of ``workers`` processes (cluster
+    returned so the caller closes it), or a client of the running scheduler at ``scheduler``
+    (an address such as ``tcp://127.0.0.1:8786``, or a scheduler JSON file; cluster ``None``).
+    On an existing cluster the warm-up plugin is registered (once per worker)."""
+    if scheduler:
+        client = _client_of(scheduler)
+        if warmup:
+            client.register_plugin(WarmupPlugin(dimensions))
+        return client, None
+    cluster = local_cluster(workers, warmup=warmup, dimensions=dimensions)
+    try:
+        client = Client(cluster)
+    except BaseException:
+        cluster.close()
+        raise
+    return client, cluster
+
+
+def disconnect(client: Any, cluster: Any = None) -> None:
+    """Close what :func:`connect` returned (the client, then the local cluster if any); errors
+    while closing (e.g. after Ctrl-C, or a cluster already gone) are ignored."""
+    try:
+        client.close(timeout=10)
+    except Exception:  # pragma: no cover - closing after an interrupt
+        pass
+    if cluster is not None:
+        try:
+            cluster.close(timeout=20)
+        except Exception:  # pragma: no cover
+            pass
+
+
+def dashboard_line(client: Any) -> str:
+    """One line naming the dashboard address (the dashboard itself needs bokeh)."""
+    try:
+        link = client.dashboard_link
+    except Exception:  # pragma: no cover - no HTTP server
+        link = None
+    if importlib.util.find_spec("bokeh") is None:
+        return f"dashboard: {link} (its pages need bokeh, which is not installed)" if link else "dashboard: none"
+    return f"dashboard: {link}" if link else "dashboard: none"

@@ -1,0 +1,99 @@
+"""The solvers of the pipeline, one per dimension, and how a case finds its own.
+
+A case says its dimension (the case-dict key ``dimension``, default 1). Everything that runs a
+configuration, solves a case exactly, scores a run file or parses a case goes through
+:func:`solver_for` with that dimension, never through an ``if dim == 2`` branch: a new solver is
+a sibling package plus one :data:`SOLVERS` entry (``docs/architecture.md``).
+
+Each entry names its functions as ``"module:function"`` strings, imported only when first used
+(:func:`load`), so that parsing a study imports no Numba kernels and a 1D sweep never imports
+the 2D solver.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping
+
+from .config import ConfigError
+
+
+@dataclass(frozen=True)
+class Solver:
+    """One solver: its dimension and the ``"module:function"`` of each of its entry points.
+
+    - ``run``: ``(config: RunConfig, **kw) -> xr.Dataset`` (the Run dataset)
+    - ``exact``: ``(case, t: float) -> exact solution`` (``.sample``, ``.to_dataset``, ...)
+    - ``metrics``: ``(ds: xr.Dataset, exact=None) -> dict`` (the scores of one Run dataset)
+    - ``warmup``: ``() -> None`` (compile every kernel; once per process or Dask worker)
+    - ``case_from_dict``: ``(name: str, data: Mapping) -> case``
+    """
+
+    dimension: int
+    run: str
+    exact: str
+    metrics: str
+    warmup: str
+    case_from_dict: str
+
+
+#: the registered solvers by dimension
+SOLVERS: dict[int, Solver] = {
+    1: Solver(
+        dimension=1,
+        run="pipeline.solver:run_case",
+        exact="pipeline.exact:solve_case",
+        metrics="pipeline.metrics:run_metrics",
+        warmup="pipeline.solver:warmup",
+        case_from_dict="pipeline.config:case_from_dict",
+    ),
+}
+
+
+def solver_for(dimension: Any) -> Solver:
+    """The solver of ``dimension``; :class:`ConfigError` naming the allowed dimensions."""
+    if isinstance(dimension, bool) or not isinstance(dimension, int) or dimension not in SOLVERS:
+        allowed = ", ".join(str(d) for d in sorted(SOLVERS))
+        raise ConfigError(f"dimension: got {dimension!r}; allowed: {allowed}")
+    return SOLVERS[dimension]
+
+
+@functools.lru_cache(maxsize=None)
+def load(ref: str) -> Callable:
+    """The callable named by ``"module:function"`` (an attribute path after the colon, such
+    as ``Class.method``, is followed), imported on first use."""
+    module_name, _, attr = ref.partition(":")
+    if not module_name or not attr:
+        raise ValueError(f"registry reference {ref!r}: expected 'module:function'")
+    obj: Any = importlib.import_module(module_name)
+    for part in attr.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+def dimension_of(data: Mapping[str, Any], ctx: str = "") -> int:
+    """The ``dimension`` a case dictionary declares (1 when it says nothing), checked."""
+    dim = data.get("dimension", 1) if isinstance(data, Mapping) else 1
+    try:
+        solver_for(dim)
+    except ConfigError as err:
+        raise ConfigError(f"{ctx}.{err}" if ctx else str(err)) from None
+    return dim
+
+
+def case_from_dict(name: str, data: Mapping[str, Any]):
+    """A case object from its dictionary, built by the solver of the dimension it declares."""
+    dim = dimension_of(data, f"cases.{name}")
+    return load(solver_for(dim).case_from_dict)(name, data)
+
+
+def exact_solution(case, t: float):
+    """The exact solution of ``case`` at ``t`` from the solver of the case's dimension."""
+    return load(solver_for(case.dimension).exact)(case, t)
+
+
+def run(config, **kwargs):
+    """Run ``config`` with the solver of its case's dimension: the Run dataset."""
+    return load(solver_for(config.case.dimension).run)(config, **kwargs)

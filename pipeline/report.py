@@ -1,0 +1,244 @@
+"""The study report (``DIR/report.md``) from a Summary dataset and its per-run rows.
+
+:func:`report_markdown` joins one section per function: the header, the best settings within
+each problem and resolution, the tables against the dissipation axes, the conservation drifts,
+the convergence orders, the failures, the missing runs and the figures.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from .metrics import QUANTITIES
+from .study import same_value
+
+#: axes the report tabulates the scores against (when the study sweeps them)
+TABLE_AXES = ("alpha_p", "alpha_e", "mach_ratio")
+
+
+def _fmt(v: Any) -> str:
+    if v is None:
+        return "—"
+    if isinstance(v, str):
+        return v
+    f = float(v)
+    if math.isnan(f):
+        return "—"
+    if f.is_integer() and abs(f) < 1e7:
+        return str(int(f))
+    return f"{f:.3g}"
+
+
+def _isnan(v: Any) -> bool:
+    return isinstance(v, float) and math.isnan(v)
+
+
+def _table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    for r in rows:
+        lines.append("| " + " | ".join(_fmt(v) for v in r) + " |")
+    return "\n".join(lines)
+
+
+def _settings(row: Mapping[str, Any], names: Sequence[str]) -> str:
+    return ", ".join(f"{a}={_fmt(row[a])}" for a in names) or "(one run)"
+
+
+@dataclass
+class _Study:
+    """What every section reads: the summary, the rows as a DataFrame, and the axes split into
+    the problem/resolution ``group`` (never compared across) and the ``varying`` settings."""
+
+    summary: xr.Dataset
+    df: Any
+    axes: list[str]
+    group: list[str]
+    varying: list[str]
+    ok: Any
+
+    @classmethod
+    def of(cls, summary: xr.Dataset, rows: Sequence[Mapping[str, Any]]) -> "_Study":
+        import pandas as pd
+
+        df = pd.DataFrame(list(rows))
+        axes = [str(a) for a in summary.dims]
+        # the problem (case, its mach_ratio) and the resolution (refine) are not settings to
+        # choose: the best settings are looked for within each of them, never across them
+        group = [a for a in ("case", "mach_ratio", "refine", "scheme", "layout")
+                 if a in axes and (a in ("case", "scheme", "layout") or summary.sizes[a] > 1)]
+        varying = [a for a in axes if a not in group and summary.sizes[a] > 1]
+        ok = df[df["status"] == "ok"] if len(df) else df
+        return cls(summary, df, axes, group, varying, ok)
+
+    def count(self, status: str) -> int:
+        return int((self.df["status"] == status).sum()) if len(self.df) else 0
+
+
+def _header(st: _Study, name: str, description: str, version: str, extra_files: int,
+            errors: Sequence[str]) -> list[str]:
+    """Title, counts, axes, provenance; files not scored and cell clashes, if any."""
+    out: list[str] = [f"# Study report: {name}", ""]
+    if description:
+        out += [description.strip(), ""]
+    n = {s: st.count(s) for s in ("ok", "failed", "missing")}
+    out += [f"Runs: {len(st.df)} in the study; {n['ok']} ok, {n['failed']} failed, {n['missing']} missing (not run yet).",
+            "Axes: " + ", ".join(f"`{a}` ({st.summary.sizes[a]})" for a in st.axes) + ".",
+            f"Scores at each run's final time against the exact solution (docs/aggregate.md); "
+            f"pipeline {__version__}" + (f", study written by {version.strip()}" if version else "") + ".", ""]
+    if extra_files:
+        out += [f"{extra_files} run file(s) in runs/ are not part of this study and were not scored into the summary.", ""]
+    if errors:
+        out += ["**Run files that could not be scored:**", ""] + [f"- {e}" for e in errors] + [""]
+    if st.summary.attrs.get("collisions"):
+        out += ["**Runs sharing a summary cell** (an option varies that is not an axis; the first is kept):", ""]
+        out += [f"- {c}" for c in str(st.summary.attrs["collisions"]).splitlines()] + [""]
+    return out
+
+
+def _best_settings(st: _Study) -> list[str]:
+    """The settings with the lowest L1_P and the lowest blip_P, within each group."""
+    group, varying, ok = st.group, st.varying, st.ok
+    out = ["## Best settings per case, scheme and layout", "",
+           "Lowest volume-weighted pressure error `L1_P`, and lowest interface pressure blip `blip_P`, "
+           "over the other axes (" + (", ".join(f"`{a}`" for a in varying) or "none swept") + "), "
+           "separately for each " + ", ".join(f"`{g}`" for g in group) + ".", ""]
+    body = []
+    if len(ok) and group:
+        for key, sub in ok.groupby(group, sort=True, dropna=False):
+            key = key if isinstance(key, tuple) else (key,)
+            line: list[Any] = list(key)
+            for metric, other in (("L1_P", "blip_P"), ("blip_P", "L1_P")):
+                s = sub[np.isfinite(sub[metric].astype(float))]
+                if len(s) == 0:
+                    line += ["—", math.nan, math.nan]
+                    continue
+                best = s.loc[s[metric].astype(float).idxmin()]
+                here = [a for a in varying if sub[a].astype(str).nunique() > 1]  # axes that vary in this group
+                line += [_settings(best, here), best[metric], best[other]]
+            body.append(line)
+    return out + [_table(group + ["best by L1_P", "L1_P", "blip_P there", "best by blip_P", "blip_P", "L1_P there"], body), ""]
+
+
+def _axis_tables(st: _Study) -> list[str]:
+    """``L1_P`` and ``blip_P`` against each swept axis of :data:`TABLE_AXES` (minima)."""
+    out: list[str] = []
+    summary, ok = st.summary, st.ok
+    for axis in TABLE_AXES:
+        if axis not in st.axes or summary.sizes[axis] < 2:
+            continue
+        values = [v for v in summary[axis].values.tolist()]
+        tgroup = [g for g in st.group if g != axis]
+        others = [a for a in st.axes if a not in tgroup and a != axis and summary.sizes[a] > 1]
+        for metric in ("L1_P", "blip_P"):
+            out += [f"## `{metric}` against `{axis}`", "",
+                    f"Minimum over the other axes ({', '.join(f'`{a}`' for a in others) or 'none'}) of the completed runs; — : no completed run.", ""]
+            body = []
+            if len(ok) and tgroup:
+                for key, sub in ok.groupby(tgroup, sort=True, dropna=False):
+                    key = key if isinstance(key, tuple) else (key,)
+                    line = list(key)
+                    for v in values:
+                        s = sub[[same_value(u, v) for u in sub[axis]]][metric].astype(float)
+                        s = s[np.isfinite(s)]
+                        line.append(s.min() if len(s) else math.nan)
+                    body.append(line)
+            out += [_table(tgroup + [f"{axis}={_fmt(v) if not _isnan(v) else 'none'}" for v in values], body), ""]
+    return out
+
+
+def _conservation(st: _Study) -> list[str]:
+    """Median and maximum drifts per scheme and integrator."""
+    df, ok = st.df, st.ok
+    out = ["## Conservation drift per scheme and integrator", "",
+           "`momentum_drift = max_t |J(t)-J(0)| / max_t sum m|v|`, "
+           "`energy_drift = max_t |E(t)-E(0)| / max_t sum m(v^2/2+|e|)`; completed runs.", ""]
+    body = []
+    gkeys = [k for k in ("scheme", "integrator") if k in df.columns]
+    if len(ok) and gkeys:
+        for key, sub in ok.groupby(gkeys, sort=True):
+            key = key if isinstance(key, tuple) else (key,)
+            md = sub["momentum_drift"].astype(float)
+            ed = sub["energy_drift"].astype(float)
+            body.append(list(key) + [len(sub), md.median(), md.max(), ed.median(), ed.max()])
+    return out + [_table(gkeys + ["runs", "momentum median", "momentum max", "energy median", "energy max"], body), ""]
+
+
+def _convergence(st: _Study) -> list[str]:
+    """The fitted orders along ``refine`` of every other cell (when the summary has them)."""
+    summary = st.summary
+    if "order_L1_P" not in summary:
+        return []
+    out = ["## Convergence orders", "",
+           "Order `p` of `L1 ~ N^-p` fitted over `refine` = "
+           + ", ".join(str(v) for v in summary["refine"].values.tolist())
+           + " (least squares on log L1 against log N; NaN with fewer than two completed levels).", ""]
+    others = [a for a in st.axes if a != "refine"]
+    shown = [a for a in others if summary.sizes[a] > 1 or a in st.group]
+    part = summary[[f"order_L1_{q}" for q in QUANTITIES] + ["L1_P", "n_particles"]]
+    stacked = part.stack(cell=others) if others else part.expand_dims(cell=[0])
+    body = []
+    for i in range(stacked.sizes["cell"]):  # by position: a NaN coordinate cannot be selected by label
+        cell = stacked.isel(cell=i)
+        vals = [float(cell[f"order_L1_{q}"]) for q in QUANTITIES]
+        if all(math.isnan(v) for v in vals):
+            continue
+        body.append([cell[a].item() for a in shown] + vals
+                    + [" ".join(_fmt(v) for v in cell["n_particles"].values.tolist()),
+                       " ".join(_fmt(v) for v in cell["L1_P"].values.tolist())])
+    return out + [_table(shown + [f"p(L1_{q})" for q in QUANTITIES] + ["N over refine", "L1_P over refine"], body), ""]
+
+
+def _failures(st: _Study) -> list[str]:
+    """Every failed run with its reason, and completed runs with a note."""
+    df, ok, axes = st.df, st.ok, st.axes
+    failed = df[df["status"] == "failed"] if len(df) else df
+    out = ["## Failures", ""]
+    if len(failed) == 0:
+        out += ["No run failed.", ""]
+    else:
+        out += [_table(["run_id"] + axes + ["reason"],
+                       [[r["run_id"]] + [r[a] for a in axes] + [r["failure"] or "(no reason recorded)"] for _, r in failed.iterrows()]), ""]
+    noted = ok[ok["note"].astype(str) != ""] if len(ok) else ok
+    if len(noted):
+        out += ["## Completed runs with unscored errors", "",
+                _table(["run_id"] + axes + ["note"], [[r["run_id"]] + [r[a] for a in axes] + [r["note"]] for _, r in noted.iterrows()]), ""]
+    return out
+
+
+def _missing(st: _Study) -> list[str]:
+    """The runs not done yet (at most 50 listed)."""
+    n = st.count("missing")
+    if not n:
+        return []
+    miss = st.df[st.df["status"] == "missing"]
+    out = [f"## Missing runs ({n})", "", "Not run yet (or unreadable): `pipeline sweep` runs them.", ""]
+    shown = miss.head(50)
+    out += [_table(["run_id"] + st.axes, [[r["run_id"]] + [r[a] for a in st.axes] for _, r in shown.iterrows()])]
+    if len(miss) > len(shown):
+        out += ["", f"... and {len(miss) - len(shown)} more (see summary.csv)."]
+    return out + [""]
+
+
+def _figures(figures: Sequence[str]) -> list[str]:
+    if not figures:
+        return []
+    stems = sorted({Path(f).stem for f in figures})
+    return ["## Figures", ""] + [f"- [{st}](figures/{st}.png) ([PDF](figures/{st}.pdf))" for st in stems] + [""]
+
+
+def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, name: str = "",
+                    description: str = "", version: str = "", figures: Sequence[str] = (),
+                    extra_files: int = 0, errors: Sequence[str] = ()) -> str:
+    """The study report (Markdown) from the summary and the per-run rows."""
+    st = _Study.of(summary, rows)
+    out = _header(st, name, description, version, extra_files, errors)
+    for section in (_best_settings, _axis_tables, _conservation, _convergence, _failures, _missing):
+        out += section(st)
+    return "\n".join(out + _figures(figures))
