@@ -120,7 +120,7 @@ def test_impact_event_list(name, ratio, impact):
     e0 = evs[0]
     assert (e0["time"], e0["x"], e0["kind"]) == (0.0, 0.6, "riemann")
     assert [(w["kind"], w["family"]) for w in e0["result"]] == [("shock", "left"), ("shock", "right")]
-    assert e0["u_star"] == pytest.approx(impact / 2.0, rel=1e-12)
+    assert e0["v_star"] == pytest.approx(impact / 2.0, rel=1e-12)
     s_right = e0["result"][1]["speed"]
     # 2. that shock reaches x = 0.8 after 0.2 / s and splits into reflected + transmitted waves
     e1 = evs[1]
@@ -134,7 +134,7 @@ def test_impact_event_list(name, ratio, impact):
     assert e1["result"][1]["kind"] == "shock"  # transmitted into the uncompressed layer
     # the reflected wave: a rarefaction iff shocking the light layer to the incident pressure p1
     # would push it faster than u1 (independent test with the light layer's Hugoniot)
-    p1, u1 = e0["p_star"], e0["u_star"]
+    p1, u1 = e0["P_star"], e0["v_star"]
     light = case.material(case.regions[2].material)
     k, par = eos_of(case, light.name)
     rho0 = case.regions[2].rho
@@ -159,7 +159,7 @@ def test_test1_reflected_wave_is_a_rarefaction_for_both_paper_mach_ratios():
     for ratio in (2.0, 0.5):
         e1 = exact_events(run_of("test1", ratio).case)[1]
         assert e1["result"][0]["kind"] == "rarefaction"
-        assert e1["p_star"] < exact_events(run_of("test1", ratio).case)[0]["p_star"]
+        assert e1["P_star"] < exact_events(run_of("test1", ratio).case)[0]["P_star"]
 
 
 def test_beyond_valid_until_is_a_one_line_error():
@@ -304,7 +304,7 @@ def test_interface_positions_test1():
     sol = solve_case(case, t)
     e0, e1 = exact_events(case)[:2]
     # the contact that started at 0.8: at rest until the shock arrives, then at u*
-    assert sol.interface_position(0.8) == pytest.approx(0.8 + e1["u_star"] * (t - e1["time"]), rel=1e-13)
+    assert sol.interface_position(0.8) == pytest.approx(0.8 + e1["v_star"] * (t - e1["time"]), rel=1e-13)
     assert sol.interface_position(1.2) == 1.2  # nothing reached it yet
     assert sol.interface_position(0.0) == pytest.approx(t, rel=1e-14)  # free end moving at v = 1
     # a material point between the lines keeps the mass to its left (Lagrangian coordinate)
@@ -314,7 +314,7 @@ def test_interface_positions_test1():
     assert np.trapezoid(sol.sample(xg)["rho"], xg) == pytest.approx(0.1, rel=1e-6)
     # the line from 0.6 crossed the reflected fan: now at its exit point + u* (t - t_exit)
     exit_ev = [e for e in exact_events(case) if e["kind"] == "exit_fan"][0]
-    assert x06 == pytest.approx(exit_ev["x"] + e1["u_star"] * (t - exit_ev["time"]), rel=1e-12)
+    assert x06 == pytest.approx(exit_ev["x"] + e1["v_star"] * (t - exit_ev["time"]), rel=1e-12)
 
 
 def test_sample_outside_and_materials():
@@ -420,8 +420,8 @@ def test_valid_until_is_when_the_first_shock_reaches_either_free_end(x0):
                     {"x0": x0, "x1": 1.0, "material": "b", "rho": 1.0}],
         "t_end": 0.1, "spacing": 0.01, "mass": 0.01,
     })
-    u_star, c = 0.5, 1.0
-    s = 0.5 * (u_star + math.sqrt(u_star**2 + 4.0 * c**2))
+    v_star, c = 0.5, 1.0
+    s = 0.5 * (v_star + math.sqrt(v_star**2 + 4.0 * c**2))
     t_left, t_right = x0 / s, (1.0 - x0) / s
     want = min(t_left, t_right)
     # tolerance: the tracker's meeting time gap/ds is exact up to round-off of a few operations

@@ -48,8 +48,8 @@ def test_sod_star_state_matches_toro(method):
     sol = riemann((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), GAMMA_14, GAMMA_14, method=method)
     # Toro prints 5 decimals: half a unit in the last place plus round-off
     tol = 6e-6
-    assert sol.p_star == pytest.approx(TORO["p"], abs=tol)
-    assert sol.u_star == pytest.approx(TORO["u"], abs=tol)
+    assert sol.P_star == pytest.approx(TORO["p"], abs=tol)
+    assert sol.v_star == pytest.approx(TORO["u"], abs=tol)
     assert sol.rho_star_left == pytest.approx(TORO["rhoL"], abs=tol)
     assert sol.rho_star_right == pytest.approx(TORO["rhoR"], abs=tol)
     assert sol.wave_kinds == ("rarefaction", "shock")
@@ -72,7 +72,7 @@ def test_sod_wave_positions_at_t02():
     got = {
         "head": x0 + sol.left_wave.head_speed * t,
         "tail": x0 + sol.left_wave.tail_speed * t,
-        "contact": x0 + sol.u_star * t,
+        "contact": x0 + sol.v_star * t,
         "shock": x0 + sol.right_wave.speed * t,
     }
     for k in expect:
@@ -96,8 +96,8 @@ def test_generic_isentrope_agrees_with_closed_form():
     """The ODE isentrope (used for the polynomial EOS) reproduces the ideal-gas closed forms."""
     a = riemann((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), GAMMA_14, GAMMA_14)
     b = riemann((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), GAMMA_14, GAMMA_14, method="generic")
-    assert b.p_star == pytest.approx(a.p_star, rel=1e-11)  # ODE rtol 1e-13, root xtol 1e-15
-    assert b.u_star == pytest.approx(a.u_star, rel=1e-11)
+    assert b.P_star == pytest.approx(a.P_star, rel=1e-11)  # ODE rtol 1e-13, root xtol 1e-15
+    assert b.v_star == pytest.approx(a.v_star, rel=1e-11)
     xi = np.linspace(a.left_wave.head_speed, a.left_wave.tail_speed, 201)[1:-1]
     sa, sb = a.sample(xi), b.sample(xi)
     for q in ("rho", "v", "P", "e"):
@@ -128,7 +128,7 @@ def test_two_gammas(left, right):
     gl, gr = 1.4, 3.0
     ml, mr = GAMMA_14, Material("mono", "ideal", (("gamma", gr),))
     sol = riemann(left, right, ml, mr)
-    p, u = sol.p_star, sol.u_star
+    p, u = sol.P_star, sol.v_star
     (rl, ul, pl), (rr, ur, pr) = left, right
     # each side's wave curve, evaluated here, gives the same u* (to the root tolerance)
     u_from_l = (_ideal_rare_u if p < pl else _ideal_shock_u)(p, rl, ul, pl, gl, -1)
@@ -170,9 +170,9 @@ def test_symmetric_impact_contact_at_rest_in_impact_frame(mat, state):
     U = 0.5328 if mat is AL else 1.0
     sol = riemann((rho, U, p), (rho, 0.0, p), mat, mat)
     assert sol.wave_kinds == ("shock", "shock")
-    assert sol.u_star == pytest.approx(U / 2.0, rel=1e-12)
+    assert sol.v_star == pytest.approx(U / 2.0, rel=1e-12)
     # mirror images in the frame moving with U/2
-    assert (sol.left_wave.speed - sol.u_star) == pytest.approx(-(sol.right_wave.speed - sol.u_star), rel=1e-12)
+    assert (sol.left_wave.speed - sol.v_star) == pytest.approx(-(sol.right_wave.speed - sol.v_star), rel=1e-12)
     assert sol.rho_star_left == pytest.approx(sol.rho_star_right, rel=1e-13)
     assert sol.e_star_left == pytest.approx(sol.e_star_right, rel=1e-12)
 
@@ -298,11 +298,11 @@ def test_sod_in_a_moving_frame_is_sod_shifted(U):
     sod = riemann((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), GAMMA_14, GAMMA_14)
     mov = riemann((1.0, U, 1.0), (0.125, U, 0.1), GAMMA_14, GAMMA_14)
     tol = 6e-6  # Toro's 5 printed decimals
-    assert mov.p_star == pytest.approx(TORO["p"], abs=tol)
-    assert mov.u_star == pytest.approx(TORO["u"] + U, abs=tol)
+    assert mov.P_star == pytest.approx(TORO["p"], abs=tol)
+    assert mov.v_star == pytest.approx(TORO["u"] + U, abs=tol)
     assert mov.wave_kinds == ("rarefaction", "shock")
     # against the solver's own frame-at-rest solution: only round-off of the root (xtol 1e-15)
-    assert mov.p_star == pytest.approx(sod.p_star, rel=1e-12)
+    assert mov.P_star == pytest.approx(sod.P_star, rel=1e-12)
     assert mov.left_wave.head_speed == pytest.approx(sod.left_wave.head_speed + U, abs=1e-12)
     assert mov.left_wave.tail_speed == pytest.approx(sod.left_wave.tail_speed + U, abs=1e-12)
     assert mov.right_wave.speed == pytest.approx(sod.right_wave.speed + U, abs=1e-12)

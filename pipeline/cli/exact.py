@@ -54,7 +54,7 @@ def format_events(evs: list[dict], valid_until: float, t_end: float) -> str:
                    f"head {w['speed'][0]:.6g} tail {w['speed'][1]:.6g}")
                 for w in ev["result"]
             )
-            star = f"p* = {ev['p_star']:.6g}, u* = {ev['u_star']:.6g}: " if "p_star" in ev else ""
+            star = f"P* = {ev['P_star']:.6g}, v* = {ev['v_star']:.6g}: " if "P_star" in ev else ""
             lines.append(f"{'':>3}  {'':>11}  {'':>11}  {'':<9}  -> {star}{waves}")
         elif ev["kind"] in ("crossing", "enter_fan", "exit_fan", "unsolved"):
             lines.append(f"{'':>3}  {'':>11}  {'':>11}  {'':<9}  left {_fmt_state(ev.get('left'))} | right {_fmt_state(ev.get('right'))}")

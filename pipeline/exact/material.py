@@ -5,7 +5,7 @@ No EOS formula is written here a second time: scalar values come from ``eos.pres
 ``eos.sound_speed2`` and ``eos.energy_from_pressure``; the array versions are one plain loop
 over those same jitted functions (:func:`_eos_array`, spec §4).
 
-:class:`State` is a uniform state ``(material, rho, u, p, e)``; ``material`` indexes the
+:class:`State` is a uniform state ``(material, rho, v, P, e)``; ``material`` indexes the
 materials tuple of whatever owns the state (a :class:`pipeline.config.Case`, or the two
 materials of one :func:`pipeline.exact.riemann` call).
 """
@@ -97,66 +97,67 @@ class MaterialEOS:
 
 @dataclass(frozen=True)
 class State:
-    """A uniform state. ``material`` indexes the owner's materials tuple."""
+    """A uniform state: density ``rho``, velocity ``v``, pressure ``P``, specific internal
+    energy ``e`` (the names of the datasets). ``material`` indexes the owner's materials tuple."""
 
     material: int
     rho: float
-    u: float
-    p: float
+    v: float
+    P: float
     e: float
 
     def same_as(self, other: "State", rtol: float = 1e-12) -> bool:
         """Same material and the same state to ``rtol`` (a passive material line separates them)."""
         if self.material != other.material:
             return False
-        scale_u = max(abs(self.u), abs(other.u), 1e-300)
+        scale_v = max(abs(self.v), abs(other.v), 1e-300)
         return (
             math.isclose(self.rho, other.rho, rel_tol=rtol, abs_tol=0.0)
-            and math.isclose(self.e, other.e, rel_tol=rtol, abs_tol=rtol * (abs(self.p) / self.rho + 1e-300))
-            and abs(self.u - other.u) <= rtol * scale_u
-            and math.isclose(self.p, other.p, rel_tol=rtol, abs_tol=rtol * max(abs(self.p), abs(other.p), 1e-300))
+            and math.isclose(self.e, other.e, rel_tol=rtol, abs_tol=rtol * (abs(self.P) / self.rho + 1e-300))
+            and abs(self.v - other.v) <= rtol * scale_v
+            and math.isclose(self.P, other.P, rel_tol=rtol, abs_tol=rtol * max(abs(self.P), abs(other.P), 1e-300))
         )
 
     def as_dict(self, names: "tuple[str, ...] | list[str]") -> dict:
-        return {"material": names[self.material], "rho": self.rho, "v": self.u, "P": self.p, "e": self.e}
+        return {"material": names[self.material], "rho": self.rho, "v": self.v, "P": self.P, "e": self.e}
 
 
-def make_state(mat: MaterialEOS, index: int, rho: float, u: float, p: float | None = None,
+def make_state(mat: MaterialEOS, index: int, rho: float, v: float, P: float | None = None,
                e: float | None = None, ctx: str = "state") -> State:
-    """A consistent :class:`State` from ``rho, u`` and ``p`` and/or ``e``.
+    """A consistent :class:`State` from ``rho, v`` and ``P`` and/or ``e``.
 
-    Barotropic: ``p`` follows from ``rho`` (a given ``p`` must agree to 1e-9 relative), ``e``
-    defaults to 0. Otherwise: ``e`` from ``p`` when only ``p`` is given, ``p`` from ``e`` when
+    Barotropic: ``P`` follows from ``rho`` (a given ``P`` must agree to 1e-9 relative), ``e``
+    defaults to 0. Otherwise: ``e`` from ``P`` when only ``P`` is given, ``P`` from ``e`` when
     only ``e`` is; both given must agree to 1e-9 relative.
     """
     rho = float(rho)
-    u = float(u)
+    v = float(v)
     if not (math.isfinite(rho) and rho > 0.0):
         raise ExactError(f"{ctx}: density must be finite and > 0, got {rho!r}")
-    if not math.isfinite(u):
-        raise ExactError(f"{ctx}: velocity must be finite, got {u!r}")
+    if not math.isfinite(v):
+        raise ExactError(f"{ctx}: velocity must be finite, got {v!r}")
     if mat.barotropic:
         p_eos = mat.pressure(rho, 0.0)
-        if p is not None and not math.isclose(float(p), p_eos, rel_tol=1e-9, abs_tol=1e-12):
-            raise ExactError(f"{ctx}: barotropic pressure follows from rho ({p_eos:.12g}); got P = {p!r}")
+        if P is not None and not math.isclose(float(P), p_eos, rel_tol=1e-9, abs_tol=1e-12):
+            raise ExactError(f"{ctx}: barotropic pressure follows from rho ({p_eos:.12g}); got P = {P!r}")
         e_val = 0.0 if e is None else float(e)
-        return State(index, rho, u, p_eos, e_val)
-    if p is None and e is None:
+        return State(index, rho, v, p_eos, e_val)
+    if P is None and e is None:
         raise ExactError(f"{ctx}: give P or e for a {mat.eos} material")
     if e is None:
-        e_val = mat.energy(rho, float(p))
-        p_val = float(p)
+        e_val = mat.energy(rho, float(P))
+        p_val = float(P)
     else:
         e_val = float(e)
         p_val = mat.pressure(rho, e_val)
-        if p is not None and not math.isclose(float(p), p_val, rel_tol=1e-9, abs_tol=1e-12):
-            raise ExactError(f"{ctx}: P = {p!r} and e = {e!r} disagree: P(rho, e) = {p_val:.12g}")
+        if P is not None and not math.isclose(float(P), p_val, rel_tol=1e-9, abs_tol=1e-12):
+            raise ExactError(f"{ctx}: P = {P!r} and e = {e!r} disagree: P(rho, e) = {p_val:.12g}")
     if not (math.isfinite(p_val) and math.isfinite(e_val)):
         raise ExactError(f"{ctx}: non-finite state rho={rho!r} P={p_val!r} e={e_val!r}")
-    return State(index, rho, u, p_val, e_val)
+    return State(index, rho, v, p_val, e_val)
 
 
 def describe(state: State, names) -> str:
     """Short one-line description of a state for error messages."""
-    return (f"{names[state.material]}(rho={state.rho:.6g}, v={state.u:.6g}, P={state.p:.6g}, "
+    return (f"{names[state.material]}(rho={state.rho:.6g}, v={state.v:.6g}, P={state.P:.6g}, "
             f"e={state.e:.6g})")

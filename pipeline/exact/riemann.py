@@ -96,10 +96,10 @@ class Fan:
         self.sign = int(sign)
         ca = math.sqrt(mat.c2(ahead.rho, ahead.e))
         self.c_ahead = ca
-        self.xi_head = ahead.u + sign * ca
+        self.xi_head = ahead.v + sign * ca
         cb = 0.0 if behind.rho == 0.0 else math.sqrt(max(mat.c2(behind.rho, behind.e), 0.0))
         self.c_behind = cb
-        self.xi_tail = behind.u + sign * cb
+        self.xi_tail = behind.v + sign * cb
 
     @property
     def vacuum(self) -> bool:
@@ -124,9 +124,9 @@ class _BarotropicFan(Fan):
         c = self.c_ahead
         c2 = c * c
         u = xi - self.sign * c
-        rho = a.rho * np.exp(self.sign * (u - a.u) / c)
+        rho = a.rho * np.exp(self.sign * (u - a.v) / c)
         p = self.mat.pressure_array(rho, np.zeros_like(rho))
-        e = a.e + (a.p - c2 * a.rho) * (1.0 / a.rho - 1.0 / rho) + c2 * np.log(rho / a.rho)
+        e = a.e + (a.P - c2 * a.rho) * (1.0 / a.rho - 1.0 / rho) + c2 * np.log(rho / a.rho)
         return rho, u, p, e
 
 
@@ -140,11 +140,11 @@ class _IdealFan(Fan):
         a = self.ahead
         g = float(self.mat.par[0])
         ca = self.c_ahead
-        base = 2.0 / (g + 1.0) + self.sign * (g - 1.0) / ((g + 1.0) * ca) * (xi - a.u)
+        base = 2.0 / (g + 1.0) + self.sign * (g - 1.0) / ((g + 1.0) * ca) * (xi - a.v)
         base = np.maximum(base, 0.0)  # exactly 0 at a vacuum front
         rho = a.rho * base ** (2.0 / (g - 1.0))
-        u = 2.0 / (g + 1.0) * (-self.sign * ca + 0.5 * (g - 1.0) * a.u + xi)
-        p = a.p * base ** (2.0 * g / (g - 1.0))
+        u = 2.0 / (g + 1.0) * (-self.sign * ca + 0.5 * (g - 1.0) * a.v + xi)
+        p = a.P * base ** (2.0 * g / (g - 1.0))
         e = np.zeros_like(rho)
         pos = rho > 0.0
         if np.any(pos):
@@ -161,18 +161,18 @@ class _TableFan(Fan):
     def __init__(self, mat, ahead, behind, sign, ode) -> None:
         super().__init__(mat, ahead, behind, sign)
         self._ode = ode
-        p_nodes = np.linspace(ahead.p, behind.p, _FAN_TABLE)
+        p_nodes = np.linspace(ahead.P, behind.P, _FAN_TABLE)
         rho, w = self._ode(p_nodes)
         rho[0], w[0] = ahead.rho, 0.0
         e = mat.energy_array(rho, p_nodes)
         c = np.sqrt(mat.c2_array(rho, e))
-        lam = ahead.u + sign * w + sign * c
+        lam = ahead.v + sign * w + sign * c
         order = np.argsort(lam)
         lam_s = lam[order]
         if not np.all(np.diff(lam_s) > 0.0) or not np.all(np.diff(lam) * np.sign(lam[-1] - lam[0]) > 0.0):
             names = (mat.name,)
             raise ExactError(
-                f"rarefaction from {describe(ahead, names)} to P = {behind.p:.6g}: characteristic speed "
+                f"rarefaction from {describe(ahead, names)} to P = {behind.P:.6g}: characteristic speed "
                 f"is not monotone across the fan (non-convex EOS); no simple-wave solution"
             )
         self._p_of_xi = CubicSpline(lam_s, p_nodes[order])
@@ -183,10 +183,10 @@ class _TableFan(Fan):
     def sample(self, xi):
         xi = self._clip(xi)
         p = self._p_of_xi(xi)
-        lo, hi = sorted((self.ahead.p, self.behind.p))
+        lo, hi = sorted((self.ahead.P, self.behind.P))
         p = np.clip(p, lo, hi)
         rho, w = self._ode(p)
-        u = self.ahead.u + self.sign * w
+        u = self.ahead.v + self.sign * w
         e = self.mat.energy_array(rho, p)
         return rho, u, p, e
 
@@ -204,7 +204,7 @@ class _Isentrope:
         self.mat = mat
         self.st = st
         self._sol = None
-        self._reach = st.p
+        self._reach = st.P
         self._floor = -math.inf  # where an integration broke down (c^2 -> 0 or rho -> 0)
         c = math.sqrt(mat.c2(st.rho, st.e))
         self._atol = np.array([1e-15 * st.rho, 1e-15 * c])
@@ -217,7 +217,7 @@ class _Isentrope:
 
     def _solve(self, p_end: float):
         try:
-            sol = solve_ivp(self._rhs, (self.st.p, p_end), [self.st.rho, 0.0], method="DOP853",
+            sol = solve_ivp(self._rhs, (self.st.P, p_end), [self.st.rho, 0.0], method="DOP853",
                             rtol=_RTOL_ODE, atol=self._atol, dense_output=True)
         except _Cavitation as cav:  # raised by the right-hand side at an inadmissible state
             self._floor = max(self._floor, float(cav.args[0]))
@@ -228,12 +228,12 @@ class _Isentrope:
         return sol
 
     def at(self, p: float) -> tuple[float, float]:
-        if p >= self.st.p:
+        if p >= self.st.P:
             return self.st.rho, 0.0
         if p <= self._floor:
             raise _Cavitation(self._floor)
         if self._sol is None or p < self._reach:
-            target = p - 0.25 * (self.st.p - p)
+            target = p - 0.25 * (self.st.P - p)
             try:
                 sol = self._solve(target)
             except _Cavitation:
@@ -250,7 +250,7 @@ class _Isentrope:
         sol = self._solve(p_end)
         dense = sol.sol
         rho_end, w_end = float(sol.y[0, -1]), float(sol.y[1, -1])
-        pk = self.st.p
+        pk = self.st.P
 
         def evaluate(p):
             p = np.atleast_1d(np.asarray(p, dtype=np.float64))
@@ -306,14 +306,14 @@ class WaveCurve:
         self._isentrope = _Isentrope(mat, st) if self.rare == "ode" else None
         #: lowest admissible star pressure of the closed forms (ideal: vacuum at p = 0)
         self.p_floor = 0.0 if self.rare == "ideal" else -math.inf
-        if self.rare == "ideal" and not st.p > 0.0:
+        if self.rare == "ideal" and not st.P > 0.0:
             self.p_floor = math.inf  # a cold ideal gas cannot expand
 
     # --- shocks: full Rankine-Hugoniot ----------------------------------------------------
     def shock_rho(self, p: float) -> float:
         """``rho*`` on the Hugoniot: ``P(rho*, e_K + (p + p_K)(1/rho_K - 1/rho*)/2) = p``."""
         st, mat = self.st, self.mat
-        half = 0.5 * (p + st.p)
+        half = 0.5 * (p + st.P)
 
         def g(rho: float) -> float:
             return mat.pressure(rho, st.e + half * (1.0 / st.rho - 1.0 / rho)) - p
@@ -336,13 +336,13 @@ class WaveCurve:
         if p < self.p_floor:
             raise _Cavitation(p)
         if self.rare == "barotropic":
-            rho = st.rho + (p - st.p) / (self.c * self.c)  # P linear in rho with slope c^2
+            rho = st.rho + (p - st.P) / (self.c * self.c)  # P linear in rho with slope c^2
             if not rho > 0.0:
                 raise _Cavitation(p)
             return rho, self.c * math.log(rho / st.rho)
         if self.rare == "ideal":
             g = float(self.mat.par[0])
-            ratio = p / st.p
+            ratio = p / st.P
             rho = st.rho * ratio ** (1.0 / g)
             return rho, 2.0 * self.c / (g - 1.0) * (ratio ** ((g - 1.0) / (2.0 * g)) - 1.0)
         return self._isentrope.at(p)
@@ -350,25 +350,25 @@ class WaveCurve:
     def f(self, p: float) -> float:
         """Velocity function: ``u* = u_K + sign f(p)`` (Toro eq. 4.5 generalised)."""
         st = self.st
-        if p > st.p:
+        if p > st.P:
             rho = self.shock_rho(p)
-            return math.sqrt((p - st.p) * (1.0 / st.rho - 1.0 / rho))
-        if p == st.p:
+            return math.sqrt((p - st.P) * (1.0 / st.rho - 1.0 / rho))
+        if p == st.P:
             return 0.0
         return self.rarefaction_rho_w(p)[1]
 
-    def star(self, p: float, u_star: float, pscale: float) -> tuple[State, Wave]:
+    def star(self, p: float, v_star: float, pscale: float) -> tuple[State, Wave]:
         """The state behind the wave at ``p`` and the wave itself."""
         st, mat, s = self.st, self.mat, self.sign
-        if abs(p - st.p) <= NONE_STRENGTH * pscale:
-            return st, Wave("none", s, st, st, speed=st.u + s * self.c)
-        if p > st.p:
+        if abs(p - st.P) <= NONE_STRENGTH * pscale:
+            return st, Wave("none", s, st, st, speed=st.v + s * self.c)
+        if p > st.P:
             rho = self.shock_rho(p)
             tau = 1.0 / st.rho - 1.0 / rho
-            m = math.sqrt((p - st.p) / tau)
-            e = st.e + 0.5 * (p + st.p) * tau  # energy jump, spec §7
-            behind = State(st.material, rho, u_star, p, e)
-            return behind, Wave("shock", s, st, behind, speed=st.u + s * m / st.rho)
+            m = math.sqrt((p - st.P) / tau)
+            e = st.e + 0.5 * (p + st.P) * tau  # energy jump, spec §7
+            behind = State(st.material, rho, v_star, p, e)
+            return behind, Wave("shock", s, st, behind, speed=st.v + s * m / st.rho)
         # rarefaction
         if self.rare == "ode":
             try:
@@ -376,15 +376,15 @@ class WaveCurve:
             except _Cavitation:
                 raise ExactError(f"the isentrope from {describe(st, (mat.name,))} cavitates before P = {p:.6g}") from None
             rho_end, _ = ode.end
-            behind = State(st.material, rho_end, u_star, p, mat.energy(rho_end, p))
+            behind = State(st.material, rho_end, v_star, p, mat.energy(rho_end, p))
             return behind, Wave("rarefaction", s, st, behind, fan=_TableFan(mat, st, behind, s, ode))
         if p <= 0.0 and self.rare == "ideal":
-            behind = State(st.material, 0.0, u_star, 0.0, 0.0)  # vacuum front
+            behind = State(st.material, 0.0, v_star, 0.0, 0.0)  # vacuum front
             return behind, Wave("rarefaction", s, st, behind, fan=_IdealFan(mat, st, behind, s))
         rho, _w = self.rarefaction_rho_w(p)
         e = (mat.energy(rho, p) if self.rare == "ideal" else
-             st.e + (st.p - self.c ** 2 * st.rho) * (1.0 / st.rho - 1.0 / rho) + self.c ** 2 * math.log(rho / st.rho))
-        behind = State(st.material, rho, u_star, p, e)
+             st.e + (st.P - self.c ** 2 * st.rho) * (1.0 / st.rho - 1.0 / rho) + self.c ** 2 * math.log(rho / st.rho))
+        behind = State(st.material, rho, v_star, p, e)
         cls = _IdealFan if self.rare == "ideal" else _BarotropicFan
         return behind, Wave("rarefaction", s, st, behind, fan=cls(mat, st, behind, s))
 
@@ -410,20 +410,20 @@ def _wave_dict(w: Wave, names) -> dict[str, Any]:
 class RiemannSolution:
     """The solved Riemann problem: star state, the two waves and a vectorised sampler.
 
-    Attributes: ``p_star``, ``u_star``, ``rho_star_left``, ``rho_star_right``,
+    Attributes: ``P_star``, ``v_star``, ``rho_star_left``, ``rho_star_right``,
     ``e_star_left``, ``e_star_right``, ``left_wave``, ``right_wave`` (:class:`Wave`), ``left``,
     ``right``, ``star_left``, ``star_right`` (:class:`State`), ``materials`` (names).
     """
 
     def __init__(self, mats: Sequence[MaterialEOS], left: State, right: State,
-                 star_left: State, star_right: State, lw: Wave, rw: Wave, p_star: float,
-                 u_star: float) -> None:
+                 star_left: State, star_right: State, lw: Wave, rw: Wave, P_star: float,
+                 v_star: float) -> None:
         self.mats = tuple(mats)
         self.materials = tuple(m.name for m in mats)
         self.left, self.right = left, right
         self.star_left, self.star_right = star_left, star_right
         self.left_wave, self.right_wave = lw, rw
-        self.p_star, self.u_star = p_star, u_star
+        self.P_star, self.v_star = P_star, v_star
         self.rho_star_left, self.rho_star_right = star_left.rho, star_right.rho
         self.e_star_left, self.e_star_right = star_left.e, star_right.e
 
@@ -434,7 +434,7 @@ class RiemannSolution:
     @property
     def waves(self) -> list[dict[str, Any]]:
         """Left wave, contact, right wave, as dicts (kind, family, speed(s), left/right states)."""
-        contact = {"kind": "contact", "speed": self.u_star,
+        contact = {"kind": "contact", "speed": self.v_star,
                    "left": self.star_left.as_dict(self.materials),
                    "right": self.star_right.as_dict(self.materials)}
         return [_wave_dict(self.left_wave, self.materials), contact, _wave_dict(self.right_wave, self.materials)]
@@ -446,7 +446,7 @@ class RiemannSolution:
         mat = np.empty(xi.shape, dtype=np.int64)
 
         def fill(mask, st: State):
-            out["rho"][mask], out["v"][mask], out["P"][mask], out["e"][mask] = st.rho, st.u, st.p, st.e
+            out["rho"][mask], out["v"][mask], out["P"][mask], out["e"][mask] = st.rho, st.v, st.P, st.e
             mat[mask] = st.material
 
         def fill_fan(mask, w: Wave):
@@ -456,7 +456,7 @@ class RiemannSolution:
                 mat[mask] = w.ahead.material
 
         lw, rw = self.left_wave, self.right_wave
-        left_of_contact = xi < self.u_star
+        left_of_contact = xi < self.v_star
         # left side
         a = xi < lw.head_speed
         fill(a & left_of_contact, self.left)
@@ -482,14 +482,14 @@ class RiemannSolution:
 
 def _state_from(spec, mat: MaterialEOS, index: int, ctx: str) -> State:
     if isinstance(spec, State):
-        return State(index, spec.rho, spec.u, spec.p, spec.e)
+        return State(index, spec.rho, spec.v, spec.P, spec.e)
     if isinstance(spec, dict):
         return make_state(mat, index, spec["rho"], spec.get("v", spec.get("u", 0.0)), spec.get("P"), spec.get("e"), ctx)
     vals = tuple(spec)
     if len(vals) == 3:
-        return make_state(mat, index, vals[0], vals[1], p=vals[2], ctx=ctx)
+        return make_state(mat, index, vals[0], vals[1], P=vals[2], ctx=ctx)
     if len(vals) == 4:
-        return make_state(mat, index, vals[0], vals[1], p=vals[2], e=vals[3], ctx=ctx)
+        return make_state(mat, index, vals[0], vals[1], P=vals[2], e=vals[3], ctx=ctx)
     raise ExactError(f"{ctx}: expected (rho, v, P) or (rho, v, P, e), got {spec!r}")
 
 
@@ -500,24 +500,24 @@ def solve_states(mats: Sequence[MaterialEOS], left: State, right: State, method:
     names = tuple(m.name for m in mats)
     wl = WaveCurve(mL, left, -1, method)
     wr = WaveCurve(mR, right, +1, method)
-    du = right.u - left.u
+    du = right.v - left.v
     zl, zr = left.rho * wl.c, right.rho * wr.c
-    pscale = max(abs(left.p), abs(right.p), zl * abs(du), zr * abs(du), 1e-300)
+    pscale = max(abs(left.P), abs(right.P), zl * abs(du), zr * abs(du), 1e-300)
 
     def where() -> str:
         return f"left {describe(left, names)}, right {describe(right, names)}"
 
-    if left.p == right.p and left.u == right.u:
+    if left.P == right.P and left.v == right.v:
         # no pressure or velocity jump: only the contact
-        lw = Wave("none", -1, left, left, speed=left.u - wl.c)
-        rw = Wave("none", +1, right, right, speed=right.u + wr.c)
-        return RiemannSolution(mats, left, right, left, right, lw, rw, left.p, left.u)
+        lw = Wave("none", -1, left, left, speed=left.v - wl.c)
+        rw = Wave("none", +1, right, right, speed=right.v + wr.c)
+        return RiemannSolution(mats, left, right, left, right, lw, rw, left.P, left.v)
 
     def F(p: float) -> float:
         return wl.f(p) + wr.f(p) + du
 
     floor = max(wl.p_floor, wr.p_floor)
-    pa, pb = min(left.p, right.p), max(left.p, right.p)
+    pa, pb = min(left.P, right.P), max(left.P, right.P)
     step = max(pb - pa, max(zl, zr) * abs(du), 1e-300)
     try:
         fa = F(pa) if pa >= floor else math.inf
@@ -558,27 +558,27 @@ def solve_states(mats: Sequence[MaterialEOS], left: State, right: State, method:
             f"no star pressure bracketed: the isentrope cavitates (c^2 <= 0 or rho <= 0) near P = {float(cav.args[0]):.6g}: {where()}"
         ) from None
     if fa == 0.0:
-        p_star = pa
+        P_star = pa
     elif fb == 0.0:
-        p_star = pb
+        P_star = pb
     else:
         try:
-            p_star, info = brentq(F, pa, pb, xtol=1e-15 * pscale, rtol=4 * _EPS, maxiter=300, full_output=True)
+            P_star, info = brentq(F, pa, pb, xtol=1e-15 * pscale, rtol=4 * _EPS, maxiter=300, full_output=True)
         except (ValueError, RuntimeError) as err:
             raise ExactError(f"star pressure root failed ({err}): {where()}") from None
         if not info.converged:
             raise ExactError(f"star pressure root did not converge: {where()}")
-    if p_star <= 0.0 and floor == 0.0:
+    if P_star <= 0.0 and floor == 0.0:
         raise ExactError(f"the states separate into vacuum (p* = 0): {where()}")
-    u_star = 0.5 * ((left.u - wl.f(p_star)) + (right.u + wr.f(p_star)))
-    pscale = max(pscale, abs(p_star))
-    star_l, lw = wl.star(p_star, u_star, pscale)
-    star_r, rw = wr.star(p_star, u_star, pscale)
+    v_star = 0.5 * ((left.v - wl.f(P_star)) + (right.v + wr.f(P_star)))
+    pscale = max(pscale, abs(P_star))
+    star_l, lw = wl.star(P_star, v_star, pscale)
+    star_r, rw = wr.star(P_star, v_star, pscale)
     if lw.kind == "none":
-        star_l = State(left.material, left.rho, u_star, left.p, left.e)
+        star_l = State(left.material, left.rho, v_star, left.P, left.e)
     if rw.kind == "none":
-        star_r = State(right.material, right.rho, u_star, right.p, right.e)
-    return RiemannSolution(mats, left, right, star_l, star_r, lw, rw, p_star, u_star)
+        star_r = State(right.material, right.rho, v_star, right.P, right.e)
+    return RiemannSolution(mats, left, right, star_l, star_r, lw, rw, P_star, v_star)
 
 
 def riemann(left_state, right_state, left_material: Material, right_material: Material,
@@ -607,13 +607,13 @@ def free_end(mat: MaterialEOS, st: State, sign: int, p_out: float, method: str =
     faces right, into the material on the right), ``-1`` for the right end. The state behind
     the wave has ``P = p_out`` (:data:`P_OUTSIDE` for the cases); its velocity is the end's."""
     wc = WaveCurve(mat, st, sign, method)
-    pscale = max(abs(st.p), 1e-300)
-    if abs(st.p - p_out) <= NONE_STRENGTH * max(pscale, abs(p_out)):
-        return st, Wave("none", sign, st, st, speed=st.u + sign * wc.c)
+    pscale = max(abs(st.P), 1e-300)
+    if abs(st.P - p_out) <= NONE_STRENGTH * max(pscale, abs(p_out)):
+        return st, Wave("none", sign, st, st, speed=st.v + sign * wc.c)
     try:
         f = wc.f(p_out)
     except _Cavitation:
         raise ExactError(f"free end: the isentrope from {describe(st, (mat.name,))} cavitates before P = {p_out:g}") from None
     # the material is the side K of a Riemann problem with the outside: u* = u_K + sign f(p_out)
-    u_star = st.u + sign * f
-    return wc.star(p_out, u_star, max(pscale, abs(p_out)))
+    v_star = st.v + sign * f
+    return wc.star(p_out, v_star, max(pscale, abs(p_out)))

@@ -110,7 +110,7 @@ class ExactSolution:
             reg = regions[i]
             if reg.fan is None:
                 st = reg.state
-                out["rho"][m], out["v"][m], out["P"][m], out["e"][m] = st.rho, st.u, st.p, st.e
+                out["rho"][m], out["v"][m], out["P"][m], out["e"][m] = st.rho, st.v, st.P, st.e
             else:
                 rho, u, p, e = reg.fan.fan.sample(reg.fan.xi(xf[m], self.t))
                 out["rho"][m], out["v"][m], out["P"][m], out["e"][m] = rho, u, p, e

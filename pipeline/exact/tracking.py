@@ -252,7 +252,7 @@ class Tracker:
         passive = sol.star_left.same_as(sol.star_right)
         contact = []
         if not passive or origins:
-            contact = [Front("line" if passive else "contact", x, t, sol.u_star, 0, None, origins)]
+            contact = [Front("line" if passive else "contact", x, t, sol.v_star, 0, None, origins)]
         seq = (self._wave_tokens(sol.left_wave, x, t) + [Zone(sol.star_left)] + contact
                + [Zone(sol.star_right)] + self._wave_tokens(sol.right_wave, x, t))
         # merge neighbouring regions (no front between them: the star states are the same)
@@ -296,7 +296,7 @@ class Tracker:
             x0 = case.regions[k].x0
             a, b = states[k - 1], states[k]
             if a.same_as(b):
-                fronts.append(Front("line", x0, 0.0, a.u, 0, None, (x0,)))
+                fronts.append(Front("line", x0, 0.0, a.v, 0, None, (x0,)))
                 regions.append(Zone(b))
                 continue
             sol, nf, nr = self._riemann_fronts(a, b, x0, 0.0, (x0,))
@@ -318,7 +318,7 @@ class Tracker:
         sign = +1 if side == "left" else -1
         star, w = free_end(self.mats[st.material], st, sign, P_OUTSIDE, self.method)
         if w.kind == "none":
-            return [Front("end", x, 0.0, st.u, 0, None, (x,), side=side)], []
+            return [Front("end", x, 0.0, st.v, 0, None, (x,), side=side)], []
         self.events.append({
             "time": 0.0, "x": x, "kind": "free_end",
             "incoming": [{"kind": "end", "label": f"{side} free end"}],
@@ -329,7 +329,7 @@ class Tracker:
         })
         if w.kind == "shock":
             sh = Front("shock", x, 0.0, float(w.speed), w.sign)
-            end = Front("end", x, 0.0, star.u, 0, None, (x,), side=side)
+            end = Front("end", x, 0.0, star.v, 0, None, (x,), side=side)
             if side == "left":
                 return [end, sh], [Zone(star)]
             return [sh, end], [Zone(star)]
@@ -341,7 +341,7 @@ class Tracker:
                 return [end, head], [Zone(fan=rec)]
             return [head, end], [Zone(fan=rec)]
         tail = Front("tail", x, 0.0, w.fan.xi_tail, w.sign, rec)
-        end = Front("end", x, 0.0, star.u, 0, None, (x,), side=side)
+        end = Front("end", x, 0.0, star.v, 0, None, (x,), side=side)
         if side == "left":
             return [end, tail, head], [Zone(star), Zone(fan=rec)]
         return [head, tail, end], [Zone(fan=rec), Zone(star)]
@@ -358,8 +358,8 @@ class Tracker:
             "description": description,
         }
         if sol is not None:
-            ev["p_star"] = float(sol.p_star)
-            ev["u_star"] = float(sol.u_star)
+            ev["P_star"] = float(sol.P_star)
+            ev["v_star"] = float(sol.v_star)
             ev["result"] = self._describe_waves(sol)
         return ev
 
@@ -504,7 +504,7 @@ class Tracker:
 
     def _line_in(self, ln: Front, region: Zone, t: float, x: float) -> Front:
         if region.fan is None:
-            return Front("line", x, t, region.state.u, 0, None, ln.origins)
+            return Front("line", x, t, region.state.v, 0, None, ln.origins)
         return Front("line", x, t, 0.0, 0, None, ln.origins, path=FanPath(region.fan, t, x))
 
     # --- queries ----------------------------------------------------------------------------
