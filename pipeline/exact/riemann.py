@@ -493,6 +493,69 @@ def _state_from(spec, mat: MaterialEOS, index: int, ctx: str) -> State:
     raise ExactError(f"{ctx}: expected (rho, v, P) or (rho, v, P, e), got {spec!r}")
 
 
+def _expand_down(F, pa: float, step: float, floor: float, pscale: float) -> tuple[float, float, float]:
+    """From ``F(pa) > 0``, lower the pressure (rarefactions) until ``F <= 0``: ``(pa, fa, pb)``
+    brackets the root. A trial past cavitation (or vacuum) is bisected back towards the last
+    admissible pressure; raises :class:`_Cavitation` when none is left."""
+    p_good, p_bad, k = pa, None, 0
+    for _ in range(400):
+        trial = max(p_good - step * 2.0 ** k, floor) if p_bad is None else 0.5 * (p_good + p_bad)
+        try:
+            ft = F(trial)
+        except _Cavitation:
+            p_bad = trial
+            if abs(p_good - p_bad) <= 1e-13 * pscale:
+                raise
+            continue
+        if ft <= 0.0:
+            return trial, ft, p_good
+        if trial == floor:
+            raise _Cavitation(trial)
+        p_good, k = trial, k + 1
+    raise _Cavitation(p_good)
+
+
+def _bracket(F, left: State, right: State, step: float, floor: float, pscale: float, where):
+    """``(pa, fa, pb, fb)`` with ``F(pa) <= 0 <= F(pb)``, starting from the two pressures."""
+    pa, pb = min(left.P, right.P), max(left.P, right.P)
+    try:
+        fa = F(pa) if pa >= floor else math.inf
+        if fa > 0.0:
+            pa, fa, pb = _expand_down(F, pa, step, floor, pscale)
+        fb = F(pb)
+        k = 0
+        while fb < 0.0:
+            if k > 200:
+                raise ExactError(f"no star pressure bracketed below {pb:.6g} (F = {fb:.6g}): {where()}")
+            pa, fa = pb, fb
+            pb = pb + step * 2.0 ** k
+            fb = F(pb)
+            k += 1
+    except _Cavitation as cav:
+        if floor == 0.0:
+            raise ExactError(f"no star pressure bracketed: the states separate into vacuum (F(0) > 0): {where()}") from None
+        raise ExactError(
+            f"no star pressure bracketed: the isentrope cavitates (c^2 <= 0 or rho <= 0) near P = {float(cav.args[0]):.6g}: {where()}"
+        ) from None
+    return pa, fa, pb, fb
+
+
+def _star_pressure(F, bracket: tuple[float, float, float, float], pscale: float, where) -> float:
+    """The root of ``F`` inside ``bracket`` (brentq to ``xtol = 1e-15 pscale``)."""
+    pa, fa, pb, fb = bracket
+    if fa == 0.0:
+        return pa
+    if fb == 0.0:
+        return pb
+    try:
+        P_star, info = brentq(F, pa, pb, xtol=1e-15 * pscale, rtol=4 * _EPS, maxiter=300, full_output=True)
+    except (ValueError, RuntimeError) as err:
+        raise ExactError(f"star pressure root failed ({err}): {where()}") from None
+    if not info.converged:
+        raise ExactError(f"star pressure root did not converge: {where()}")
+    return P_star
+
+
 def solve_states(mats: Sequence[MaterialEOS], left: State, right: State, method: str = "auto") -> RiemannSolution:
     """Solve the Riemann problem between two :class:`State` objects whose ``material`` fields
     index ``mats``."""
@@ -517,59 +580,10 @@ def solve_states(mats: Sequence[MaterialEOS], left: State, right: State, method:
         return wl.f(p) + wr.f(p) + du
 
     floor = max(wl.p_floor, wr.p_floor)
-    pa, pb = min(left.P, right.P), max(left.P, right.P)
-    step = max(pb - pa, max(zl, zr) * abs(du), 1e-300)
-    try:
-        fa = F(pa) if pa >= floor else math.inf
-        if fa > 0.0:
-            # expand downwards (rarefactions) until F < 0; a trial pressure past cavitation (or
-            # vacuum) is bisected back towards the last admissible one
-            p_good, p_bad, k = pa, None, 0
-            for _ in range(400):
-                trial = max(p_good - step * 2.0 ** k, floor) if p_bad is None else 0.5 * (p_good + p_bad)
-                try:
-                    ft = F(trial)
-                except _Cavitation:
-                    p_bad = trial
-                    if abs(p_good - p_bad) <= 1e-13 * pscale:
-                        raise
-                    continue
-                if ft <= 0.0:
-                    pa, fa, pb = trial, ft, p_good
-                    break
-                if trial == floor:
-                    raise _Cavitation(trial)
-                p_good, k = trial, k + 1
-            else:
-                raise _Cavitation(p_good)
-        fb = F(pb)
-        k = 0
-        while fb < 0.0:
-            if k > 200:
-                raise ExactError(f"no star pressure bracketed below {pb:.6g} (F = {fb:.6g}): {where()}")
-            pa, fa = pb, fb
-            pb = pb + step * 2.0 ** k
-            fb = F(pb)
-            k += 1
-    except _Cavitation as cav:
-        if floor == 0.0:
-            raise ExactError(f"no star pressure bracketed: the states separate into vacuum (F(0) > 0): {where()}") from None
-        raise ExactError(
-            f"no star pressure bracketed: the isentrope cavitates (c^2 <= 0 or rho <= 0) near P = {float(cav.args[0]):.6g}: {where()}"
-        ) from None
-    if fa == 0.0:
-        P_star = pa
-    elif fb == 0.0:
-        P_star = pb
-    else:
-        try:
-            P_star, info = brentq(F, pa, pb, xtol=1e-15 * pscale, rtol=4 * _EPS, maxiter=300, full_output=True)
-        except (ValueError, RuntimeError) as err:
-            raise ExactError(f"star pressure root failed ({err}): {where()}") from None
-        if not info.converged:
-            raise ExactError(f"star pressure root did not converge: {where()}")
+    step = max(abs(right.P - left.P), max(zl, zr) * abs(du), 1e-300)
+    P_star = _star_pressure(F, _bracket(F, left, right, step, floor, pscale, where), pscale, where)
     if P_star <= 0.0 and floor == 0.0:
-        raise ExactError(f"the states separate into vacuum (p* = 0): {where()}")
+        raise ExactError(f"the states separate into vacuum (P* = 0): {where()}")
     v_star = 0.5 * ((left.v - wl.f(P_star)) + (right.v + wr.f(P_star)))
     pscale = max(pscale, abs(P_star))
     star_l, lw = wl.star(P_star, v_star, pscale)
