@@ -18,6 +18,7 @@ from typing import Any, Iterable, Iterator
 import xarray as xr
 
 from .config import ConfigError
+from .variables import CONVENTIONS
 
 ENCODING_FLOAT = {"zlib": True, "complevel": 4}
 
@@ -33,13 +34,12 @@ _FILE_MODE = _umask_mode()
 
 
 def check_described(ds: xr.Dataset) -> xr.Dataset:
-    """Raise ``ValueError`` unless every variable has ``units`` and ``long_name`` and the
-    dataset says its ``Conventions`` (what :func:`pipeline.variables.annotate` sets)."""
+    """Raise ``ValueError`` unless every variable has ``units`` and ``long_name`` (what
+    :func:`pipeline.variables.annotate` sets); the dataset gets ``Conventions`` if it lacks it."""
     for name, var in ds.variables.items():
         if "units" not in var.attrs or "long_name" not in var.attrs:
             raise ValueError(f"variable {name!r} lacks units or long_name")
-    if "Conventions" not in ds.attrs:
-        raise ValueError("dataset lacks the Conventions attribute")
+    ds.attrs.setdefault("Conventions", CONVENTIONS)
     return ds
 
 

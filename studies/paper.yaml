@@ -1,7 +1,8 @@
 # The exact configurations of the paper's Figs. 1-6 (paper §3) and of the figures beyond the
-# paper (docs/aggregate.md). `make figures` runs this study into results/paper and then
-# `pipeline figures` draws results/figures/. pipeline/figures.py (PAPER_RUNS) names each run
-# the figures draw; tests/test_aggregate.py checks that every one of them is in this study.
+# paper (docs/aggregate.md): the only place they are written. `make figures` runs this study
+# into results/paper and then `pipeline figures` draws results/figures/. The figures find each
+# run by its group's name and its values on the group's axes (pipeline/figures/store.py,
+# PAPER_RUNS); tests/test_figures.py checks that every one of them names exactly one run.
 #
 # Integrator: Figs. 1-6 use the paper's own time integration (`paper`: eqs. 28-31 as printed,
 # both half kicks with the rates at step k), which matters for the conservation of Fig. 6;
@@ -18,7 +19,8 @@ description: >-
 fixed:
   integrator: paper
 groups:
-  - name: Fig. 1 - test1 m-scheme, equal mass (top) and equal spacing (bottom); insets alpha_p 0
+  # Fig. 1: test1 m-scheme, equal mass (top) and equal spacing (bottom); insets alpha_p 0
+  - name: fig1
     case: test1
     t_end: 0.4
     fixed:
@@ -26,7 +28,8 @@ groups:
     axes:
       layout: [equal-mass, equal-spacing]
       alpha_p: [0.0, 0.3]
-  - name: Fig. 2 - test1 n-scheme and v-scheme, equal spacing
+  # Fig. 2: test1 n-scheme and v-scheme, equal spacing
+  - name: fig2
     case: test1
     t_end: 0.4
     fixed:
@@ -34,7 +37,8 @@ groups:
       alpha_p: 0.3
     axes:
       scheme: [n, v]
-  - name: Fig. 3 top - test1 Mach ratio 0.5, m-scheme equal mass; inset alpha_p 0
+  # Fig. 3 top: test1 Mach ratio 0.5, m-scheme equal mass; inset alpha_p 0
+  - name: fig3-top
     case: test1
     t_end: 0.3
     fixed:
@@ -43,7 +47,8 @@ groups:
       layout: equal-mass
     axes:
       alpha_p: [0.0, 0.3]
-  - name: Fig. 3 bottom - test1 Mach ratio 0.5, n-scheme equal spacing
+  # Fig. 3 bottom: test1 Mach ratio 0.5, n-scheme equal spacing
+  - name: fig3-bottom
     case: test1
     t_end: 0.3
     fixed:
@@ -51,7 +56,8 @@ groups:
       scheme: n
       layout: equal-spacing
       alpha_p: 0.3
-  - name: Fig. 4 - test2 m-scheme equal mass; inset n-scheme equal spacing
+  # Fig. 4: test2 m-scheme equal mass; inset n-scheme equal spacing
+  - name: fig4
     case: test2
     t_end: 0.2
     fixed:
@@ -60,7 +66,8 @@ groups:
     zip:
       scheme: [m, n]
       layout: [equal-mass, equal-spacing]
-  - name: Figs. 5 and 6 - test3 n-scheme equal spacing, with and without mass flux
+  # Figs. 5 and 6: test3 n-scheme equal spacing, with and without mass flux
+  - name: fig5
     case: test3
     t_end: 0.3
     fixed:
@@ -69,7 +76,8 @@ groups:
       alpha_e: 4.0
     axes:
       alpha_p: [0.0, 0.3]
-  - name: Fig. 5 inset - test3 m-scheme equal mass
+  # Fig. 5 inset: test3 m-scheme equal mass
+  - name: fig5-inset-m
     case: test3
     t_end: 0.3
     fixed:
@@ -77,7 +85,8 @@ groups:
       layout: equal-mass
       alpha_p: 0.3
       alpha_e: 4.0
-  - name: Beyond (a) - test1 traditional scheme (compare Fig. 1 m-scheme runs)
+  # Beyond (a): test1 traditional scheme (compare Fig. 1 m-scheme runs)
+  - name: beyond-a-traditional
     case: test1
     t_end: 0.4
     fixed:
@@ -85,7 +94,8 @@ groups:
       alpha_p: 0.3
     axes:
       layout: [equal-mass, equal-spacing]
-  - name: Beyond (a) - traditional scheme with the gradient at the mean smoothing length
+  # Beyond (a): traditional scheme with the gradient at the mean smoothing length
+  - name: beyond-a-hbar
     case: test1
     t_end: 0.4
     fixed:
@@ -97,7 +107,8 @@ groups:
   # docs/solver.md), the common non-conservative "gather" form; the only variant that could give
   # the paper's 0.2 % momentum variation. Same settings as the traditional runs above, plus kdk
   # and refine 2, 4 (dt = dt0/refine) to show that the loss does not fall with resolution.
-  - name: Beyond (a) - traditional scheme with each particle's own h (not momentum-conserving)
+  # Beyond (a): traditional scheme with each particle's own h (not momentum-conserving)
+  - name: beyond-a-own
     case: test1
     t_end: 0.4
     fixed:
@@ -108,7 +119,8 @@ groups:
       layout: [equal-mass, equal-spacing]
       integrator: [paper, kdk]
       refine: [1, 2, 4]
-  - name: Beyond (b) - test3 Fig. 5 run, paper and kdk integrators, dt0 and dt0/2
+  # Beyond (b): test3 Fig. 5 run, paper and kdk integrators, dt0 and dt0/2
+  - name: beyond-b-test3
     case: test3
     t_end: 0.3
     fixed:
@@ -119,7 +131,8 @@ groups:
     axes:
       integrator: [kdk, paper]
       dt0: [5.0e-5, 1.0e-4]
-  - name: Beyond (b) - test1 Fig. 1 top run, paper and kdk integrators, dt0 and dt0/2
+  # Beyond (b): test1 Fig. 1 top run, paper and kdk integrators, dt0 and dt0/2
+  - name: beyond-b-test1
     case: test1
     t_end: 0.4
     fixed:

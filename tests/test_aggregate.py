@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -207,24 +208,41 @@ def test_aggregate_a_small_real_study_and_rescore_only_new_runs(tmp_path, monkey
     assert agg.aggregate(d, figures=False).collected.n_scored == 3
 
 
-def test_paper_study_holds_every_run_the_figures_draw():
-    ids = {r.run_id for r in load_study(ROOT / "studies" / "paper.yaml").runs()}
-    missing = [n for n in figures.PAPER_RUNS if figures.paper_config(n).run_id not in ids]
-    assert not missing
+def test_every_paper_run_the_figures_draw_is_exactly_one_run_of_the_paper_study(tmp_path):
+    """The figures name their runs by group and axis values of studies/paper.yaml (the only
+    place the configurations are written): each name must select exactly one run there."""
+    store = figures.RunStore(tmp_path)  # no study.yaml of its own: the repository's paper study
+    assert store.study_path == ROOT / "studies" / "paper.yaml"
+    ids = {r.run_id for r in store.study.runs()}
+    picked = {n: store.spec(n).run_id for n in figures.PAPER_RUNS}
+    assert set(picked.values()) <= ids and len(set(picked.values())) == len(picked)  # distinct runs
+    refines = store.group_values("beyond-a-own", "refine")
+    assert refines == [1, 2, 4]
+    own = {store.spec(store.own(lay, integ, ref)).run_id for lay in ("equal-mass", "equal-spacing")
+           for integ in ("paper", "kdk") for ref in refines}
+    assert len(own) == 12 and own <= ids
+    # what a selection pins down is the configuration the caption describes
+    cfg = store.spec("fig3_top").config
+    assert (cfg.case.name, cfg.numerics.scheme, cfg.numerics.layout, cfg.numerics.mach_ratio,
+            cfg.numerics.alpha_p, cfg.numerics.integrator, cfg.t_end) == ("test1", "m", "equal-mass", 0.5, 0.3, "paper", 0.3)
+    with pytest.raises(figures.MissingRuns, match="2 runs"):
+        store.spec(figures.PaperRun.of("fig1", layout="equal-mass"))  # two alpha_p values
 
 
-def test_paper_figures_from_short_runs(tmp_path, monkeypatch):
-    """Figs. 1, 4, 6 and beyond (a) drawn from short versions of their runs (t_end 0.01)."""
+def test_paper_figures_from_short_runs(tmp_path):
+    """Figs. 1, 4, 6 and beyond (a) drawn from short versions of their runs (t_end 0.01): the
+    paper study with every end time set to 0.01, as the directory's own study.yaml."""
     from pipeline.solver import run_case
 
+    text = re.sub(r"t_end: [0-9.]+", "t_end: 0.01", (ROOT / "studies" / "paper.yaml").read_text())
+    (tmp_path / "study.yaml").write_text(text)
     names = ["fig1_top", "fig1_top_inset", "fig1_bottom", "fig1_bottom_inset", "fig4", "fig4_inset",
              "fig5", "fig5_inset_no_flux", "fig5_inset_m", "trad_equal_mass", "trad_equal_spacing"]
-    short = {n: dict(opts, t_end=0.01) for n, opts in figures.PAPER_RUNS.items()}
-    monkeypatch.setattr(figures, "PAPER_RUNS", short)
-    for n in names:
-        cfg = figures.paper_config(n)
-        pio.write_dataset(run_case(cfg, progress=False), tmp_path / "runs" / f"{cfg.run_id}.nc")
     store = figures.RunStore(tmp_path)
+    for n in names:
+        spec = store.spec(n)
+        assert spec.config.t_end == 0.01
+        pio.write_dataset(run_case(spec.config, progress=False), tmp_path / "runs" / f"{spec.run_id}.nc")
 
     d1 = figures.fig1(store)
     main_axes = d1.fig.axes[:6]
@@ -276,7 +294,7 @@ def test_cli_aggregate_rejects_bad_input(tmp_path, cli_env):
 
 @pytest.mark.slow
 def test_aggregate_on_a_dask_cluster_gives_the_same_summary(tmp_path):
-    from pipeline.study import connect
+    from pipeline.cluster import connect
 
     d, _ = _make_study_dir(tmp_path, SMALL_STUDY, slice(0, 3))
     local = agg.aggregate(d, figures=False).summary

@@ -217,7 +217,7 @@ def test_run_beyond_the_exact_solution_keeps_its_drifts_and_says_why():
 
 
 def test_only_the_figures_module_imports_matplotlib(cli_env):
-    code = ("import sys, pipeline.metrics, pipeline.aggregate, pipeline.cmd_aggregate, pipeline.cmd_figures; "
+    code = ("import sys, pipeline.metrics, pipeline.aggregate, pipeline.cli.aggregate, pipeline.cli.figures; "
             "assert 'matplotlib' not in sys.modules, 'matplotlib imported'; "
             "import pipeline.figures; assert 'matplotlib' in sys.modules")
     r = subprocess.run([sys.executable, "-c", code], env=cli_env, capture_output=True, text=True, timeout=120)

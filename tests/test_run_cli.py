@@ -15,7 +15,7 @@ import pytest
 import xarray as xr
 
 from pipeline.config import RunConfig
-from pipeline.io import VARIABLES
+from pipeline.variables import VARIABLES
 
 #: the Run dataset contract (../shared/spec/datasets.md) plus the solver brief's additions
 PARTICLE_VARS = ("x", "v", "rho", "P", "e", "h", "c")

@@ -20,7 +20,8 @@ import xarray as xr
 from pipeline import __version__
 from pipeline.config import RunConfig
 from pipeline.io import run_status
-from pipeline.study import load_study, loads_study, warmup_count
+from pipeline.cluster import warmup_count
+from pipeline.study import load_study, loads_study
 from pipeline.sweep import run_sweep
 
 pytestmark = pytest.mark.slow
@@ -74,7 +75,7 @@ def cluster():
     """One local cluster for the tests that need a client of their own (as `--scheduler`)."""
     from distributed import Client
 
-    from pipeline.study import local_cluster
+    from pipeline.cluster import local_cluster
 
     c = local_cluster(2)
     client = Client(c)

@@ -1,0 +1,353 @@
+"""Figures of a study's Summary dataset, drawn by ``pipeline aggregate`` into ``DIR/figures/``.
+
+:data:`STUDY_FIGURES`, one function per figure: heat maps of ``L1_P`` and ``blip_P`` over
+``(alpha_p, alpha_e)`` or ``(alpha_p, mach_ratio)`` per scheme and layout on a shared colour
+scale, drift per scheme, a map of failed runs, and (when the study sweeps ``refine``) the
+convergence of ``L1``. Each function takes the summary (and the per-run rows) and returns a
+``Figure`` or ``None`` when it does not apply.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import matplotlib
+import numpy as np
+import xarray as xr
+from matplotlib import colors as mcolors
+from matplotlib import patches as mpatches
+from matplotlib.figure import Figure
+
+from .. import metrics
+from ..config import SCHEMES
+from .common import save
+
+
+def _reduce_min(da: xr.DataArray, keep: Sequence[str]) -> xr.DataArray:
+    """Minimum over every dimension not in ``keep`` (NaN where no cell has a value)."""
+    drop = [d for d in da.dims if d not in keep]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return da.min(drop, skipna=True) if drop else da
+
+
+def _has(summary: xr.Dataset, dim: str) -> bool:
+    return dim in summary.dims
+
+
+def _heat_axes(summary: xr.Dataset, case: str) -> list[str]:
+    """The second axes of the heat maps of ``case``: alpha_e and/or mach_ratio where they vary."""
+    out = []
+    sub = summary.sel(case=case)
+    ok = sub["status"] == "ok"
+    for dim in ("alpha_e", "mach_ratio"):
+        if dim in sub.dims and sub.sizes[dim] > 1:
+            present = ok.any([d for d in ok.dims if d != dim])
+            if int(present.sum()) > 1:
+                out.append(dim)
+    return out or [None]
+
+
+def _panels(summary: xr.Dataset, case: str) -> list[tuple[str | None, str | None]]:
+    """(scheme, layout) pairs of ``case`` with at least one run of the study."""
+    sub = summary.sel(case=case)
+    schemes = list(sub["scheme"].values) if _has(summary, "scheme") else [None]
+    layouts = list(sub["layout"].values) if _has(summary, "layout") else [None]
+    out = []
+    for s in schemes:
+        for lay in layouts:
+            sel = {k: v for k, v in (("scheme", s), ("layout", lay)) if v is not None}
+            if bool((sub["run_id"].sel(sel) != "").any()):
+                out.append((s, lay))
+    return out
+
+
+def heatmap(summary: xr.Dataset, metric: str, case: str, y_axis: str | None) -> Figure | None:
+    """``metric`` over ``(alpha_p, y_axis)`` for each scheme and layout of ``case``.
+
+    Cells show the minimum over the other axes; one logarithmic colour scale for all panels
+    (linear if a value is not positive); grey: no completed run.
+    """
+    if case not in summary["case"].values:
+        return None
+    panels = _panels(summary, case)
+    if not panels:
+        return None
+    x_axis = "alpha_p" if _has(summary, "alpha_p") else None
+    keep = [d for d in ("scheme", "layout", x_axis, y_axis) if d]
+    sub = summary.sel(case=case)
+    # only the axis values this case has runs at (test2 has no mach_ratio but NaN, for example)
+    in_study = _reduce_any(sub["run_id"] != "", keep)
+    for d in (x_axis, y_axis):
+        if d:
+            present = in_study.any([k for k in in_study.dims if k != d]).values
+            sub = sub.isel({d: np.flatnonzero(present)})
+    red = _reduce_min(sub[metric], keep)
+    failed = _reduce_any(sub["status"] == "failed", keep) & ~_reduce_any(sub["status"] == "ok", keep)
+    finite = red.values[np.isfinite(red.values)]
+    if finite.size == 0:
+        return None
+    if np.all(finite > 0):
+        norm = mcolors.LogNorm(vmin=float(finite.min()), vmax=max(float(finite.max()), float(finite.min()) * 1.0001))
+    else:
+        norm = mcolors.Normalize(vmin=float(finite.min()), vmax=float(finite.max()))
+    ncol = min(len(panels), 4)
+    nrow = math.ceil(len(panels) / ncol)
+    fig = Figure(figsize=(3.2 * ncol + 1.0, 2.8 * nrow + 0.6), layout="constrained")
+    axs = np.atleast_1d(fig.subplots(nrow, ncol, squeeze=False)).ravel()
+    cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.85")
+    xv = list(red[x_axis].values) if x_axis else [None]
+    yv = list(red[y_axis].values) if y_axis else [None]
+    order = [d for d in (y_axis, x_axis) if d]
+    mesh = None
+    for ax, (s, lay) in zip(axs, panels):
+        sel = {k: v for k, v in (("scheme", s), ("layout", lay)) if v is not None}
+        z = red.sel(sel).transpose(*order).values.reshape(len(yv), len(xv))
+        zf = failed.sel(sel).transpose(*order).values.reshape(len(yv), len(xv))
+        mesh = ax.pcolormesh(np.arange(len(xv) + 1) - 0.5, np.arange(len(yv) + 1) - 0.5,
+                             np.ma.masked_invalid(z), cmap=cmap, norm=norm)
+        small = z.size <= 64
+        for (j, i), val in np.ndenumerate(z):
+            if np.isfinite(val) and small:
+                ax.text(i, j, f"{val:.2g}", ha="center", va="center", fontsize=7,
+                        color="w" if norm(val) < 0.5 else "k")
+            elif zf[j, i]:
+                ax.text(i, j, "failed" if small else "x", ha="center", va="center", fontsize=7, color="tab:red")
+        _ticks(ax.set_xticks, xv if x_axis else None)
+        _ticks(ax.set_yticks, yv if y_axis else None)
+        ax.set_xlabel(x_axis or "")
+        ax.set_ylabel(y_axis or "")
+        ax.set_title(" / ".join(str(v) for v in (s, lay) if v is not None), fontsize=9)
+    for ax in axs[len(panels):]:
+        ax.set_visible(False)
+    fig.colorbar(mesh, ax=axs[: len(panels)].tolist(), label=metric)
+    fig.suptitle(f"{case}: {metric} (minimum over the other axes; grey: no completed run)", fontsize=10)
+    return fig
+
+
+def _reduce_any(da: xr.DataArray, keep: Sequence[str]) -> xr.DataArray:
+    drop = [d for d in da.dims if d not in keep]
+    return da.any(drop) if drop else da
+
+
+def _ticks(setter, values, most: int = 15) -> None:
+    """Category ticks labelled with their values, at most ``most`` of them (a long axis is thinned)."""
+    if values is None:
+        setter([0], [""])
+        return
+    step = max(1, math.ceil(len(values) / most))
+    idx = list(range(0, len(values), step))
+    setter(idx, [f"{values[i]:g}" for i in idx])
+
+
+def heatmap_L1_P(summary: xr.Dataset, case: str, y_axis: str | None, rows=None) -> Figure | None:
+    """Volume-weighted pressure error of ``case`` over (alpha_p, y_axis), per scheme and layout."""
+    return heatmap(summary, "L1_P", case, y_axis)
+
+
+def heatmap_blip_P(summary: xr.Dataset, case: str, y_axis: str | None, rows=None) -> Figure | None:
+    """Interface pressure blip of ``case`` over (alpha_p, y_axis), per scheme and layout."""
+    return heatmap(summary, "blip_P", case, y_axis)
+
+
+#: drifts below this are drawn at it (an exactly conserved total has drift 0 on a log axis)
+DRIFT_FLOOR = 1e-17
+
+
+def drift(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]] | None = None) -> Figure | None:
+    """Momentum and energy drift of every completed run, per scheme, coloured by integrator."""
+    if rows is None:
+        rows = _rows_from_summary(summary)
+    rows = [r for r in rows if r.get("status") == "ok"]
+    if not rows:
+        return None
+    present = {str(r.get("scheme", "")) for r in rows}
+    schemes = [sch for sch in SCHEMES if sch in present] + sorted(present - set(SCHEMES))
+    integrators = sorted({str(r.get("integrator", "")) for r in rows})
+    fig = Figure(figsize=(8, 3.4), layout="constrained")
+    axs = fig.subplots(1, 2)
+    rng = np.random.default_rng(0)  # fixed jitter: the same study gives the same figure
+    for ax, key, title in ((axs[0], "momentum_drift", "momentum drift"), (axs[1], "energy_drift", "energy drift")):
+        for k, integ in enumerate(integrators):
+            xs, ys = [], []
+            for r in rows:
+                if str(r.get("integrator", "")) != integ:
+                    continue
+                v = float(r.get(key, math.nan))
+                if not math.isfinite(v):
+                    continue
+                xs.append(schemes.index(str(r.get("scheme", ""))) + (k - (len(integrators) - 1) / 2) * 0.2
+                          + rng.uniform(-0.05, 0.05))
+                ys.append(max(v, DRIFT_FLOOR))
+            ax.plot(xs, ys, "o", ms=4, alpha=0.7, label=f"integrator {integ}" if integ else None)
+        ax.set_yscale("log")
+        ax.set_xticks(range(len(schemes)), schemes)
+        ax.set_xlim(-0.5, len(schemes) - 0.5)
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("scheme")
+    axs[0].set_ylabel("max_t |X(t)-X(0)| / max_t scale")
+    if any(integrators):
+        axs[1].legend(fontsize=8)
+    fig.suptitle(f"conservation drift per scheme (values below {DRIFT_FLOOR:g} drawn at it)", fontsize=10)
+    return fig
+
+
+_STATUS_CODE = {"not in study": 0, "missing": 1, "failed": 2, "ok": 3}
+
+
+def failures(summary: xr.Dataset, rows=None) -> Figure | None:
+    """Map of every cell's status: ok, failed, not yet run, not in the study; one panel per case."""
+    cases = [c for c in summary["case"].values if bool((summary["run_id"].sel(case=c) != "").any())]
+    if not cases:
+        return None
+    rowdims = [d for d in ("scheme", "layout") if _has(summary, d)]
+    allcols = [d for d in summary.dims if d not in rowdims and d != "case"]
+    fig = Figure(figsize=(10, 1.2 + 1.6 * len(cases) + 0.25 * len(cases) * 4), layout="constrained")
+    axs = np.atleast_1d(fig.subplots(len(cases), 1, squeeze=False)).ravel()
+    cmap = mcolors.ListedColormap(["white", "0.75", "tab:red", "tab:green"])
+    norm = mcolors.BoundaryNorm([-0.5, 0.5, 1.5, 2.5, 3.5], 4)
+    for ax, case in zip(axs, cases):
+        sub = summary.sel(case=case)
+        # the columns: the axes whose values vary among this case's runs (others are dropped)
+        inst = sub["run_id"] != ""
+        coldims = []
+        for d in allcols:
+            present = inst.any([k for k in inst.dims if k != d]).values
+            sub = sub.isel({d: np.flatnonzero(present)})
+            inst = sub["run_id"] != ""
+            if sub.sizes[d] > 1:
+                coldims.append(d)
+            else:
+                sub = sub.squeeze(d, drop=True)
+                inst = sub["run_id"] != ""
+        code = xr.where(sub["run_id"] == "", 0, xr.where(sub["status"] == "ok", 3, xr.where(sub["status"] == "failed", 2, 1)))
+        code = code.transpose(*rowdims, *coldims)
+        r = code.stack(row=rowdims) if rowdims else code.expand_dims(row=[0])
+        r = r.stack(col=coldims) if coldims else r.expand_dims(col=[0])
+        r = r.transpose("row", "col")
+        keepc = (r > 0).any("row").values
+        keepr = (r > 0).any("col").values
+        z = r.values[np.ix_(keepr, keepc)]
+        ax.pcolormesh(np.arange(z.shape[1] + 1) - 0.5, np.arange(z.shape[0] + 1) - 0.5, z, cmap=cmap, norm=norm,
+                      edgecolors="w", linewidth=0.3)
+        rlab = [" / ".join(str(v) for v in (t if isinstance(t, tuple) else (t,))) for t in r["row"].values[keepr]] if rowdims else [""]
+        ax.set_yticks(range(z.shape[0]), rlab, fontsize=7)
+        clab = [" / ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in (t if isinstance(t, tuple) else (t,)))
+                for t in r["col"].values[keepc]] if coldims else [""]
+        step = max(1, len(clab) // 40)
+        ax.set_xticks(range(0, len(clab), step), clab[::step], rotation=90, fontsize=6)
+        nf = int((z == 2).sum())
+        ax.set_title(f"{case}: {nf} failed, {int((z == 3).sum())} ok, {int((z == 1).sum())} not run yet", fontsize=9)
+        ax.set_xlabel(" / ".join(coldims), fontsize=8)
+        ax.invert_yaxis()  # first scheme/layout on top
+    handles = [mpatches.Patch(facecolor=c, edgecolor="0.5", label=l) for c, l in
+               zip(["tab:green", "tab:red", "0.75", "white"], ["ok", "failed", "not run yet", "not in study"])]
+    fig.legend(handles=handles, loc="outside upper right", ncol=4, fontsize=8, frameon=False)
+    return fig
+
+
+def convergence(summary: xr.Dataset, rows=None) -> Figure | None:
+    """``L1_P`` and ``L1_rho`` against the particle count over ``refine``, with fitted orders."""
+    if "refine" not in summary.dims or summary.sizes["refine"] < 2:
+        return None
+    cases = [c for c in summary["case"].values if bool((summary["status"].sel(case=c) == "ok").any())]
+    if not cases:
+        return None
+    fig = Figure(figsize=(4.2 * len(cases), 6.4), layout="constrained")
+    axs = fig.subplots(2, len(cases), squeeze=False)
+    others = [d for d in summary.dims if d not in ("case", "refine")]
+    from matplotlib.ticker import NullFormatter
+
+    for j, case in enumerate(cases):
+        sub = summary.sel(case=case)
+        stacked = sub.stack(cell=others) if others else sub.expand_dims(cell=[0])
+        cells = [c for c in range(stacked.sizes["cell"])
+                 if int(np.isfinite(stacked.isel(cell=c)["L1_P"].values).sum()) >= 2]
+        # label each line by scheme, layout and whatever else varies between this case's lines
+        vary = [d for d in others if d in ("scheme", "layout")
+                or len({str(stacked.isel(cell=c)[d].item()) for c in cells}) > 1]
+        for i, q in enumerate(("P", "rho")):
+            ax = axs[i, j]
+            ticks: set[float] = set()
+            for k, c in enumerate(cells):
+                cell = stacked.isel(cell=c)
+                n = cell["n_particles"].values
+                l1 = cell[f"L1_{q}"].values
+                ok = np.isfinite(n) & np.isfinite(l1) & (l1 > 0)
+                if ok.sum() < 2:
+                    continue
+                p = metrics.convergence_order(n, l1)
+                label = ", ".join(f"{cell[d].item():g}" if isinstance(cell[d].item(), float) else str(cell[d].item())
+                                  for d in vary)
+                ax.loglog(n[ok], l1[ok], "o-", ms=4, color=f"C{k % 10}", label=f"{label}: p={p:.2f}")
+                ticks.update(float(v) for v in n[ok])
+            if cells:
+                ax.legend(fontsize=6)
+                ax.xaxis.set_minor_formatter(NullFormatter())
+                shown: list[float] = []
+                for v in sorted(ticks):  # 550 and 560 particles would print on top of each other
+                    if not shown or v > 1.15 * shown[-1]:
+                        shown.append(v)
+                ax.set_xticks(shown, [f"{v:g}" for v in shown], fontsize=7)
+            ax.set_xlabel("particles N")
+            ax.set_ylabel(f"L1_{q}")
+            ax.set_title(f"{case}: L1_{q} ~ N^-p", fontsize=9)
+    return fig
+
+
+def _rows_from_summary(summary: xr.Dataset) -> list[dict[str, Any]]:
+    dims = list(summary.dims)
+    st = summary[["status", "momentum_drift", "energy_drift"]].stack(cell=dims)
+    rows = []
+    for i in range(st.sizes["cell"]):
+        c = st.isel(cell=i)
+        rows.append({"status": str(c["status"].item()), "scheme": str(c["scheme"].item()) if "scheme" in dims else "",
+                     "integrator": str(c["integrator"].item()) if "integrator" in dims else "",
+                     "momentum_drift": float(c["momentum_drift"]), "energy_drift": float(c["energy_drift"])})
+    return rows
+
+
+@dataclass(frozen=True)
+class StudyFigure:
+    """A study figure: its function, and whether it is drawn once per case and second axis."""
+
+    function: Callable[..., Figure | None]
+    per_case: bool = False
+
+
+STUDY_FIGURES: dict[str, StudyFigure] = {
+    "L1_P": StudyFigure(heatmap_L1_P, per_case=True),
+    "blip_P": StudyFigure(heatmap_blip_P, per_case=True),
+    "drift": StudyFigure(drift),
+    "failures": StudyFigure(failures),
+    "convergence": StudyFigure(convergence),
+}
+
+
+def study_figures(summary: xr.Dataset, rows=None) -> dict[str, Figure]:
+    """Every applicable study figure by file stem (e.g. ``L1_P_test1_alpha_e``)."""
+    out: dict[str, Figure] = {}
+    for name, spec in STUDY_FIGURES.items():
+        if spec.per_case:
+            for case in summary["case"].values:
+                for y in _heat_axes(summary, str(case)):
+                    fig = spec.function(summary, str(case), y, rows=rows)
+                    if fig is not None:
+                        out[f"{name}_{case}" + (f"_{y}" if y else "")] = fig
+        else:
+            fig = spec.function(summary, rows=rows)
+            if fig is not None:
+                out[name] = fig
+    return out
+
+
+def draw_study_figures(summary: xr.Dataset, outdir: Path | str, rows=None) -> list[Path]:
+    """Draw and save every applicable study figure into ``outdir`` (PNG and PDF)."""
+    paths: list[Path] = []
+    for stem, fig in study_figures(summary, rows).items():
+        paths += save(fig, Path(outdir) / stem)
+    return paths
