@@ -1,4 +1,6 @@
-"""The paper's test cases as data (spec §6), and resolution of run options into a RunConfig.
+"""The paper's test cases as data, and resolution of run options into a RunConfig.
+
+The cases, layouts and particle counts are described in docs/equations.md.
 
 Each case is a plain dictionary in the same form a study file uses for a user-defined case
 (``cases:`` mapping in YAML), so built-in and user cases go through one loader
@@ -8,12 +10,13 @@ Units (each case's ``units`` key, pipeline.variables): test1 and test2 are dimen
 (lengths in the problem's unit, velocities in units of the impact speed for test1); test3 is in
 cm, g, microseconds and Mbar (``units: cm-g-us``).
 
-Layout choices the paper does not state, documented in the README:
+Layout choices the paper does not state (docs/equations.md, departures from the printed paper):
 
 - test3 ``equal-mass``: the paper gives no mass. We use ``m = 2.785 / 400`` (aluminium spacing
   1/400, the low-density layer 1/100), the same ratio to the equal-spacing resolution as test1.
-- test1 ``mach_ratio``: the middle layer's ``Ma`` (spec §4: ``c = 1/Ma``, so ``Ma = 2`` is
-  *half* the sound speed, despite the paper's prose "twice higher sound speed").
+- test1 ``mach_ratio``: the middle layer's ``Ma`` (docs/equations.md, equations of state:
+  ``c = 1/Ma``, so ``Ma = 2`` is *half* the sound speed, despite the paper's prose "twice
+  higher sound speed").
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ _AL = {"eos": "polynomial", "rho0": 2.785, "K1": 0.791, "K2": 1.325, "K3": 0.805
 
 def _shock_tube(rho_right: float, description: str) -> dict[str, Any]:
     """test2 and its Price (2008) variant: left (rho 1, P 1), right (rho_right, P 0.1) at x = 0.5,
-    padded with the same states to [-0.5, 1.5] and measured on [0, 1] (spec §6)."""
+    padded with the same states to [-0.5, 1.5] and measured on [0, 1] (docs/equations.md)."""
     return {
         "description": description,
         "materials": {"gas": {"eos": "ideal", "gamma": 5.0 / 3.0}},

@@ -42,11 +42,12 @@ INTEGRATORS = ("kdk", "paper")
 #: how the time step is chosen (docs/equations.md, time step): ``fixed`` is the paper's
 #: ``dt0 / refine``; ``cfl`` is chosen every step from the signal velocity and the acceleration
 TIMESTEPS = ("fixed", "cfl")
-#: how the traditional scheme evaluates the kernel gradient of a pair (spec §2); ignored by the
-#: m, n and v schemes. ``mean`` (code 0, the default): ``Gbar_ij = (G_ij(h_i) + G_ij(h_j))/2``;
-#: ``hbar`` (1): ``G_ij((h_i + h_j)/2)``; both antisymmetric, so momentum is conserved to
-#: round-off. ``own`` (2) is NOT the spec's scheme: each particle uses its own smoothing length
-#: in its own equations, ``dv_i/dt = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) G_ij(h_i)`` and
+#: how the traditional scheme evaluates the kernel gradient of a pair (docs/equations.md,
+#: rates); ignored by the m, n and v schemes. ``mean`` (code 0, the default):
+#: ``Gbar_ij = (G_ij(h_i) + G_ij(h_j))/2``; ``hbar`` (1): ``G_ij((h_i + h_j)/2)``; both
+#: antisymmetric, so momentum is conserved to round-off. ``own`` (2) is NOT the scheme of
+#: docs/equations.md: each particle uses its own smoothing length in its own equations,
+#: ``dv_i/dt = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) G_ij(h_i)`` and
 #: ``drho_i/dt = sum_j m_j v_ij G_ij(h_i)`` (the common "gather" form), whose pair forces do not
 #: cancel where ``h_i != h_j``. It does not conserve momentum (nor energy) and is kept only to
 #: test the paper's claim that traditional schemes' momentum fluctuates at 0.2 %
@@ -243,7 +244,7 @@ class Case:
     - ``mass``: particle mass of the ``equal-mass`` layout at ``refine = 1``.
     - ``window``: the measurement window ``(a, b)`` for the metrics, or ``None`` for all particles.
     - ``blip_interface``: initial position of the material interface whose exact position at
-      ``t`` centres the pressure-blip metric (spec §8).
+      ``t`` centres the pressure-blip metric (docs/equations.md, metrics).
     - ``mach_material``: the material whose ``Ma`` the run option ``mach_ratio`` sets (test1).
     - ``t_end_by_mach``: end times that depend on ``mach_ratio`` (test1: 0.3 for ratio 0.5).
     - ``units``: the unit system of every number of the case (:data:`UNIT_SYSTEMS`); it labels
@@ -429,7 +430,7 @@ def _check_boundaries(b: tuple[str, str], ctx: str) -> None:
 
 
 # --------------------------------------------------------------------------------------------
-# Numerics: every run option and its default (the paper's, spec §2-§5)
+# Numerics: every run option and its default (the paper's, docs/equations.md)
 # --------------------------------------------------------------------------------------------
 
 
@@ -510,7 +511,7 @@ class Numerics:
 
     @property
     def dt(self) -> float:
-        """Fixed time step ``dt0 / refine`` (spec §5)."""
+        """Fixed time step ``dt0 / refine`` (docs/equations.md, time step and integrators)."""
         return self.dt0 / self.refine
 
     @classmethod

@@ -1,4 +1,4 @@
-"""Per-run scores against the exact solution (spec ``physics.md`` §8).
+"""Per-run scores against the exact solution (docs/equations.md, metrics).
 
 All scores of a run are taken at its final snapshot time ``t`` against the exact solution of
 the run's own (resolved) case at that ``t``:
@@ -26,7 +26,7 @@ Particles where the exact solution has no material (a particle that left the exa
 extent, e.g. beyond a free surface) are left out of the sums and counted in ``n_outside``.
 
 A failed run keeps its status and failure reason; all of its scores are NaN. A run whose exact
-solution cannot be computed at ``t`` (an interaction without a closed form, spec §7) keeps its
+solution cannot be computed at ``t`` (an interaction without a closed form, docs/exact.md) keeps its
 drifts, has NaN errors, and says why in ``note``.
 """
 
@@ -41,7 +41,7 @@ import xarray as xr
 from .config import RunConfig
 
 QUANTITIES = ("rho", "v", "P", "e")
-#: half-width of the interface neighbourhood of the blip metric (spec §8)
+#: half-width of the interface neighbourhood of the blip metric (docs/equations.md, metrics)
 BLIP_HALF_WIDTH = 0.05
 #: every float score of a run, in the order of the summary and CSV
 SCORES = (
@@ -88,7 +88,7 @@ def l1_errors(m: np.ndarray, rho: np.ndarray, values: Mapping[str, np.ndarray],
             out[f"L1_{q}"] = out[f"L1p_{q}"] = math.nan
             continue
         err = np.abs(np.asarray(qv, dtype=float)[use] - qe[use])
-        vol = m[use] / rho[use]  # V_i = m_i / rho_i (spec §8)
+        vol = m[use] / rho[use]  # V_i = m_i / rho_i (docs/equations.md, metrics)
         out[f"L1_{q}"] = float(np.sum(vol * err) / np.sum(vol))
         out[f"L1p_{q}"] = float(np.mean(err))
     return out
@@ -110,7 +110,7 @@ def interface_blip(x: np.ndarray, P: np.ndarray, P_exact: np.ndarray, x_interfac
 
 
 def relative_drift(series: np.ndarray, scale: np.ndarray) -> float:
-    """``max_t |s(t) - s(0)| / max_t scale(t)`` (spec §8); NaN for an empty or zero scale."""
+    """``max_t |s(t) - s(0)| / max_t scale(t)`` (docs/equations.md, metrics); NaN for an empty or zero scale."""
     s = np.asarray(series, dtype=float)
     sc = np.asarray(scale, dtype=float)
     if s.size == 0 or sc.size == 0:
@@ -226,7 +226,7 @@ def run_metrics(ds: xr.Dataset, exact: Any = None) -> dict[str, Any]:
 
 
 def _drifts(ds: xr.Dataset) -> dict[str, float]:
-    """Momentum and energy drift from the conservation series (spec §8)."""
+    """Momentum and energy drift from the conservation series (docs/equations.md, metrics)."""
     out = {"momentum_drift": math.nan, "energy_drift": math.nan}
     if "momentum" in ds and "abs_momentum" in ds:
         out["momentum_drift"] = relative_drift(ds["momentum"].values, ds["abs_momentum"].values)

@@ -43,7 +43,7 @@ from .study import RunSpec, Study
 
 
 def particle_count(config: RunConfig) -> int:
-    """Particles of the run's initial layout (spec §6; :func:`pipeline.solver.region_counts`)."""
+    """Particles of the run's initial layout (docs/equations.md, cases, layouts and particle counts; :func:`pipeline.solver.region_counts`)."""
     from .solver import region_counts
 
     return int(sum(region_counts(config)))
@@ -57,7 +57,7 @@ def _steps(t_end: float, dt: float) -> int:
 
 
 def step_count(config: RunConfig) -> int:
-    """Steps of ``dt = dt0 / refine`` up to ``t_end`` (spec §5)."""
+    """Steps of ``dt = dt0 / refine`` up to ``t_end`` (docs/equations.md, time step and integrators)."""
     return _steps(config.t_end, config.numerics.dt)
 
 

@@ -135,14 +135,12 @@ VARIABLES: dict[str, Variable] = _declare(
 
 
 def axis_variable(axis: str) -> Variable:
-    """The coordinate variable of a study axis (``case`` or a run option): its quantity is the
-    ``quantity`` metadata of the :class:`pipeline.config.Numerics` field (``1`` if none)."""
+    """The coordinate variable of a study axis (``case`` or a run option), long name ``study
+    axis <axis>``: its quantity is the ``quantity`` metadata of the
+    :class:`pipeline.config.Numerics` field (``1`` if none, and for ``case``)."""
     from .config import Numerics
 
-    if axis == "case":
-        return Variable(axis, "1", "study axis case: the case name")
-    meta = Numerics.field_metadata(axis)
-    return Variable(axis, meta.get("quantity", "1"), f"study axis {axis}: {meta.get('help', axis)}")
+    return Variable(axis, Numerics.field_metadata(axis).get("quantity", "1"), f"study axis {axis}")
 
 
 def annotate(ds, system: str = "dimensionless", dimension: int = 1, extra: Iterable[Variable] = ()):

@@ -242,7 +242,7 @@ def test_exact_waves_and_events_have_the_listed_keys(files):
         assert e["kind"] in allowed
         assert {"time", "x", "kind", "incoming", "left", "right", "description"} <= set(e), e
         if e["kind"] == "riemann":
-            assert {"p_star", "u_star", "result"} <= set(e)
+            assert {"P_star", "v_star", "result"} <= set(e)
 
 
 def test_parser_rejects_what_the_page_must_not_contain():

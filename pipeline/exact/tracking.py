@@ -1,4 +1,4 @@
-"""Wave-interaction tracking for piecewise-constant layered data with free ends (spec §7).
+"""Wave-interaction tracking for piecewise-constant layered data with free ends (docs/exact.md).
 
 The exact solution of a :class:`~pipeline.config.Case` is a superposition of Riemann fans
 until two waves meet. The tracker keeps the solution as an ordered sequence

@@ -26,7 +26,7 @@ from .study import convergence
 
 #: |J - J0| is exactly 0 at t = 0 (and at times for round-off): shown at this floor
 _FLOOR = 1e-17
-#: the spec's schemes of beyond (a): (run, label)
+#: the schemes of docs/equations.md of beyond (a): (run, label)
 _PAIRS = (("fig1_top", "m, equal mass"), ("trad_equal_mass", "traditional, equal mass"),
           ("fig1_bottom", "m, equal spacing"), ("trad_equal_spacing", "traditional, equal spacing"),
           ("trad_equal_spacing_hbar", "traditional, equal spacing, G(hbar)"))
@@ -68,7 +68,7 @@ def _own_summary(store: RunStore) -> tuple[dict[str, float], list[str]]:
 
 
 def _momentum_panels(store: RunStore, axs, pairs, own) -> dict[str, float]:
-    """Draw the three panels of beyond (a); the maxima of the spec's schemes' variations."""
+    """Draw the three panels of beyond (a); the maxima of the schemes' (docs/equations.md) variations."""
     nums: dict[str, float] = {}
     for k, (name, label) in enumerate(pairs):
         ds = store.run(name)
@@ -108,7 +108,7 @@ def _momentum_axes(axs, has_own: bool) -> None:
         axs[1].axhline(y, color="0.4", ls=":", lw=0.9)
     axs[1].axhline(0.0, color="0.8", lw=0.6)
     axs[1].set_ylabel(r"$(J-J_0)/J_0$ (%)")
-    axs[1].set_title("traditional with each particle's own h, G_ij(h_i) (not the spec's scheme; dashed: kdk)",
+    axs[1].set_title("traditional with each particle's own h, G_ij(h_i) (not the scheme of docs/equations.md; dashed: kdk)",
                      fontsize=9)
     if has_own:
         axs[1].legend(fontsize=6, ncol=2)
@@ -117,11 +117,11 @@ def _momentum_axes(axs, has_own: bool) -> None:
     axs[2].set_ylabel(r"$(A-A_0)/A_0$, $A=\sum m|v|$")
     axs[2].ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
     axs[2].set_xlabel("t")
-    axs[2].set_title("the paper's printed J = sum m|v| (spec's schemes)", fontsize=9)
+    axs[2].set_title("the paper's printed J = sum m|v| (the schemes of docs/equations.md)", fontsize=9)
 
 
 def _momentum_verdict(nums: dict[str, float]) -> str:
-    """The spec's schemes' part of beyond (a)'s finding: the verdict on the 0.2 % and why."""
+    """The part of beyond (a)'s finding on the schemes of docs/equations.md: the verdict on the 0.2 % and why."""
     tr = max(nums.get("trad_equal_mass.J_rel_max", math.nan), nums.get("trad_equal_spacing.J_rel_max", math.nan))
     mm = max(nums.get("fig1_top.J_rel_max", math.nan), nums.get("fig1_bottom.J_rel_max", math.nan))
     ta = max(nums.get("trad_equal_mass.absJ_rel_max", math.nan), nums.get("trad_equal_spacing.absJ_rel_max", math.nan))
@@ -168,7 +168,7 @@ def _own_text(store: RunStore, own, nums: dict[str, float]) -> str:
             conv.append(f"x{b / a:.2f}, order {p:.2f} in N, {labels[n].removeprefix('own h, ')}")
     conv_text = (f" (refine 1 to {fine}: " + "; ".join(conv) + ")") if conv else ""
     return (
-        " A common traditional implementation that is NOT the spec's scheme, each particle's own smoothing length "
+        " A common traditional implementation that is NOT the scheme of docs/equations.md, each particle's own smoothing length "
         "in its own equations (`gradient_average: own`: dv_i/dt = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) G_ij(h_i), "
         "drho_i/dt = sum_j m_j v_ij G_ij(h_i)), does not conserve momentum (its pair forces cancel only where "
         "h_i = h_j): max |J-J0|/J0 = " + "; ".join(own_parts)
@@ -185,7 +185,7 @@ def _own_text(store: RunStore, own, nums: dict[str, float]) -> str:
 
 def beyond_momentum(store: RunStore) -> Drawn:
     """Beyond the paper (a): momentum drift against time, traditional against m-scheme, test1,
-    and the traditional scheme with each particle's own h (not the spec's, not conservative)."""
+    and the traditional scheme with each particle's own h (not the scheme of docs/equations.md, not conservative)."""
     store.require("fig1_top", "trad_equal_mass", "fig1_bottom", "trad_equal_spacing")
     pairs = [p for p in _PAIRS if store.has(p[0])]
     own = [o for o in _OWN if store.has(store.own(o[0], PAPER_INTEGRATOR, 1))]
@@ -199,7 +199,7 @@ def beyond_momentum(store: RunStore) -> Drawn:
         "**Beyond the paper (a)** — test1, t = 0.4, alpha_p = 0.3: relative variation of the signed momentum "
         "J = sum m v (top, log scale: |J-J0|/J0, exact zeros shown at 1e-17), m-scheme against the traditional "
         f"scheme (docs/equations.md, h evolved), both layouts, integrator `{PAPER_INTEGRATOR}`; middle: (J-J0)/J0 "
-        "in per cent for the traditional scheme with each particle's own h (not the spec's scheme; `paper` solid, "
+        "in per cent for the traditional scheme with each particle's own h (not the scheme of docs/equations.md; `paper` solid, "
         "`kdk` dashed; lighter: refine 2, 4); bottom: A = sum m |v| (the quantity the paper's text calls J).\n\n"
         "*Paper:* traditional schemes' momentum fluctuates at 0.2 % of its original value, the variational schemes "
         "conserve it to machine precision.\n\n"
@@ -252,7 +252,7 @@ def beyond_energy(store: RunStore) -> Drawn:
         "integrator (eqs. 28-31 as printed, both half kicks with the rates at step k) and kick-drift-kick leapfrog "
         "(`kdk`), each at dt0 = 1e-4 and dt0/2.\n\n"
         "*Paper:* energy is conserved less accurately than momentum because its integration is first order.\n\n"
-        "*This reproduction:* " + "; ".join(lines) + ". The spec predicts a kdk drift of about 2e-6 falling as dt^2."
+        "*This reproduction:* " + "; ".join(lines) + ". The equations (docs/equations.md) predict a kdk drift of about 2e-6 falling as dt^2."
     )
     return Drawn(fig, cap, nums)
 

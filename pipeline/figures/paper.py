@@ -174,7 +174,7 @@ def fig3(store: RunStore) -> Drawn:
                        {"fig3_top": [("fig3_top_inset", "alpha_p = 0, near the interface", INSET_ONE)]})
     s = {k: store.scores(k) for k in ("fig3_top", "fig3_top_inset", "fig3_bottom")}
     cap = (
-        "**Fig. 3** — test1 with the middle layer's Ma = 0.5 (its sound speed twice the outer one, spec §4), "
+        "**Fig. 3** — test1 with the middle layer's Ma = 0.5 (its sound speed twice the outer one, docs/equations.md), "
         "t = 0.3, alpha_p = 0.3; top: m-scheme, equal mass (inset: alpha_p = 0); bottom: n-scheme, equal spacing. "
         f"Integrator `{PAPER_INTEGRATOR}`.\n\n"
         "*Paper:* equal-mass particles cannot represent the flat pressure at the contact even with the mass flux, "
@@ -229,7 +229,7 @@ def fig5(store: RunStore) -> Drawn:
     _inset(axs[1], store, "fig5_inset_m", "P", xc, 0.1, where=INSET_RIGHT, label="m-scheme, equal mass",
            color="C2")
     s = {k: store.scores(k) for k in ("fig5", "fig5_inset_no_flux", "fig5_inset_m")}
-    ex_note = ("the exact solution is the general-EOS Riemann solution with wave tracking (spec §7)"
+    ex_note = ("the exact solution is the general-EOS Riemann solution with wave tracking (docs/exact.md)"
                if store.exact("fig5") is not None else
                "no exact solution at this time (see docs/exact.md), so no L1 or blip")
     cap = (
@@ -248,7 +248,7 @@ def fig5(store: RunStore) -> Drawn:
 
 def _series(ds: xr.Dataset, kind: str, relative_to: str = "initial") -> tuple[np.ndarray, np.ndarray]:
     """(time, (X(t)-X(0))/X(0)) for X = momentum or total_energy (relative_to='initial'), or
-    normalised by the drift scale (relative_to='scale', spec §8)."""
+    normalised by the drift scale (relative_to='scale', docs/equations.md, metrics)."""
     t = np.asarray(ds["diag_time"], dtype=float)
     x = np.asarray(ds[kind], dtype=float)
     if relative_to == "initial":
