@@ -92,3 +92,29 @@ def test_the_python_layers_import_no_numba_kernels_at_import_time(module):
     heavy = [x for x in names if x.split(".")[0] in ("sph", "solver", "numba", "pipeline")
              and any(p in ("sph", "solver", "numba") for p in x.split("."))]
     assert not heavy, heavy
+
+
+def _modules() -> set[str]:
+    """The top-level modules (``name.py``) and packages (``name/``) of pipeline/."""
+    out = set()
+    for p in PIPELINE.iterdir():
+        if p.suffix == ".py" and p.name not in ("__init__.py", "__main__.py"):
+            out.add(p.name)
+        elif p.is_dir() and (p / "__init__.py").is_file():
+            out.add(p.name + "/")
+    return out
+
+
+def test_the_readme_layout_lists_exactly_the_modules_of_the_tree():
+    """README "Layout of the code": one line per top-level module or package of pipeline/."""
+    text = (PIPELINE.parent / "README.md").read_text()
+    block = text.split("## Layout of the code", 1)[1].split("```")[1]
+    listed = {line.split()[0] for line in block.splitlines() if line.startswith("  ") and line.strip()}
+    assert listed == _modules(), f"README lists {sorted(listed - _modules())} that do not exist; " \
+                                 f"misses {sorted(_modules() - listed)}"
+
+
+def test_the_architecture_page_names_every_module():
+    text = (PIPELINE.parent / "docs" / "architecture.md").read_text()
+    missing = [m for m in sorted(_modules()) if f"`pipeline/{m}`" not in text]
+    assert not missing, f"docs/architecture.md does not describe {missing}"
