@@ -10,7 +10,6 @@ solvers a study needs once, before it accepts tasks (:class:`WarmupPlugin`, thro
 from __future__ import annotations
 
 import asyncio
-import importlib.util
 import logging
 import signal
 import threading
@@ -147,11 +146,9 @@ def disconnect(client: Any, cluster: Any = None) -> None:
 
 
 def dashboard_line(client: Any) -> str:
-    """One line naming the dashboard address (the dashboard itself needs bokeh)."""
+    """One line naming the dashboard address (its pages are served with bokeh, a dependency)."""
     try:
         link = client.dashboard_link
     except Exception:  # pragma: no cover - no HTTP server
         link = None
-    if importlib.util.find_spec("bokeh") is None:
-        return f"dashboard: {link} (its pages need bokeh, which is not installed)" if link else "dashboard: none"
     return f"dashboard: {link}" if link else "dashboard: none"

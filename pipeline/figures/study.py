@@ -196,9 +196,6 @@ def drift(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]] | None = None) 
     return fig
 
 
-_STATUS_CODE = {"not in study": 0, "missing": 1, "failed": 2, "ok": 3}
-
-
 def failures(summary: xr.Dataset, rows=None) -> Figure | None:
     """Map of every cell's status: ok, failed, not yet run, not in the study; one panel per case."""
     cases = [c for c in summary["case"].values if bool((summary["run_id"].sel(case=c) != "").any())]
