@@ -1,7 +1,7 @@
 """Exact solutions of every case: a two-material Riemann solver for any EOS of the project and
 wave-interaction tracking for layered data with free ends (docs/exact.md, docs/equations.md).
 
-- :mod:`.material`: one material's EOS and the uniform :class:`State`;
+- :mod:`.material`: one material's EOS and :class:`UniformState`;
 - :mod:`.riemann`: the two-material Riemann problem (solve once, sample many);
 - :mod:`.tracking`: the fronts and zones of a layered case through time, event by event;
 - :mod:`.solution`: the solution at one time (:class:`ExactSolution`) and the Exact dataset.
@@ -16,7 +16,7 @@ Public API (the aggregation, sweep and figures code against exactly this):
 - :func:`riemann` ``(left_state, right_state, left_material, right_material) -> RiemannSolution``
 """
 
-from .material import ExactError, MaterialEOS, State
+from .material import ExactError, MaterialEOS, UniformState
 from .riemann import RiemannSolution, Wave, riemann, solve_states
 from .solution import ExactSolution, clear_caches, solve_case
 from .tracking import Tracker, events, valid_until
@@ -26,7 +26,7 @@ __all__ = [
     "ExactSolution",
     "MaterialEOS",
     "RiemannSolution",
-    "State",
+    "UniformState",
     "Tracker",
     "Wave",
     "clear_caches",

@@ -5,7 +5,7 @@ No EOS formula is written here a second time: scalar values come from ``eos.pres
 ``eos.sound_speed2`` and ``eos.energy_from_pressure``; the array versions are one plain loop
 over those same jitted functions (:func:`_eos_array`, spec §4).
 
-:class:`State` is a uniform state ``(material, rho, v, P, e)``; ``material`` indexes the
+:class:`UniformState` is ``(material, rho, v, P, e)``; ``material`` indexes the
 materials tuple of whatever owns the state (a :class:`pipeline.config.Case`, or the two
 materials of one :func:`pipeline.exact.riemann` call).
 """
@@ -96,7 +96,7 @@ class MaterialEOS:
 
 
 @dataclass(frozen=True)
-class State:
+class UniformState:
     """A uniform state: density ``rho``, velocity ``v``, pressure ``P``, specific internal
     energy ``e`` (the names of the datasets). ``material`` indexes the owner's materials tuple."""
 
@@ -106,7 +106,7 @@ class State:
     P: float
     e: float
 
-    def same_as(self, other: "State", rtol: float = 1e-12) -> bool:
+    def same_as(self, other: "UniformState", rtol: float = 1e-12) -> bool:
         """Same material and the same state to ``rtol`` (a passive material line separates them)."""
         if self.material != other.material:
             return False
@@ -123,8 +123,8 @@ class State:
 
 
 def make_state(mat: MaterialEOS, index: int, rho: float, v: float, P: float | None = None,
-               e: float | None = None, ctx: str = "state") -> State:
-    """A consistent :class:`State` from ``rho, v`` and ``P`` and/or ``e``.
+               e: float | None = None, ctx: str = "state") -> UniformState:
+    """A consistent :class:`UniformState` from ``rho, v`` and ``P`` and/or ``e``.
 
     Barotropic: ``P`` follows from ``rho`` (a given ``P`` must agree to 1e-9 relative), ``e``
     defaults to 0. Otherwise: ``e`` from ``P`` when only ``P`` is given, ``P`` from ``e`` when
@@ -141,7 +141,7 @@ def make_state(mat: MaterialEOS, index: int, rho: float, v: float, P: float | No
         if P is not None and not math.isclose(float(P), p_eos, rel_tol=1e-9, abs_tol=1e-12):
             raise ExactError(f"{ctx}: barotropic pressure follows from rho ({p_eos:.12g}); got P = {P!r}")
         e_val = 0.0 if e is None else float(e)
-        return State(index, rho, v, p_eos, e_val)
+        return UniformState(index, rho, v, p_eos, e_val)
     if P is None and e is None:
         raise ExactError(f"{ctx}: give P or e for a {mat.eos} material")
     if e is None:
@@ -154,10 +154,10 @@ def make_state(mat: MaterialEOS, index: int, rho: float, v: float, P: float | No
             raise ExactError(f"{ctx}: P = {P!r} and e = {e!r} disagree: P(rho, e) = {p_val:.12g}")
     if not (math.isfinite(p_val) and math.isfinite(e_val)):
         raise ExactError(f"{ctx}: non-finite state rho={rho!r} P={p_val!r} e={e_val!r}")
-    return State(index, rho, v, p_val, e_val)
+    return UniformState(index, rho, v, p_val, e_val)
 
 
-def describe(state: State, names) -> str:
+def describe(state: UniformState, names) -> str:
     """Short one-line description of a state for error messages."""
     return (f"{names[state.material]}(rho={state.rho:.6g}, v={state.v:.6g}, P={state.P:.6g}, "
             f"e={state.e:.6g})")

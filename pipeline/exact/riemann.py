@@ -44,7 +44,7 @@ from scipy.optimize import brentq
 
 from ..config import Material
 from ..sph import eos as _eos
-from .material import ExactError, MaterialEOS, State, describe, make_state
+from .material import ExactError, MaterialEOS, UniformState, describe, make_state
 
 #: tolerances of the root finders and the isentrope ODE (see module docstring)
 _RTOL_ODE = 1e-13
@@ -89,7 +89,7 @@ class Fan:
 
     kind = "rarefaction"
 
-    def __init__(self, mat: MaterialEOS, ahead: State, behind: State, sign: int) -> None:
+    def __init__(self, mat: MaterialEOS, ahead: UniformState, behind: UniformState, sign: int) -> None:
         self.mat = mat
         self.ahead = ahead
         self.behind = behind
@@ -200,7 +200,7 @@ class _Isentrope:
     """``rho(p)`` and ``w(p) = int_{p_K}^{p} dp'/(rho c)`` through state ``K`` for ``p <= p_K``,
     integrated lazily (DOP853, dense output) and extended when a lower ``p`` is asked for."""
 
-    def __init__(self, mat: MaterialEOS, st: State) -> None:
+    def __init__(self, mat: MaterialEOS, st: UniformState) -> None:
         self.mat = mat
         self.st = st
         self._sol = None
@@ -270,8 +270,8 @@ class Wave:
 
     kind: str
     sign: int
-    ahead: State
-    behind: State
+    ahead: UniformState
+    behind: UniformState
     speed: float | None = None  # shocks (and 'none': the sound speed u + sign c)
     fan: Fan | None = None
 
@@ -287,7 +287,7 @@ class Wave:
 class WaveCurve:
     """The wave curve of side ``K`` (``sign`` -1: left side, +1: right side)."""
 
-    def __init__(self, mat: MaterialEOS, st: State, sign: int, method: str = "auto") -> None:
+    def __init__(self, mat: MaterialEOS, st: UniformState, sign: int, method: str = "auto") -> None:
         if method not in METHODS:
             raise ExactError(f"method: got {method!r}; allowed: {', '.join(METHODS)}")
         self.mat = mat
@@ -357,7 +357,7 @@ class WaveCurve:
             return 0.0
         return self.rarefaction_rho_w(p)[1]
 
-    def star(self, p: float, v_star: float, pscale: float) -> tuple[State, Wave]:
+    def star(self, p: float, v_star: float, pscale: float) -> tuple[UniformState, Wave]:
         """The state behind the wave at ``p`` and the wave itself."""
         st, mat, s = self.st, self.mat, self.sign
         if abs(p - st.P) <= NONE_STRENGTH * pscale:
@@ -367,7 +367,7 @@ class WaveCurve:
             tau = 1.0 / st.rho - 1.0 / rho
             m = math.sqrt((p - st.P) / tau)
             e = st.e + 0.5 * (p + st.P) * tau  # energy jump, spec §7
-            behind = State(st.material, rho, v_star, p, e)
+            behind = UniformState(st.material, rho, v_star, p, e)
             return behind, Wave("shock", s, st, behind, speed=st.v + s * m / st.rho)
         # rarefaction
         if self.rare == "ode":
@@ -376,15 +376,15 @@ class WaveCurve:
             except _Cavitation:
                 raise ExactError(f"the isentrope from {describe(st, (mat.name,))} cavitates before P = {p:.6g}") from None
             rho_end, _ = ode.end
-            behind = State(st.material, rho_end, v_star, p, mat.energy(rho_end, p))
+            behind = UniformState(st.material, rho_end, v_star, p, mat.energy(rho_end, p))
             return behind, Wave("rarefaction", s, st, behind, fan=_TableFan(mat, st, behind, s, ode))
         if p <= 0.0 and self.rare == "ideal":
-            behind = State(st.material, 0.0, v_star, 0.0, 0.0)  # vacuum front
+            behind = UniformState(st.material, 0.0, v_star, 0.0, 0.0)  # vacuum front
             return behind, Wave("rarefaction", s, st, behind, fan=_IdealFan(mat, st, behind, s))
         rho, _w = self.rarefaction_rho_w(p)
         e = (mat.energy(rho, p) if self.rare == "ideal" else
              st.e + (st.P - self.c ** 2 * st.rho) * (1.0 / st.rho - 1.0 / rho) + self.c ** 2 * math.log(rho / st.rho))
-        behind = State(st.material, rho, v_star, p, e)
+        behind = UniformState(st.material, rho, v_star, p, e)
         cls = _IdealFan if self.rare == "ideal" else _BarotropicFan
         return behind, Wave("rarefaction", s, st, behind, fan=cls(mat, st, behind, s))
 
@@ -412,11 +412,11 @@ class RiemannSolution:
 
     Attributes: ``P_star``, ``v_star``, ``rho_star_left``, ``rho_star_right``,
     ``e_star_left``, ``e_star_right``, ``left_wave``, ``right_wave`` (:class:`Wave`), ``left``,
-    ``right``, ``star_left``, ``star_right`` (:class:`State`), ``materials`` (names).
+    ``right``, ``star_left``, ``star_right`` (:class:`UniformState`), ``materials`` (names).
     """
 
-    def __init__(self, mats: Sequence[MaterialEOS], left: State, right: State,
-                 star_left: State, star_right: State, lw: Wave, rw: Wave, P_star: float,
+    def __init__(self, mats: Sequence[MaterialEOS], left: UniformState, right: UniformState,
+                 star_left: UniformState, star_right: UniformState, lw: Wave, rw: Wave, P_star: float,
                  v_star: float) -> None:
         self.mats = tuple(mats)
         self.materials = tuple(m.name for m in mats)
@@ -445,7 +445,7 @@ class RiemannSolution:
         out = {k: np.empty(xi.shape) for k in ("rho", "v", "P", "e")}
         mat = np.empty(xi.shape, dtype=np.int64)
 
-        def fill(mask, st: State):
+        def fill(mask, st: UniformState):
             out["rho"][mask], out["v"][mask], out["P"][mask], out["e"][mask] = st.rho, st.v, st.P, st.e
             mat[mask] = st.material
 
@@ -480,9 +480,9 @@ class RiemannSolution:
         return out
 
 
-def _state_from(spec, mat: MaterialEOS, index: int, ctx: str) -> State:
-    if isinstance(spec, State):
-        return State(index, spec.rho, spec.v, spec.P, spec.e)
+def _state_from(spec, mat: MaterialEOS, index: int, ctx: str) -> UniformState:
+    if isinstance(spec, UniformState):
+        return UniformState(index, spec.rho, spec.v, spec.P, spec.e)
     if isinstance(spec, dict):
         return make_state(mat, index, spec["rho"], spec.get("v", spec.get("u", 0.0)), spec.get("P"), spec.get("e"), ctx)
     vals = tuple(spec)
@@ -515,7 +515,7 @@ def _expand_down(F, pa: float, step: float, floor: float, pscale: float) -> tupl
     raise _Cavitation(p_good)
 
 
-def _bracket(F, left: State, right: State, step: float, floor: float, pscale: float, where):
+def _bracket(F, left: UniformState, right: UniformState, step: float, floor: float, pscale: float, where):
     """``(pa, fa, pb, fb)`` with ``F(pa) <= 0 <= F(pb)``, starting from the two pressures."""
     pa, pb = min(left.P, right.P), max(left.P, right.P)
     try:
@@ -556,8 +556,8 @@ def _star_pressure(F, bracket: tuple[float, float, float, float], pscale: float,
     return P_star
 
 
-def solve_states(mats: Sequence[MaterialEOS], left: State, right: State, method: str = "auto") -> RiemannSolution:
-    """Solve the Riemann problem between two :class:`State` objects whose ``material`` fields
+def solve_states(mats: Sequence[MaterialEOS], left: UniformState, right: UniformState, method: str = "auto") -> RiemannSolution:
+    """Solve the Riemann problem between two :class:`UniformState` objects whose ``material`` fields
     index ``mats``."""
     mL, mR = mats[left.material], mats[right.material]
     names = tuple(m.name for m in mats)
@@ -589,9 +589,9 @@ def solve_states(mats: Sequence[MaterialEOS], left: State, right: State, method:
     star_l, lw = wl.star(P_star, v_star, pscale)
     star_r, rw = wr.star(P_star, v_star, pscale)
     if lw.kind == "none":
-        star_l = State(left.material, left.rho, v_star, left.P, left.e)
+        star_l = UniformState(left.material, left.rho, v_star, left.P, left.e)
     if rw.kind == "none":
-        star_r = State(right.material, right.rho, v_star, right.P, right.e)
+        star_r = UniformState(right.material, right.rho, v_star, right.P, right.e)
     return RiemannSolution(mats, left, right, star_l, star_r, lw, rw, P_star, v_star)
 
 
@@ -600,7 +600,7 @@ def riemann(left_state, right_state, left_material: Material, right_material: Ma
     """The exact solution of a two-material Riemann problem.
 
     ``left_state`` / ``right_state``: ``(rho, v, P)``, ``(rho, v, P, e)``, a dict with keys
-    ``rho, v`` and ``P`` and/or ``e``, or a :class:`State`. ``left_material`` /
+    ``rho, v`` and ``P`` and/or ``e``, or a :class:`UniformState`. ``left_material`` /
     ``right_material``: :class:`pipeline.config.Material`. ``method='generic'`` forces the ODE
     isentrope for the EOS whose ``P`` depends on ``e`` (to cross-check the ideal-gas closed
     forms; barotropic keeps its exact closed form). Material indices in the result
@@ -616,7 +616,7 @@ def riemann(left_state, right_state, left_material: Material, right_material: Ma
 P_OUTSIDE = 0.0
 
 
-def free_end(mat: MaterialEOS, st: State, sign: int, p_out: float, method: str = "auto") -> tuple[State, Wave]:
+def free_end(mat: MaterialEOS, st: UniformState, sign: int, p_out: float, method: str = "auto") -> tuple[UniformState, Wave]:
     """The wave a free end emits into the material: ``sign = +1`` for the left end (the wave
     faces right, into the material on the right), ``-1`` for the right end. The state behind
     the wave has ``P = p_out`` (:data:`P_OUTSIDE` for the cases); its velocity is the end's."""

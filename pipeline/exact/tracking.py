@@ -5,7 +5,7 @@ until two waves meet. The tracker keeps the solution as an ordered sequence
 
     end | zone | front | zone | ... | front | zone | end
 
-where a *region* is a uniform :class:`~.material.State` or part of a centred rarefaction
+where a *region* is a uniform :class:`~.material.UniformState` or part of a centred rarefaction
 (:class:`FanRec`), and a *front* is a shock, a contact (material interface, or a jump in ``e``
 alone), a passive material line (same material and state on both sides), a fan's head or tail,
 or a free end. Fronts move on straight lines, except a material line inside a fan, which
@@ -40,7 +40,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ..config import Case
-from .material import ExactError, MaterialEOS, State, make_state
+from .material import ExactError, MaterialEOS, UniformState, make_state
 from .riemann import P_OUTSIDE, Fan, Wave, _wave_dict, free_end, solve_states
 
 #: events after which the tracker gives up (a safeguard; no paper case comes close)
@@ -174,7 +174,7 @@ class Zone:
     """What lies between two fronts: a uniform state, or (``fan`` not None) part of a centred
     rarefaction. (Not a case's region: :class:`pipeline.config.Region` is initial data.)"""
 
-    state: State | None = None
+    state: UniformState | None = None
     fan: FanRec | None = None
 
     @property
@@ -217,7 +217,7 @@ class Tracker:
         self._setup()
 
     # --- helpers ----------------------------------------------------------------------------
-    def _state_dict(self, st: State | None):
+    def _state_dict(self, st: UniformState | None):
         return None if st is None else st.as_dict(self.names)
 
     def _region_dict(self, reg: "Zone | None"):
@@ -244,7 +244,7 @@ class Tracker:
         tail = Front("tail", x, t, w.fan.xi_tail, w.sign, rec)
         return [tail, Zone(fan=rec), head] if w.sign > 0 else [head, Zone(fan=rec), tail]
 
-    def _riemann_fronts(self, left: State, right: State, x: float, t: float,
+    def _riemann_fronts(self, left: UniformState, right: UniformState, x: float, t: float,
                         origins: tuple[float, ...]):
         """Solve the Riemann problem at ``(x, t)``: the new fronts (left to right) and the
         regions between them (one fewer). The outer states ``left``/``right`` are not included."""
@@ -312,7 +312,7 @@ class Tracker:
         self.history.append(Structure(0.0, tuple(fronts), tuple(regions)))
         self._check(self.history[-1])
 
-    def _free_end(self, st: State, x: float, side: str):
+    def _free_end(self, st: UniformState, x: float, side: str):
         """Fronts (end first for 'left', end last for 'right') and the regions between them,
         not including the region of ``st`` itself."""
         sign = +1 if side == "left" else -1
