@@ -38,7 +38,7 @@ import xarray as xr
 from . import __version__
 from . import io as pio
 from . import metrics, registry
-from .config import ConfigError, RunConfig
+from .config import WORKERS, ConfigError, RunConfig
 from .provenance import version
 from .report import report_markdown
 from .study import same_value
@@ -137,7 +137,7 @@ class Collected:
     errors: list[str] = field(default_factory=list)
 
 
-def collect(directory: str | os.PathLike, client: Any = None, *, workers: int = 2,
+def collect(directory: str | os.PathLike, client: Any = None, *, workers: int = WORKERS,
             scheduler: str | None = None, connect: bool = False) -> Collected:
     """Score every run file of ``directory`` (cached ones are read back, not recomputed).
 
@@ -367,7 +367,7 @@ class Result:
     paths: dict[str, Path]
 
 
-def aggregate(directory: str | os.PathLike, client: Any = None, *, workers: int = 2,
+def aggregate(directory: str | os.PathLike, client: Any = None, *, workers: int = WORKERS,
               scheduler: str | None = None, connect: bool = False, figures: bool = True,
               log=None) -> Result:
     """Score a study directory and write summary.nc, summary.csv, report.md and figures/."""

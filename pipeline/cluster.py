@@ -19,7 +19,7 @@ from typing import Any, Iterable
 from distributed import Client, LocalCluster, WorkerPlugin
 
 from . import registry
-from .config import ConfigError
+from .config import WORKERS, ConfigError
 
 #: solver dimensions whose kernels this process has compiled (a worker: those of its studies)
 _WARMED: set[int] = set()
@@ -76,7 +76,7 @@ class IgnoreInterruptPlugin(WorkerPlugin):
             signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def local_cluster(n_workers: int = 2, *, warmup: bool = True, dimensions: Iterable[int] = (1,),
+def local_cluster(n_workers: int = WORKERS, *, warmup: bool = True, dimensions: Iterable[int] = (1,),
                   **kwargs: Any) -> LocalCluster:
     """A ``distributed.LocalCluster`` on 127.0.0.1 only (scheduler, workers, nannies and the
     dashboard), ``n_workers`` processes of one thread each, with :class:`WarmupPlugin` for the
@@ -111,7 +111,7 @@ def _client_of(scheduler: str) -> Client:
                           "running Dask scheduler, e.g. tcp://127.0.0.1:8786, or its scheduler file") from None
 
 
-def connect(scheduler: str | None = None, workers: int = 2, *, warmup: bool = True,
+def connect(scheduler: str | None = None, workers: int = WORKERS, *, warmup: bool = True,
             dimensions: Iterable[int] = (1,)):
     """``(client, cluster)``: a new :func:`local_cluster` of ``workers`` processes (cluster
     returned so the caller closes it), or a client of the running scheduler at ``scheduler``

@@ -57,6 +57,12 @@ GRADIENT_AVERAGES = ("mean", "hbar", "own")
 #: at zero pressure), ``wall`` (reflecting) or ``periodic`` (both ends, period = the domain)
 BOUNDARY_KINDS = ("free", "wall", "periodic")
 GRADIENT_AVERAGE_CODE = {name: i for i, name in enumerate(GRADIENT_AVERAGES)}
+#: grid points of an Exact dataset (``pipeline exact --points``, ``ExactSolution.to_dataset``)
+EXACT_POINTS = 5601
+#: worker processes of a local Dask cluster (``pipeline sweep`` and ``pipeline aggregate``)
+WORKERS = 2
+#: cap of a study's ``t_end: auto`` for a mach_ratio the paper did not run (``t_end_cap``)
+T_END_CAP = 0.4
 #: unit systems a case may declare (its ``units`` key; pipeline.variables gives each output
 #: variable's units in each): ``dimensionless`` (test1, test2) and ``cm-g-us`` (cm, g, us, Mbar;
 #: test3)

@@ -35,7 +35,8 @@ from typing import Any, Iterable, Mapping
 import yaml
 
 from . import cases as _cases
-from .config import GRADIENT_AVERAGES, INTEGRATORS, LAYOUTS, SCHEMES, Case, ConfigError, Numerics, RunConfig
+from .config import (GRADIENT_AVERAGES, INTEGRATORS, LAYOUTS, SCHEMES, T_END_CAP, Case, ConfigError, Numerics,
+                     RunConfig)
 from .registry import case_from_dict
 
 #: run options a study may fix, sweep, zip or exclude on (t_end is a group key of its own)
@@ -47,8 +48,6 @@ GROUP_KEYS = ("name", "case", "fixed", "axes", "zip", "exclude", "t_end", "t_end
 STUDY_KEYS = ("name", "description", "cases", "groups") + GROUP_KEYS[1:]
 #: top-level keys that may act as defaults for every group
 DEFAULT_KEYS = ("fixed", "t_end", "t_end_cap")
-#: default cap of ``t_end: auto`` for a mach_ratio the paper did not run
-T_END_CAP = 0.4
 #: expansion larger than this is refused (a typo in an axis should not queue a million runs)
 MAX_RUNS = 100_000
 #: the order of choice values in ``Study.axes`` (their allowed order, not alphabetical)

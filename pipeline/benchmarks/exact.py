@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from ..config import EXACT_POINTS
+
 #: the paper's cases and the mach ratios it ran (test1: Figs. 1-2 at 2, Fig. 3 at 0.5)
 PAPER_CASES: tuple[tuple[str, float | None], ...] = (
     ("test1", None),
@@ -36,7 +38,7 @@ def _solve_and_sample(case, t: float, points: int):
     return sol
 
 
-def bench_exact(repeats: int = 5, points: int = 5601, verbose: bool = True) -> list[dict[str, Any]]:
+def bench_exact(repeats: int = 5, points: int = EXACT_POINTS, verbose: bool = True) -> list[dict[str, Any]]:
     """Median wall time to solve (cold) and sample each paper case at ``points`` points."""
     from ..cases import make_run
 

@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import sys
 
+from ..config import WORKERS
+
 
 def add_arguments(parser) -> None:
     parser.add_argument("directory", metavar="DIR", help="study directory written by `pipeline sweep` (results/<study name>)")
-    parser.add_argument("--workers", type=int, default=2, metavar="N",
-                        help="local Dask workers to score on (default 2; 0: score in this process)")
+    parser.add_argument("--workers", type=int, default=WORKERS, metavar="N",
+                        help=f"local Dask workers to score on (default {WORKERS}; 0: score in this process)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="address of a running Dask scheduler (tcp://host:port) instead of a local cluster")
     parser.add_argument("--no-figures", action="store_true", help="skip DIR/figures/")

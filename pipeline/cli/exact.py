@@ -15,7 +15,7 @@ import math
 from pathlib import Path
 
 from ..cases import make_run, names
-from ..config import ConfigError
+from ..config import EXACT_POINTS, ConfigError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -24,7 +24,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="Ma of the case's mach_material (test1's middle layer; default: the case's own)")
     parser.add_argument("--t", type=float, default=None,
                         help="time of the solution (default: the case's t_end for this mach ratio)")
-    parser.add_argument("--points", type=int, default=5601, help="grid points over the material domain (default 5601)")
+    parser.add_argument("--points", type=int, default=EXACT_POINTS,
+                        help=f"grid points over the material domain (default {EXACT_POINTS})")
     parser.add_argument("--out", default=None, help="output NetCDF (default results/exact/<case>[-Ma<R>]-t<T>.nc)")
     parser.add_argument("--events", action="store_true", help="print the wave-interaction events as a table, write nothing")
 

@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 from ..cluster import connect, dashboard_line, disconnect
-from ..config import ConfigError
+from ..config import WORKERS, ConfigError
 from ..io import check_writable
 from ..study import default_out, load_study, valid_until
 from ..sweep import CostModel, finished_samples, format_duration, particle_steps, plan, run_sweep
@@ -27,7 +27,7 @@ from ..sweep import CostModel, finished_samples, format_duration, particle_steps
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("study", metavar="STUDY", help="study file (YAML), e.g. studies/sweep.yaml")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
-                        help="worker processes of the local cluster (one thread each; default 2)")
+                        help=f"worker processes of the local cluster (one thread each; default {WORKERS})")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="run on the existing Dask cluster at ADDRESS (e.g. tcp://127.0.0.1:8786, "
                              "or a scheduler JSON file) instead of a local one")
@@ -55,7 +55,7 @@ def main(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out {out}: exists and is not a directory; allowed: a directory (created if missing)")
     check_writable(out / "runs" / "study.probe")
-    workers = args.workers if args.workers is not None else 2
+    workers = args.workers if args.workers is not None else WORKERS
 
     p = plan(study, out, args.force)
     todo = p.todo

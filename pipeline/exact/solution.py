@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ..config import Case
+from ..config import EXACT_POINTS, Case
 from .material import ExactError
 from .tracking import Tracker, Zone, _cached_tracker, tracker
 
@@ -165,7 +165,7 @@ class ExactSolution:
         return out
 
     # --- the Exact dataset --------------------------------------------------------------------
-    def to_dataset(self, points: int = 5601):
+    def to_dataset(self, points: int = EXACT_POINTS):
         """The Exact dataset (``docs/datasets.md``) on a uniform grid over the material domain
         at ``t``; units those of the case's unit system (:mod:`pipeline.variables`)."""
         import xarray as xr
