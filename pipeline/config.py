@@ -25,7 +25,9 @@ from typing import Any, Mapping
 SCHEMES = ("m", "n", "v", "traditional")
 SCHEME_CODE = {name: i for i, name in enumerate(SCHEMES)}
 
-EOS_KINDS = ("barotropic", "ideal", "polynomial")
+#: EOS kinds (docs/equations.md); the impact EOS were appended after the paper's three, so
+#: every earlier code is unchanged
+EOS_KINDS = ("barotropic", "ideal", "polynomial", "stiffened", "mie-gruneisen", "tillotson")
 EOS_CODE = {name: i for i, name in enumerate(EOS_KINDS)}
 
 #: parameters each EOS kind takes, in the order they are packed into the float64 table
@@ -33,9 +35,13 @@ EOS_PARAMS = {
     "barotropic": ("rho0", "Ma"),
     "ideal": ("gamma",),
     "polynomial": ("rho0", "K1", "K2", "K3", "B0", "B1"),
+    "stiffened": ("gamma", "P_inf"),
+    "mie-gruneisen": ("rho0", "C0", "S", "Gamma0"),
+    "tillotson": ("rho0", "A", "B", "a", "b", "alpha", "beta", "e0", "e_iv", "e_cv"),
 }
-#: width of the per-material float64 parameter table passed to the Numba layer
-EOS_TABLE_WIDTH = 8
+#: width of the per-material float64 parameter table passed to the Numba layer (the longest
+#: parameter list: Tillotson's ten)
+EOS_TABLE_WIDTH = 10
 
 LAYOUTS = ("equal-mass", "equal-spacing")
 INTEGRATORS = ("kdk", "paper")
@@ -144,13 +150,7 @@ class Material:
         p = dict(self.params)
         for k, v in p.items():
             as_float(v, f"{ctx}.{k}")
-        if self.eos == "barotropic":
-            as_float(p["rho0"], f"{ctx}.rho0", minimum=0.0, exclusive=True)
-            as_float(p["Ma"], f"{ctx}.Ma", minimum=0.0, exclusive=True)
-        elif self.eos == "ideal":
-            as_float(p["gamma"], f"{ctx}.gamma", minimum=1.0, exclusive=True)
-        else:
-            as_float(p["rho0"], f"{ctx}.rho0", minimum=0.0, exclusive=True)
+        _check_eos_params(self.eos, p, ctx)
 
     def param(self, key: str) -> float:
         return dict(self.params)[key]
@@ -167,15 +167,48 @@ class Material:
 
     @classmethod
     def from_dict(cls, name: str, data: Mapping[str, Any]) -> "Material":
+        """A material from ``{eos: KIND, <its parameters>}``, or from ``{preset: NAME, ...}``:
+        a named material of :mod:`pipeline.materials` with single parameters overridden
+        (resolved here, so the canonical case dict holds the resolved parameters)."""
         ctx = f"materials.{name}"
+        if isinstance(data, Mapping) and "preset" in data:
+            from .materials import resolve
+
+            data = resolve(data, ctx)
         if not isinstance(data, Mapping) or "eos" not in data:
-            raise ConfigError(f"{ctx}: expected a mapping with key 'eos' (one of {', '.join(EOS_KINDS)})")
+            raise ConfigError(f"{ctx}: expected a mapping with key 'eos' (one of {', '.join(EOS_KINDS)}) or 'preset'")
         eos = as_choice(data["eos"], f"{ctx}.eos", EOS_KINDS)
         check_keys(data, ("eos",) + EOS_PARAMS[eos], ctx)
         missing = [k for k in EOS_PARAMS[eos] if k not in data]
         if missing:
             raise ConfigError(f"{ctx}: EOS {eos!r} needs parameters {', '.join(EOS_PARAMS[eos])}; missing {', '.join(missing)}")
         return cls(name, eos, tuple((k, as_float(data[k], f"{ctx}.{k}")) for k in EOS_PARAMS[eos]))
+
+
+#: the admissible range of each EOS parameter (docs/equations.md): name -> (bound, exclusive);
+#: parameters not listed take any finite value. Why: a density, sound speed, Hugoniot slope or
+#: Gruneisen coefficient must be positive for P(rho, e) to be defined and invertible in e
+#: (Gamma0 = 0 would leave e undetermined by P), Tillotson's ``a > 0`` makes P grow without
+#: bound in e (so e(rho, P) is bracketed) and ``A > 0`` gives c^2 = A/rho0 > 0 at the
+#: reference state; P_inf >= 0 and gamma > 1 for the stiffened gas as for the ideal gas.
+_EOS_BOUNDS: dict[str, dict[str, tuple[float, bool]]] = {
+    "barotropic": {"rho0": (0.0, True), "Ma": (0.0, True)},
+    "ideal": {"gamma": (1.0, True)},
+    "polynomial": {"rho0": (0.0, True)},
+    "stiffened": {"gamma": (1.0, True), "P_inf": (0.0, False)},
+    "mie-gruneisen": {"rho0": (0.0, True), "C0": (0.0, True), "S": (0.0, True), "Gamma0": (0.0, True)},
+    "tillotson": {"rho0": (0.0, True), "A": (0.0, True), "a": (0.0, True), "b": (0.0, False),
+                  "alpha": (0.0, False), "beta": (0.0, False), "e0": (0.0, True), "e_iv": (0.0, False)},
+}
+
+
+def _check_eos_params(eos: str, p: Mapping[str, float], ctx: str) -> None:
+    """One-line :class:`ConfigError` for a parameter outside its range (:data:`_EOS_BOUNDS`)."""
+    for key, (bound, exclusive) in _EOS_BOUNDS[eos].items():
+        as_float(p[key], f"{ctx}.{key}", minimum=bound, exclusive=exclusive)
+    if eos == "tillotson" and not p["e_cv"] > p["e_iv"]:
+        raise ConfigError(f"{ctx}.e_cv: got {p['e_cv']!r}; allowed: a number > e_iv = {p['e_iv']:g} "
+                          "(complete vaporisation above incipient vaporisation)")
 
 
 @dataclass(frozen=True)

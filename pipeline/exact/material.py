@@ -67,7 +67,7 @@ class MaterialEOS:
         self.eos = material.eos
         self.kind = int(kinds[0])
         self.par = np.ascontiguousarray(par[0])
-        #: ``P`` depends on ``e`` (ideal, polynomial) or not (barotropic)
+        #: ``P`` depends on ``e`` (every kind but barotropic) or not (barotropic)
         self.barotropic = material.eos == "barotropic"
 
     # scalars -----------------------------------------------------------------------------

@@ -9,14 +9,15 @@ side ``K`` is
 
 - a **shock** for ``p > p_K``: the full Rankine-Hugoniot relations of the EOS. ``rho*`` solves
   ``P(rho*, e*) = p`` with the energy jump ``e* - e_K = (p + p_K)(1/rho_K - 1/rho*)/2``
-  (a bracketed root in ``rho``, any EOS); mass flux ``m = sqrt((p - p_K)/(1/rho_K - 1/rho*))``,
+  (a bracketed root in ``rho``, any EOS, kept inside the EOS's domain); mass flux ``m = sqrt((p - p_K)/(1/rho_K - 1/rho*))``,
   ``f_K = (p - p_K)/m``, speed ``u_K -/+ m/rho_K``. For barotropic ``P`` does not depend on
   ``e``, so ``rho*`` follows from mass and momentum alone; ``e*`` is still reported from the
   same energy jump, since the SPH scheme with viscous heating conserves total energy.
 - a **rarefaction** for ``p < p_K``: the isentrope ``de = P/rho^2 drho`` and the Riemann
   invariant ``du = -/+ c/rho drho``, i.e. ``f_K(p) = int_{p_K}^{p} dp'/(rho c)``. Closed forms
   where they are exact (ideal gas: Toro eqs. 4.7, 4.56, 4.63; barotropic: ``c`` constant, so
-  ``f = c ln(rho/rho_K)``); otherwise (polynomial) the ODE ``drho/dp = 1/c^2``,
+  ``f = c ln(rho/rho_K)``); otherwise (polynomial, stiffened, Mie-Gruneisen, Tillotson) the
+  ODE ``drho/dp = 1/c^2``,
   ``dw/dp = 1/(rho c)`` with ``e = e(rho, p)`` from the EOS, integrated by DOP853 to
   ``rtol = 1e-13``.
 
@@ -55,6 +56,9 @@ NONE_STRENGTH = 1e-11
 _FAN_TABLE = 2049
 
 METHODS = ("auto", "generic")
+#: EOS kinds whose rarefactions have closed forms here; every other kind (polynomial and the
+#: impact EOS: stiffened, mie-gruneisen, tillotson) takes the integrated isentrope
+_CLOSED_FORMS = ("barotropic", "ideal")
 
 
 class _Cavitation(Exception):
@@ -297,7 +301,7 @@ class WaveCurve:
         if not (math.isfinite(c2) and c2 > 0.0):
             raise ExactError(f"state {describe(st, (mat.name,))}: sound speed squared {c2:.6g} is not positive")
         self.c = math.sqrt(c2)
-        if mat.eos == "polynomial" or (method == "generic" and mat.eos != "barotropic"):
+        if mat.eos not in _CLOSED_FORMS or (method == "generic" and mat.eos != "barotropic"):
             # (barotropic keeps its closed form: e does not enter P, so the ODE's e(rho, p)
             # from the EOS would not follow the isentrope)
             self.rare = "ode"
@@ -318,9 +322,14 @@ class WaveCurve:
         def g(rho: float) -> float:
             return mat.pressure(rho, st.e + half * (1.0 / st.rho - 1.0 / rho)) - p
 
+        # the bracket stays inside the EOS's domain (Mie-Gruneisen: below eta = 1/S, where the
+        # Hugoniot pressure has its pole), approaching its edge by halving the distance
+        rho_lim = float(_eos.max_density(mat.kind, mat.par))
         lo, hi, step = st.rho, st.rho, 0.01
         for _ in range(200):
             hi = st.rho * (1.0 + step)
+            if hi >= rho_lim:
+                hi = lo + 0.5 * (rho_lim - lo)
             if g(hi) > 0.0:
                 break
             lo = hi
