@@ -315,3 +315,231 @@ def test_sod_in_a_moving_frame_is_sod_shifted(U):
     np.testing.assert_allclose(b["v"], a["v"] + U, rtol=1e-11, atol=1e-12)
     w = mov.left_wave
     check_fan(GAMMA_14, mov.sample, np.linspace(w.head_speed, w.tail_speed, 4001)[1:-1], w.sign)
+
+
+# ============================================================================================
+# Impact EOS (stiffened, Mie-Gruneisen, Tillotson): the general Rankine-Hugoniot and
+# integrated-isentrope path (docs/equations.md, equations of state for impacts)
+# ============================================================================================
+
+
+def preset(name: str, **override) -> Material:
+    return Material.from_dict(name, {"preset": name, **override})
+
+
+WATER, AIR = preset("water"), preset("air")
+AL_MG, CU_MG, AL_T = preset("al-6061-mg"), preset("cu-mg"), preset("al-tillotson")
+#: Tillotson aluminium's regime boundaries (spec §C)
+T_RHO0, T_EIV, T_ECV = 2.7, 0.03, 0.139
+
+
+def _st(rho, v, P=None, e=None) -> dict:
+    d = {"rho": rho, "v": v}
+    if P is not None:
+        d["P"] = P
+    if e is not None:
+        d["e"] = e
+    return d
+
+
+IMPACT_SHOCKS = [
+    ("water 10 kbar into water at 1 bar", (WATER, WATER), _st(1.0, 0.0, 1e-2), _st(1.0, 0.0, 1e-6)),
+    ("water hits water at 0.1 cm/us", (WATER, WATER), _st(1.0, 0.1, 1e-6), _st(1.0, 0.0, 1e-6)),
+    ("copper onto aluminium, 2 km/s", (CU_MG, AL_MG), _st(8.93, 0.2, 0.0), _st(2.703, 0.0, 0.0)),
+    ("copper onto aluminium, 10 km/s", (CU_MG, AL_MG), _st(8.93, 1.0, 0.0), _st(2.703, 0.0, 0.0)),
+    ("Tillotson Al, 10 km/s (compressed, e* > e_iv)", (AL_T, AL_T), _st(2.7, 1.0, 0.0), _st(2.7, 0.0, 0.0)),
+    ("Tillotson Al, hot expanded states collide", (AL_T, AL_T), _st(2.0, 0.3, e=0.2), _st(2.0, -0.3, e=0.2)),
+    ("Tillotson Al into Mie-Gruneisen copper", (AL_T, CU_MG), _st(2.7, 0.5, 0.0), _st(8.93, 0.0, 0.0)),
+]
+
+
+@pytest.mark.parametrize("what,mats,left,right", IMPACT_SHOCKS, ids=[c[0] for c in IMPACT_SHOCKS])
+def test_impact_eos_shocks_satisfy_rankine_hugoniot(what, mats, left, right):
+    sol = riemann(left, right, *mats)
+    n_shocks = 0
+    for w in (sol.waves[0], sol.waves[2]):
+        if w["kind"] != "shock":
+            continue
+        n_shocks += 1
+        mat = mats[0] if w["family"] == "left" else mats[1]
+        for r in rh_residuals(mat, w["left"], w["right"], w["speed"]):
+            # the root finders work to ~1e-15 relative in rho* and p*: residuals are round-off
+            assert abs(r) < 1e-10
+        behind = w["right"] if w["family"] == "left" else w["left"]
+        ahead = w["left"] if w["family"] == "left" else w["right"]
+        assert behind["rho"] > ahead["rho"] and behind["P"] > ahead["P"]  # compressive
+        assert p_of(mat, behind["rho"], behind["e"])[0] == pytest.approx(behind["P"], rel=1e-11, abs=1e-13)
+    assert n_shocks >= 1
+    if what.startswith("Tillotson Al, hot"):
+        # the shocked state crosses from the expanded hot regime into compression
+        assert sol.rho_star_left > T_RHO0 > left["rho"]
+
+
+@pytest.mark.parametrize("mat", [AL_MG, CU_MG], ids=["al-6061", "copper"])
+@pytest.mark.parametrize("v", [0.05, 0.2, 0.5, 1.0])
+def test_mie_gruneisen_principal_hugoniot_is_linear_in_us_up(mat, v):
+    """A symmetric impact at v from (rho0, e = 0, P = 0): on the principal Hugoniot the spec's
+    P_H is exactly U_s = C0 + S u_p (mass u_p = eta U_s and momentum P = rho0 U_s u_p give
+    U_s (1 - S eta) = C0), and the Rankine-Hugoniot energy e = P eta/(2 rho0) is e_H, so
+    P = P_H. Tolerance: rho* is found to 1e-15 relative, and eta = 1 - rho0/rho* loses
+    ~1/eta of that (eta >= 0.04 here), i.e. ~1e-13; 1e-11 leaves a margin."""
+    c0, s, rho0 = mat.param("C0"), mat.param("S"), mat.param("rho0")
+    sol = riemann((rho0, v, 0.0), (rho0, 0.0, 0.0), mat, mat)
+    up = sol.u_star
+    assert sol.right_wave.speed == pytest.approx(c0 + s * up, rel=1e-11)
+    # the left shock, seen from the projectile: the same line
+    assert v - sol.left_wave.speed == pytest.approx(c0 + s * (v - up), rel=1e-11)
+    assert sol.p_star == pytest.approx(rho0 * (c0 + s * up) * up, rel=1e-11)
+
+
+def test_mie_gruneisen_hugoniot_of_two_materials():
+    """Copper onto aluminium at 0.2 cm/us: each material's shock lies on its own line, and
+    u* matches the impedance match P = rho0_al (C0_al + S_al u*) u*
+    = rho0_cu (C0_cu + S_cu (v - u*)) (v - u*), solved here as a quadratic in u*."""
+    v = 0.2
+    sol = riemann((8.93, v, 0.0), (2.703, 0.0, 0.0), CU_MG, AL_MG)
+    # rho_a (C_a + S_a u) u = rho_c (C_c + S_c (v - u)) (v - u): a u^2 + b u + c = 0
+    ra, ca, sa, rc, cc, sc = 2.703, 0.524, 1.40, 8.93, 0.394, 1.489
+    qa = ra * sa - rc * sc
+    qb = ra * ca + rc * cc + 2 * rc * sc * v
+    qc = -rc * (cc + sc * v) * v
+    u = (-qb + math.sqrt(qb * qb - 4 * qa * qc)) / (2 * qa)
+    assert sol.u_star == pytest.approx(u, rel=1e-11)
+    assert sol.p_star == pytest.approx(ra * (ca + sa * u) * u, rel=1e-11)
+
+
+@pytest.mark.parametrize("mat,state,v", [
+    (WATER, (1.0, 1e-6), 0.05),
+    (AL_MG, (2.703, 0.0), 0.5),
+    (CU_MG, (8.93, 0.0), 0.3),
+    (AL_T, (2.7, 0.0), 0.5),
+    (AL_T, (2.7, 0.0), 1.5),                  # e* = v^2/8 = 0.28 > e_cv (compressed: P_c)
+    (AL_T, (2.0, None), 0.2),                 # hot expanded target (e = 0.2 below)
+], ids=["water", "al-mg", "cu-mg", "al-tillotson", "al-tillotson 15 km/s", "tillotson hot"])
+def test_symmetric_impact_of_impact_eos(mat, state, v):
+    rho, p = state
+    left = _st(rho, v, p) if p is not None else _st(rho, v, e=0.2)
+    right = _st(rho, 0.0, p) if p is not None else _st(rho, 0.0, e=0.2)
+    sol = riemann(left, right, mat, mat)
+    assert sol.wave_kinds == ("shock", "shock")
+    # mirror symmetry in the frame moving at v/2; the root is found to ~1e-15 in p
+    assert sol.u_star == pytest.approx(v / 2.0, rel=1e-12)
+    assert (sol.left_wave.speed - sol.u_star) == pytest.approx(-(sol.right_wave.speed - sol.u_star), rel=1e-12)
+    assert sol.rho_star_left == pytest.approx(sol.rho_star_right, rel=1e-13)
+    # Hugoniot energy with u_p = v/2: e* - e = (p* + p)/2 (1/rho - 1/rho*) and
+    # u_p^2 = (p* - p)(1/rho - 1/rho*), so e* - e = (v/2)^2/2 (p* + p)/(p* - p)
+    pk = sol.right.p
+    expect = (v / 2.0) ** 2 / 2.0 * (sol.p_star + pk) / (sol.p_star - pk)
+    assert sol.e_star_right - sol.right.e == pytest.approx(expect, rel=1e-11)
+
+
+IMPACT_FANS = [
+    ("water, both sides", WATER, _st(1.0, -0.005, 1e-2), _st(1.0, 0.005, 1e-2), None),
+    ("al-6061 MG tension", AL_MG, _st(2.703, -0.02, 0.0), _st(2.703, 0.02, 0.0), None),
+    ("copper MG from compression", CU_MG, _st(9.5, -0.05, e=0.0), _st(9.5, 0.05, e=0.0), None),
+    ("Tillotson compressed -> expanded cold", AL_T, _st(2.9, -0.1, e=0.0), _st(2.9, 0.1, e=0.0), "cold"),
+    ("Tillotson between e_iv and e_cv", AL_T, _st(2.0, -0.05, e=0.1), _st(2.0, 0.05, e=0.1), "between"),
+    ("Tillotson expanded hot", AL_T, _st(2.0, -0.05, e=0.2), _st(2.0, 0.05, e=0.2), "hot"),
+]
+
+
+@pytest.mark.parametrize("what,mat,left,right,regime", IMPACT_FANS, ids=[c[0] for c in IMPACT_FANS])
+def test_impact_eos_rarefaction_invariants_on_both_sides(what, mat, left, right, regime):
+    """Receding states: two fans, each with xi = u -/+ c, the Riemann invariant and the
+    isentrope constant (:func:`check_fan`), in the Tillotson regime named."""
+    sol = riemann(left, right, mat, mat)
+    assert sol.wave_kinds == ("rarefaction", "rarefaction")
+    for w in (sol.left_wave, sol.right_wave):
+        xi = np.linspace(w.head_speed, w.tail_speed, 4001)[1:-1]
+        check_fan(mat, sol.sample, xi, w.sign)
+        s = sol.sample(xi)
+        if regime == "cold":  # starts compressed, ends expanded with e <= e_iv
+            assert s["rho"].max() > T_RHO0 > s["rho"].min() and s["e"].max() <= T_EIV
+        elif regime == "between":
+            assert s["rho"].max() < T_RHO0 and T_EIV < s["e"].min() and s["e"].max() < T_ECV
+        elif regime == "hot":
+            assert s["rho"].max() < T_RHO0 and s["e"].min() > T_ECV
+
+
+def test_stiffened_gas_with_zero_p_inf_is_the_ideal_gas_exactly():
+    """Sod with a stiffened gas of P_inf = 0 (integrated isentrope) against the ideal gas (closed
+    forms): the same solution to the ODE tolerance (rtol 1e-13) and spline inversion (~1e-13)."""
+    stiff = Material("air", "stiffened", (("gamma", 1.4), ("P_inf", 0.0)))
+    a = riemann((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), GAMMA_14, GAMMA_14)
+    b = riemann((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), stiff, stiff)
+    assert b.wave_kinds == a.wave_kinds == ("rarefaction", "shock")
+    assert b.p_star == pytest.approx(a.p_star, rel=1e-11)
+    assert b.u_star == pytest.approx(a.u_star, rel=1e-11)
+    assert b.right_wave.speed == pytest.approx(a.right_wave.speed, rel=1e-11)
+    xi = np.linspace(-1.5, 2.0, 1401)
+    sa, sb = a.sample(xi), b.sample(xi)
+    for q in ("rho", "v", "P", "e"):
+        np.testing.assert_allclose(sb[q], sa[q], rtol=1e-9, atol=1e-12)
+
+
+def _stiff_f(p, rho, pk, g, pinf):
+    """Stiffened gas = ideal gas in pbar = p + P_inf (the P_inf terms cancel in the energy
+    jump): Toro eqs. 4.6-4.7 with pbar, c^2 = gamma pbar_K / rho_K."""
+    pb, pbk = p + pinf, pk + pinf
+    if p > pk:
+        A, B = 2.0 / ((g + 1.0) * rho), (g - 1.0) / (g + 1.0) * pbk
+        return (pb - pbk) * math.sqrt(A / (pb + B))
+    c = math.sqrt(g * pbk / rho)
+    return 2.0 * c / (g - 1.0) * ((pb / pbk) ** ((g - 1.0) / (2.0 * g)) - 1.0)
+
+
+def test_water_against_air_matches_the_stiffened_closed_form():
+    """Water at 10 kbar against air at 1 bar (a water-air shock tube): p*, u* and the star
+    densities against the closed form solved here, and the water fan against the ideal-gas fan
+    in pbar (Toro eq. 4.56 with pbar): the integrated isentrope must reproduce both."""
+    from scipy.optimize import brentq
+
+    (rl, pl), (rr, pr) = (1.0, 1e-2), (1.2e-3, 1e-6)
+    gw, pinf, ga = 4.4, 6e-3, 1.4
+    p = brentq(lambda q: _stiff_f(q, rl, pl, gw, pinf) + _stiff_f(q, rr, pr, ga, 0.0), 1e-9, 1e-2, xtol=1e-20, rtol=1e-15)
+    u = -_stiff_f(p, rl, pl, gw, pinf)  # u* = u_L - f_L
+    sol = riemann((rl, 0.0, pl), (rr, 0.0, pr), WATER, AIR)
+    assert sol.wave_kinds == ("rarefaction", "shock")
+    # ODE isentrope (rtol 1e-13) against the closed form: 1e-10 relative
+    assert sol.p_star == pytest.approx(p, rel=1e-10)
+    assert sol.u_star == pytest.approx(u, rel=1e-10)
+    assert sol.rho_star_left == pytest.approx(rl * ((p + pinf) / (pl + pinf)) ** (1.0 / gw), rel=1e-10)
+    q = (ga - 1.0) / (ga + 1.0)
+    assert sol.rho_star_right == pytest.approx(rr * (p / pr + q) / (q * p / pr + 1.0), rel=1e-10)
+    # the fan: rho = rho_L B^(2/(g-1)), B = 2/(g+1) - (g-1)/((g+1) c_L) xi (u_L = 0, left family)
+    w = sol.left_wave
+    cl = math.sqrt(gw * (pl + pinf) / rl)
+    assert w.head_speed == pytest.approx(-cl, rel=1e-13)
+    xi = np.linspace(w.head_speed, w.tail_speed, 801)[1:-1]
+    base = 2.0 / (gw + 1.0) - (gw - 1.0) / ((gw + 1.0) * cl) * xi
+    s = sol.sample(xi)
+    np.testing.assert_allclose(s["rho"], rl * base ** (2.0 / (gw - 1.0)), rtol=1e-9)
+    np.testing.assert_allclose(s["v"], 2.0 / (gw + 1.0) * (cl + xi), rtol=1e-9, atol=1e-12 * cl)
+
+
+def test_state_past_the_mie_gruneisen_pole_is_refused_by_the_exact_solver():
+    with pytest.raises(ExactError) as err:
+        riemann(_st(2.703 / 0.25, 0.0, e=0.0), _st(2.703, 0.0, 0.0), AL_MG, AL_MG)
+    assert "sound speed squared" in str(err.value) and "\n" not in str(err.value)
+
+
+def test_tillotson_tension_past_the_spinodal_cavitates():
+    """Receding at -+0.5 cm/us asks for more tension than the cold isentrope holds before
+    c^2 = 0 (at P ~ -0.15 Mbar, rho ~ 1.9): no solution, a one-line error."""
+    with pytest.raises(ExactError) as err:
+        riemann((2.7, -0.5, 0.0), (2.7, 0.5, 0.0), AL_T, AL_T)
+    assert "cavitat" in str(err.value) and "\n" not in str(err.value)
+
+
+def test_tillotson_release_across_e_cv_has_no_simple_wave():
+    """For rho < rho0, Tillotson's c^2 jumps at e = e_cv (the blend's slope
+    (P_e - P_c)/(e_cv - e_iv) enters dP/de below e_cv only): at rho = 2.0 it is 17% higher just
+    below e_cv than just above. A release from the hot regime through e_cv therefore has a
+    non-monotone characteristic speed; the solver says so rather than sample a wrong fan."""
+    k, r = material_table([AL_T])
+    below = eos.sound_speed2(int(k[0]), r[0], 2.0, T_ECV - 1e-9)
+    above = eos.sound_speed2(int(k[0]), r[0], 2.0, T_ECV + 1e-9)
+    assert below > 1.1 * above
+    with pytest.raises(ExactError) as err:
+        riemann(_st(2.2, -0.1, e=0.15), _st(2.2, 0.1, e=0.15), AL_T, AL_T)
+    assert "not monotone" in str(err.value) and "\n" not in str(err.value)
