@@ -502,32 +502,13 @@ def _state_from(spec, mat: MaterialEOS, index: int, ctx: str) -> State:
     raise ExactError(f"{ctx}: expected (rho, v, P) or (rho, v, P, e), got {spec!r}")
 
 
-def solve_states(mats: Sequence[MaterialEOS], left: State, right: State, method: str = "auto") -> RiemannSolution:
-    """Solve the Riemann problem between two :class:`State` objects whose ``material`` fields
-    index ``mats``."""
-    mL, mR = mats[left.material], mats[right.material]
-    names = tuple(m.name for m in mats)
-    wl = WaveCurve(mL, left, -1, method)
-    wr = WaveCurve(mR, right, +1, method)
-    du = right.u - left.u
-    zl, zr = left.rho * wl.c, right.rho * wr.c
-    pscale = max(abs(left.p), abs(right.p), zl * abs(du), zr * abs(du), 1e-300)
-
-    def where() -> str:
-        return f"left {describe(left, names)}, right {describe(right, names)}"
-
-    if left.p == right.p and left.u == right.u:
-        # no pressure or velocity jump: only the contact
-        lw = Wave("none", -1, left, left, speed=left.u - wl.c)
-        rw = Wave("none", +1, right, right, speed=right.u + wr.c)
-        return RiemannSolution(mats, left, right, left, right, lw, rw, left.p, left.u)
-
-    def F(p: float) -> float:
-        return wl.f(p) + wr.f(p) + du
-
-    floor = max(wl.p_floor, wr.p_floor)
-    pa, pb = min(left.p, right.p), max(left.p, right.p)
-    step = max(pb - pa, max(zl, zr) * abs(du), 1e-300)
+def _bracket(F, pressures, z_du: float, floor: float, pscale: float, where):
+    """``(pa, F(pa), pb, F(pb))`` with ``F(pa) <= 0 <= F(pb)``, searched outwards from the two
+    states' pressures in steps ``max(|p_L - p_R|, max(Z) |du|)`` doubling; ``floor`` is the
+    lowest admissible pressure (0 for an ideal gas: vacuum). One-line :class:`ExactError` if
+    none is found (vacuum, cavitation)."""
+    pa, pb = min(pressures), max(pressures)
+    step = max(pb - pa, z_du, 1e-300)
     try:
         fa = F(pa) if pa >= floor else math.inf
         if fa > 0.0:
@@ -566,6 +547,34 @@ def solve_states(mats: Sequence[MaterialEOS], left: State, right: State, method:
         raise ExactError(
             f"no star pressure bracketed: the isentrope cavitates (c^2 <= 0 or rho <= 0) near P = {float(cav.args[0]):.6g}: {where()}"
         ) from None
+    return pa, fa, pb, fb
+
+
+def solve_states(mats: Sequence[MaterialEOS], left: State, right: State, method: str = "auto") -> RiemannSolution:
+    """Solve the Riemann problem between two :class:`State` objects whose ``material`` fields
+    index ``mats``."""
+    mL, mR = mats[left.material], mats[right.material]
+    names = tuple(m.name for m in mats)
+    wl = WaveCurve(mL, left, -1, method)
+    wr = WaveCurve(mR, right, +1, method)
+    du = right.u - left.u
+    zl, zr = left.rho * wl.c, right.rho * wr.c
+    pscale = max(abs(left.p), abs(right.p), zl * abs(du), zr * abs(du), 1e-300)
+
+    def where() -> str:
+        return f"left {describe(left, names)}, right {describe(right, names)}"
+
+    if left.p == right.p and left.u == right.u:
+        # no pressure or velocity jump: only the contact
+        lw = Wave("none", -1, left, left, speed=left.u - wl.c)
+        rw = Wave("none", +1, right, right, speed=right.u + wr.c)
+        return RiemannSolution(mats, left, right, left, right, lw, rw, left.p, left.u)
+
+    def F(p: float) -> float:
+        return wl.f(p) + wr.f(p) + du
+
+    floor = max(wl.p_floor, wr.p_floor)
+    pa, fa, pb, fb = _bracket(F, (left.p, right.p), max(zl, zr) * abs(du), floor, pscale, where)
     if fa == 0.0:
         p_star = pa
     elif fb == 0.0:
