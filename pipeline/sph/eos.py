@@ -52,17 +52,33 @@ _BRACKET_STEPS = 200
 _NEWTON_STEPS = 200
 
 
+@njit(cache=True)
+def _mg_params(par):
+    """Mie-Gruneisen's row as a tuple ``(rho0, C0, S, Gamma0)``. The helpers take parameters
+    as tuples of floats, never the row array: passing an array into a nested call costs
+    reference counting in the solver's EOS loop, for every kind (measured: 3 -> 36 ns per
+    particle for the ideal gas)."""
+    return (par[0], par[1], par[2], par[3])
+
+
+@njit(cache=True)
+def _till_params(par):
+    """Tillotson's row as a tuple ``(rho0, A, B, a, b, alpha, beta, e0, e_iv, e_cv)``."""
+    return (par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7], par[8], par[9])
+
+
 # --------------------------------------------------------------------------------------------
 # Mie-Gruneisen: the Hugoniot reference curve
 # --------------------------------------------------------------------------------------------
 
 
 @njit(cache=True)
-def _mg_hugoniot(par, rho):
+def _mg_hugoniot(q, rho):
     """``(eta, P_H, dP_H/deta, inside)``: ``eta = 1 - rho0/rho``,
     ``P_H = rho0 C0^2 eta/(1 - S eta)^2``, ``dP_H/deta = rho0 C0^2 (1 + S eta)/(1 - S eta)^3``;
-    ``inside`` is ``eta < 1/S`` (then ``1 - S eta > 0``). At the pole ``P_H`` is ``inf``."""
-    rho0, c0, s = par[0], par[1], par[2]
+    ``inside`` is ``eta < 1/S`` (then ``1 - S eta > 0``). At the pole ``P_H`` is ``inf``.
+    ``q = (rho0, C0, S, Gamma0)``."""
+    rho0, c0, s = q[0], q[1], q[2]
     eta = 1.0 - rho0 / rho
     den = 1.0 - s * eta
     k = rho0 * c0 * c0
@@ -74,14 +90,14 @@ def _mg_hugoniot(par, rho):
 
 
 @njit(cache=True)
-def _mie_gruneisen(par, rho, e):
+def _mie_gruneisen(q, rho, e):
     """``(P, (dP/drho)_e, (dP/de)_rho, inside)`` of the Mie-Gruneisen EOS.
 
     ``P = P_H (1 - Gamma0 eta/2) + Gamma0 rho0 e`` (the spec's form with ``e_H`` substituted),
     ``dP/drho = rho0/rho^2 [P_H' (1 - Gamma0 eta/2) - Gamma0 P_H/2]``, ``dP/de = Gamma0 rho0``.
     """
-    rho0, g0 = par[0], par[3]
-    eta, ph, dph, inside = _mg_hugoniot(par, rho)
+    rho0, g0 = q[0], q[3]
+    eta, ph, dph, inside = _mg_hugoniot(q, rho)
     e_h = ph * eta / (2.0 * rho0)
     p = ph + g0 * rho0 * (e - e_h)
     dp_drho = rho0 / (rho * rho) * (dph * (1.0 - 0.5 * g0 * eta) - 0.5 * g0 * ph)
@@ -94,20 +110,20 @@ def _mie_gruneisen(par, rho, e):
 
 
 @njit(cache=True)
-def _till_omega(par, rho, e):
+def _till_omega(q, rho, e):
     """``omega = e/(e0 eta^2) + 1``, ``eta = rho/rho0``."""
-    eta = rho / par[0]
-    return e / (par[7] * eta * eta) + 1.0
+    eta = rho / q[0]
+    return e / (q[7] * eta * eta) + 1.0
 
 
 @njit(cache=True)
-def _till_compressed(par, rho, e):
+def _till_compressed(q, rho, e):
     """``P_c = (a + b/omega) rho e + A mu + B mu^2`` and its partial derivatives:
     ``dP_c/drho = (a + b/omega) e + 2 b e (omega - 1)/omega^2 + (A + 2 B mu)/rho0`` (since
     ``d omega/drho = -2 (omega - 1)/rho``) and ``dP_c/de = rho (a + b/omega^2)``."""
-    rho0, big_a, big_b, a, b = par[0], par[1], par[2], par[3], par[4]
+    rho0, big_a, big_b, a, b = q[0], q[1], q[2], q[3], q[4]
     mu = rho / rho0 - 1.0
-    om = max(_till_omega(par, rho, e), _OMEGA_FLOOR)
+    om = max(_till_omega(q, rho, e), _OMEGA_FLOOR)
     om1 = om - 1.0
     p = (a + b / om) * rho * e + big_a * mu + big_b * mu * mu
     dp_drho = (a + b / om) * e + 2.0 * b * e * om1 / (om * om) + (big_a + 2.0 * big_b * mu) / rho0
@@ -115,16 +131,16 @@ def _till_compressed(par, rho, e):
 
 
 @njit(cache=True)
-def _till_expanded(par, rho, e):
+def _till_expanded(q, rho, e):
     """``P_e = a rho e + Q exp(-alpha z^2)``, ``Q = b rho e/omega + A mu exp(-beta z)``,
     ``z = rho0/rho - 1`` (``dz/drho = -rho0/rho^2``), and its partial derivatives:
     ``dP_e/drho = a e + [dQ/drho + 2 alpha z rho0/rho^2 Q] exp(-alpha z^2)`` with
     ``dQ/drho = b e/omega + 2 b e (omega - 1)/omega^2 + A exp(-beta z) (1/rho0 + beta mu rho0/rho^2)``,
     and ``dP_e/de = rho (a + b exp(-alpha z^2)/omega^2)``."""
-    rho0, big_a, a, b, alpha, beta = par[0], par[1], par[3], par[4], par[5], par[6]
+    rho0, big_a, a, b, alpha, beta = q[0], q[1], q[3], q[4], q[5], q[6]
     mu = rho / rho0 - 1.0
     z = rho0 / rho - 1.0
-    om = max(_till_omega(par, rho, e), _OMEGA_FLOOR)
+    om = max(_till_omega(q, rho, e), _OMEGA_FLOOR)
     om1 = om - 1.0
     e1 = math.exp(-beta * z)
     e2 = math.exp(-alpha * z * z)
@@ -137,7 +153,7 @@ def _till_expanded(par, rho, e):
 
 
 @njit(cache=True)
-def _tillotson(par, rho, e):
+def _tillotson(q, rho, e):
     """``(P, (dP/drho)_e, (dP/de)_rho)`` of the Tillotson EOS.
 
     Compressed or cold (``rho >= rho0`` or ``e <= e_iv``): ``P_c``; expanded and hot
@@ -145,13 +161,13 @@ def _tillotson(par, rho, e):
     (e_cv - e) P_c)/(e_cv - e_iv)``, whose derivatives are the blend of the derivatives plus,
     in ``e``, the blend's own slope ``(P_e - P_c)/(e_cv - e_iv)``.
     """
-    rho0, e_iv, e_cv = par[0], par[8], par[9]
+    rho0, e_iv, e_cv = q[0], q[8], q[9]
     if rho >= rho0 or e <= e_iv:
-        return _till_compressed(par, rho, e)
-    pe, pe_r, pe_e = _till_expanded(par, rho, e)
+        return _till_compressed(q, rho, e)
+    pe, pe_r, pe_e = _till_expanded(q, rho, e)
     if e >= e_cv:
         return pe, pe_r, pe_e
-    pc, pc_r, pc_e = _till_compressed(par, rho, e)
+    pc, pc_r, pc_e = _till_compressed(q, rho, e)
     d = e_cv - e_iv
     wi, wc = e - e_iv, e_cv - e
     p = (wi * pe + wc * pc) / d
@@ -159,30 +175,30 @@ def _tillotson(par, rho, e):
 
 
 @njit(cache=True)
-def _till_bracket(par, rho, p):
+def _till_bracket(q, rho, p):
     """``(lo, hi)`` with ``P(rho, lo) <= p <= P(rho, hi)``, searched outwards from ``e = 0``.
 
     Upwards the ``a rho e`` term (``a > 0``) makes ``P -> inf``; downwards ``P -> -inf`` as
     ``omega -> 0+`` when ``b > 0`` (the steps then halve the distance to ``omega = 0`` and never
     cross it), and by the ``a rho e`` term when ``b = 0``. Returns ``(nan, nan)`` if none is found.
     """
-    eta = rho / par[0]
-    e_min = -par[7] * eta * eta  # omega = 0
-    f0 = _tillotson(par, rho, 0.0)[0] - p
+    eta = rho / q[0]
+    e_min = -q[7] * eta * eta  # omega = 0
+    f0 = _tillotson(q, rho, 0.0)[0] - p
     if f0 == 0.0:
         return 0.0, 0.0
-    step = max(abs(f0) / (par[3] * rho), par[7])
+    step = max(abs(f0) / (q[3] * rho), q[7])
     edge = 0.0  # the side of the bracket found so far
     for _ in range(_BRACKET_STEPS):
         if f0 < 0.0:
             trial = edge + step
-            if _tillotson(par, rho, trial)[0] - p >= 0.0:
+            if _tillotson(q, rho, trial)[0] - p >= 0.0:
                 return edge, trial
         else:
             trial = edge - step
-            if par[4] > 0.0:
+            if q[4] > 0.0:
                 trial = max(trial, 0.5 * (edge + e_min))
-            if _tillotson(par, rho, trial)[0] - p <= 0.0:
+            if _tillotson(q, rho, trial)[0] - p <= 0.0:
                 return trial, edge
         edge = trial
         step *= 2.0
@@ -190,19 +206,19 @@ def _till_bracket(par, rho, p):
 
 
 @njit(cache=True)
-def _tillotson_energy(par, rho, p):
+def _tillotson_energy(q, rho, p):
     """``e`` with ``P_Tillotson(rho, e) = p``: a bracket (:func:`_till_bracket`), then Newton
     steps on ``dP/de`` kept inside the bracket (a bisection wherever Newton leaves it), to full
     precision. Where the blend makes ``P`` non-monotone in ``e`` (not for the shipped
     aluminium) this is one of the roots in the bracket."""
-    lo, hi = _till_bracket(par, rho, p)
+    lo, hi = _till_bracket(q, rho, p)
     if not (lo <= hi):
         return math.nan
     if lo == hi:
         return lo
     x = 0.5 * (lo + hi)
     for _ in range(_NEWTON_STEPS):
-        f, _r, dfde = _tillotson(par, rho, x)
+        f, _r, dfde = _tillotson(q, rho, x)
         f -= p
         if f == 0.0:
             return x
@@ -237,9 +253,9 @@ def pressure(kind, par, rho, e):
     elif kind == STIFFENED:
         return (par[0] - 1.0) * rho * e - par[0] * par[1]
     elif kind == MIE_GRUNEISEN:
-        return _mie_gruneisen(par, rho, e)[0]
+        return _mie_gruneisen(_mg_params(par), rho, e)[0]
     else:
-        return _tillotson(par, rho, e)[0]
+        return _tillotson(_till_params(par), rho, e)[0]
 
 
 @njit(cache=True)
@@ -261,14 +277,15 @@ def sound_speed2(kind, par, rho, e):
         # the same floating-point operations as the ideal gas
         return par[0] * (par[0] - 1.0) * (e - par[1] / rho)
     elif kind == MIE_GRUNEISEN:
-        p, dp_drho, dp_de, inside = _mie_gruneisen(par, rho, e)
+        p, dp_drho, dp_de, inside = _mie_gruneisen(_mg_params(par), rho, e)
         if not inside:
             return OUT_OF_DOMAIN
         return dp_drho + p / (rho * rho) * dp_de
     else:
-        if not _till_omega(par, rho, e) > 0.0:
+        q = _till_params(par)
+        if not _till_omega(q, rho, e) > 0.0:
             return OUT_OF_DOMAIN
-        p, dp_drho, dp_de = _tillotson(par, rho, e)
+        p, dp_drho, dp_de = _tillotson(q, rho, e)
         return dp_drho + p / (rho * rho) * dp_de
 
 
@@ -290,10 +307,10 @@ def energy_from_pressure(kind, par, rho, p):
     elif kind == STIFFENED:
         return (p + par[0] * par[1]) / ((par[0] - 1.0) * rho)
     elif kind == MIE_GRUNEISEN:
-        eta, ph, _dph, _inside = _mg_hugoniot(par, rho)
+        eta, ph, _dph, _inside = _mg_hugoniot(_mg_params(par), rho)
         return ph * eta / (2.0 * par[0]) + (p - ph) / (par[3] * par[0])
     else:
-        return _tillotson_energy(par, rho, p)
+        return _tillotson_energy(_till_params(par), rho, p)
 
 
 @njit(cache=True)
@@ -342,16 +359,16 @@ def domain_reason(kind: int, par, rho: float, e: float) -> str:
         return ""
     if not math.isfinite(c2):
         return f"c^2 = {c2!r} is not finite at rho = {rho:.6g}, e = {e:.6g}"
-    if kind == MIE_GRUNEISEN and not _mg_hugoniot(par, rho)[3]:
-        eta, s = 1.0 - float(par[0]) / rho, float(par[2])
-        return f"Mie-Gruneisen compression eta = {eta:.3g} >= 1/S = {1.0 / s:.3g}"
-    if kind == TILLOTSON and not _till_omega(par, rho, e) > 0.0:
-        om = float(_till_omega(par, rho, e))
+    eta_mg = 1.0 - float(par[0]) / rho  # Mie-Gruneisen's eta
+    om = e / (float(par[7]) * (rho / float(par[0])) ** 2) + 1.0 if kind == TILLOTSON else 1.0
+    if kind == MIE_GRUNEISEN and not 1.0 - float(par[2]) * eta_mg > 0.0:
+        return f"Mie-Gruneisen compression eta = {eta_mg:.3g} >= 1/S = {1.0 / float(par[2]):.3g}"
+    if kind == TILLOTSON and not om > 0.0:
         return f"Tillotson omega = e/(e0 eta^2) + 1 = {om:.3g} <= 0 (e = {e:.6g})"
     if kind == TILLOTSON:
         where = f"Tillotson {_tillotson_regime(par, rho, e)}"
     elif kind == MIE_GRUNEISEN:
-        where = f"Mie-Gruneisen eta = {1.0 - float(par[0]) / rho:.3g}, e = {e:.6g}"
+        where = f"Mie-Gruneisen eta = {eta_mg:.3g}, e = {e:.6g}"
     elif kind == STIFFENED:
         p = float(pressure(kind, par, rho, e))
         where = f"stiffened gas P = {p:.6g} <= -P_inf = {-float(par[1]):.6g}"
