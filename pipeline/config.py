@@ -129,10 +129,13 @@ def as_str(value: Any, ctx: str) -> str:
 
 @dataclass(frozen=True)
 class Material:
-    """One material: an EOS kind and its parameters (spec §4).
+    """One material: an EOS kind and its parameters (spec §4; the impact EOS in
+    docs/equations.md).
 
-    ``params`` holds exactly the names of ``EOS_PARAMS[eos]``; ``table_row()`` packs them into
-    the fixed-width float64 row the Numba EOS functions read.
+    ``params`` holds exactly the names of ``EOS_PARAMS[eos]``, each within its range
+    (:data:`_EOS_BOUNDS`); ``table_row()`` packs them into the fixed-width float64 row the
+    Numba EOS functions read. :meth:`from_dict` also accepts ``{preset: NAME, <overrides>}``
+    (:mod:`pipeline.materials`), resolved to the plain form.
     """
 
     name: str

@@ -405,3 +405,43 @@ def test_bad_preset_entries_are_refused_in_one_line(entry, pattern):
     with pytest.raises(ConfigError, match=pattern) as err:
         Material.from_dict("m", entry)
     assert "\n" not in str(err.value)
+
+
+# ----------------------------------------------------------------------------------------------
+# The solver with the impact EOS: a run reaches the exact star state
+# ----------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("what,mats,regions", [
+    ("copper onto aluminium (Mie-Gruneisen), 2 km/s",
+     (material("cu", "mie-gruneisen", **CU_MG), material("al", "mie-gruneisen", **AL_MG)),
+     (Region(0.0, 0.5, "cu", rho=8.93, v=0.2, P=0.0), Region(0.5, 1.0, "al", rho=2.703, P=0.0))),
+    ("aluminium onto aluminium (Tillotson), 5 km/s",
+     (material("a", "tillotson", **AL_T), material("b", "tillotson", **AL_T)),
+     (Region(0.0, 0.5, "a", rho=2.7, v=0.5, P=0.0), Region(0.5, 1.0, "b", rho=2.7, P=0.0))),
+], ids=["cu-al-mg", "al-al-tillotson"])
+def test_impact_run_reaches_the_exact_star_pressure(what, mats, regions):
+    """200 particles, t = 0.3 us: between the two shocks (3 kernel widths, 0.05 cm, away from
+    each shock and from the contact) the SPH pressure is the exact p* of the two-material
+    Riemann problem. Measured: within 0.3 % (Mie-Gruneisen) and 0.07 % (Tillotson); 1 % is
+    three times the post-shock ringing of SPH with the default viscosity at this resolution,
+    while a wrong Hugoniot fails (aluminium's S 10 % high moves p* by 1.8 %; Tillotson's B 50 %
+    high by 3.4 %). Energy is conserved by the scheme."""
+    from _physics_helpers import energy_drift
+    from pipeline.exact import riemann
+    from pipeline.solver import run_case
+
+    t = 0.3
+    case = make_case("impact", mats, regions, spacing=0.005, t_end=t)
+    ds = run_case(run_config(case, layout="equal-spacing", snapshots=2), progress=False)
+    assert ds.attrs["status"] == "ok", ds.attrs["failure"]
+    sol = riemann(*[dict(rho=r.rho, v=r.v, P=r.P) for r in regions], *mats)
+    assert sol.wave_kinds == ("shock", "shock")
+    x = ds["x"].isel(time=-1).values
+    p = ds["P"].isel(time=-1).values
+    x_l, x_c, x_r = (0.5 + s * t for s in (sol.left_wave.speed, sol.u_star, sol.right_wave.speed))
+    plateau = (x > x_l + 0.05) & (x < x_r - 0.05) & (np.abs(x - x_c) > 0.05)
+    assert plateau.sum() >= 20
+    assert np.max(np.abs(p[plateau] / sol.p_star - 1.0)) < 0.01
+    # kdk with dt = 1e-4: the drift is round-off plus O(dt^2) (measured < 3e-7)
+    assert energy_drift(ds) < 1e-5
