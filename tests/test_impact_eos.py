@@ -445,3 +445,26 @@ def test_impact_run_reaches_the_exact_star_pressure(what, mats, regions):
     assert np.max(np.abs(p[plateau] / sol.p_star - 1.0)) < 0.01
     # kdk with dt = 1e-4: the drift is round-off plus O(dt^2) (measured < 3e-7)
     assert energy_drift(ds) < 1e-5
+
+
+def test_eval_material_fills_each_material_with_its_own_eos():
+    """Six materials of the six kinds interleaved: eval_material (one loop per kind) writes,
+    for the particles of material k only, exactly what pressure/sound_speed2 give."""
+    mats = [material("b", "barotropic", rho0=1.0, Ma=1.0), material("i", "ideal", gamma=1.4),
+            material("p", "polynomial", **{k: v for k, v in cases.BUILTIN["test3"]["materials"]["aluminium"].items() if k != "eos"}),
+            material("s", "stiffened", **WATER), material("m", "mie-gruneisen", **AL_MG),
+            material("t", "tillotson", **AL_T)]
+    kinds, par = material_table(mats)
+    n = 60
+    mat = np.arange(n, dtype=np.int64) % 6
+    rho = np.linspace(2.6, 3.1, n)
+    e = np.linspace(0.01, 0.2, n)
+    P, c2 = np.full(n, np.nan), np.full(n, np.nan)
+    for k in range(6):
+        before = P.copy()
+        eos.eval_material(kinds[k], par[k], k, mat, rho, e, P, c2)
+        others = mat != k
+        assert np.array_equal(P[others], before[others], equal_nan=True)  # untouched
+    want_p = [eos.pressure(kinds[m], par[m], r, x) for m, r, x in zip(mat, rho, e)]
+    want_c2 = [eos.sound_speed2(kinds[m], par[m], r, x) for m, r, x in zip(mat, rho, e)]
+    assert np.array_equal(P, want_p) and np.array_equal(c2, want_c2)

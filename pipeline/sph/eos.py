@@ -323,6 +323,39 @@ def max_density(kind, par):
 
 
 @njit(cache=True)
+def _fill(kind, row, k, material, rho, e, p_out, c2_out):
+    """The particle loop of :func:`eval_material` for one kind (a constant at each call site,
+    so that the compiled loop holds that kind's formulas only)."""
+    for i in range(rho.shape[0]):
+        if material[i] == k:
+            p_out[i] = pressure(kind, row, rho[i], e[i])
+            c2_out[i] = sound_speed2(kind, row, rho[i], e[i])
+
+
+@njit(cache=True)
+def eval_material(kind, row, k, material, rho, e, p_out, c2_out):
+    """``P`` and ``c^2`` of every particle ``i`` with ``material[i] == k`` (EOS ``kind``,
+    parameter row ``row``), into ``p_out``, ``c2_out``.
+
+    The kind is dispatched once, outside the particle loop: each loop is compiled for its own
+    kind, so the paper's kinds cost the same per particle however many kinds exist (a loop
+    calling :func:`pressure` per particle carries every kind's code: measured 3.3 -> 7.5 ns
+    per particle for the ideal gas once the impact EOS were added)."""
+    if kind == BAROTROPIC:
+        _fill(BAROTROPIC, row, k, material, rho, e, p_out, c2_out)
+    elif kind == IDEAL:
+        _fill(IDEAL, row, k, material, rho, e, p_out, c2_out)
+    elif kind == POLYNOMIAL:
+        _fill(POLYNOMIAL, row, k, material, rho, e, p_out, c2_out)
+    elif kind == STIFFENED:
+        _fill(STIFFENED, row, k, material, rho, e, p_out, c2_out)
+    elif kind == MIE_GRUNEISEN:
+        _fill(MIE_GRUNEISEN, row, k, material, rho, e, p_out, c2_out)
+    else:
+        _fill(TILLOTSON, row, k, material, rho, e, p_out, c2_out)
+
+
+@njit(cache=True)
 def eval_eos(material, mat_kind, mat_par, rho, e, p_out, c2_out):
     """Fill ``p_out`` and ``c2_out`` for every particle from its material's EOS."""
     for i in range(rho.shape[0]):
