@@ -9,14 +9,15 @@ side ``K`` is
 
 - a **shock** for ``p > p_K``: the full Rankine-Hugoniot relations of the EOS. ``rho*`` solves
   ``P(rho*, e*) = p`` with the energy jump ``e* - e_K = (p + p_K)(1/rho_K - 1/rho*)/2``
-  (a bracketed root in ``rho``, any EOS); mass flux ``m = sqrt((p - p_K)/(1/rho_K - 1/rho*))``,
+  (a bracketed root in ``rho``, any EOS, kept inside the EOS's domain); mass flux ``m = sqrt((p - p_K)/(1/rho_K - 1/rho*))``,
   ``f_K = (p - p_K)/m``, speed ``u_K -/+ m/rho_K``. For barotropic ``P`` does not depend on
   ``e``, so ``rho*`` follows from mass and momentum alone; ``e*`` is still reported from the
   same energy jump, since the SPH scheme with viscous heating conserves total energy.
 - a **rarefaction** for ``p < p_K``: the isentrope ``de = P/rho^2 drho`` and the Riemann
   invariant ``du = -/+ c/rho drho``, i.e. ``f_K(p) = int_{p_K}^{p} dp'/(rho c)``. Closed forms
   where they are exact (ideal gas: Toro eqs. 4.7, 4.56, 4.63; barotropic: ``c`` constant, so
-  ``f = c ln(rho/rho_K)``); otherwise (polynomial) the ODE ``drho/dp = 1/c^2``,
+  ``f = c ln(rho/rho_K)``); otherwise (polynomial, stiffened, Mie-Gruneisen, Tillotson) the
+  ODE ``drho/dp = 1/c^2``,
   ``dw/dp = 1/(rho c)`` with ``e = e(rho, p)`` from the EOS, integrated by DOP853 to
   ``rtol = 1e-13``.
 
@@ -55,6 +56,9 @@ NONE_STRENGTH = 1e-11
 _FAN_TABLE = 2049
 
 METHODS = ("auto", "generic")
+#: EOS kinds whose rarefactions have closed forms here; every other kind (polynomial and the
+#: impact EOS: stiffened, mie-gruneisen, tillotson) takes the integrated isentrope
+_CLOSED_FORMS = ("barotropic", "ideal")
 
 
 class _Cavitation(Exception):
@@ -297,7 +301,7 @@ class WaveCurve:
         if not (math.isfinite(c2) and c2 > 0.0):
             raise ExactError(f"state {describe(st, (mat.name,))}: sound speed squared {c2:.6g} is not positive")
         self.c = math.sqrt(c2)
-        if mat.eos == "polynomial" or (method == "generic" and mat.eos != "barotropic"):
+        if mat.eos not in _CLOSED_FORMS or (method == "generic" and mat.eos != "barotropic"):
             # (barotropic keeps its closed form: e does not enter P, so the ODE's e(rho, p)
             # from the EOS would not follow the isentrope)
             self.rare = "ode"
@@ -318,9 +322,14 @@ class WaveCurve:
         def g(rho: float) -> float:
             return mat.pressure(rho, st.e + half * (1.0 / st.rho - 1.0 / rho)) - p
 
+        # the bracket stays inside the EOS's domain (Mie-Gruneisen: below eta = 1/S, where the
+        # Hugoniot pressure has its pole), approaching its edge by halving the distance
+        rho_lim = float(_eos.max_density(mat.kind, mat.par))
         lo, hi, step = st.rho, st.rho, 0.01
         for _ in range(200):
             hi = st.rho * (1.0 + step)
+            if hi >= rho_lim:
+                hi = lo + 0.5 * (rho_lim - lo)
             if g(hi) > 0.0:
                 break
             lo = hi
@@ -493,35 +502,36 @@ def _state_from(spec, mat: MaterialEOS, index: int, ctx: str) -> UniformState:
     raise ExactError(f"{ctx}: expected (rho, v, P) or (rho, v, P, e), got {spec!r}")
 
 
-def _expand_down(F, pa: float, step: float, floor: float, pscale: float) -> tuple[float, float, float]:
-    """From ``F(pa) > 0``, lower the pressure (rarefactions) until ``F <= 0``: ``(pa, fa, pb)``
-    brackets the root. A trial past cavitation (or vacuum) is bisected back towards the last
-    admissible pressure; raises :class:`_Cavitation` when none is left."""
-    p_good, p_bad, k = pa, None, 0
-    for _ in range(400):
-        trial = max(p_good - step * 2.0 ** k, floor) if p_bad is None else 0.5 * (p_good + p_bad)
-        try:
-            ft = F(trial)
-        except _Cavitation:
-            p_bad = trial
-            if abs(p_good - p_bad) <= 1e-13 * pscale:
-                raise
-            continue
-        if ft <= 0.0:
-            return trial, ft, p_good
-        if trial == floor:
-            raise _Cavitation(trial)
-        p_good, k = trial, k + 1
-    raise _Cavitation(p_good)
-
-
-def _bracket(F, left: UniformState, right: UniformState, step: float, floor: float, pscale: float, where):
-    """``(pa, fa, pb, fb)`` with ``F(pa) <= 0 <= F(pb)``, starting from the two pressures."""
-    pa, pb = min(left.P, right.P), max(left.P, right.P)
+def _bracket(F, pressures, z_du: float, floor: float, pscale: float, where):
+    """``(pa, F(pa), pb, F(pb))`` with ``F(pa) <= 0 <= F(pb)``, searched outwards from the two
+    states' pressures in steps ``max(|p_L - p_R|, max(Z) |du|)`` doubling; ``floor`` is the
+    lowest admissible pressure (0 for an ideal gas: vacuum). One-line :class:`ExactError` if
+    none is found (vacuum, cavitation)."""
+    pa, pb = min(pressures), max(pressures)
+    step = max(pb - pa, z_du, 1e-300)
     try:
         fa = F(pa) if pa >= floor else math.inf
         if fa > 0.0:
-            pa, fa, pb = _expand_down(F, pa, step, floor, pscale)
+            # expand downwards (rarefactions) until F < 0; a trial pressure past cavitation (or
+            # vacuum) is bisected back towards the last admissible one
+            p_good, p_bad, k = pa, None, 0
+            for _ in range(400):
+                trial = max(p_good - step * 2.0 ** k, floor) if p_bad is None else 0.5 * (p_good + p_bad)
+                try:
+                    ft = F(trial)
+                except _Cavitation:
+                    p_bad = trial
+                    if abs(p_good - p_bad) <= 1e-13 * pscale:
+                        raise
+                    continue
+                if ft <= 0.0:
+                    pa, fa, pb = trial, ft, p_good
+                    break
+                if trial == floor:
+                    raise _Cavitation(trial)
+                p_good, k = trial, k + 1
+            else:
+                raise _Cavitation(p_good)
         fb = F(pb)
         k = 0
         while fb < 0.0:
@@ -538,22 +548,6 @@ def _bracket(F, left: UniformState, right: UniformState, step: float, floor: flo
             f"no star pressure bracketed: the isentrope cavitates (c^2 <= 0 or rho <= 0) near P = {float(cav.args[0]):.6g}: {where()}"
         ) from None
     return pa, fa, pb, fb
-
-
-def _star_pressure(F, bracket: tuple[float, float, float, float], pscale: float, where) -> float:
-    """The root of ``F`` inside ``bracket`` (brentq to ``xtol = 1e-15 pscale``)."""
-    pa, fa, pb, fb = bracket
-    if fa == 0.0:
-        return pa
-    if fb == 0.0:
-        return pb
-    try:
-        P_star, info = brentq(F, pa, pb, xtol=1e-15 * pscale, rtol=4 * _EPS, maxiter=300, full_output=True)
-    except (ValueError, RuntimeError) as err:
-        raise ExactError(f"star pressure root failed ({err}): {where()}") from None
-    if not info.converged:
-        raise ExactError(f"star pressure root did not converge: {where()}")
-    return P_star
 
 
 def solve_states(mats: Sequence[MaterialEOS], left: UniformState, right: UniformState, method: str = "auto") -> RiemannSolution:
@@ -580,10 +574,20 @@ def solve_states(mats: Sequence[MaterialEOS], left: UniformState, right: Uniform
         return wl.f(p) + wr.f(p) + du
 
     floor = max(wl.p_floor, wr.p_floor)
-    step = max(abs(right.P - left.P), max(zl, zr) * abs(du), 1e-300)
-    P_star = _star_pressure(F, _bracket(F, left, right, step, floor, pscale, where), pscale, where)
+    pa, fa, pb, fb = _bracket(F, (left.P, right.P), max(zl, zr) * abs(du), floor, pscale, where)
+    if fa == 0.0:
+        P_star = pa
+    elif fb == 0.0:
+        P_star = pb
+    else:
+        try:
+            P_star, info = brentq(F, pa, pb, xtol=1e-15 * pscale, rtol=4 * _EPS, maxiter=300, full_output=True)
+        except (ValueError, RuntimeError) as err:
+            raise ExactError(f"star pressure root failed ({err}): {where()}") from None
+        if not info.converged:
+            raise ExactError(f"star pressure root did not converge: {where()}")
     if P_star <= 0.0 and floor == 0.0:
-        raise ExactError(f"the states separate into vacuum (P* = 0): {where()}")
+        raise ExactError(f"the states separate into vacuum (p* = 0): {where()}")
     v_star = 0.5 * ((left.v - wl.f(P_star)) + (right.v + wr.f(P_star)))
     pscale = max(pscale, abs(P_star))
     star_l, lw = wl.star(P_star, v_star, pscale)
