@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from .config import Case, ConfigError, Numerics, RunConfig
+from .config import Case, ConfigError, Numerics, RunConfig, case_from_dict
 
 _AL = {"eos": "polynomial", "rho0": 2.785, "K1": 0.791, "K2": 1.325, "K3": 0.8058, "B0": 2.03, "B1": 2.03}
 
@@ -87,18 +87,27 @@ BUILTIN: dict[str, dict[str, Any]] = {
 }
 
 
+def _builtin() -> dict[str, Mapping[str, Any]]:
+    """Every built-in case: the 1D ones above and the 2D ones of :mod:`pipeline.twod.cases`."""
+    from .twod.cases import BUILTIN as BUILTIN_2D
+
+    return {**BUILTIN, **BUILTIN_2D}
+
+
 def names() -> tuple[str, ...]:
-    return tuple(BUILTIN)
+    return tuple(_builtin())
 
 
 def get(name: str, extra: Mapping[str, Mapping[str, Any]] | None = None) -> Case:
-    """The case ``name``: a built-in one, or one defined in ``extra`` (a study's ``cases:``)."""
+    """The case ``name``: a built-in one (1D or 2D), or one defined in ``extra`` (a study's
+    ``cases:``); a mapping with ``dimension: 2`` gives a 2D case."""
     if extra and name in extra:
-        return Case.from_dict(name, extra[name])
-    if name not in BUILTIN:
-        allowed = sorted(set(BUILTIN) | set(extra or {}))
+        return case_from_dict(name, extra[name])
+    builtin = _builtin()
+    if name not in builtin:
+        allowed = sorted(set(builtin) | set(extra or {}))
         raise ConfigError(f"case: got {name!r}; allowed: {', '.join(allowed)}")
-    return Case.from_dict(name, BUILTIN[name])
+    return case_from_dict(name, builtin[name])
 
 
 def make_run(case: str | Case, extra: Mapping[str, Mapping[str, Any]] | None = None, **options: Any) -> RunConfig:
@@ -107,7 +116,7 @@ def make_run(case: str | Case, extra: Mapping[str, Mapping[str, Any]] | None = N
     Options are :class:`pipeline.config.Numerics` fields; ``None`` values are dropped (so CLI
     flags left unset take the defaults). ``mach_ratio`` is applied to the case's materials.
     """
-    base = case if isinstance(case, Case) else get(case, extra)
+    base = get(case, extra) if isinstance(case, str) else case
     opts = {k: v for k, v in options.items() if v is not None}
     if base.mach_material is not None and opts.get("mach_ratio") is None:
         # canonical form: the effective ratio is always explicit, so that leaving it unset and

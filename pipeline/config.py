@@ -37,7 +37,10 @@ EOS_PARAMS = {
 #: width of the per-material float64 parameter table passed to the Numba layer
 EOS_TABLE_WIDTH = 8
 
-LAYOUTS = ("equal-mass", "equal-spacing")
+LAYOUTS = ("equal-mass", "equal-spacing", "cvt-equal-volume", "cvt-equal-mass")
+#: the layouts of 1D cases; the ``cvt-*`` layouts (centroidal Voronoi, for curved shapes) are
+#: 2D only (docs/equations.md, 2D layouts). A case class may list its own in ``LAYOUTS``.
+LAYOUTS_1D = ("equal-mass", "equal-spacing")
 INTEGRATORS = ("kdk", "paper")
 #: how the time step is chosen (docs/equations.md, time step): ``fixed`` is the paper's
 #: ``dt0 / refine``; ``cfl`` is chosen every step from the signal velocity and the acceleration
@@ -481,6 +484,12 @@ class RunConfig:
     case: Case
     numerics: Numerics = field(default_factory=Numerics)
 
+    def __post_init__(self) -> None:
+        allowed = getattr(self.case, "LAYOUTS", LAYOUTS_1D)
+        if self.numerics.layout not in allowed:
+            raise ConfigError(f"layout: got {self.numerics.layout!r} for case {self.case.name!r}; "
+                              f"allowed: {', '.join(allowed)}")
+
     @property
     def t_end(self) -> float:
         if self.numerics.t_end is not None:
@@ -502,12 +511,22 @@ class RunConfig:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "RunConfig":
         check_keys(data, ("case", "case_def", "numerics"), "config")
-        case = Case.from_dict(as_str(data["case"], "config.case"), data["case_def"])
+        case = case_from_dict(as_str(data["case"], "config.case"), data["case_def"])
         return cls(case=case, numerics=Numerics.from_dict(data.get("numerics", {}), "numerics"))
 
     @classmethod
     def from_json(cls, text: str) -> "RunConfig":
         return cls.from_dict(json.loads(text))
+
+
+def case_from_dict(name: str, data: Mapping[str, Any]):
+    """A case of the dimension its mapping names (``dimension``: 1, the default, or 2)."""
+    dim = data.get("dimension", 1) if isinstance(data, Mapping) else 1
+    if dim == 2 and not isinstance(dim, bool):
+        from .twod.config import case_from_dict as from_dict_2d
+
+        return from_dict_2d(name, data)
+    return Case.from_dict(name, data)
 
 
 def canonical_json(obj: Any) -> str:

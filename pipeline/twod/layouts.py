@@ -1,0 +1,131 @@
+"""Initial 2D particles of a case: lattices, shapes cut from them, centroidal tessellations.
+
+:func:`initial_particles` turns a 2D :class:`~pipeline.config.RunConfig` into the
+:class:`~pipeline.twod.particles.Particles2D` the 2D time loop advances (docs/equations.md,
+2D layouts). With ``refine`` the spacing is divided by ``refine`` (the particle count grows as
+``refine^2``); with ``Delta = spacing / refine`` and ``m = mass / refine^2``:
+
+- ``equal-spacing``: one square lattice of spacing ``Delta``, ``m_i = rho Delta^2``. A
+  rectangle holds the cell centres of ``n_x x n_y`` equal cells, ``n = round(L / Delta)``
+  per side (at least 1): where a side is not a whole number of spacings the cells stretch
+  slightly and the region's density stays exact (``m_i = rho L_x L_y / (n_x n_y)``), as in 1D.
+  Every built-in is commensurate, so its rectangles share one lattice.
+- ``equal-mass``: one mass ``m``; a rectangle's rows are ``Delta_y = L_y / round(L_y / D)``
+  apart with ``D = sqrt(m / rho)`` (so rows tile the region, and the ``y``-period where the
+  region spans it), its columns ``Delta_x = m / (rho Delta_y)`` rounded the same way;
+  ``m_i = rho Delta_x Delta_y``.
+- discs (lattice layouts): the square lattice of spacing ``D`` (``Delta``, or ``sqrt(m/rho)``
+  for equal mass) whose cell corners include the disc's centre, cut to ``|p - c| <= r``;
+  ``m_i = rho D^2``.
+- ``cvt-equal-volume`` / ``cvt-equal-mass``: rectangles as ``equal-spacing`` /
+  ``equal-mass``; a disc is tessellated into cells of equal area about ``D`` wide by Lloyd
+  iterations (:mod:`pipeline.twod.cvt`), and each particle's mass is ``rho`` times its final
+  cell's area (the disc is uniform, so equal volumes are equal masses there).
+
+A later region is cut out of every earlier one (its particles replace theirs). Particles are
+ordered by region, then by lattice column and row (``x`` major; CVT sites in ring order), so
+the same configuration always gives the same arrays. ``e`` comes from ``e``, or from ``P``
+through :func:`pipeline.sph.eos.energy_from_pressure`, or is 0 (barotropic); the initial
+smoothing length is ``h = eta (m / rho)^(1/2)``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from ..config import ConfigError, RunConfig, material_table
+from ..sph import eos as _eos
+from . import cvt
+from .config import Case2D, Region2D
+from .particles import Particles2D
+
+
+def _count(length: float, spacing: float) -> int:
+    return max(1, int(round(length / spacing)))
+
+
+def _centres(a: float, b: float, n: int) -> np.ndarray:
+    return a + (np.arange(n, dtype=np.float64) + 0.5) * ((b - a) / n)
+
+
+def rect_lattice(region: Region2D, layout: str, delta: float, mass: float):
+    """Cell centres ``(x, y)`` and cell areas of a rectangle (module docstring)."""
+    lx, ly = region.x1 - region.x0, region.y1 - region.y0
+    if layout in ("equal-spacing", "cvt-equal-volume"):
+        nx, ny = _count(lx, delta), _count(ly, delta)
+    else:
+        ny = _count(ly, math.sqrt(mass / region.rho))
+        nx = _count(lx, mass / (region.rho * (ly / ny)))
+    xs, ys = np.meshgrid(_centres(region.x0, region.x1, nx), _centres(region.y0, region.y1, ny), indexing="ij")
+    return xs.ravel(), ys.ravel(), np.full(nx * ny, (lx / nx) * (ly / ny))
+
+
+def disc_lattice(region: Region2D, d: float):
+    """The square lattice of spacing ``d`` with the disc's centre at a cell corner, cut to it."""
+    k = int(math.ceil(region.r / d))
+    offsets = (np.arange(-k, k, dtype=np.float64) + 0.5) * d
+    xs, ys = np.meshgrid(region.cx + offsets, region.cy + offsets, indexing="ij")
+    xs, ys = xs.ravel(), ys.ravel()
+    inside = region.contains(xs, ys)
+    return xs[inside], ys[inside], np.full(int(inside.sum()), d * d)
+
+
+@functools.lru_cache(maxsize=8)
+def _cvt_cached(cx: float, cy: float, r: float, d: float):
+    res = cvt.cvt_disc(cx, cy, r, d)
+    return res.x, res.y, res.volume
+
+
+def region_points(region: Region2D, layout: str, delta: float, mass: float):
+    """``(x, y, cell area)`` of one region's particles for ``layout``."""
+    if region.shape == "rect":
+        return rect_lattice(region, layout, delta, mass)
+    d = delta if layout in ("equal-spacing", "cvt-equal-volume") else math.sqrt(mass / region.rho)
+    if layout.startswith("cvt-"):
+        x, y, vol = _cvt_cached(region.cx, region.cy, region.r, d)
+        return x.copy(), y.copy(), vol.copy()
+    return disc_lattice(region, d)
+
+
+def _energy(case: Case2D, region: Region2D, kinds, par) -> float:
+    if region.e is not None:
+        return float(region.e)
+    if region.P is None:
+        return 0.0
+    k = case.material_index(region.material)
+    return float(_eos.energy_from_pressure(kinds[k], par[k], region.rho, region.P))
+
+
+def initial_particles(config: RunConfig) -> Particles2D:
+    """The particles of a 2D run at ``t = 0`` (module docstring)."""
+    case, num = config.case, config.numerics
+    if not isinstance(case, Case2D):
+        raise ConfigError(f"case {case.name!r}: the 2D layouts need a case with dimension 2")
+    delta, mass = case.spacing / num.refine, case.mass / num.refine ** 2
+    kinds, par = material_table(case.materials)
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in ("x", "y", "vx", "vy", "rho", "e", "m", "material")}
+    for i, region in enumerate(case.regions):
+        x, y, area = region_points(region, num.layout, delta, mass)
+        keep = np.ones(x.shape, dtype=bool)
+        for later in case.regions[i + 1:]:
+            keep &= ~later.contains(x, y)
+        x, y, area = x[keep], y[keep], area[keep]
+        if x.size == 0:
+            raise ConfigError(f"cases.{case.name}.regions[{i}]: no particle left at spacing {delta:g} "
+                              f"(layout {num.layout}); allowed: a larger region or a finer spacing")
+        vx, vy = region.velocity(x, y)
+        parts["x"].append(x)
+        parts["y"].append(y)
+        parts["vx"].append(vx)
+        parts["vy"].append(vy)
+        parts["rho"].append(np.full(x.size, region.rho))
+        parts["e"].append(np.full(x.size, _energy(case, region, kinds, par)))
+        parts["m"].append(region.rho * area)
+        parts["material"].append(np.full(x.size, case.material_index(region.material), dtype=np.int64))
+    arr = {k: np.concatenate(v) for k, v in parts.items()}
+    h = num.eta * np.sqrt(arr["m"] / arr["rho"])
+    return Particles2D(h=h, mat_kind=kinds, mat_par=par, box=case.box,
+                       material_names=tuple(m.name for m in case.materials), **arr)
