@@ -44,7 +44,9 @@ from .particles import Particles2D
 
 
 def _count(length: float, spacing: float) -> int:
-    return max(1, int(round(length / spacing)))
+    """``length / spacing`` rounded to the nearest integer, halves up (a ratio of exactly
+    ``k + 1/2`` may come out of floating point either side of it), at least 1."""
+    return max(1, int(math.floor(length / spacing + 0.5 + 1e-9)))
 
 
 def _centres(a: float, b: float, n: int) -> np.ndarray:
