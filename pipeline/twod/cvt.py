@@ -180,7 +180,7 @@ def _equalise(x, y, w, geom, tol: float, max_newton: int):
 
 
 def cvt_disc(cx: float, cy: float, radius: float, d: float, *, max_iter: int = 200,
-             shift_tol: float = 1e-3, area_tol: float = 1e-4, max_newton: int = 12) -> CVTResult:
+             shift_tol: float = 1e-2, area_tol: float = 1e-4, max_newton: int = 12) -> CVTResult:
     """Sites of a disc about ``d`` apart in cells of equal area (module docstring).
 
     Lloyd steps stop when the largest move is below ``shift_tol * d`` or after ``max_iter``;
