@@ -176,14 +176,14 @@ def _max_signal_speed(states, case: Case) -> float:
 
 
 def _states_at(case: Case, t: float) -> list[dict[str, Any]]:
-    """Every state of the 1D solution at ``t``: beside each wave, and each region at t = 0."""
+    """Every state of the 1D solution at ``t``: those beside each wave, and (for a region no
+    wave touches yet) the state at each initial region's centre."""
     sol = exact_1d.solve_case(case, t)
     states = [s for w in sol.waves for s in (w.get("left"), w.get("right"))]
-    if t == 0.0:
-        states += [sol.sample(np.array([0.5 * (r.x0 + r.x1)])) for r in case.regions]
-        states[-len(case.regions):] = [
-            {"material": case.materials[int(q["material"][0])].name, "rho": float(q["rho"][0]),
-             "v": float(q["v"][0]), "e": float(q["e"][0])} for q in states[-len(case.regions):]]
+    q = sol.sample(np.array([0.5 * (r.x0 + r.x1) for r in case.regions]))
+    names = [m.name for m in case.materials]
+    states += [{"material": names[int(q["material"][i])], "rho": float(q["rho"][i]), "v": float(q["v"][i]),
+                "e": float(q["e"][i])} for i in range(len(case.regions)) if q["material"][i] >= 0]
     return states
 
 
