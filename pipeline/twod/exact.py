@@ -328,6 +328,11 @@ class NohExact:
     def valid_until(self) -> float:
         return noh_valid_until(self.case)
 
+    @property
+    def domain(self) -> tuple[float, float]:
+        """The radii the Exact dataset covers: ``[0, exact_radius(t)]`` (at least the window)."""
+        return (0.0, max(self.exact_radius(self.t), self.case.window.r_max))
+
     def exact_radius(self, t: float) -> float:
         """Radius within which the closed form holds for the finite disc at ``t``."""
         return self.radius - (self.u0 + _noh_c_max(self.case, t)) * t
@@ -360,7 +365,7 @@ class NohExact:
 
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
             raise exact_1d.ExactError(f"n: got {n!r}; allowed: an integer >= 2")
-        r_end = max(self.exact_radius(self.t), self.case.window.r_max)
+        r_end = self.domain[1]
         r = np.linspace(0.0, r_end, int(n))
         q = self.sample(r)
         names = {"rho": "exact density", "vr": "exact radial velocity", "P": "exact pressure",
