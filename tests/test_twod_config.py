@@ -1,4 +1,4 @@
-"""2D cases as data: strict loading, round trips, the built-ins as physics-beyond §D states them."""
+"""2D cases as data: strict loading, round trips, the built-ins as docs/equations.md (2D cases) states them."""
 
 from __future__ import annotations
 
@@ -49,8 +49,8 @@ def test_builtins_round_trip_through_their_dict(name):
     assert again.case.to_dict() == run.case.to_dict()
 
 
-def test_extruded_cases_follow_the_spec():
-    """physics-beyond §D: the 1D cases in x, periodic in y with period 0.05, free in x."""
+def test_extruded_cases_follow_their_definition():
+    """docs/equations.md, 2D cases: the 1D cases in x, periodic in y with period 0.05, free in x."""
     for name, one in (("test1-2d", "test1"), ("test2-2d", "test2"), ("test3-2d", "test3")):
         c2, c1 = cases.get(name), cases.get(one)
         box = c2.box
@@ -67,7 +67,7 @@ def test_extruded_cases_follow_the_spec():
     assert cases.get("test3-2d").units == "cm-g-us" and cases.get("test1-2d").units == "dimensionless"
 
 
-def test_noh_and_impact_follow_the_spec():
+def test_noh_and_impact_follow_their_definition():
     noh = cases.get("noh-2d")
     (disc,) = noh.regions
     assert (disc.shape, disc.cx, disc.cy, disc.r) == ("disc", 0.0, 0.0, 1.0)

@@ -99,7 +99,7 @@ def test_noh_valid_until_by_hand_and_dataset():
         T = 0.65 / (1.0 + c)
     case = cases.get("noh-2d")
     assert exact.valid_until(case) == pytest.approx(T, rel=1e-12)
-    assert case.t_end < T  # the spec's window is exact up to t_end
+    assert case.t_end < T  # the window is exact up to t_end
     ds = exact.solve_case(case, 0.6).to_dataset(n=101)
     assert set(ds.data_vars) == {"rho", "vr", "P", "e"} and ds["r"].values[0] == 0.0
     assert ds.attrs["valid_until"] == pytest.approx(T, rel=1e-12)

@@ -1,4 +1,4 @@
-"""2D layouts: lattices, periodic tiling, shapes cut from lattices, masses, h, e (physics-beyond §D)."""
+"""2D layouts: lattices, periodic tiling, shapes cut from lattices, masses, h, e (docs/equations.md, 2D layouts)."""
 
 from __future__ import annotations
 

@@ -27,7 +27,7 @@ from typing import Any
 
 from .. import cases as cases_1d
 
-#: the y-period of the extruded cases (physics-beyond: 20 rows at the paper's 1D spacing 1/400)
+#: the y-period of the extruded cases (docs/equations.md: 20 rows at the paper's 1D spacing 1/400)
 WIDTH = 0.05
 
 _RECT_STATE = ("material", "rho", "P", "e")
