@@ -93,19 +93,27 @@ BUILTIN: dict[str, dict[str, Any]] = {
 }
 
 
+def _builtin() -> dict[str, Mapping[str, Any]]:
+    """Every built-in case: the 1D ones above and the 2D ones of :mod:`pipeline.twod.cases`."""
+    from .twod.cases import BUILTIN as BUILTIN_2D
+
+    return {**BUILTIN, **BUILTIN_2D}
+
+
 def names() -> tuple[str, ...]:
-    return tuple(BUILTIN)
+    return tuple(_builtin())
 
 
 def get(name: str, extra: Mapping[str, Mapping[str, Any]] | None = None) -> Case:
-    """The case ``name``: a built-in one, or one defined in ``extra`` (a study's ``cases:``),
-    built by the solver of the dimension it declares (:func:`pipeline.registry.case_from_dict`)."""
+    """The case ``name``: a built-in one (1D or 2D), or one defined in ``extra`` (a study's
+    ``cases:``); a mapping with ``dimension: 2`` gives a 2D case."""
     if extra and name in extra:
         return case_from_dict(name, extra[name])
-    if name not in BUILTIN:
-        allowed = sorted(set(BUILTIN) | set(extra or {}))
+    builtin = _builtin()
+    if name not in builtin:
+        allowed = sorted(set(builtin) | set(extra or {}))
         raise ConfigError(f"case: got {name!r}; allowed: {', '.join(allowed)}")
-    return case_from_dict(name, BUILTIN[name])
+    return case_from_dict(name, builtin[name])
 
 
 def make_run(case: str | Case, extra: Mapping[str, Mapping[str, Any]] | None = None, **options: Any) -> RunConfig:

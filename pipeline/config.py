@@ -43,7 +43,10 @@ EOS_PARAMS = {
 #: parameter list: Tillotson's ten)
 EOS_TABLE_WIDTH = 10
 
-LAYOUTS = ("equal-mass", "equal-spacing")
+LAYOUTS = ("equal-mass", "equal-spacing", "cvt-equal-volume", "cvt-equal-mass")
+#: the layouts of 1D cases; the ``cvt-*`` layouts (centroidal Voronoi, for curved shapes) are
+#: 2D only (docs/equations.md, 2D layouts). A case class may list its own in ``LAYOUTS``.
+LAYOUTS_1D = ("equal-mass", "equal-spacing")
 INTEGRATORS = ("kdk", "paper")
 #: how the time step is chosen (docs/equations.md, time step): ``fixed`` is the paper's
 #: ``dt0 / refine``; ``cfl`` is chosen every step from the signal velocity and the acceleration
@@ -602,6 +605,12 @@ class RunConfig:
 
     case: Case
     numerics: Numerics = field(default_factory=Numerics)
+
+    def __post_init__(self) -> None:
+        allowed = getattr(self.case, "LAYOUTS", LAYOUTS_1D)
+        if self.numerics.layout not in allowed:
+            raise ConfigError(f"layout: got {self.numerics.layout!r} for case {self.case.name!r}; "
+                              f"allowed: {', '.join(allowed)}")
 
     @property
     def t_end(self) -> float:

@@ -49,6 +49,14 @@ SOLVERS: dict[int, Solver] = {
         warmup="pipeline.solver:warmup",
         case_from_dict="pipeline.config:case_from_dict",
     ),
+    2: Solver(
+        dimension=2,
+        run="pipeline.twod.solver:run_case",
+        exact="pipeline.twod.exact:solve_case",
+        metrics="pipeline.twod.metrics:run_metrics",
+        warmup="pipeline.twod.solver:warmup",
+        case_from_dict="pipeline.twod.config:case_from_dict",
+    ),
 }
 
 

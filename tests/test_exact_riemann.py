@@ -385,11 +385,11 @@ def test_mie_gruneisen_principal_hugoniot_is_linear_in_us_up(mat, v):
     ~1/eta of that (eta >= 0.04 here), i.e. ~1e-13; 1e-11 leaves a margin."""
     c0, s, rho0 = mat.param("C0"), mat.param("S"), mat.param("rho0")
     sol = riemann((rho0, v, 0.0), (rho0, 0.0, 0.0), mat, mat)
-    up = sol.u_star
+    up = sol.v_star
     assert sol.right_wave.speed == pytest.approx(c0 + s * up, rel=1e-11)
     # the left shock, seen from the projectile: the same line
     assert v - sol.left_wave.speed == pytest.approx(c0 + s * (v - up), rel=1e-11)
-    assert sol.p_star == pytest.approx(rho0 * (c0 + s * up) * up, rel=1e-11)
+    assert sol.P_star == pytest.approx(rho0 * (c0 + s * up) * up, rel=1e-11)
 
 
 def test_mie_gruneisen_hugoniot_of_two_materials():
@@ -404,8 +404,8 @@ def test_mie_gruneisen_hugoniot_of_two_materials():
     qb = ra * ca + rc * cc + 2 * rc * sc * v
     qc = -rc * (cc + sc * v) * v
     u = (-qb + math.sqrt(qb * qb - 4 * qa * qc)) / (2 * qa)
-    assert sol.u_star == pytest.approx(u, rel=1e-11)
-    assert sol.p_star == pytest.approx(ra * (ca + sa * u) * u, rel=1e-11)
+    assert sol.v_star == pytest.approx(u, rel=1e-11)
+    assert sol.P_star == pytest.approx(ra * (ca + sa * u) * u, rel=1e-11)
 
 
 @pytest.mark.parametrize("mat,state,v", [
@@ -423,13 +423,13 @@ def test_symmetric_impact_of_impact_eos(mat, state, v):
     sol = riemann(left, right, mat, mat)
     assert sol.wave_kinds == ("shock", "shock")
     # mirror symmetry in the frame moving at v/2; the root is found to ~1e-15 in p
-    assert sol.u_star == pytest.approx(v / 2.0, rel=1e-12)
-    assert (sol.left_wave.speed - sol.u_star) == pytest.approx(-(sol.right_wave.speed - sol.u_star), rel=1e-12)
+    assert sol.v_star == pytest.approx(v / 2.0, rel=1e-12)
+    assert (sol.left_wave.speed - sol.v_star) == pytest.approx(-(sol.right_wave.speed - sol.v_star), rel=1e-12)
     assert sol.rho_star_left == pytest.approx(sol.rho_star_right, rel=1e-13)
     # Hugoniot energy with u_p = v/2: e* - e = (p* + p)/2 (1/rho - 1/rho*) and
     # u_p^2 = (p* - p)(1/rho - 1/rho*), so e* - e = (v/2)^2/2 (p* + p)/(p* - p)
-    pk = sol.right.p
-    expect = (v / 2.0) ** 2 / 2.0 * (sol.p_star + pk) / (sol.p_star - pk)
+    pk = sol.right.P
+    expect = (v / 2.0) ** 2 / 2.0 * (sol.P_star + pk) / (sol.P_star - pk)
     assert sol.e_star_right - sol.right.e == pytest.approx(expect, rel=1e-11)
 
 
@@ -468,8 +468,8 @@ def test_stiffened_gas_with_zero_p_inf_is_the_ideal_gas_exactly():
     a = riemann((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), GAMMA_14, GAMMA_14)
     b = riemann((1.0, 0.0, 1.0), (0.125, 0.0, 0.1), stiff, stiff)
     assert b.wave_kinds == a.wave_kinds == ("rarefaction", "shock")
-    assert b.p_star == pytest.approx(a.p_star, rel=1e-11)
-    assert b.u_star == pytest.approx(a.u_star, rel=1e-11)
+    assert b.P_star == pytest.approx(a.P_star, rel=1e-11)
+    assert b.v_star == pytest.approx(a.v_star, rel=1e-11)
     assert b.right_wave.speed == pytest.approx(a.right_wave.speed, rel=1e-11)
     xi = np.linspace(-1.5, 2.0, 1401)
     sa, sb = a.sample(xi), b.sample(xi)
@@ -501,8 +501,8 @@ def test_water_against_air_matches_the_stiffened_closed_form():
     sol = riemann((rl, 0.0, pl), (rr, 0.0, pr), WATER, AIR)
     assert sol.wave_kinds == ("rarefaction", "shock")
     # ODE isentrope (rtol 1e-13) against the closed form: 1e-10 relative
-    assert sol.p_star == pytest.approx(p, rel=1e-10)
-    assert sol.u_star == pytest.approx(u, rel=1e-10)
+    assert sol.P_star == pytest.approx(p, rel=1e-10)
+    assert sol.v_star == pytest.approx(u, rel=1e-10)
     assert sol.rho_star_left == pytest.approx(rl * ((p + pinf) / (pl + pinf)) ** (1.0 / gw), rel=1e-10)
     q = (ga - 1.0) / (ga + 1.0)
     assert sol.rho_star_right == pytest.approx(rr * (p / pr + q) / (q * p / pr + 1.0), rel=1e-10)

@@ -439,10 +439,10 @@ def test_impact_run_reaches_the_exact_star_pressure(what, mats, regions):
     assert sol.wave_kinds == ("shock", "shock")
     x = ds["x"].isel(time=-1).values
     p = ds["P"].isel(time=-1).values
-    x_l, x_c, x_r = (0.5 + s * t for s in (sol.left_wave.speed, sol.u_star, sol.right_wave.speed))
+    x_l, x_c, x_r = (0.5 + s * t for s in (sol.left_wave.speed, sol.v_star, sol.right_wave.speed))
     plateau = (x > x_l + 0.05) & (x < x_r - 0.05) & (np.abs(x - x_c) > 0.05)
     assert plateau.sum() >= 20
-    assert np.max(np.abs(p[plateau] / sol.p_star - 1.0)) < 0.01
+    assert np.max(np.abs(p[plateau] / sol.P_star - 1.0)) < 0.01
     # kdk with dt = 1e-4: the drift is round-off plus O(dt^2) (measured < 3e-7)
     assert energy_drift(ds) < 1e-5
 
