@@ -1,18 +1,22 @@
-"""The paper's test cases as data (spec §6), and resolution of run options into a RunConfig.
+"""The paper's test cases as data, and resolution of run options into a RunConfig.
+
+The cases, layouts and particle counts are described in docs/equations.md.
 
 Each case is a plain dictionary in the same form a study file uses for a user-defined case
 (``cases:`` mapping in YAML), so built-in and user cases go through one loader
 (:meth:`pipeline.config.Case.from_dict`). Nothing here is a code path per case.
 
-Units: test1 and test2 are dimensionless (lengths in the problem's unit, velocities in units of
-the impact speed for test1); test3 is in cm, g, microseconds and Mbar.
+Units (each case's ``units`` key, pipeline.variables): test1 and test2 are dimensionless
+(lengths in the problem's unit, velocities in units of the impact speed for test1); test3 is in
+cm, g, microseconds and Mbar (``units: cm-g-us``).
 
-Layout choices the paper does not state, documented in the README:
+Layout choices the paper does not state (docs/equations.md, departures from the printed paper):
 
 - test3 ``equal-mass``: the paper gives no mass. We use ``m = 2.785 / 400`` (aluminium spacing
   1/400, the low-density layer 1/100), the same ratio to the equal-spacing resolution as test1.
-- test1 ``mach_ratio``: the middle layer's ``Ma`` (spec §4: ``c = 1/Ma``, so ``Ma = 2`` is
-  *half* the sound speed, despite the paper's prose "twice higher sound speed").
+- test1 ``mach_ratio``: the middle layer's ``Ma`` (docs/equations.md, equations of state:
+  ``c = 1/Ma``, so ``Ma = 2`` is *half* the sound speed, despite the paper's prose "twice
+  higher sound speed").
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from .config import Case, ConfigError, Numerics, RunConfig
+from .registry import case_from_dict
 
 _AL = {"eos": "polynomial", "rho0": 2.785, "K1": 0.791, "K2": 1.325, "K3": 0.8058, "B0": 2.03, "B1": 2.03}
 
@@ -27,7 +32,7 @@ _AL = {"eos": "polynomial", "rho0": 2.785, "K1": 0.791, "K2": 1.325, "K3": 0.805
 
 def _shock_tube(rho_right: float, description: str) -> dict[str, Any]:
     """test2 and its Price (2008) variant: left (rho 1, P 1), right (rho_right, P 0.1) at x = 0.5,
-    padded with the same states to [-0.5, 1.5] and measured on [0, 1] (spec §6)."""
+    padded with the same states to [-0.5, 1.5] and measured on [0, 1] (docs/equations.md)."""
     return {
         "description": description,
         "materials": {"gas": {"eos": "ideal", "gamma": 5.0 / 3.0}},
@@ -68,6 +73,7 @@ BUILTIN: dict[str, dict[str, Any]] = {
     "test2-price": _shock_tube(0.125, "Shock tube of Price (2008): as test2 with right density 0.125"),
     "test3": {
         "description": "Isentropic impact, polynomial EOS, aluminium and a light layer (paper §3.3, Figs. 5-6); cm, g, us, Mbar",
+        "units": "cm-g-us",
         "materials": {
             "aluminium": dict(_AL),
             "light": {"eos": "polynomial", "rho0": 0.696, "K1": 2.0, "K2": 3.0, "K3": 1.6, "B0": 4.0, "B1": 4.0},
@@ -87,18 +93,27 @@ BUILTIN: dict[str, dict[str, Any]] = {
 }
 
 
+def _builtin() -> dict[str, Mapping[str, Any]]:
+    """Every built-in case: the 1D ones above and the 2D ones of :mod:`pipeline.twod.cases`."""
+    from .twod.cases import BUILTIN as BUILTIN_2D
+
+    return {**BUILTIN, **BUILTIN_2D}
+
+
 def names() -> tuple[str, ...]:
-    return tuple(BUILTIN)
+    return tuple(_builtin())
 
 
 def get(name: str, extra: Mapping[str, Mapping[str, Any]] | None = None) -> Case:
-    """The case ``name``: a built-in one, or one defined in ``extra`` (a study's ``cases:``)."""
+    """The case ``name``: a built-in one (1D or 2D), or one defined in ``extra`` (a study's
+    ``cases:``); a mapping with ``dimension: 2`` gives a 2D case."""
     if extra and name in extra:
-        return Case.from_dict(name, extra[name])
-    if name not in BUILTIN:
-        allowed = sorted(set(BUILTIN) | set(extra or {}))
+        return case_from_dict(name, extra[name])
+    builtin = _builtin()
+    if name not in builtin:
+        allowed = sorted(set(builtin) | set(extra or {}))
         raise ConfigError(f"case: got {name!r}; allowed: {', '.join(allowed)}")
-    return Case.from_dict(name, BUILTIN[name])
+    return case_from_dict(name, builtin[name])
 
 
 def make_run(case: str | Case, extra: Mapping[str, Mapping[str, Any]] | None = None, **options: Any) -> RunConfig:
@@ -107,7 +122,7 @@ def make_run(case: str | Case, extra: Mapping[str, Mapping[str, Any]] | None = N
     Options are :class:`pipeline.config.Numerics` fields; ``None`` values are dropped (so CLI
     flags left unset take the defaults). ``mach_ratio`` is applied to the case's materials.
     """
-    base = case if isinstance(case, Case) else get(case, extra)
+    base = get(case, extra) if isinstance(case, str) else case
     opts = {k: v for k, v in options.items() if v is not None}
     if base.mach_material is not None and opts.get("mach_ratio") is None:
         # canonical form: the effective ratio is always explicit, so that leaving it unset and

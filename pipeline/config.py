@@ -15,7 +15,7 @@ import hashlib
 import json
 import math
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, ClassVar, Mapping
 
 # --------------------------------------------------------------------------------------------
 # Allowed choices (names used in files and on the command line). The integer codes are the
@@ -25,7 +25,9 @@ from typing import Any, Mapping
 SCHEMES = ("m", "n", "v", "traditional")
 SCHEME_CODE = {name: i for i, name in enumerate(SCHEMES)}
 
-EOS_KINDS = ("barotropic", "ideal", "polynomial")
+#: EOS kinds (docs/equations.md); the impact EOS were appended after the paper's three, so
+#: every earlier code is unchanged
+EOS_KINDS = ("barotropic", "ideal", "polynomial", "stiffened", "mie-gruneisen", "tillotson")
 EOS_CODE = {name: i for i, name in enumerate(EOS_KINDS)}
 
 #: parameters each EOS kind takes, in the order they are packed into the float64 table
@@ -33,20 +35,28 @@ EOS_PARAMS = {
     "barotropic": ("rho0", "Ma"),
     "ideal": ("gamma",),
     "polynomial": ("rho0", "K1", "K2", "K3", "B0", "B1"),
+    "stiffened": ("gamma", "P_inf"),
+    "mie-gruneisen": ("rho0", "C0", "S", "Gamma0"),
+    "tillotson": ("rho0", "A", "B", "a", "b", "alpha", "beta", "e0", "e_iv", "e_cv"),
 }
-#: width of the per-material float64 parameter table passed to the Numba layer
-EOS_TABLE_WIDTH = 8
+#: width of the per-material float64 parameter table passed to the Numba layer (the longest
+#: parameter list: Tillotson's ten)
+EOS_TABLE_WIDTH = 10
 
-LAYOUTS = ("equal-mass", "equal-spacing")
+LAYOUTS = ("equal-mass", "equal-spacing", "cvt-equal-volume", "cvt-equal-mass")
+#: the layouts of 1D cases; the ``cvt-*`` layouts (centroidal Voronoi, for curved shapes) are
+#: 2D only (docs/equations.md, 2D layouts). A case class may list its own in ``LAYOUTS``.
+LAYOUTS_1D = ("equal-mass", "equal-spacing")
 INTEGRATORS = ("kdk", "paper")
 #: how the time step is chosen (docs/equations.md, time step): ``fixed`` is the paper's
 #: ``dt0 / refine``; ``cfl`` is chosen every step from the signal velocity and the acceleration
 TIMESTEPS = ("fixed", "cfl")
-#: how the traditional scheme evaluates the kernel gradient of a pair (spec §2); ignored by the
-#: m, n and v schemes. ``mean`` (code 0, the default): ``Gbar_ij = (G_ij(h_i) + G_ij(h_j))/2``;
-#: ``hbar`` (1): ``G_ij((h_i + h_j)/2)``; both antisymmetric, so momentum is conserved to
-#: round-off. ``own`` (2) is NOT the spec's scheme: each particle uses its own smoothing length
-#: in its own equations, ``dv_i/dt = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) G_ij(h_i)`` and
+#: how the traditional scheme evaluates the kernel gradient of a pair (docs/equations.md,
+#: rates); ignored by the m, n and v schemes. ``mean`` (code 0, the default):
+#: ``Gbar_ij = (G_ij(h_i) + G_ij(h_j))/2``; ``hbar`` (1): ``G_ij((h_i + h_j)/2)``; both
+#: antisymmetric, so momentum is conserved to round-off. ``own`` (2) is NOT the scheme of
+#: docs/equations.md: each particle uses its own smoothing length in its own equations,
+#: ``dv_i/dt = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) G_ij(h_i)`` and
 #: ``drho_i/dt = sum_j m_j v_ij G_ij(h_i)`` (the common "gather" form), whose pair forces do not
 #: cancel where ``h_i != h_j``. It does not conserve momentum (nor energy) and is kept only to
 #: test the paper's claim that traditional schemes' momentum fluctuates at 0.2 %
@@ -56,6 +66,16 @@ GRADIENT_AVERAGES = ("mean", "hbar", "own")
 #: at zero pressure), ``wall`` (reflecting) or ``periodic`` (both ends, period = the domain)
 BOUNDARY_KINDS = ("free", "wall", "periodic")
 GRADIENT_AVERAGE_CODE = {name: i for i, name in enumerate(GRADIENT_AVERAGES)}
+#: grid points of an Exact dataset (``pipeline exact --points``, ``ExactSolution.to_dataset``)
+EXACT_POINTS = 5601
+#: worker processes of a local Dask cluster (``pipeline sweep`` and ``pipeline aggregate``)
+WORKERS = 2
+#: cap of a study's ``t_end: auto`` for a mach_ratio the paper did not run (``t_end_cap``)
+T_END_CAP = 0.4
+#: unit systems a case may declare (its ``units`` key; pipeline.variables gives each output
+#: variable's units in each): ``dimensionless`` (test1, test2) and ``cm-g-us`` (cm, g, us, Mbar;
+#: test3)
+UNIT_SYSTEMS = ("dimensionless", "cm-g-us")
 
 
 class ConfigError(ValueError):
@@ -126,10 +146,13 @@ def as_str(value: Any, ctx: str) -> str:
 
 @dataclass(frozen=True)
 class Material:
-    """One material: an EOS kind and its parameters (spec §4).
+    """One material: an EOS kind and its parameters (spec §4; the impact EOS in
+    docs/equations.md).
 
-    ``params`` holds exactly the names of ``EOS_PARAMS[eos]``; ``table_row()`` packs them into
-    the fixed-width float64 row the Numba EOS functions read.
+    ``params`` holds exactly the names of ``EOS_PARAMS[eos]``, each within its range
+    (:data:`_EOS_BOUNDS`); ``table_row()`` packs them into the fixed-width float64 row the
+    Numba EOS functions read. :meth:`from_dict` also accepts ``{preset: NAME, <overrides>}``
+    (:mod:`pipeline.materials`), resolved to the plain form.
     """
 
     name: str
@@ -147,13 +170,7 @@ class Material:
         p = dict(self.params)
         for k, v in p.items():
             as_float(v, f"{ctx}.{k}")
-        if self.eos == "barotropic":
-            as_float(p["rho0"], f"{ctx}.rho0", minimum=0.0, exclusive=True)
-            as_float(p["Ma"], f"{ctx}.Ma", minimum=0.0, exclusive=True)
-        elif self.eos == "ideal":
-            as_float(p["gamma"], f"{ctx}.gamma", minimum=1.0, exclusive=True)
-        else:
-            as_float(p["rho0"], f"{ctx}.rho0", minimum=0.0, exclusive=True)
+        _check_eos_params(self.eos, p, ctx)
 
     def param(self, key: str) -> float:
         return dict(self.params)[key]
@@ -170,15 +187,48 @@ class Material:
 
     @classmethod
     def from_dict(cls, name: str, data: Mapping[str, Any]) -> "Material":
+        """A material from ``{eos: KIND, <its parameters>}``, or from ``{preset: NAME, ...}``:
+        a named material of :mod:`pipeline.materials` with single parameters overridden
+        (resolved here, so the canonical case dict holds the resolved parameters)."""
         ctx = f"materials.{name}"
+        if isinstance(data, Mapping) and "preset" in data:
+            from .materials import resolve
+
+            data = resolve(data, ctx)
         if not isinstance(data, Mapping) or "eos" not in data:
-            raise ConfigError(f"{ctx}: expected a mapping with key 'eos' (one of {', '.join(EOS_KINDS)})")
+            raise ConfigError(f"{ctx}: expected a mapping with key 'eos' (one of {', '.join(EOS_KINDS)}) or 'preset'")
         eos = as_choice(data["eos"], f"{ctx}.eos", EOS_KINDS)
         check_keys(data, ("eos",) + EOS_PARAMS[eos], ctx)
         missing = [k for k in EOS_PARAMS[eos] if k not in data]
         if missing:
             raise ConfigError(f"{ctx}: EOS {eos!r} needs parameters {', '.join(EOS_PARAMS[eos])}; missing {', '.join(missing)}")
         return cls(name, eos, tuple((k, as_float(data[k], f"{ctx}.{k}")) for k in EOS_PARAMS[eos]))
+
+
+#: the admissible range of each EOS parameter (docs/equations.md): name -> (bound, exclusive);
+#: parameters not listed take any finite value. Why: a density, sound speed, Hugoniot slope or
+#: Gruneisen coefficient must be positive for P(rho, e) to be defined and invertible in e
+#: (Gamma0 = 0 would leave e undetermined by P), Tillotson's ``a > 0`` makes P grow without
+#: bound in e (so e(rho, P) is bracketed) and ``A > 0`` gives c^2 = A/rho0 > 0 at the
+#: reference state; P_inf >= 0 and gamma > 1 for the stiffened gas as for the ideal gas.
+_EOS_BOUNDS: dict[str, dict[str, tuple[float, bool]]] = {
+    "barotropic": {"rho0": (0.0, True), "Ma": (0.0, True)},
+    "ideal": {"gamma": (1.0, True)},
+    "polynomial": {"rho0": (0.0, True)},
+    "stiffened": {"gamma": (1.0, True), "P_inf": (0.0, False)},
+    "mie-gruneisen": {"rho0": (0.0, True), "C0": (0.0, True), "S": (0.0, True), "Gamma0": (0.0, True)},
+    "tillotson": {"rho0": (0.0, True), "A": (0.0, True), "a": (0.0, True), "b": (0.0, False),
+                  "alpha": (0.0, False), "beta": (0.0, False), "e0": (0.0, True), "e_iv": (0.0, False)},
+}
+
+
+def _check_eos_params(eos: str, p: Mapping[str, float], ctx: str) -> None:
+    """One-line :class:`ConfigError` for a parameter outside its range (:data:`_EOS_BOUNDS`)."""
+    for key, (bound, exclusive) in _EOS_BOUNDS[eos].items():
+        as_float(p[key], f"{ctx}.{key}", minimum=bound, exclusive=exclusive)
+    if eos == "tillotson" and not p["e_cv"] > p["e_iv"]:
+        raise ConfigError(f"{ctx}.e_cv: got {p['e_cv']!r}; allowed: a number > e_iv = {p['e_iv']:g} "
+                          "(complete vaporisation above incipient vaporisation)")
 
 
 @dataclass(frozen=True)
@@ -239,10 +289,20 @@ class Case:
     - ``mass``: particle mass of the ``equal-mass`` layout at ``refine = 1``.
     - ``window``: the measurement window ``(a, b)`` for the metrics, or ``None`` for all particles.
     - ``blip_interface``: initial position of the material interface whose exact position at
-      ``t`` centres the pressure-blip metric (spec §8).
+      ``t`` centres the pressure-blip metric (docs/equations.md, metrics).
     - ``mach_material``: the material whose ``Ma`` the run option ``mach_ratio`` sets (test1).
     - ``t_end_by_mach``: end times that depend on ``mach_ratio`` (test1: 0.3 for ratio 0.5).
+    - ``units``: the unit system of every number of the case (:data:`UNIT_SYSTEMS`); it labels
+      the output variables (pipeline.variables) and changes no computed value.
+    - ``dimension`` (class constant 1): the solver a case dictionary is built by
+      (pipeline.registry); a case dictionary omits it or says 1.
     """
+
+    #: the dimension of every case of this class (pipeline.registry.SOLVERS)
+    dimension: ClassVar[int] = 1
+    #: keys of the case dictionary that label the case without changing any computed value:
+    #: left out of the run_id (so labelling a case never renames its runs)
+    LABEL_KEYS: ClassVar[tuple[str, ...]] = ("units",)
 
     name: str
     materials: tuple[Material, ...]
@@ -257,12 +317,14 @@ class Case:
     description: str = ""
     #: ``(left, right)``: each ``free`` or ``wall``, or both ``periodic``
     boundaries: tuple[str, str] = ("free", "free")
+    units: str = "dimensionless"
 
     KEYS = ("materials", "regions", "t_end", "spacing", "mass", "window", "blip_interface",
-            "mach_material", "t_end_by_mach", "description", "boundaries")
+            "mach_material", "t_end_by_mach", "description", "boundaries", "units", "dimension")
 
     def __post_init__(self) -> None:
         ctx = f"cases.{self.name}"
+        as_choice(self.units, f"{ctx}.units", UNIT_SYSTEMS)
         if not self.regions:
             raise ConfigError(f"{ctx}.regions: a case needs at least one region")
         names = {m.name for m in self.materials}
@@ -345,6 +407,8 @@ class Case:
         if self.boundaries != ("free", "free"):  # a later key: written only when not the default
             d["boundaries"] = ("periodic" if self.boundaries == ("periodic", "periodic")
                                else {"left": self.boundaries[0], "right": self.boundaries[1]})
+        if self.units != "dimensionless":  # a later key: written only when not the default
+            d["units"] = self.units
         return d
 
     @classmethod
@@ -368,6 +432,8 @@ class Case:
         tbm = data.get("t_end_by_mach") or []
         if not isinstance(tbm, (list, tuple)) or any(not isinstance(p, (list, tuple)) or len(p) != 2 for p in tbm):
             raise ConfigError(f"{ctx}.t_end_by_mach: expected a list of [mach_ratio, t_end] pairs, got {tbm!r}")
+        if data.get("dimension", 1) != 1:
+            raise ConfigError(f"{ctx}.dimension: got {data['dimension']!r}; allowed for this case class: 1")
         blip = data.get("blip_interface")
         return cls(
             name=name,
@@ -382,7 +448,13 @@ class Case:
             t_end_by_mach=tuple((as_float(a, f"{ctx}.t_end_by_mach"), as_float(b, f"{ctx}.t_end_by_mach", minimum=0.0, exclusive=True)) for a, b in tbm),
             description=str(data.get("description", "")),
             boundaries=_parse_boundaries(data.get("boundaries"), f"{ctx}.boundaries"),
+            units=as_choice(data.get("units", "dimensionless"), f"{ctx}.units", UNIT_SYSTEMS),
         )
+
+
+def case_from_dict(name: str, data: Mapping[str, Any]) -> Case:
+    """The 1D case ``name`` from its dictionary (the 1D entry of pipeline.registry)."""
+    return Case.from_dict(name, data)
 
 
 def _parse_boundaries(value: Any, ctx: str) -> tuple[str, str]:
@@ -403,8 +475,13 @@ def _check_boundaries(b: tuple[str, str], ctx: str) -> None:
 
 
 # --------------------------------------------------------------------------------------------
-# Numerics: every run option and its default (the paper's, spec §2-§5)
+# Numerics: every run option and its default (the paper's, docs/equations.md)
 # --------------------------------------------------------------------------------------------
+
+
+def _option(default: Any, help: str, **meta: Any) -> Any:
+    """A :class:`Numerics` field: its default (the only place it is written) and its metadata."""
+    return field(default=default, metadata={"help": help, **meta})
 
 
 @dataclass(frozen=True)
@@ -415,28 +492,35 @@ class Numerics:
     ``mach_ratio = None`` keeps the case's own Mach numbers (test1's default ratio is 2).
     """
 
-    scheme: str = "m"
-    layout: str = "equal-mass"
-    alpha_p: float = 0.3
-    alpha_v: float = 1.0
-    beta_v: float = 2.0
-    alpha_e: float = 0.0
-    mach_ratio: float | None = None
-    refine: int = 1
-    integrator: str = "kdk"
-    t_end: float | None = None
-    dt0: float = 1e-4
-    snapshots: int = 5
-    diag_every: int = 10
-    eta: float = 1.2
-    q_max: float = 3.0
-    gradient_average: str = "mean"
+    # Each field's metadata: ``help`` (the ``pipeline run`` flag's help text, which adds the
+    # default), ``choices`` (names allowed), ``unset`` (what ``None`` means), ``quantity`` (its
+    # units: pipeline.variables; "1" when absent).
+    scheme: str = _option("m", "SPH scheme", choices=SCHEMES)
+    layout: str = _option("equal-mass", "particle layout", choices=LAYOUTS)
+    alpha_p: float = _option(0.3, "mass-flux coefficient (paper eq. 25)")
+    alpha_v: float = _option(1.0, "artificial viscosity coefficient")
+    beta_v: float = _option(2.0, "artificial viscosity beta (signal velocity)")
+    alpha_e: float = _option(0.0, "artificial conduction coefficient")
+    mach_ratio: float | None = _option(None, "Ma of the case's mach_material (test1's middle layer)",
+                                       unset="the case's own")
+    refine: int = _option(1, "particle-count multiplier >= 1 (dt = dt0 / refine)")
+    integrator: str = _option("kdk", "time integrator", choices=INTEGRATORS)
+    t_end: float | None = _option(None, "end time", unset="the case's, which may depend on mach_ratio",
+                                  quantity="time")
+    dt0: float = _option(1e-4, "time step at refine 1", quantity="time")
+    snapshots: int = _option(5, "number of snapshots >= 2, equally spaced from 0 to t_end")
+    diag_every: int = _option(10, "steps between two points of the conservation series")
+    eta: float = _option(1.2, "smoothing-length factor: h = eta m / rho")
+    q_max: float = _option(3.0, "kernel support in units of h")
+    gradient_average: str = _option("mean", "traditional scheme's pair gradient (own is not "
+                                    "momentum-conserving, docs/solver.md)", choices=GRADIENT_AVERAGES)
     # --- options added after version 0.1: they enter the canonical JSON (and so the run_id)
     # only when set away from their default, so that every earlier run keeps its id
-    timestep: str = "fixed"
-    cfl: float = 0.3
-    cfl_force: float = 0.25
-    dt_max: float | None = None
+    timestep: str = _option("fixed", "time step: fixed (dt0 / refine) or cfl (chosen every step)",
+                            choices=TIMESTEPS)
+    cfl: float = _option(0.3, "Courant number of the cfl time step (0, 1]")
+    cfl_force: float = _option(0.25, "force factor of the cfl time step (0, 1]")
+    dt_max: float | None = _option(None, "largest cfl time step", unset="no limit", quantity="time")
 
     #: fields of version 0.1: always written to the canonical JSON
     V01_FIELDS = ("scheme", "layout", "alpha_p", "alpha_v", "beta_v", "alpha_e", "mach_ratio",
@@ -472,12 +556,26 @@ class Numerics:
 
     @property
     def dt(self) -> float:
-        """Fixed time step ``dt0 / refine`` (spec §5)."""
+        """Fixed time step ``dt0 / refine`` (docs/equations.md, time step and integrators)."""
         return self.dt0 / self.refine
 
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
         return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def field_metadata(cls, name: str) -> Mapping[str, Any]:
+        """The metadata of field ``name`` (``help``, and ``choices``, ``unset``, ``quantity``
+        where given); empty for a name that is not a field."""
+        for f in dataclasses.fields(cls):
+            if f.name == name:
+                return f.metadata
+        return {}
+
+    @classmethod
+    def defaults(cls) -> dict[str, Any]:
+        """Every field's default."""
+        return {f.name: f.default for f in dataclasses.fields(cls)}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], ctx: str = "") -> "Numerics":
@@ -492,7 +590,7 @@ class Numerics:
         """Every field of version 0.1, and each later field only where it is not its default
         (so that adding an option never changes an earlier run's ``run_id``)."""
         d = dataclasses.asdict(self)
-        defaults = {f.name: f.default for f in dataclasses.fields(self)}
+        defaults = self.defaults()
         return {k: v for k, v in d.items() if k in self.V01_FIELDS or v != defaults[k]}
 
 
@@ -507,6 +605,12 @@ class RunConfig:
 
     case: Case
     numerics: Numerics = field(default_factory=Numerics)
+
+    def __post_init__(self) -> None:
+        allowed = getattr(self.case, "LAYOUTS", LAYOUTS_1D)
+        if self.numerics.layout not in allowed:
+            raise ConfigError(f"layout: got {self.numerics.layout!r} for case {self.case.name!r}; "
+                              f"allowed: {', '.join(allowed)}")
 
     @property
     def t_end(self) -> float:
@@ -523,13 +627,21 @@ class RunConfig:
 
     @property
     def run_id(self) -> str:
-        """Stable 16-hex-digit hash of the canonical configuration (key order does not matter)."""
-        return hashlib.sha256(self.to_json().encode()).hexdigest()[:16]
+        """Stable 16-hex-digit hash of the canonical configuration (key order does not matter),
+        without the case's label keys (``Case.LABEL_KEYS``: they change no computed value)."""
+        d = self.to_dict()
+        labels = getattr(self.case, "LABEL_KEYS", ())
+        d["case_def"] = {k: v for k, v in d["case_def"].items() if k not in labels}
+        return hashlib.sha256(canonical_json(d).encode()).hexdigest()[:16]
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "RunConfig":
+        """The configuration from its dictionary; the case is built by the solver of the
+        dimension its ``case_def`` declares (pipeline.registry)."""
+        from .registry import case_from_dict as _case_from_dict
+
         check_keys(data, ("case", "case_def", "numerics"), "config")
-        case = Case.from_dict(as_str(data["case"], "config.case"), data["case_def"])
+        case = _case_from_dict(as_str(data["case"], "config.case"), data["case_def"])
         return cls(case=case, numerics=Numerics.from_dict(data.get("numerics", {}), "numerics"))
 
     @classmethod

@@ -1,4 +1,4 @@
-"""Per-run scores against the exact solution (spec ``physics.md`` §8).
+"""Per-run scores against the exact solution (docs/equations.md, metrics).
 
 All scores of a run are taken at its final snapshot time ``t`` against the exact solution of
 the run's own (resolved) case at that ``t``:
@@ -26,7 +26,7 @@ Particles where the exact solution has no material (a particle that left the exa
 extent, e.g. beyond a free surface) are left out of the sums and counted in ``n_outside``.
 
 A failed run keeps its status and failure reason; all of its scores are NaN. A run whose exact
-solution cannot be computed at ``t`` (an interaction without a closed form, spec §7) keeps its
+solution cannot be computed at ``t`` (an interaction without a closed form, docs/exact.md) keeps its
 drifts, has NaN errors, and says why in ``note``.
 """
 
@@ -41,7 +41,7 @@ import xarray as xr
 from .config import RunConfig
 
 QUANTITIES = ("rho", "v", "P", "e")
-#: half-width of the interface neighbourhood of the blip metric (spec §8)
+#: half-width of the interface neighbourhood of the blip metric (docs/equations.md, metrics)
 BLIP_HALF_WIDTH = 0.05
 #: every float score of a run, in the order of the summary and CSV
 SCORES = (
@@ -52,12 +52,6 @@ SCORES = (
 #: bump when a score's definition changes: cached per-run metrics are then recomputed
 METRICS_VERSION = 1
 
-#: long names of the scores that pipeline.io.VARIABLES does not describe
-LONG_NAMES = {
-    **{f"L1p_{q}": f"particle-averaged L1 error of {q}: (1/N_w) sum_i |q_i - q_exact(x_i)| over the window" for q in QUANTITIES},
-}
-UNITS = {"L1p_rho": "problem density unit", "L1p_v": "problem velocity unit",
-         "L1p_P": "problem pressure unit", "L1p_e": "problem specific energy unit"}
 
 
 # --------------------------------------------------------------------------------------------
@@ -94,7 +88,7 @@ def l1_errors(m: np.ndarray, rho: np.ndarray, values: Mapping[str, np.ndarray],
             out[f"L1_{q}"] = out[f"L1p_{q}"] = math.nan
             continue
         err = np.abs(np.asarray(qv, dtype=float)[use] - qe[use])
-        vol = m[use] / rho[use]  # V_i = m_i / rho_i (spec §8)
+        vol = m[use] / rho[use]  # V_i = m_i / rho_i (docs/equations.md, metrics)
         out[f"L1_{q}"] = float(np.sum(vol * err) / np.sum(vol))
         out[f"L1p_{q}"] = float(np.mean(err))
     return out
@@ -116,7 +110,7 @@ def interface_blip(x: np.ndarray, P: np.ndarray, P_exact: np.ndarray, x_interfac
 
 
 def relative_drift(series: np.ndarray, scale: np.ndarray) -> float:
-    """``max_t |s(t) - s(0)| / max_t scale(t)`` (spec §8); NaN for an empty or zero scale."""
+    """``max_t |s(t) - s(0)| / max_t scale(t)`` (docs/equations.md, metrics); NaN for an empty or zero scale."""
     s = np.asarray(series, dtype=float)
     sc = np.asarray(scale, dtype=float)
     if s.size == 0 or sc.size == 0:
@@ -160,26 +154,12 @@ def nan_scores() -> dict[str, float]:
     return {k: math.nan for k in SCORES}
 
 
-def load_for_metrics(path) -> xr.Dataset:
-    """The parts of a Run dataset the scores need: final snapshot, masses, conservation series.
-
-    Reads only the last snapshot (a run file holds several), so scoring costs one small read.
-    """
-    with xr.open_dataset(path, engine="netcdf4") as ds:
-        keep = [v for v in ("x", "v", "rho", "P", "e", "m", "material", "momentum", "abs_momentum",
-                             "total_energy", "abs_energy") if v in ds.variables]
-        sub = ds[keep]
-        if "time" in ds.dims and ds.sizes["time"] > 0:
-            sub = sub.isel(time=[-1])
-        return sub.load()
-
-
 def run_metrics(ds: xr.Dataset, exact: Any = None) -> dict[str, Any]:
     """Every score of one Run dataset, as a flat record (JSON-able apart from NaN floats).
 
     ``exact`` is an object with ``sample(x) -> dict`` and ``interface_position(x0)`` (a
     :class:`pipeline.exact.ExactSolution`); by default the exact solution of the run's case at
-    its final snapshot time (``pipeline.exact.solve_case``, cached per process).
+    its final snapshot time (:func:`pipeline.registry.exact_solution`, cached per process).
 
     The record holds ``run_id``, ``status``, ``failure``, ``note``, ``config`` (JSON),
     ``t`` (the time scored), ``n_particles``, ``n_scored``, ``n_outside``, ``wall_time_s`` and
@@ -219,10 +199,11 @@ def run_metrics(ds: xr.Dataset, exact: Any = None) -> dict[str, Any]:
     # errors against the exact solution at t
     case = config.case
     if exact is None:
-        from .exact import ExactError, solve_case
+        from .exact import ExactError
+        from .registry import exact_solution
 
         try:
-            exact = solve_case(case, t)
+            exact = exact_solution(case, t)
         except ExactError as err:
             rec["note"] = f"no exact solution at t={t:g}: {err}"
             return rec
@@ -245,7 +226,7 @@ def run_metrics(ds: xr.Dataset, exact: Any = None) -> dict[str, Any]:
 
 
 def _drifts(ds: xr.Dataset) -> dict[str, float]:
-    """Momentum and energy drift from the conservation series (spec §8)."""
+    """Momentum and energy drift from the conservation series (docs/equations.md, metrics)."""
     out = {"momentum_drift": math.nan, "energy_drift": math.nan}
     if "momentum" in ds and "abs_momentum" in ds:
         out["momentum_drift"] = relative_drift(ds["momentum"].values, ds["abs_momentum"].values)

@@ -1,6 +1,6 @@
 """``pipeline exact CASE [--mach-ratio R] [--t T] [--points N] [--out FILE] [--events]``.
 
-Writes the Exact dataset (``../shared/spec/datasets.md``) of a case at time ``t`` (default: the
+Writes the Exact dataset (``docs/datasets.md``) of a case at time ``t`` (default: the
 case's end time, which depends on ``mach_ratio``) on ``N`` uniform points over the material
 domain at ``t`` (default 5601), to ``results/exact/<case>[-Ma<R>]-t<T>.nc`` unless ``--out`` is
 given. ``--events`` prints the wave-interaction list as a table instead (up to and including
@@ -14,8 +14,8 @@ import argparse
 import math
 from pathlib import Path
 
-from .cases import make_run, names
-from .config import ConfigError
+from ..cases import make_run, names
+from ..config import EXACT_POINTS, ConfigError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -24,7 +24,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="Ma of the case's mach_material (test1's middle layer; default: the case's own)")
     parser.add_argument("--t", type=float, default=None,
                         help="time of the solution (default: the case's t_end for this mach ratio)")
-    parser.add_argument("--points", type=int, default=5601, help="grid points over the material domain (default 5601)")
+    parser.add_argument("--points", type=int, default=EXACT_POINTS,
+                        help=f"grid points over the material domain (default {EXACT_POINTS})")
     parser.add_argument("--out", default=None, help="output NetCDF (default results/exact/<case>[-Ma<R>]-t<T>.nc)")
     parser.add_argument("--events", action="store_true", help="print the wave-interaction events as a table, write nothing")
 
@@ -54,7 +55,7 @@ def format_events(evs: list[dict], valid_until: float, t_end: float) -> str:
                    f"head {w['speed'][0]:.6g} tail {w['speed'][1]:.6g}")
                 for w in ev["result"]
             )
-            star = f"p* = {ev['p_star']:.6g}, u* = {ev['u_star']:.6g}: " if "p_star" in ev else ""
+            star = f"P* = {ev['P_star']:.6g}, v* = {ev['v_star']:.6g}: " if "P_star" in ev else ""
             lines.append(f"{'':>3}  {'':>11}  {'':>11}  {'':<9}  -> {star}{waves}")
         elif ev["kind"] in ("crossing", "enter_fan", "exit_fan", "unsolved"):
             lines.append(f"{'':>3}  {'':>11}  {'':>11}  {'':<9}  left {_fmt_state(ev.get('left'))} | right {_fmt_state(ev.get('right'))}")
@@ -64,8 +65,8 @@ def format_events(evs: list[dict], valid_until: float, t_end: float) -> str:
 
 
 def main(args: argparse.Namespace) -> int:
-    from . import exact
-    from .io import check_writable, write_dataset
+    from .. import exact, registry
+    from ..io import check_writable, write_dataset
 
     run = make_run(args.case, mach_ratio=args.mach_ratio)
     case = run.case
@@ -79,12 +80,12 @@ def main(args: argparse.Namespace) -> int:
         print(format_events(exact.events(case), vu, run.t_end))
         return 0
     if t > vu * (1.0 + 1e-12):
-        tr = exact.waves.tracker(case)
+        tr = exact.tracking.tracker(case)
         what = tr.failure["description"] if tr.failure else "an interaction without a closed form"
         raise exact.ExactError(f"t = {t:g} is beyond valid_until = {vu:.9g} of case {case.name!r}: {what}")
     out = Path(args.out) if args.out is not None else default_out(case.name, args.mach_ratio, t)
     check_writable(out)
-    sol = exact.solve_case(case, t)
+    sol = registry.exact_solution(case, t)
     ds = sol.to_dataset(args.points)
     try:
         write_dataset(ds, out)

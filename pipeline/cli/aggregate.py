@@ -3,7 +3,7 @@
 Scores every run of the study directory ``DIR`` against the exact solution and writes
 ``DIR/summary.nc``, ``DIR/summary.csv``, ``DIR/report.md`` and ``DIR/figures/``
 (:mod:`pipeline.aggregate`). Scores are cached in ``DIR/metrics/``: re-aggregating after new
-runs rescores only those. Runs are scored on a Dask cluster (:func:`pipeline.study.connect`)
+runs rescores only those. Runs are scored on a Dask cluster (:func:`pipeline.cluster.connect`)
 when there are at least a few to score; ``--workers 0`` scores in this process.
 """
 
@@ -11,19 +11,21 @@ from __future__ import annotations
 
 import sys
 
+from ..config import WORKERS
+
 
 def add_arguments(parser) -> None:
     parser.add_argument("directory", metavar="DIR", help="study directory written by `pipeline sweep` (results/<study name>)")
-    parser.add_argument("--workers", type=int, default=2, metavar="N",
-                        help="local Dask workers to score on (default 2; 0: score in this process)")
+    parser.add_argument("--workers", type=int, default=WORKERS, metavar="N",
+                        help=f"local Dask workers to score on (default {WORKERS}; 0: score in this process)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="address of a running Dask scheduler (tcp://host:port) instead of a local cluster")
     parser.add_argument("--no-figures", action="store_true", help="skip DIR/figures/")
 
 
 def main(args) -> int:
-    from .aggregate import aggregate
-    from .config import ConfigError
+    from ..aggregate import aggregate
+    from ..config import ConfigError
 
     if args.workers < 0:
         raise ConfigError(f"--workers: got {args.workers}; allowed: an integer >= 0 (0: score in this process)")
