@@ -27,7 +27,7 @@ import numpy as np
 from numba import njit
 
 from .dissipation import pair_dissipation
-from .eos import pressure, sound_speed2
+from .eos import eval_material
 from .kernel import INV_SQRT_PI, kernel_wq
 from .neighbours import build_pairs
 from .schemes import GRAD_HBAR, GRAD_OWN, SCHEME_TRADITIONAL, force_coefficient, scheme_weights
@@ -105,20 +105,16 @@ def prepare(params, state, m, rates, work):
 def equation_of_state(state, mats, rates):
     """Phase 2: ``P``, ``c`` (and ``vsig = c``, raised by the pair pass); fails on ``c^2 <= 0``.
 
-    One material at a time: the parameter row (an array view, whose reference counting would
-    cost more than the EOS itself) is taken once per material, not once per particle.
+    One material at a time (:func:`.eos.eval_material`): the parameter row (an array view,
+    whose reference counting would cost more than the EOS itself) is taken once per material,
+    and the EOS kind is dispatched once per material, outside the particle loop.
     """
     rho, e = state.rho, state.e
     material, kinds, table = mats.material, mats.kind, mats.par
     P, c, vsig = rates.P, rates.c, rates.vsig
     n = rho.shape[0]
     for k in range(kinds.shape[0]):
-        kind = kinds[k]
-        row = table[k]
-        for i in range(n):
-            if material[i] == k:
-                P[i] = pressure(kind, row, rho[i], e[i])
-                c[i] = sound_speed2(kind, row, rho[i], e[i])  # c^2 for now
+        eval_material(kinds[k], table[k], k, material, rho, e, P, c)  # c^2 for now
     for i in range(n):
         if not c[i] > 0.0:
             return C2_NONPOSITIVE, i
