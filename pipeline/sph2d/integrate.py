@@ -1,0 +1,214 @@
+"""Time integration in 2D (docs/equations.md, time integration and time step).
+
+``kdk`` and ``paper`` exactly as the 1D layer (:mod:`pipeline.sph.integrate`) with vectors:
+
+- ``kdk``: ``u^{k+1/2} = u^k + dt/2 f^k``, ``x^{k+1} = x^k + dt v^{k+1/2}``,
+  ``f^{k+1} = f(x^{k+1}, u^{k+1/2} + dt/2 f^k)``, ``u^{k+1} = u^{k+1/2} + dt/2 f^{k+1}``; the
+  rates are carried over to the next step (one evaluation per step);
+- ``paper`` (eqs. 28-31 as printed): both half kicks with ``f^k``.
+
+Time step: ``fixed`` (``dt``; the run's last step ``dt_last`` ends exactly at ``t_end``) or
+``cfl``: ``dt = min_i min(C_cfl h_i / vsig_i, C_force sqrt(h_i / |a_i|))``, ``dt <= dt_max``,
+chosen before the first kick from the rates at the current state, shortened to land on the
+target time exactly (and halved when a full step would leave less than itself).
+
+``Ctl2.iv`` slots: 0 step (global), 1 target step (fixed), 2 have rates, 3 diagnostics rows,
+4 steps allowed in this call, 5 rebuild at the next evaluation, 6 steps of the run (fixed),
+7 status, 8 failing slot, 9 step of the failure. ``Ctl2.fs``: 0 t, 1 target time (cfl),
+2 dt_last (fixed), 3 time of the failing state, 4 t_end.
+"""
+
+import math
+
+from numba import njit, prange
+
+from .rates import _finite, evaluate, first_failure
+from .state import (CFL, DT_INVALID, FIXED, KDK, NONFINITE, OK, RHO_NONPOSITIVE,
+                    SCHEME_TRADITIONAL, State2)
+
+
+@njit(cache=True)
+def diagnostics(st, cst, out, row):
+    """``out[row]`` = the columns of :data:`.state.DIAG_NAMES`."""
+    px = py = am = ke = ie = pa = aa = ea = 0.0
+    for i in range(st.x.shape[0]):
+        m = cst.m[i]
+        mvx = m * st.vx[i]
+        mvy = m * st.vy[i]
+        k = 0.5 * (mvx * st.vx[i] + mvy * st.vy[i])
+        u = m * st.e[i]
+        lz = st.x[i] * mvy - st.y[i] * mvx
+        px += mvx
+        py += mvy
+        am += lz
+        ke += k
+        ie += u
+        pa += math.sqrt(mvx * mvx + mvy * mvy)
+        aa += abs(lz)
+        ea += k + abs(u)
+    out[row, 0] = px
+    out[row, 1] = py
+    out[row, 2] = am
+    out[row, 3] = ke
+    out[row, 4] = ie
+    out[row, 5] = pa
+    out[row, 6] = aa
+    out[row, 7] = ea
+
+
+@njit(parallel=True, cache=True)
+def _kick_drift(st, pred, rt, half, dt, trad, kdk, stat):
+    """First half kick, drift, and (kdk) the state predicted to the next step."""
+    x = st.x
+    y = st.y
+    vx = st.vx
+    vy = st.vy
+    rho = st.rho
+    e = st.e
+    h = st.h
+    pvx = pred.vx
+    pvy = pred.vy
+    prho = pred.rho
+    pe = pred.e
+    ph = pred.h
+    drho = rt.drho
+    dvx = rt.dvx
+    dvy = rt.dvy
+    de = rt.de
+    dh = rt.dh
+    for i in prange(x.shape[0]):
+        a = vx[i] + half * dvx[i]
+        b = vy[i] + half * dvy[i]
+        vx[i] = a
+        vy[i] = b
+        rho[i] += half * drho[i]
+        e[i] += half * de[i]
+        if trad:
+            h[i] += half * dh[i]
+        x[i] += dt * a
+        y[i] += dt * b
+        if kdk:
+            pvx[i] = a + half * dvx[i]
+            pvy[i] = b + half * dvy[i]
+            prho[i] = rho[i] + half * drho[i]
+            pe[i] = e[i] + half * de[i]
+            ph[i] = h[i] + half * dh[i] if trad else h[i]
+        stat[i] = OK if (_finite(x[i]) and _finite(y[i])) else NONFINITE
+
+
+@njit(parallel=True, cache=True)
+def _kick(st, m, rt, half, trad, eta, stat):
+    """Second half kick; ``h = eta (m/rho)^(1/2)`` for m, n, v; the state checks."""
+    x = st.x
+    y = st.y
+    vx = st.vx
+    vy = st.vy
+    rho = st.rho
+    e = st.e
+    h = st.h
+    drho = rt.drho
+    dvx = rt.dvx
+    dvy = rt.dvy
+    de = rt.de
+    dh = rt.dh
+    for i in prange(x.shape[0]):
+        vx[i] += half * dvx[i]
+        vy[i] += half * dvy[i]
+        rho[i] += half * drho[i]
+        e[i] += half * de[i]
+        if trad:
+            h[i] += half * dh[i]
+        elif rho[i] > 0.0:
+            h[i] = eta * math.sqrt(m[i] / rho[i])
+        s = OK
+        if not (_finite(vx[i]) and _finite(vy[i]) and _finite(rho[i]) and _finite(e[i])
+                and _finite(h[i])):
+            s = NONFINITE
+        elif not rho[i] > 0.0:
+            s = RHO_NONPOSITIVE
+        stat[i] = s
+
+
+@njit(cache=True)
+def choose_dt(stp, rt, ctl, step, t):
+    """``(dt, t after the step)`` under the fixed or CFL rule (module docstring)."""
+    fs = ctl.fs
+    iv = ctl.iv
+    if stp.timestep == FIXED:
+        if step + 1 == iv[6]:
+            return fs[2], fs[4]
+        return stp.dt, (step + 1) * stp.dt
+    dt = math.inf
+    for i in range(rt.dtc.shape[0]):
+        dt = min(dt, rt.dtc[i])
+    if stp.dt_max > 0.0:
+        dt = min(dt, stp.dt_max)
+    rem = fs[1] - t
+    if not (dt > 0.0 and _finite(dt)):
+        return -1.0, t
+    if dt >= rem:
+        return rem, fs[1]
+    if 2.0 * dt > rem:
+        dt = 0.5 * rem
+    return dt, t + dt
+
+
+@njit(cache=True)
+def _fail(ctl, status, slot, step, t):
+    ctl.iv[7] = status
+    ctl.iv[8] = slot
+    ctl.iv[9] = step
+    ctl.fs[3] = t
+
+
+@njit(cache=True)
+def advance(prm, stp, box, st, pred, cst, rt, nb, wk, ctl):
+    """Advance until the target (step or time) or ``iv[4]`` steps; returns ``(nb, wk)`` (grown
+    buffers). A failure stops with ``iv[7] != OK``; the arrays then hold the state at failure."""
+    fs = ctl.fs
+    iv = ctl.iv
+    n = st.x.shape[0]
+    trad = prm.scheme == SCHEME_TRADITIONAL
+    kdk = stp.integrator == KDK
+    iv[7] = OK
+    done = 0
+    while done < iv[4]:
+        step = iv[0]
+        t = fs[0]
+        if (stp.timestep == FIXED and step >= iv[1]) or (stp.timestep == CFL and not t < fs[1]):
+            break
+        if not kdk or iv[2] == 0:
+            status, i1, rb, nb, wk = evaluate(prm, stp, box, st, st, pred, cst, rt, nb, wk, iv[5] != 0)
+            if rb:
+                iv[5] = 0
+            if status != OK:
+                _fail(ctl, status, i1, step, t)
+                break
+            iv[2] = 1
+        dt, t_new = choose_dt(stp, rt, ctl, step, t)
+        if not dt > 0.0:
+            _fail(ctl, DT_INVALID, -1, step, t)
+            break
+        half = 0.5 * dt
+        _kick_drift(st, pred, rt, half, dt, trad, kdk, wk.stat)
+        status, i1 = first_failure(wk.stat, n)
+        if status == OK and kdk:
+            ev = State2(st.x, st.y, pred.vx, pred.vy, pred.rho, pred.e, pred.h)
+            status, i1, rb, nb, wk = evaluate(prm, stp, box, ev, st, pred, cst, rt, nb, wk, iv[5] != 0)
+            if rb:
+                iv[5] = 0
+        if status == OK:
+            _kick(st, cst.m, rt, half, trad, prm.eta, wk.stat)
+            status, i1 = first_failure(wk.stat, n)
+        if status != OK:
+            _fail(ctl, status, i1, step, t_new)
+            break
+        ctl.dts[step] = dt
+        iv[0] = step + 1
+        fs[0] = t_new
+        done += 1
+        if (step + 1) % stp.diag_every == 0:
+            ctl.diag_t[iv[3]] = t_new
+            diagnostics(st, cst, ctl.diag, iv[3])
+            iv[3] += 1
+    return nb, wk

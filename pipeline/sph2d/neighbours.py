@@ -1,0 +1,408 @@
+"""Cell lists, the neighbour list with a skin, mirror ghosts and periodic images (2D).
+
+Rebuild (:func:`rebuild`), done when the list is no longer valid or when asked:
+
+1. periodic coordinates are wrapped into the box; ``R = q_max (1 + skin) max_i h_i``; a periodic
+   period not above ``2 q_max max h`` fails the run (``PERIOD_TOO_SMALL``);
+2. cells of side ``>= R`` (the period divided into whole cells; elsewhere the particles' bounding
+   box widened by ``2 R``); the real particles are re-sorted by cell (a stable counting sort),
+   so that memory access follows the cells; ``Const2.order`` keeps each slot's original index;
+3. mirror ghosts: for every wall side, the real particles (and, for the bottom and top walls,
+   the ghosts of the left and right walls: corner images) within ``R`` of the wall. A ghost
+   carries the index of its real source and which mirrors it went through (``gflip``: 1 left,
+   2 right, 4 bottom, 8 top); its state is refreshed from the source at every rate evaluation
+   (:func:`refresh_ghosts`) with the normal velocity reversed and every other quantity copied;
+4. the list: for each real particle ``i``, every real ``j != i`` and every ghost with
+   ``|r_ij| <= q_max (1 + skin) max(h_i, h_j)`` (minimum image on periodic axes), in CSR form
+   ``nbr[start[i]:start[i+1]]``; first the real partners in increasing index (the cells are
+   scanned in increasing cell index), then the ghosts (indices ``N + g``). The criterion is
+   symmetric, so ``j`` is in ``i``'s row exactly when ``i`` is in ``j``'s: ``rev[k]`` is the
+   position of ``i`` in ``j``'s row for the entry ``k = (i, j)`` (-1 for a ghost ``j``).
+
+Validity (:func:`list_valid`): with ``d_i`` the displacement since the rebuild and ``dh_i`` the
+growth of ``h_i``, the list holds every pair within ``q_max max(h_i, h_j)`` (and every ghost
+that could be) while ``d_i + q_max dh_i <= q_max skin h_i^0 / 2`` for every particle, since
+then ``d_i + d_j + q_max max(dh_i, dh_j) <= q_max skin max(h_i^0, h_j^0)``.
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .state import (FREE, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS, INFO_REBUILDS, OK, PERIODIC,
+                    PERIOD_TOO_SMALL, SCHEME_TRADITIONAL, WALL, Nbr2, Work2)
+
+
+@njit(cache=True)
+def smoothing_length(scheme, eta, m, rho, h):
+    """``eta (m/rho)^(1/2)`` for m, n, v; the evolved ``h`` for traditional."""
+    if scheme == SCHEME_TRADITIONAL:
+        return h
+    return eta * math.sqrt(m / rho)
+
+
+@njit(cache=True)
+def min_image(d, period, periodic):
+    """The minimum-image separation along one axis (``|d| < 1.5 period`` assumed)."""
+    if periodic:
+        half = 0.5 * period
+        if d > half:
+            return d - period
+        if d < -half:
+            return d + period
+    return d
+
+
+@njit(cache=True)
+def _axis_cells(c, n, periodic):
+    """The distinct cells among ``c-1, c, c+1`` on one axis, increasing: ``(a0, a1, a2, count)``."""
+    if periodic:
+        if n <= 3:
+            return 0, 1, 2, n
+        if c == 0:
+            return 0, 1, n - 1, 3
+        if c == n - 1:
+            return 0, n - 2, n - 1, 3
+        return c - 1, c, c + 1, 3
+    lo = max(c - 1, 0)
+    hi = min(c + 1, n - 1)
+    return lo, lo + 1, lo + 2, hi - lo + 1
+
+
+@njit(cache=True)
+def _grid_axis(lo_box, hi_box, lo_p, hi_p, R, periodic, n):
+    """``(origin, 1/width, cells)`` of one axis; width >= R; at most about ``sqrt(4 n)`` cells
+    on a free or walled axis whose particles spread far."""
+    if periodic:
+        span = hi_box - lo_box
+        origin = lo_box
+    else:
+        origin = lo_p - 2.0 * R
+        span = (hi_p - lo_p) + 4.0 * R
+    cells = max(1, int(span / R))
+    if not periodic:
+        cells = min(cells, int(math.sqrt(4.0 * n)) + 3)
+    return origin, cells / span, cells
+
+
+@njit(cache=True)
+def _cell(v, origin, inv_w, cells):
+    c = int((v - origin) * inv_w)
+    return min(max(c, 0), cells - 1)
+
+
+@njit(cache=True)
+def counting_sort(keys, ncell, perm, cstart):
+    """Stable sort of ``keys`` (in ``[0, ncell)``): ``perm`` (slot -> old index), ``cstart``."""
+    cstart[:] = 0
+    for i in range(keys.shape[0]):
+        cstart[keys[i] + 1] += 1
+    for c in range(ncell):
+        cstart[c + 1] += cstart[c]
+    fill = cstart[:ncell].copy()
+    for i in range(keys.shape[0]):
+        c = keys[i]
+        perm[fill[c]] = i
+        fill[c] += 1
+
+
+@njit(cache=True)
+def permute(a, perm, tmp):
+    """``a[:] = a[perm]`` in place through ``tmp`` (same dtype, at least as long)."""
+    n = perm.shape[0]
+    for i in range(n):
+        tmp[i] = a[perm[i]]
+    a[:n] = tmp[:n]
+
+
+@njit(cache=True)
+def _wrap(v, lo, period):
+    if v < lo or v >= lo + period:
+        v = lo + (v - lo) % period
+        if v >= lo + period:
+            v = lo
+    return v
+
+
+@njit(cache=True)
+def _wrap_and_h(prm, box, ev, cst, href):
+    """Wrap periodic coordinates in place; ``href`` = the rebuild's ``h``; returns ``max h``."""
+    n = ev.x.shape[0]
+    Lx = box.xmax - box.xmin
+    Ly = box.ymax - box.ymin
+    hmax = 0.0
+    for i in range(n):
+        if box.left == PERIODIC:
+            ev.x[i] = _wrap(ev.x[i], box.xmin, Lx)
+        if box.bottom == PERIODIC:
+            ev.y[i] = _wrap(ev.y[i], box.ymin, Ly)
+        h = smoothing_length(prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i])
+        href[i] = h
+        hmax = max(hmax, h)
+    return hmax
+
+
+@njit(cache=True)
+def _sort_reals(box, st, pred, cst, href, grid, wk):
+    """Re-sort the real particles by cell; permute the state, the prediction and the constants."""
+    x0, ix, ncx, y0, iy, ncy = grid
+    n = st.x.shape[0]
+    keys = wk.itmp[:n].copy()
+    for i in range(n):
+        keys[i] = _cell(st.y[i], y0, iy, ncy) * ncx + _cell(st.x[i], x0, ix, ncx)
+    perm = np.empty(n, dtype=np.int64)
+    cstart = np.empty(ncx * ncy + 1, dtype=np.int64)
+    counting_sort(keys, ncx * ncy, perm, cstart)
+    for a in (st.x, st.y, st.vx, st.vy, st.rho, st.e, st.h, pred.vx, pred.vy, pred.rho, pred.e,
+              pred.h, cst.m, href):
+        permute(a, perm, wk.tmp)
+    permute(cst.material, perm, wk.itmp)
+    permute(cst.order, perm, wk.itmp)
+    return cstart
+
+
+@njit(cache=True)
+def _mirror(v, flip, lo_bit, lo, hi):
+    """Coordinate ``v`` mirrored by the wall bits of ``flip`` (``lo_bit``: the low wall's bit)."""
+    if flip & lo_bit:
+        return 2.0 * lo - v
+    if flip & (2 * lo_bit):
+        return 2.0 * hi - v
+    return v
+
+
+@njit(cache=True)
+def _select_ghosts(box, x, y, R, gsrc, gflip):
+    """Fill ``gsrc``/``gflip`` with the mirror ghosts (module docstring); return their count,
+    which may exceed the capacity (then only counted)."""
+    n = x.shape[0]
+    cap = gsrc.shape[0]
+    ng = 0
+    for side in range(2):  # left, right walls
+        wall = box.left if side == 0 else box.right
+        if wall != WALL:
+            continue
+        for i in range(n):
+            d = x[i] - box.xmin if side == 0 else box.xmax - x[i]
+            if d <= R:
+                if ng < cap:
+                    gsrc[ng] = i
+                    gflip[ng] = 1 << side
+                ng += 1
+    nx = min(ng, cap)
+    for side in range(2):  # bottom, top walls: reals, then the left/right ghosts (corners)
+        wall = box.bottom if side == 0 else box.top
+        if wall != WALL:
+            continue
+        for i in range(n + nx):
+            yi = y[i] if i < n else y[gsrc[i - n]]
+            d = yi - box.ymin if side == 0 else box.ymax - yi
+            if d <= R:
+                if ng < cap:
+                    gsrc[ng] = i if i < n else gsrc[i - n]
+                    gflip[ng] = (4 << side) | (0 if i < n else gflip[i - n])
+                ng += 1
+    return ng
+
+
+@njit(cache=True)
+def ghost_positions(box, x, y, nb, X, Y, n, ng):
+    """Ghost positions ``X[n+g], Y[n+g]`` mirrored from their sources."""
+    for g in range(ng):
+        s = nb.gsrc[g]
+        f = nb.gflip[g]
+        X[n + g] = _mirror(x[s], f, 1, box.xmin, box.xmax)
+        Y[n + g] = _mirror(y[s], f >> 2, 1, box.ymin, box.ymax)
+
+
+@njit(cache=True)
+def refresh_ghosts(box, nb, wk, n):
+    """Every per-slot quantity of the ghosts from their sources: positions and velocities
+    mirrored (normal component reversed), the rest copied (``X Y VX VY RHO E P C H IH M SW``)."""
+    ng = nb.info[INFO_NGHOST]
+    ghost_positions(box, wk.X, wk.Y, nb, wk.X, wk.Y, n, ng)
+    for g in range(ng):
+        s = nb.gsrc[g]
+        f = nb.gflip[g]
+        j = n + g
+        wk.VX[j] = -wk.VX[s] if f & 3 else wk.VX[s]
+        wk.VY[j] = -wk.VY[s] if f & 12 else wk.VY[s]
+        wk.RHO[j] = wk.RHO[s]
+        wk.E[j] = wk.E[s]
+        wk.P[j] = wk.P[s]
+        wk.C[j] = wk.C[s]
+        wk.H[j] = wk.H[s]
+        wk.IH[j] = wk.IH[s]
+        wk.M[j] = wk.M[s]
+        wk.SW[j] = wk.SW[s]
+
+
+@njit(cache=True)
+def _scan_row(i, grid, per, X, Y, H, cs, gcs, r2fac, nbr, k0, write):
+    """Partners of ``i`` (reals in increasing index, then ghosts); written from ``nbr[k0]`` when
+    ``write``; returns their count."""
+    x0, ix, ncx, y0, iy, ncy = grid
+    px, py, Lx, Ly = per
+    xi = X[i]
+    yi = Y[i]
+    hi = H[i]
+    ax0, ax1, ax2, nax = _axis_cells(_cell(xi, x0, ix, ncx), ncx, px)
+    ay0, ay1, ay2, nay = _axis_cells(_cell(yi, y0, iy, ncy), ncy, py)
+    k = k0
+    for part in range(2):
+        c_s = cs if part == 0 else gcs
+        for a in range(nay):
+            row = ay0 if a == 0 else (ay1 if a == 1 else ay2)
+            for b in range(nax):
+                c = row * ncx + (ax0 if b == 0 else (ax1 if b == 1 else ax2))
+                for j in range(c_s[c], c_s[c + 1]):
+                    if j == i:
+                        continue
+                    dx = min_image(xi - X[j], Lx, px)
+                    dy = min_image(yi - Y[j], Ly, py)
+                    hm = max(hi, H[j])
+                    if dx * dx + dy * dy <= r2fac * hm * hm:
+                        if write:
+                            nbr[k] = j
+                        k += 1
+    return k - k0
+
+
+@njit(parallel=True, cache=True)
+def _count_pass(n, grid, per, X, Y, H, cs, gcs, r2fac, cnt, nbr):
+    for i in prange(n):
+        cnt[i] = _scan_row(i, grid, per, X, Y, H, cs, gcs, r2fac, nbr, 0, False)
+
+
+@njit(parallel=True, cache=True)
+def _fill_pass(n, grid, per, X, Y, H, cs, gcs, r2fac, start, nbr):
+    for i in prange(n):
+        _scan_row(i, grid, per, X, Y, H, cs, gcs, r2fac, nbr, start[i], True)
+
+
+@njit(cache=True)
+def build_rev(n, start, nbr, rev):
+    """``rev[k]``: position of ``i`` in ``j``'s row for the entry ``k = (i, j)``; -1 for ghosts.
+
+    Row ``j`` lists its real partners in increasing index and the list is symmetric, so the
+    partners of ``j`` met in increasing ``i`` fill row ``j`` in order."""
+    cursor = np.zeros(n, dtype=np.int64)
+    for i in range(n):
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            if j < n:
+                rev[k] = start[j] + cursor[j]
+                cursor[j] += 1
+            else:
+                rev[k] = -1
+
+
+@njit(cache=True)
+def new_work(n, gcap):
+    """Work arrays for ``n`` real particles and up to ``gcap`` ghosts."""
+    m = n + gcap
+    return Work2(np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m),
+                 np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m),
+                 np.zeros(m), np.zeros(m), np.zeros(m, dtype=np.int64), np.zeros(m),
+                 np.zeros(m, dtype=np.int64))
+
+
+@njit(cache=True)
+def new_nbr(n, cap, gcap):
+    """An empty neighbour list for ``n`` particles, ``cap`` entries and ``gcap`` ghosts."""
+    return Nbr2(np.zeros(n + 1, dtype=np.int64), np.zeros(cap, dtype=np.int32),
+                np.zeros(cap, dtype=np.int32), np.zeros(cap), np.zeros(gcap, dtype=np.int64),
+                np.zeros(gcap, dtype=np.int64), np.zeros(n), np.zeros(n), np.zeros(n),
+                np.zeros(8, dtype=np.int64))
+
+
+@njit(cache=True)
+def _ghosts(box, st, R, nb, wk, grid):
+    """Select the ghosts (growing the buffers when needed), sort them by cell, place them in
+    the work arrays; returns ``(ghost cell starts offset by N, nb, wk)``."""
+    n = st.x.shape[0]
+    ng = _select_ghosts(box, st.x, st.y, R, nb.gsrc, nb.gflip)
+    if ng > nb.gsrc.shape[0] or n + ng > wk.X.shape[0]:
+        gcap = ng + ng // 4 + 16
+        nb = Nbr2(nb.start, nb.nbr, nb.rev, nb.w, np.zeros(gcap, dtype=np.int64),
+                  np.zeros(gcap, dtype=np.int64), nb.xref, nb.yref, nb.href, nb.info)
+        wk = new_work(n, gcap)
+        _select_ghosts(box, st.x, st.y, R, nb.gsrc, nb.gflip)
+    nb.info[INFO_NGHOST] = ng
+    ghost_positions(box, st.x, st.y, nb, wk.X, wk.Y, n, ng)
+    x0, ix, ncx, y0, iy, ncy = grid
+    keys = np.empty(ng, dtype=np.int64)
+    for g in range(ng):
+        keys[g] = _cell(wk.Y[n + g], y0, iy, ncy) * ncx + _cell(wk.X[n + g], x0, ix, ncx)
+    perm = np.empty(ng, dtype=np.int64)
+    gcs = np.empty(ncx * ncy + 1, dtype=np.int64)
+    counting_sort(keys, ncx * ncy, perm, gcs)
+    permute(nb.gsrc, perm, wk.itmp)
+    permute(nb.gflip, perm, wk.itmp)
+    ghost_positions(box, st.x, st.y, nb, wk.X, wk.Y, n, ng)
+    for g in range(ng):
+        wk.H[n + g] = nb.href[nb.gsrc[g]]
+    gcs += n
+    return gcs, nb, wk
+
+
+@njit(cache=True)
+def rebuild(prm, box, ev, st, pred, cst, nb, wk):
+    """Wrap, re-sort, ghosts and list (module docstring); returns ``(status, nb, wk)`` with the
+    buffers grown when needed. ``ev`` is the evaluation state (``ev.x is st.x``)."""
+    n = st.x.shape[0]
+    hmax = _wrap_and_h(prm, box, ev, cst, nb.href)
+    Lx = box.xmax - box.xmin
+    Ly = box.ymax - box.ymin
+    px = box.left == PERIODIC
+    py = box.bottom == PERIODIC
+    for axis, per, L in ((0, px, Lx), (1, py, Ly)):
+        if per and not L > 2.0 * prm.q_max * hmax:
+            nb.info[INFO_FAIL_AXIS] = axis
+            return PERIOD_TOO_SMALL, nb, wk
+    R = prm.q_max * (1.0 + prm.skin) * hmax
+    R_cell = R * (1.0 + 1e-9)
+    gx = _grid_axis(box.xmin, box.xmax, st.x.min(), st.x.max(), R_cell, px, n)
+    gy = _grid_axis(box.ymin, box.ymax, st.y.min(), st.y.max(), R_cell, py, n)
+    grid = (gx[0], gx[1], gx[2], gy[0], gy[1], gy[2])
+    cs = _sort_reals(box, st, pred, cst, nb.href, grid, wk)
+    gcs, nb, wk = _ghosts(box, st, R, nb, wk, grid)
+    wk.X[:n] = st.x
+    wk.Y[:n] = st.y
+    wk.H[:n] = nb.href
+    per = (px, py, Lx, Ly)
+    r2fac = (prm.q_max * (1.0 + prm.skin)) ** 2
+    cnt = np.empty(n, dtype=np.int64)
+    _count_pass(n, grid, per, wk.X, wk.Y, wk.H, cs, gcs, r2fac, cnt, nb.nbr)
+    start = nb.start
+    start[0] = 0
+    for i in range(n):
+        start[i + 1] = start[i] + cnt[i]
+    total = start[n]
+    if total > nb.nbr.shape[0]:
+        cap = total + total // 8 + 64
+        nb = Nbr2(start, np.zeros(cap, dtype=np.int32), np.zeros(cap, dtype=np.int32),
+                  np.zeros(cap), nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
+    _fill_pass(n, grid, per, wk.X, wk.Y, wk.H, cs, gcs, r2fac, start, nb.nbr)
+    build_rev(n, start, nb.nbr, nb.rev)
+    nb.xref[:] = st.x
+    nb.yref[:] = st.y
+    nb.info[INFO_NPAIRS] = total
+    nb.info[INFO_REBUILDS] += 1
+    return OK, nb, wk
+
+
+@njit(cache=True)
+def list_valid(prm, ev, cst, nb):
+    """Whether the list still holds every interacting pair (module docstring)."""
+    q_max = prm.q_max
+    lim = 0.5 * q_max * prm.skin
+    for i in range(ev.x.shape[0]):
+        h = smoothing_length(prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i])
+        dx = ev.x[i] - nb.xref[i]
+        dy = ev.y[i] - nb.yref[i]
+        d = math.sqrt(dx * dx + dy * dy) + q_max * max(0.0, h - nb.href[i])
+        if not d <= lim * nb.href[i]:
+            return False
+    return True

@@ -1,0 +1,397 @@
+"""The four schemes in 2D (docs/equations.md, two dimensions): one rate evaluation.
+
+Weights as in the 1D layer (``pipeline.sph.schemes``): ``d_i, s_i`` = ``(1, m_i)`` for m and
+traditional, ``(m_i, 1)`` for n, ``(rho_i, V_i)`` for v, and the force coefficient ``p_i`` =
+``P_i/(Omega_i rho_i^2)`` (m), ``P_i V_i^2/Omega_i`` (n), ``P_i/Omega_i`` (v), ``P_i/rho_i^2``
+(traditional). With ``G_ij(h) = -2 a_ij(h) (r_i - r_j)``, ``a_ij(h) = W_ij(h)/h^2``:
+
+- ``Omega_i = 1 + h_i/(2 rho_i) d_i sum_j s_j dW_ij(h_i)/dh`` (self term included; 1 for
+  traditional);
+- ``drho_i/dt|scheme = (d_i/Omega_i) sum_j s_j v_ij . G_ij(h_i)``; traditional:
+  ``sum_j m_j v_ij . Gbar_ij``;
+- ``m_i dv_i/dt = -sum_j s_i s_j [p_i G_ij(h_i) + p_j G_ij(h_j)]``; traditional
+  ``-sum_j m_i m_j (p_i + p_j) Gbar_ij`` (``Gbar`` mean, ``hbar`` or the non-conservative
+  ``own``: ``G_ij(h_i)``);
+- ``de_i/dt|scheme = P_i/rho_i^2 drho_i/dt|scheme``;
+- dissipation with ``rhat_ij``, ``w_ij = v_ij . rhat_ij``, ``F_ij = rhat_ij . (G_ij(h_i) +
+  G_ij(h_j))/2 = -(a_ij(h_i) + a_ij(h_j)) r_ij <= 0``, the pair terms of
+  :func:`pipeline.sph.dissipation.pair_dissipation`; the viscous acceleration is
+  ``sum_j m_j q_v w_ij rhat_ij`` (in 1D, ``w_ij rhat_ij = v_ij``).
+
+Every pair force is ``K_ij (r_i - r_j)`` with ``K_ij`` written so that ``K_ji`` is the same
+floating-point number (the same products of the same factors, only commuted): the pair's
+contributions to ``i`` and ``j`` are exact negatives, so both momentum components and the
+angular momentum are conserved to round-off.
+
+Passes: :func:`prepare` (h, EOS, weights, checks), :func:`pass_density` (the kernel values
+``W_ij(h_i)`` of every row stored in ``Nbr2.w``; Omega, the scheme's density rate, ``p_i``),
+:func:`pass_force` (forces, dissipation, signal velocity and the CFL step; ``W_ij(h_j)`` is
+read from ``j``'s row through ``rev``: one ``exp`` per ordered pair in all). Each is a
+``prange`` over particles, each particle summing over its row in the row's fixed order, so the
+result does not depend on the number of threads.
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from pipeline.sph.dissipation import pair_dissipation
+from pipeline.sph.eos import pressure, sound_speed2
+
+from .kernel import INV_PI
+from .neighbours import list_valid, min_image, rebuild, refresh_ghosts, smoothing_length
+from .state import (C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
+                    PERIODIC, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V,
+                    WALL, WALL_CROSSED)
+
+
+@njit(cache=True)
+def _finite(a):
+    return a - a == 0.0
+
+
+@njit(cache=True)
+def scheme_weights(scheme, m_i, rho_i):
+    """``(d_i, s_i)`` of the module docstring."""
+    if scheme == SCHEME_N:
+        return m_i, 1.0
+    elif scheme == SCHEME_V:
+        return rho_i, m_i / rho_i
+    return 1.0, m_i
+
+
+@njit(cache=True)
+def _outside(box, x, y):
+    """Whether ``(x, y)`` lies beyond a wall side of the box."""
+    return ((box.left == WALL and x < box.xmin) or (box.right == WALL and x > box.xmax)
+            or (box.bottom == WALL and y < box.ymin) or (box.top == WALL and y > box.ymax))
+
+
+@njit(parallel=True, cache=True)
+def prepare(prm, box, ev, cst, wk):
+    """Copy the evaluation state into the work arrays; ``h``, ``1/h``, weights, ``P`` and ``c``.
+
+    Per-particle checks go to ``wk.stat`` (``OK`` or the failure code)."""
+    x = ev.x
+    y = ev.y
+    vx = ev.vx
+    vy = ev.vy
+    rho = ev.rho
+    e = ev.e
+    hs = ev.h
+    m = cst.m
+    material = cst.material
+    mat_kind = cst.mat_kind
+    mat_par = cst.mat_par
+    X = wk.X
+    Y = wk.Y
+    VX = wk.VX
+    VY = wk.VY
+    RHO = wk.RHO
+    E = wk.E
+    P = wk.P
+    C = wk.C
+    H = wk.H
+    IH = wk.IH
+    M = wk.M
+    SW = wk.SW
+    DW = wk.DW
+    stat = wk.stat
+    scheme = prm.scheme
+    eta = prm.eta
+    n = x.shape[0]
+    for i in prange(n):
+        s = OK
+        if not (_finite(x[i]) and _finite(y[i]) and _finite(vx[i]) and _finite(vy[i])
+                and _finite(rho[i]) and _finite(e[i]) and _finite(hs[i])):
+            s = NONFINITE
+        elif not rho[i] > 0.0:
+            s = RHO_NONPOSITIVE
+        elif _outside(box, x[i], y[i]):
+            s = WALL_CROSSED
+        h = smoothing_length(scheme, eta, m[i], rho[i], hs[i]) if s == OK else 1.0
+        if s == OK and not h > 0.0:
+            s = H_NONPOSITIVE
+        stat[i] = s
+        X[i] = x[i]
+        Y[i] = y[i]
+        VX[i] = vx[i]
+        VY[i] = vy[i]
+        RHO[i] = rho[i]
+        E[i] = e[i]
+        M[i] = m[i]
+        H[i] = h
+        IH[i] = 1.0 / h
+        d_i, s_i = scheme_weights(scheme, m[i], rho[i])
+        DW[i] = d_i
+        SW[i] = s_i
+    for k in range(mat_kind.shape[0]):
+        kind = mat_kind[k]
+        row = mat_par[k]
+        for i in prange(n):
+            if material[i] == k:
+                P[i] = pressure(kind, row, rho[i], e[i])
+                c2 = sound_speed2(kind, row, rho[i], e[i])
+                if c2 > 0.0:
+                    C[i] = math.sqrt(c2)
+                else:
+                    C[i] = 0.0
+                    if stat[i] == OK:
+                        stat[i] = C2_NONPOSITIVE
+
+
+@njit(parallel=True, cache=True)
+def pass_density(prm, box, nb, wk, rt, n):
+    """Store ``W_ij(h_i)`` for every row entry; Omega, ``drho|scheme`` (not traditional), ``p_i``."""
+    X = wk.X
+    Y = wk.Y
+    VX = wk.VX
+    VY = wk.VY
+    RHO = wk.RHO
+    P = wk.P
+    H = wk.H
+    IH = wk.IH
+    SW = wk.SW
+    DW = wk.DW
+    PC = wk.PC
+    start = nb.start
+    nbr = nb.nbr
+    w = nb.w
+    om = rt.om
+    drho_s = rt.drho_s
+    scheme = prm.scheme
+    q2max = prm.q_max * prm.q_max
+    Lx = box.xmax - box.xmin
+    Ly = box.ymax - box.ymin
+    px = box.left == PERIODIC
+    py = box.bottom == PERIODIC
+    for i in prange(n):
+        xi = X[i]
+        yi = Y[i]
+        vxi = VX[i]
+        vyi = VY[i]
+        ihi = IH[i]
+        ihi2 = ihi * ihi
+        acc_om = 0.0
+        acc_rho = 0.0
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            dx = min_image(xi - X[j], Lx, px)
+            dy = min_image(yi - Y[j], Ly, py)
+            q2 = (dx * dx + dy * dy) * ihi2
+            wv = 0.0
+            if q2 <= q2max:
+                wv = math.exp(-q2) * INV_PI * ihi2
+            w[k] = wv
+            sw = SW[j] * wv
+            acc_om += sw * (2.0 * q2 - 2.0)
+            acc_rho += sw * ((vxi - VX[j]) * dx + (vyi - VY[j]) * dy)
+        r = RHO[i]
+        if scheme == SCHEME_TRADITIONAL:
+            om[i] = 1.0
+            drho_s[i] = 0.0
+            PC[i] = P[i] / (r * r)
+        else:
+            # sum_j s_j dW_ij(h_i)/dh with the self term s_i W(0, h_i) (0 - 2) / h_i
+            dsum = (acc_om - 2.0 * SW[i] * INV_PI * ihi2) * ihi
+            o = 1.0 + H[i] / (2.0 * r) * DW[i] * dsum
+            om[i] = o
+            # G_ij(h_i) = -2 W_ij(h_i)/h_i^2 (r_i - r_j)
+            drho_s[i] = DW[i] / o * (-2.0 * ihi2) * acc_rho
+            if scheme == SCHEME_M:
+                PC[i] = P[i] / (o * r * r)
+            elif scheme == SCHEME_N:
+                vol = DW[i] / r  # V_i = m_i / rho_i (d_i = m_i)
+                PC[i] = P[i] * vol * vol / o
+            else:
+                PC[i] = P[i] / o
+
+
+@njit(cache=True)
+def _pressure_pair(scheme, grad_avg, ss, pci, pcj, ai, aj, r2, hi, hj, q2max):
+    """``(K_p, g)``: the pressure force ``m_i dv_i += K_p (r_i - r_j)`` and, for traditional,
+    ``g`` with ``Gbar_ij = -g (r_i - r_j)``. ``ss = s_i s_j``."""
+    if scheme != SCHEME_TRADITIONAL:
+        return 2.0 * ss * (pci * ai + pcj * aj), 0.0
+    if grad_avg == GRAD_HBAR:
+        hb = 0.5 * (hi + hj)
+        ihb2 = 1.0 / (hb * hb)
+        q2 = r2 * ihb2
+        g = 0.0
+        if q2 <= q2max:
+            g = 2.0 * math.exp(-q2) * INV_PI * ihb2 * ihb2
+    elif grad_avg == GRAD_OWN:
+        g = 2.0 * ai  # not the spec's: G_ij(h_i) in i's equations (not momentum-conserving)
+    else:
+        g = ai + aj
+    return ss * (pci + pcj) * g, g
+
+
+@njit(parallel=True, cache=True)
+def pass_force(prm, stp, box, nb, wk, rt, n):
+    """Forces, dissipation, totals, signal velocity and the CFL step of every real particle."""
+    X = wk.X
+    Y = wk.Y
+    VX = wk.VX
+    VY = wk.VY
+    RHO = wk.RHO
+    E = wk.E
+    P = wk.P
+    C = wk.C
+    H = wk.H
+    IH = wk.IH
+    M = wk.M
+    SW = wk.SW
+    PC = wk.PC
+    stat = wk.stat
+    start = nb.start
+    nbr = nb.nbr
+    rev = nb.rev
+    w = nb.w
+    drho = rt.drho
+    dvx = rt.dvx
+    dvy = rt.dvy
+    de = rt.de
+    dh = rt.dh
+    drho_s = rt.drho_s
+    de_s = rt.de_s
+    vsig = rt.vsig
+    dtc = rt.dtc
+    om = rt.om
+    Pout = rt.P
+    cout = rt.c
+    scheme = prm.scheme
+    grad_avg = prm.grad_avg
+    alpha_p = prm.alpha_p
+    alpha_v = prm.alpha_v
+    beta_v = prm.beta_v
+    alpha_e = prm.alpha_e
+    cfl = stp.cfl
+    cfl_force = stp.cfl_force
+    trad = scheme == SCHEME_TRADITIONAL
+    q2max = prm.q_max * prm.q_max
+    Lx = box.xmax - box.xmin
+    Ly = box.ymax - box.ymin
+    px = box.left == PERIODIC
+    py = box.bottom == PERIODIC
+    for i in prange(n):
+        xi = X[i]
+        yi = Y[i]
+        vxi = VX[i]
+        vyi = VY[i]
+        ri = RHO[i]
+        ei = E[i]
+        pi = P[i]
+        ci = C[i]
+        mi = M[i]
+        si = SW[i]
+        pci = PC[i]
+        hi = H[i]
+        ihi = IH[i]
+        ihi2 = ihi * ihi
+        kx = 0.0
+        ky = 0.0
+        flux = 0.0
+        dde = 0.0
+        trho = 0.0
+        vs = ci
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            dx = min_image(xi - X[j], Lx, px)
+            dy = min_image(yi - Y[j], Ly, py)
+            r2 = dx * dx + dy * dy
+            wi = w[k]
+            ihj = IH[j]
+            ihj2 = ihj * ihj
+            if j < n:
+                wj = w[rev[k]]
+            else:  # a ghost has no row: W_ij(h_j) here
+                q2j = r2 * ihj2
+                wj = math.exp(-q2j) * INV_PI * ihj2 if q2j <= q2max else 0.0
+            if wi == 0.0 and wj == 0.0:
+                continue  # in the skin, outside both supports
+            ai = wi * ihi2
+            aj = wj * ihj2
+            kp, g = _pressure_pair(scheme, grad_avg, si * SW[j], pci, PC[j], ai, aj, r2, hi,
+                                   H[j], q2max)
+            vdx = (vxi - VX[j]) * dx + (vyi - VY[j]) * dy
+            if trad:
+                trho += M[j] * g * vdx
+            r = math.sqrt(r2)
+            inv_r = 1.0 / r if r > 0.0 else 0.0
+            wv = vdx * inv_r
+            cbar = 0.5 * (ci + C[j])
+            t_rho, q_v, t_heat, t_cond = pair_dissipation(alpha_p, alpha_v, beta_v, alpha_e, -(ai + aj) * r, 0.0, wv,
+                0.5 * (ri + RHO[j]), cbar, pi - P[j], ei - E[j])
+            flux += M[j] * t_rho
+            kt = kp + (mi * M[j]) * q_v * wv * inv_r
+            kx += kt * dx
+            ky += kt * dy
+            dde += M[j] * (t_heat + t_cond)
+            if wv < 0.0:
+                vs = max(vs, cbar - 0.5 * beta_v * wv)
+        ax = kx / mi
+        ay = ky / mi
+        dvx[i] = ax
+        dvy[i] = ay
+        ds = -trho if trad else drho_s[i]
+        drho_s[i] = ds
+        de_s[i] = pi / (ri * ri) * ds
+        drho[i] = ds + flux
+        de[i] = de_s[i] + dde
+        # dh/dt = -h/(n rho) drho/dt (traditional; n = 2), with the total drho
+        dh[i] = -hi / (2.0 * ri) * drho[i] if trad else 0.0
+        vsig[i] = vs
+        Pout[i] = pi
+        cout[i] = ci
+        acc = math.sqrt(ax * ax + ay * ay)
+        dt_i = cfl * hi / vs
+        if acc > 0.0:
+            dt_i = min(dt_i, cfl_force * math.sqrt(hi / acc))
+        dtc[i] = dt_i
+        if stat[i] == OK and not (_finite(ax) and _finite(ay) and _finite(drho[i])
+                                  and _finite(de[i]) and _finite(om[i])):
+            stat[i] = NONFINITE
+
+
+@njit(cache=True)
+def first_failure(stat, n):
+    """``(status, particle)`` of the first failing slot, or ``(OK, -1)``."""
+    for i in range(n):
+        if stat[i] != OK:
+            return stat[i], i
+    return OK, -1
+
+
+@njit(cache=True)
+def copy_ghost_pc(nb, wk, n):
+    """The ghosts' force coefficients (``p``) from their sources, after :func:`pass_density`."""
+    for g in range(nb.info[0]):
+        wk.PC[n + g] = wk.PC[nb.gsrc[g]]
+
+
+@njit(cache=True)
+def evaluate(prm, stp, box, ev, st, pred, cst, rt, nb, wk, force):
+    """Rates at the state ``ev`` (positions of ``st``; the rest ``st`` or ``pred``).
+
+    Rebuilds the neighbour list first when ``force`` or when it is no longer valid (which
+    re-sorts ``st``, ``pred`` and ``cst`` in place). Returns ``(status, particle, rebuilt,
+    nb, wk)``; ``rt`` then holds the rates, ``wk`` the EOS state (``P``, ``c``, ``h``)."""
+    n = st.x.shape[0]
+    prepare(prm, box, ev, cst, wk)
+    status, i1 = first_failure(wk.stat, n)
+    if status != OK:
+        return status, i1, False, nb, wk
+    rebuilt = force or not list_valid(prm, ev, cst, nb)
+    if rebuilt:
+        status, nb, wk = rebuild(prm, box, ev, st, pred, cst, nb, wk)
+        if status != OK:
+            return status, -1, True, nb, wk
+        prepare(prm, box, ev, cst, wk)
+    refresh_ghosts(box, nb, wk, n)
+    pass_density(prm, box, nb, wk, rt, n)
+    copy_ghost_pc(nb, wk, n)
+    pass_force(prm, stp, box, nb, wk, rt, n)
+    status, i1 = first_failure(wk.stat, n)
+    return status, i1, rebuilt, nb, wk

@@ -1,0 +1,562 @@
+"""The 2D time loop and the 2D Run dataset (docs/datasets.md, two-dimensional runs).
+
+:func:`run_case` (a 2D case configuration) and :func:`run_particles` (a
+:class:`~pipeline.twod.particles.Particles2D` and :class:`~pipeline.config.Numerics`) advance the
+particles with the kernels of :mod:`pipeline.sph2d` from snapshot to snapshot; the Python loop
+is over chunks of steps, never single steps. Choices (scheme, integrator, time step, the sides
+of the box) become integer codes here, once. ``threads`` sets Numba's thread count for the run
+(``None``: every core); results do not depend on it.
+
+A run whose state blows up is a result: ``status = 'failed'`` and a one-line ``failure``
+naming the quantity, the particle, the time and the step.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import sys
+import time as _time
+from typing import Any, Callable
+
+import numpy as np
+import xarray as xr
+
+from ..config import (ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE, TIMESTEPS,
+                      Numerics)
+from ..sph import eos as _eos
+from ..sph2d import state as S
+from ..sph2d.integrate import advance, diagnostics
+from ..sph2d.neighbours import new_nbr, new_work
+from ..sph2d.rates import evaluate
+from . import checkpoint as ckpt
+from .particles import BOUNDARY_KINDS, SIDES, Particles2D
+
+#: neighbour-list skin, relative to ``q_max h`` (pipeline/benchmarks/solver2d.py measured 0,
+#: 0.05, 0.1, 0.2; a fixed implementation constant, not a run option: it changes no physics,
+#: only which zero-weight pairs a row holds and when the particles are re-sorted)
+SKIN = 0.1
+#: rough cost (s per particle-step) used to decide on checkpoints and a progress bar
+EST_COST = 1e-6
+#: a run expected to take longer than this (s) writes checkpoints when given a directory
+CHECKPOINT_AFTER_S = 120.0
+#: a chunk is cut into slices of about this many particle-steps (progress, buffer growth)
+SLICE = 4_000_000
+
+_SIDE_CODE = {k: i for i, k in enumerate(BOUNDARY_KINDS)}
+_SNAP_VARS = ("x", "y", "vx", "vy", "rho", "P", "e", "h", "c")
+
+
+class SolverFailure(ValueError):
+    """An invalid state found by :func:`evaluate_rates`."""
+
+
+# --------------------------------------------------------------------------------------------
+# Codes and the machine state
+# --------------------------------------------------------------------------------------------
+
+
+def _params(num: Numerics) -> tuple[S.Params2, S.Step2]:
+    prm = S.Params2(int(SCHEME_CODE[num.scheme]), int(GRADIENT_AVERAGE_CODE[num.gradient_average]),
+                    float(num.eta), float(num.q_max), float(num.alpha_p), float(num.alpha_v),
+                    float(num.beta_v), float(num.alpha_e), float(SKIN))
+    stp = S.Step2(int(INTEGRATORS.index(num.integrator)), int(TIMESTEPS.index(num.timestep)),
+                  float(num.dt), float(num.cfl), float(num.cfl_force),
+                  float(num.dt_max) if num.dt_max is not None else -1.0, int(num.diag_every))
+    return prm, stp
+
+
+def box_codes(p: Particles2D) -> S.Box2:
+    b = p.box
+    return S.Box2(float(b.xmin), float(b.xmax), float(b.ymin), float(b.ymax),
+                  *(int(_SIDE_CODE[getattr(b, s)]) for s in SIDES))
+
+
+class Machine:
+    """The arrays one run advances (namedtuples of :mod:`pipeline.sph2d.state`), in slot order."""
+
+    def __init__(self, p: Particles2D, num: Numerics) -> None:
+        n = p.n
+        self.p = p
+        self.prm, self.stp = _params(num)
+        self.box = box_codes(p)
+        h = p.h.copy() if num.scheme == "traditional" else num.eta * np.sqrt(p.m / p.rho)
+        self.st = S.State2(p.x.copy(), p.y.copy(), p.vx.copy(), p.vy.copy(), p.rho.copy(),
+                           p.e.copy(), h)
+        self.pred = S.Pred2(*(np.zeros(n) for _ in S.Pred2._fields))
+        self.cst = S.Const2(p.m.copy(), p.material.copy(), np.arange(n, dtype=np.int64),
+                            p.mat_kind, p.mat_par)
+        self.rt = S.Rates2(*(np.zeros(n) for _ in S.Rates2._fields))
+        walls = sum(getattr(p.box, s) == "wall" for s in SIDES)
+        gcap = 16 + walls * 8 * int(math.sqrt(n) + 1)
+        self.nb = new_nbr(n, 0, gcap)
+        self.wk = new_work(n, gcap)
+        self.ctl = S.Ctl2(np.zeros(8), np.zeros(16, dtype=np.int64), np.zeros(16), np.zeros(16),
+                          np.zeros((16, len(S.DIAG_NAMES))))
+
+    @property
+    def n(self) -> int:
+        return int(self.st.x.shape[0])
+
+    def ensure(self, steps: int) -> None:
+        """Room in the step and diagnostics buffers for ``steps`` more steps."""
+        c = self.ctl
+        need_t = int(c.iv[0]) + steps + 1
+        need_d = int(c.iv[3]) + steps // self.stp.diag_every + 4
+        if c.dts.shape[0] < need_t or c.diag.shape[0] < need_d:
+            dts = np.zeros(max(need_t, 2 * c.dts.shape[0]))
+            dts[:c.dts.shape[0]] = c.dts
+            diag = np.zeros((max(need_d, 2 * c.diag.shape[0]), c.diag.shape[1]))
+            diag[:c.diag.shape[0]] = c.diag
+            diag_t = np.zeros(diag.shape[0])
+            diag_t[:c.diag_t.shape[0]] = c.diag_t
+            self.ctl = S.Ctl2(c.fs, c.iv, dts, diag_t, diag)
+
+    def record_diag(self, t: float) -> None:
+        c = self.ctl
+        row = int(c.iv[3])
+        if row > 0 and c.diag_t[row - 1] == t:
+            return
+        self.ensure(0)
+        c = self.ctl
+        c.diag_t[row] = t
+        diagnostics(self.st, self.cst, c.diag, row)
+        c.iv[3] = row + 1
+
+    def advance(self, max_steps: int) -> None:
+        self.ensure(max_steps)
+        self.ctl.iv[4] = max_steps
+        self.nb, self.wk = advance(self.prm, self.stp, self.box, self.st, self.pred, self.cst,
+                                   self.rt, self.nb, self.wk, self.ctl)
+
+    def evaluate(self) -> tuple[int, int]:
+        """Rates at the current state (a fresh neighbour list); ``(status, slot)``."""
+        st, i1, _, self.nb, self.wk = evaluate(self.prm, self.stp, self.box, self.st, self.st,
+                                               self.pred, self.cst, self.rt, self.nb, self.wk, True)
+        return int(st), int(i1)
+
+    def in_particle_order(self, a: np.ndarray) -> np.ndarray:
+        out = np.empty_like(a)
+        out[self.cst.order] = a
+        return out
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """The state in particle order (periodic coordinates wrapped into the box)."""
+        st, b = self.st, self.p.box
+        P = np.empty(self.n)
+        c2 = np.empty(self.n)
+        _eos.eval_eos(self.cst.material, self.cst.mat_kind, self.cst.mat_par, st.rho, st.e, P, c2)
+        with np.errstate(invalid="ignore"):
+            c = np.where(c2 > 0, np.sqrt(np.where(c2 > 0, c2, 0.0)), np.nan)
+        x, y = st.x.copy(), st.y.copy()
+        if b.periodic_x:
+            x = b.xmin + np.mod(x - b.xmin, b.xmax - b.xmin)
+        if b.periodic_y:
+            y = b.ymin + np.mod(y - b.ymin, b.ymax - b.ymin)
+        vals = {"x": x, "y": y, "vx": st.vx, "vy": st.vy, "rho": st.rho, "P": P, "e": st.e,
+                "h": st.h, "c": c}
+        return {k: self.in_particle_order(v) for k, v in vals.items()}
+
+    # --- checkpoints ------------------------------------------------------------------------
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        out = {f"st_{k}": getattr(self.st, k) for k in S.State2._fields}
+        out.update({f"rt_{k}": getattr(self.rt, k) for k in S.Rates2._fields})
+        out.update(m=self.cst.m, material=self.cst.material, order=self.cst.order,
+                   fs=self.ctl.fs, iv=self.ctl.iv)
+        row, step = int(self.ctl.iv[3]), int(self.ctl.iv[0])
+        out.update(dts=self.ctl.dts[:step], diag_t=self.ctl.diag_t[:row], diag=self.ctl.diag[:row])
+        return out
+
+    def restore(self, a: dict[str, np.ndarray]) -> None:
+        for k in S.State2._fields:
+            getattr(self.st, k)[:] = a[f"st_{k}"]
+        for k in S.Rates2._fields:
+            getattr(self.rt, k)[:] = a[f"rt_{k}"]
+        self.cst.m[:] = a["m"]
+        self.cst.material[:] = a["material"]
+        self.cst.order[:] = a["order"]
+        self.ctl.fs[:] = a["fs"]
+        self.ctl.iv[:] = a["iv"]
+        self.ensure(0)
+        step, row = a["dts"].shape[0], a["diag_t"].shape[0]
+        self.ctl.dts[:step] = a["dts"]
+        self.ctl.diag_t[:row] = a["diag_t"]
+        self.ctl.diag[:row] = a["diag"]
+
+
+# --------------------------------------------------------------------------------------------
+# Failure reasons, rates for tests
+# --------------------------------------------------------------------------------------------
+
+_WHAT = {S.NONFINITE: "non-finite value (NaN or inf)", S.RHO_NONPOSITIVE: "density rho <= 0",
+         S.C2_NONPOSITIVE: "squared sound speed c^2 <= 0", S.H_NONPOSITIVE: "smoothing length h <= 0",
+         S.WALL_CROSSED: "particle crossed a wall", S.DT_INVALID: "CFL time step not positive and finite"}
+
+
+def _reason(mach: Machine, status: int, slot: int) -> str:
+    """One-line description of a kernel failure (without the time)."""
+    if status == S.PERIOD_TOO_SMALL:
+        axis = "xy"[int(mach.nb.info[S.INFO_FAIL_AXIS])]
+        b = mach.p.box
+        period = b.xmax - b.xmin if axis == "x" else b.ymax - b.ymin
+        hmax = float(np.max(mach.nb.href)) if mach.nb.href.size else float("nan")
+        return (f"periodic {axis} period {period:.6g} does not exceed 2 q_max h = "
+                f"{2 * mach.prm.q_max * hmax:.6g} (largest h {hmax:.6g})")
+    what = _WHAT.get(status, f"kernel status {status}")
+    if slot < 0:
+        return what
+    st, i = mach.st, int(slot)
+    pid = int(mach.cst.order[i])
+    name = mach.p.material_names[int(mach.cst.material[i])]
+    detail = f" (rho={st.rho[i]:.6g})" if status == S.RHO_NONPOSITIVE else ""
+    return (f"{what}{detail} at particle {pid} (material {name}, x={st.x[i]:.6g}, "
+            f"y={st.y[i]:.6g})")
+
+
+def evaluate_rates(particles: Particles2D, numerics: Numerics, threads: int | None = None) -> dict[str, np.ndarray]:
+    """The rates at the state ``particles``, in particle order (does not modify it).
+
+    Keys ``drho dvx dvy de dh drho_scheme de_scheme omega P c vsig dt_cfl h``. For m, n, v
+    ``h = eta (m/rho)^(1/2)`` whatever ``particles.h`` holds. Raises :class:`SolverFailure`."""
+    with _threads(threads):
+        mach = Machine(particles, numerics)
+        status, slot = mach.evaluate()
+    if status != S.OK:
+        raise SolverFailure(_reason(mach, status, slot))
+    names = {"drho_s": "drho_scheme", "de_s": "de_scheme", "om": "omega", "dtc": "dt_cfl"}
+    out = {names.get(k, k): mach.in_particle_order(getattr(mach.rt, k)) for k in S.Rates2._fields}
+    out["h"] = mach.in_particle_order(mach.wk.H[:mach.n].copy())
+    return out
+
+
+class _threads:
+    """Context: Numba's thread count set to ``threads`` (``None``: every core), then restored."""
+
+    def __init__(self, threads: int | None) -> None:
+        import numba
+        self.numba = numba
+        self.n = numba.config.NUMBA_NUM_THREADS if threads is None else int(threads)
+        if not 1 <= self.n <= numba.config.NUMBA_NUM_THREADS:
+            raise ConfigError(f"threads: got {threads!r}; allowed: 1 to {numba.config.NUMBA_NUM_THREADS}")
+
+    def __enter__(self) -> int:
+        self.old = self.numba.get_num_threads()
+        self.numba.set_num_threads(self.n)
+        return self.n
+
+    def __exit__(self, *exc: Any) -> None:
+        self.numba.set_num_threads(self.old)
+
+
+# --------------------------------------------------------------------------------------------
+# The time loop
+# --------------------------------------------------------------------------------------------
+
+
+def snapshot_targets(num: Numerics, t_end: float) -> tuple[int, float, list[tuple[int, float]]]:
+    """``(nsteps, dt_last, [(step, time), ...])``: the snapshot plan, first entry ``(0, 0.0)``.
+
+    ``fixed``: the 1D plan (:func:`pipeline.solver.step_plan`: snapshots at the steps nearest to
+    equally spaced times, the last step shortened to end at ``t_end``); ``cfl``: equally spaced
+    times hit exactly (steps unknown: -1)."""
+    if num.timestep == "fixed":
+        from ..solver import step_plan
+        nsteps, dt_last, steps, times = step_plan(t_end, num.dt, num.snapshots)
+        return nsteps, dt_last, list(zip(steps, times))
+    k = num.snapshots - 1
+    times = [t_end * i / k for i in range(k)] + [t_end]
+    return -1, 0.0, [(-1, t) for t in times]
+
+
+def particles_key(p: Particles2D, num: Numerics, t_end: float) -> str:
+    """A stable hash of the initial state, the options and ``t_end`` (the checkpoint's key
+    when the run has no run_id)."""
+    h = hashlib.sha256(json.dumps([num.to_dict(), repr(float(t_end)), p.box.boundaries(),
+                                   [p.box.xmin, p.box.xmax, p.box.ymin, p.box.ymax]],
+                                  sort_keys=True).encode())
+    for k in Particles2D.FLOATS + ("material", "mat_kind", "mat_par"):
+        h.update(np.ascontiguousarray(getattr(p, k)).tobytes())
+    return h.hexdigest()[:16]
+
+
+class _Run:
+    """Snapshots, failure and checkpoints of one run around a :class:`Machine`."""
+
+    def __init__(self, mach: Machine, targets, ck_path, ck_key: str, write_ck: bool) -> None:
+        self.mach, self.targets = mach, targets
+        self.ck_path, self.ck_key, self.write_ck = ck_path, ck_key, write_ck
+        self.snaps: list[dict[str, np.ndarray]] = []
+        self.times: list[float] = []
+        self.status, self.failure = "ok", ""
+        self.first = 1
+        self.resumed = False
+
+    def start(self) -> None:
+        loaded = ckpt.load(self.ck_path, self.ck_key) if self.ck_path is not None else None
+        if loaded is None:
+            self.mach.record_diag(0.0)
+            self.take(0.0)
+            return
+        arrays, meta = loaded
+        self.mach.restore(arrays)
+        self.times = list(meta["times"])
+        self.snaps = [{k: arrays[f"snap_{k}"][s] for k in _SNAP_VARS} for s in range(len(self.times))]
+        self.first = int(meta["next"])
+        self.resumed = True
+
+    def take(self, t: float) -> None:
+        self.snaps.append(self.mach.snapshot())
+        self.times.append(float(t))
+
+    def save(self, nxt: int) -> None:
+        arrays = self.mach.arrays()
+        for k in _SNAP_VARS:
+            arrays[f"snap_{k}"] = np.stack([s[k] for s in self.snaps])
+        ckpt.save(self.ck_path, arrays, {"key": self.ck_key, "times": self.times, "next": nxt})
+
+    def chunk(self, index: int) -> bool:
+        """Advance to snapshot ``index``; ``False`` when the run failed."""
+        mach = self.mach
+        step_target, t_target = self.targets[index]
+        iv, fs = mach.ctl.iv, mach.ctl.fs
+        iv[1] = step_target
+        fs[1] = t_target
+        iv[5] = 1  # every chunk starts with a rebuild (so that a resumed run is bit-identical)
+        per_call = max(1, SLICE // mach.n)
+        while (iv[0] < iv[1]) if step_target >= 0 else (fs[0] < fs[1]):
+            mach.advance(per_call)
+            iv, fs = mach.ctl.iv, mach.ctl.fs
+            if iv[7] != S.OK:
+                self.fail()
+                return False
+        mach.record_diag(float(fs[0]))
+        self.take(float(fs[0]))
+        return True
+
+    def fail(self) -> None:
+        mach = self.mach
+        iv, fs = mach.ctl.iv, mach.ctl.fs
+        t_fail = float(fs[3])
+        self.status = "failed"
+        self.failure = (f"{_reason(mach, int(iv[7]), int(iv[8]))} at t={t_fail:.6g} "
+                        f"(step {int(iv[9])})")
+        finite = all(np.all(np.isfinite(getattr(mach.st, k))) for k in S.State2._fields)
+        if finite and t_fail > self.times[-1]:
+            self.take(t_fail)
+
+
+def _want_checkpoints(checkpoint: bool | None, est_s: float) -> bool:
+    if checkpoint is not None:
+        return bool(checkpoint)
+    return est_s > CHECKPOINT_AFTER_S
+
+
+def _bar(progress, n_chunks: int, est_s: float, desc: str):
+    if callable(progress) or progress is False:
+        return None
+    if progress is None:
+        try:
+            tty = sys.stderr.isatty()
+        except (AttributeError, ValueError):
+            tty = False
+        if not (tty and est_s > 5.0):
+            return None
+    from tqdm import tqdm
+    return tqdm(total=n_chunks, unit="snapshot", desc=desc, leave=False)
+
+
+def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
+                  threads: int | None = None, checkpoint_dir=None, checkpoint: bool | None = None,
+                  progress: bool | Callable[[float, float], None] | None = None,
+                  key: str | None = None, units: str = "1", attrs: dict | None = None) -> xr.Dataset:
+    """Advance ``particles`` to ``t_end``; return the 2D Run dataset.
+
+    ``checkpoint_dir``: where checkpoints live; a checkpoint of the same run (``key``: the
+    run_id, or a hash of the particles, options and ``t_end``) found there is resumed. They are
+    written at snapshot times when ``checkpoint`` is true, or (``None``) when the run is
+    expected to last more than :data:`CHECKPOINT_AFTER_S`, and removed on completion.
+    ``progress``: a bar (``True``; ``None``: on a terminal for long runs) or a callable
+    ``progress(t, t_end)`` called after every snapshot. ``attrs`` are added to the dataset's."""
+    wall0 = _time.perf_counter()
+    t_end = float(t_end)
+    if not t_end > 0.0:
+        raise ConfigError(f"t_end: got {t_end!r}; allowed: a number > 0")
+    nsteps, dt_last, targets = snapshot_targets(numerics, t_end)
+    est = particles.n * (t_end / numerics.dt) * EST_COST
+    key = key or particles_key(particles, numerics, t_end)
+    ck_path = ckpt.checkpoint_path(checkpoint_dir, key) if checkpoint_dir is not None else None
+    with _threads(threads) as nthreads:
+        mach = Machine(particles, numerics)
+        mach.ctl.iv[6], mach.ctl.fs[2], mach.ctl.fs[4] = nsteps, dt_last, t_end
+        run = _Run(mach, targets, ck_path, key, ck_path is not None and _want_checkpoints(checkpoint, est))
+        run.start()
+        bar = _bar(progress, len(targets) - 1, est, f"2D {numerics.scheme}")
+        try:
+            for index in range(run.first, len(targets)):
+                if not run.chunk(index):
+                    break
+                if run.write_ck and index < len(targets) - 1:
+                    run.save(index + 1)
+                if bar is not None:
+                    bar.update(1)
+                if callable(progress):
+                    progress(float(mach.ctl.fs[0]), t_end)
+        finally:
+            if bar is not None:
+                bar.close()
+    if ck_path is not None:
+        ckpt.remove(ck_path)
+    extra = {"threads": int(nthreads)}
+    extra.update(attrs or {})
+    return build_dataset(mach, run, _time.perf_counter() - wall0, units, extra)
+
+
+# --------------------------------------------------------------------------------------------
+# The dataset
+# --------------------------------------------------------------------------------------------
+
+#: unit of each quantity in the two unit systems of the cases (UDUNITS-2 strings); masses and
+#: energies are per unit depth (planar 2D)
+UNIT_SYSTEMS = {
+    "1": dict.fromkeys(("length", "velocity", "density", "pressure", "specific_energy", "time",
+                        "mass", "momentum", "angular_momentum", "energy"), "1"),
+    "cm-g-us": {"length": "cm", "velocity": "cm us-1", "density": "g cm-3", "pressure": "Mbar",
+                "specific_energy": "Mbar cm3 g-1", "time": "us", "mass": "g cm-1",
+                "momentum": "g us-1", "angular_momentum": "g cm us-1", "energy": "Mbar cm2"},
+}
+
+#: (quantity, long_name) of every variable of the 2D Run dataset
+VARIABLES = {
+    "time": ("time", "model time of the snapshot"),
+    "x": ("length", "particle position x"), "y": ("length", "particle position y"),
+    "vx": ("velocity", "particle velocity x"), "vy": ("velocity", "particle velocity y"),
+    "rho": ("density", "particle density"), "P": ("pressure", "particle pressure"),
+    "e": ("specific_energy", "particle specific internal energy"),
+    "h": ("length", "particle smoothing length"), "c": ("velocity", "particle sound speed"),
+    "m": ("mass", "particle mass per unit depth"),
+    "material": (None, "material index into the `materials` attribute"),
+    "particle": (None, "particle index, in the order of the initial state"),
+    "diag_time": ("time", "time of the conservation diagnostics"),
+    "momentum_x": ("momentum", "total momentum x, sum m_i vx_i"),
+    "momentum_y": ("momentum", "total momentum y, sum m_i vy_i"),
+    "angular_momentum": ("angular_momentum", "total angular momentum sum m_i (x_i vy_i - y_i vx_i)"),
+    "kinetic_energy": ("energy", "total kinetic energy sum m_i |v_i|^2 / 2"),
+    "internal_energy": ("energy", "total internal energy sum m_i e_i"),
+    "total_energy": ("energy", "total energy E = sum m_i (|v_i|^2/2 + e_i)"),
+    "abs_momentum": ("momentum", "sum m_i |v_i| (scale of the momentum drifts)"),
+    "abs_angular_momentum": ("angular_momentum", "sum m_i |x_i vy_i - y_i vx_i| (scale of its drift)"),
+    "abs_energy": ("energy", "sum m_i (|v_i|^2/2 + |e_i|) (scale of the energy drift)"),
+    "step": (None, "time step index"),
+    "dt_step": ("time", "length of each time step"),
+}
+
+
+def _annotate(ds: xr.Dataset, units: str) -> xr.Dataset:
+    if units not in UNIT_SYSTEMS:
+        raise ConfigError(f"units: got {units!r}; allowed: {', '.join(UNIT_SYSTEMS)}")
+    table = UNIT_SYSTEMS[units]
+    suffix = " (in the problem's units)" if units == "1" else ""
+    for name in ds.variables:
+        q, long_name = VARIABLES[name]
+        ds[name].attrs["units"] = "1" if q is None else table[q]
+        ds[name].attrs["long_name"] = long_name + (suffix if q is not None else "")
+    return ds
+
+
+def build_dataset(mach: Machine, run: _Run, wall: float, units: str, extra: dict) -> xr.Dataset:
+    dims = ("time", "particle")
+    data = {k: (dims, np.stack([s[k] for s in run.snaps])) for k in _SNAP_VARS}
+    data["m"] = (("particle",), mach.in_particle_order(mach.cst.m))
+    data["material"] = (("particle",), mach.in_particle_order(mach.cst.material))
+    c = mach.ctl
+    rows, steps = int(c.iv[3]), int(c.iv[0])
+    diag = c.diag[:rows]
+    for k, name in enumerate(S.DIAG_NAMES):
+        data[name] = (("diag_time",), diag[:, k].copy())
+    data["total_energy"] = (("diag_time",), diag[:, 3] + diag[:, 4])
+    dts = c.dts[:steps].copy()
+    data["dt_step"] = (("step",), dts)
+    coords = {"time": ("time", np.asarray(run.times, dtype=np.float64)),
+              "particle": ("particle", np.arange(mach.n, dtype=np.int64)),
+              "diag_time": ("diag_time", c.diag_t[:rows].copy()),
+              "step": ("step", np.arange(steps, dtype=np.int64))}
+    attrs = {"Conventions": "CF-1.10", "dimension": 2,
+             "boundaries": json.dumps(mach.p.box.boundaries()),
+             "box": json.dumps([mach.p.box.xmin, mach.p.box.xmax, mach.p.box.ymin, mach.p.box.ymax]),
+             "n_particles": mach.n, "status": run.status, "failure": run.failure,
+             "wall_time_s": float(wall), "n_steps": steps,
+             "dt_min_used": float(dts.min()) if steps else float("nan"),
+             "dt_max_used": float(dts.max()) if steps else float("nan"),
+             "neighbour_rebuilds": int(mach.nb.info[S.INFO_REBUILDS]),
+             "neighbour_skin": float(SKIN), "units": units,
+             "materials": json.dumps(list(mach.p.material_names))}
+    attrs.update(extra)
+    return _annotate(xr.Dataset(data, coords=coords, attrs=attrs), units)
+
+
+# --------------------------------------------------------------------------------------------
+# Cases, warm-up
+# --------------------------------------------------------------------------------------------
+
+
+def run_case(config, threads: int | None = None, checkpoint_dir=None, progress=None,
+             particles: Particles2D | None = None, checkpoint: bool | None = None) -> xr.Dataset:
+    """Run a 2D case configuration; the Run dataset with the attributes of
+    :func:`pipeline.solver.run_attrs` plus ``dimension``, ``boundaries``, ``threads``.
+
+    ``particles`` overrides the initial state (else :func:`pipeline.twod.layouts.initial_particles`).
+    The case's unit system is its ``units`` attribute when it has one (``"1"`` or ``"cm-g-us"``)."""
+    from ..solver import run_attrs
+    if particles is None:
+        from .layouts import initial_particles
+        particles = initial_particles(config)
+    num = config.numerics
+    ds = run_particles(particles, num, config.t_end, threads=threads, checkpoint_dir=checkpoint_dir,
+                       checkpoint=checkpoint, progress=progress, key=config.run_id,
+                       units=getattr(config.case, "units", None) or "1")
+    attrs = run_attrs(config, particles.n, ds.attrs["status"], ds.attrs["failure"],
+                      ds.attrs["wall_time_s"], particles.material_names)
+    attrs["timestep"] = num.timestep
+    ds.attrs.update({k: v for k, v in attrs.items() if k not in ("dimension",)})
+    return ds
+
+
+def warmup_particles(nx: int = 8, ny: int = 6, boundaries: dict | None = None) -> Particles2D:
+    """A small lattice, three EOS kinds in three column bands (periodic in x, walls in y)."""
+    from ..config import EOS_CODE, EOS_TABLE_WIDTH
+    from .particles import Box
+    dx = 1.0 / nx
+    xs, ys = np.meshgrid((np.arange(nx) + 0.5) * dx, (np.arange(ny) + 0.5) * dx)
+    x, y = xs.ravel(), ys.ravel()
+    n = x.size
+    kinds = np.array([EOS_CODE["barotropic"], EOS_CODE["ideal"], EOS_CODE["polynomial"]], dtype=np.int64)
+    par = np.zeros((3, EOS_TABLE_WIDTH))
+    par[0, :2] = (1.0, 1.0)
+    par[1, 0] = 5.0 / 3.0
+    par[2, :6] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
+    mat = np.minimum((x * 3).astype(np.int64), 2)
+    b = boundaries or {"left": "periodic", "right": "periodic", "bottom": "wall", "top": "wall"}
+    rho = np.ones(n)
+    m = rho * dx * dx
+    return Particles2D(x=x, y=y, vx=0.1 * np.sin(2 * np.pi * y), vy=np.zeros(n), rho=rho,
+                       e=np.ones(n), h=1.2 * np.sqrt(m / rho), m=m, material=mat, mat_kind=kinds,
+                       mat_par=par, box=Box(0.0, 1.0, 0.0, ny * dx, **b),
+                       material_names=("baro", "ideal", "poly"))
+
+
+def warmup() -> None:
+    """Compile (or load from the cache) every 2D kernel: each scheme, integrator and time-step
+    rule on a tiny periodic/walled lattice (the options are integer codes: one compilation)."""
+    from ..sph2d import reference
+    p = warmup_particles()
+    for scheme in SCHEME_CODE:
+        reference.omega(SCHEME_CODE[scheme], p.x, p.y, p.m, p.rho, p.h, 3.0)
+        reference.density_estimate(SCHEME_CODE[scheme], p.x, p.y, p.m, p.rho, p.h, 3.0)
+        for integrator in INTEGRATORS:
+            for timestep in TIMESTEPS:
+                num = Numerics(scheme=scheme, integrator=integrator, timestep=timestep, dt0=1e-3,
+                               snapshots=2, alpha_e=0.5)
+                run_particles(p, num, 2e-3, threads=1, progress=False)
+        evaluate_rates(p, Numerics(scheme=scheme), threads=1)
