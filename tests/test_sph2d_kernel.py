@@ -1,0 +1,51 @@
+"""The 2D Gaussian kernel: normalisation, gradient and dW/dh (docs/equations.md, 2D kernel)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pipeline.sph2d.kernel import kernel_dwdh, kernel_grad, kernel_w, kernel_wq2
+
+
+def test_normalisation_within_the_cut():
+    """int W dA = 1 - exp(-q_max^2) exactly for the cut Gaussian; the polar quadrature
+    int_0^{q_max h} W 2 pi r dr on 20001 Simpson nodes is accurate to ~1e-12 (smooth integrand)."""
+    from scipy.integrate import simpson
+    for h, q_max in ((0.7, 3.0), (2.0, 2.0)):
+        r = np.linspace(0.0, q_max * h, 20001)
+        w = np.array([kernel_w(ri, h, q_max) for ri in r])
+        integral = simpson(w * 2 * np.pi * r, x=r)
+        assert integral == pytest.approx(1.0 - math.exp(-q_max ** 2), abs=1e-9)
+    # the cut's loss at the default q_max = 3 is 1.2e-4
+    assert 1.0 - math.exp(-9.0) == pytest.approx(1 - 1.234e-4, abs=1e-7)
+    assert kernel_w(3.0001, 1.0, 3.0) == 0.0
+
+
+def test_gradient_by_finite_differences():
+    """grad_i W(|r_i - r_j|, h) against central differences in x_i, y_i (step 1e-6: error
+    ~1e-12 relative to |grad W| ~ 0.1/h^3)."""
+    h, q_max, eps = 0.8, 3.0, 1e-6
+    for dx, dy in ((0.3, -0.5), (1.1, 0.9), (-0.05, 0.02)):
+        gx, gy = kernel_grad(dx, dy, h, q_max)
+        fx = (kernel_w(math.hypot(dx + eps, dy), h, q_max) - kernel_w(math.hypot(dx - eps, dy), h, q_max)) / (2 * eps)
+        fy = (kernel_w(math.hypot(dx, dy + eps), h, q_max) - kernel_w(math.hypot(dx, dy - eps), h, q_max)) / (2 * eps)
+        assert gx == pytest.approx(fx, rel=1e-7, abs=1e-12)
+        assert gy == pytest.approx(fy, rel=1e-7, abs=1e-12)
+
+
+def test_dwdh_by_finite_differences():
+    """dW/dh = W (2 q^2 - 2)/h against a central difference in h (step 1e-6 h)."""
+    q_max = 3.0
+    for r, h in ((0.0, 1.0), (0.5, 0.9), (1.7, 0.8)):
+        eps = 1e-6 * h
+        fd = (kernel_w(r, h + eps, q_max) - kernel_w(r, h - eps, q_max)) / (2 * eps)
+        assert kernel_dwdh(r, h, q_max) == pytest.approx(fd, rel=1e-7, abs=1e-12)
+    # at r = 0: W = 1/(pi h^2), dW/dh = -2/(pi h^3)
+    assert kernel_dwdh(0.0, 2.0, 3.0) == pytest.approx(-2.0 / (math.pi * 8.0), rel=1e-15)
+
+
+def test_inline_form_agrees():
+    """The pair loops' form W(q^2, 1/h^2) is the same function."""
+    for r, h in ((0.2, 0.5), (1.4, 0.5), (1.6, 0.5)):
+        assert kernel_wq2((r / h) ** 2, 1 / h ** 2, 9.0) == pytest.approx(kernel_w(r, h, 3.0), rel=1e-14)

@@ -1,0 +1,161 @@
+"""The 2D rates: the four schemes against an independent dense implementation, Omega against a
+finite difference in h, semi-discrete conservation, rotation invariance, a uniform state,
+mirror walls (docs/equations.md, two dimensions)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import _sph2d_reference as ref
+from _sph2d_helpers import lattice, random_set, warm
+from pipeline.config import Numerics
+from pipeline.sph2d import reference
+from pipeline.twod.particles import Box, Particles2D
+from pipeline.twod.solver import evaluate_rates
+
+SCHEMES = ("m", "n", "v", "traditional")
+ALL_ON = dict(alpha_p=0.3, alpha_v=1.0, beta_v=2.0, alpha_e=0.5)
+KEYS = ("drho", "dvx", "dvy", "de", "omega")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _warm():
+    warm()
+
+
+def _rel(a, b):
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+
+
+@pytest.mark.parametrize("scheme,grad", [("m", "mean"), ("n", "mean"), ("v", "mean"),
+                                         ("traditional", "mean"), ("traditional", "hbar"),
+                                         ("traditional", "own")])
+def test_rates_match_dense_reference(scheme, grad):
+    """Every rate of the neighbour-list code equals the dense all-pairs implementation written
+    from the equations; two materials (ideal gas and a polynomial solid). Tolerance 1e-12
+    relative to the largest value: the two differ only in summation order (round-off ~1e-15
+    times the number of terms)."""
+    p = random_set(160, seed=3, two_materials=True)
+    got = evaluate_rates(p, Numerics(scheme=scheme, gradient_average=grad, **ALL_ON))
+    want = ref.rates(p, scheme, grad=grad, **ALL_ON)
+    for k in KEYS:
+        if k == "omega" and scheme == "traditional":
+            assert np.all(got[k] == 1.0)
+            continue
+        assert _rel(got[k], want[k]) < 1e-12, k
+
+
+def test_periodic_images_match_dense_reference():
+    """Periodic in x and y (minimum image): the same agreement on a random set filling the box."""
+    p = random_set(200, seed=5, box=Box(0.0, 1.0, 0.0, 1.0, *("periodic",) * 4))
+    for scheme in SCHEMES:
+        got = evaluate_rates(p, Numerics(scheme=scheme, **ALL_ON))
+        want = ref.rates(p, scheme, **ALL_ON)
+        for k in ("drho", "dvx", "dvy", "de"):
+            assert _rel(got[k], want[k]) < 1e-12, (scheme, k)
+
+
+@pytest.mark.parametrize("scheme", ("m", "n", "v"))
+def test_omega_is_the_h_derivative_of_the_estimate(scheme):
+    """Omega_i = 1 - (h_i/(n rho_i)) ... i.e. 1 + h_i/(2 rho_i) d(rho_est_i)/dh_i: the code's
+    Omega against a central difference of the brute-force estimate in h_i (step 1e-6 h;
+    truncation error ~1e-12, the cut's kink far from the step)."""
+    p = random_set(120, seed=7)
+    got = evaluate_rates(p, Numerics(scheme=scheme))
+    code = {"m": 0, "n": 1, "v": 2}[scheme]
+    h = got["h"]
+    eps = 1e-6 * h
+    up = reference.density_estimate(code, p.x, p.y, p.m, p.rho, h + eps, 3.0)
+    dn = reference.density_estimate(code, p.x, p.y, p.m, p.rho, h - eps, 3.0)
+    fd = 1.0 + h / (2.0 * p.rho) * (up - dn) / (2 * eps)
+    assert np.max(np.abs(got["omega"] - fd)) < 1e-7
+    assert np.max(np.abs(got["omega"] - reference.omega(code, p.x, p.y, p.m, p.rho, h, 3.0))) < 1e-13
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_semi_discrete_conservation(scheme):
+    """With every dissipation term on and free boundaries: sum m_i dv_i = 0 (both components),
+    sum m_i (x_i dvy_i - y_i dvx_i) = 0 and sum m_i (v_i . dv_i + de_i) = 0, to round-off: below
+    1e-13 of the sum of the absolute terms (each pair's contributions are exact negatives)."""
+    p = random_set(150, seed=11, two_materials=True)
+    r = evaluate_rates(p, Numerics(scheme=scheme, **ALL_ON))
+    m = p.m
+    fx, fy = m * r["dvx"], m * r["dvy"]
+    assert abs(fx.sum()) < 1e-13 * np.abs(fx).sum()
+    assert abs(fy.sum()) < 1e-13 * np.abs(fy).sum()
+    torque = m * (p.x * r["dvy"] - p.y * r["dvx"])
+    assert abs(torque.sum()) < 1e-13 * np.abs(torque).sum()
+    power = m * (p.vx * r["dvx"] + p.vy * r["dvy"] + r["de"])
+    assert abs(power.sum()) < 1e-13 * (np.abs(m * (p.vx * r["dvx"] + p.vy * r["dvy"])).sum() + np.abs(m * r["de"]).sum())
+
+
+def test_own_gradient_is_not_conservative():
+    """The 'own' traditional variant (kept for comparison) does not cancel pair forces: its
+    momentum sum is far above round-off on the same set (a check that the test above can fail)."""
+    p = random_set(150, seed=11, two_materials=True)
+    r = evaluate_rates(p, Numerics(scheme="traditional", gradient_average="own", **ALL_ON))
+    fx = p.m * r["dvx"]
+    assert abs(fx.sum()) > 1e-6 * np.abs(fx).sum()
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_rotation_invariance(scheme):
+    """The state rotated by 30 degrees gives the rotated rates (scalars unchanged) to 1e-12
+    relative to the largest value (round-off of the rotated coordinates only)."""
+    p = random_set(150, seed=13)
+    c, s = math.cos(math.pi / 6), math.sin(math.pi / 6)
+    q = Particles2D(x=c * p.x - s * p.y, y=s * p.x + c * p.y, vx=c * p.vx - s * p.vy,
+                    vy=s * p.vx + c * p.vy, rho=p.rho, e=p.e, h=p.h, m=p.m, material=p.material,
+                    mat_kind=p.mat_kind, mat_par=p.mat_par, box=Box(-3.0, 3.0, -3.0, 3.0),
+                    material_names=p.material_names)
+    a = evaluate_rates(p, Numerics(scheme=scheme, **ALL_ON))
+    b = evaluate_rates(q, Numerics(scheme=scheme, **ALL_ON))
+    for k in ("drho", "de", "omega"):
+        assert np.max(np.abs(a[k] - b[k])) <= 1e-12 * np.max(np.abs(a[k])), k
+    scale = np.max(np.hypot(a["dvx"], a["dvy"]))
+    assert np.max(np.abs(c * a["dvx"] - s * a["dvy"] - b["dvx"])) <= 1e-12 * scale
+    assert np.max(np.abs(s * a["dvx"] + c * a["dvy"] - b["dvy"])) <= 1e-12 * scale
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_uniform_periodic_state_has_no_rates(scheme):
+    """A uniform lattice at rest, periodic in x and y: every particle sees the same neighbourhood,
+    so the accelerations, density and energy rates vanish (to round-off of sums of O(1/h)
+    terms, 1e-10 of the largest single pair term)."""
+    p = lattice(12, 12, box_sides=("periodic",) * 4)
+    r = evaluate_rates(p, Numerics(scheme=scheme, **ALL_ON))
+    h = 1.2 / 12
+    for k in ("drho", "dvx", "dvy", "de"):
+        assert np.max(np.abs(r[k])) < 1e-10 / h, k
+    # and Omega is the same for every particle (exactly: the same sums in the same order are
+    # not guaranteed, so to round-off)
+    assert np.ptp(r["omega"]) < 1e-13
+
+
+def _mirrored(p, axis, at):
+    """``p`` plus its mirror images about ``x = at`` (axis 0) or ``y = at`` (axis 1)."""
+    x, y, vx, vy = p.x, p.y, p.vx, p.vy
+    mx = 2 * at - x if axis == 0 else x
+    my = 2 * at - y if axis == 1 else y
+    mvx = -vx if axis == 0 else vx
+    mvy = -vy if axis == 1 else vy
+    cat = np.concatenate
+    return Particles2D(x=cat([x, mx]), y=cat([y, my]), vx=cat([vx, mvx]), vy=cat([vy, mvy]),
+                       rho=cat([p.rho, p.rho]), e=cat([p.e, p.e]), h=cat([p.h, p.h]),
+                       m=cat([p.m, p.m]), material=cat([p.material, p.material]),
+                       mat_kind=p.mat_kind, mat_par=p.mat_par, box=Box(-5.0, 5.0, -5.0, 5.0),
+                       material_names=p.material_names)
+
+
+@pytest.mark.parametrize("scheme", ("m", "traditional"))
+def test_walls_are_mirrors(scheme):
+    """Walls on the left and bottom of [0,1]^2: the rates of the real particles equal those of
+    the free set made of the particles and their mirror images about x = 0, y = 0 and the
+    corner (normal velocity reversed), to 1e-12 relative (summation order only)."""
+    p = random_set(120, seed=17, spread=1.0, box=Box(0.0, 1.0, 0.0, 1.0, "wall", "free", "wall", "free"))
+    full = _mirrored(_mirrored(p, 0, 0.0), 1, 0.0)
+    a = evaluate_rates(p, Numerics(scheme=scheme, **ALL_ON))
+    b = evaluate_rates(full, Numerics(scheme=scheme, **ALL_ON))
+    for k in ("drho", "dvx", "dvy", "de", "omega"):
+        assert _rel(a[k], b[k][:p.n]) < 1e-12, k
