@@ -15,7 +15,7 @@ traditional, ``(m_i, 1)`` for n, ``(rho_i, V_i)`` for v, and the force coefficie
 - ``de_i/dt|scheme = P_i/rho_i^2 drho_i/dt|scheme``;
 - dissipation with ``rhat_ij``, ``w_ij = v_ij . rhat_ij``, ``F_ij = rhat_ij . (G_ij(h_i) +
   G_ij(h_j))/2 = -(a_ij(h_i) + a_ij(h_j)) r_ij <= 0``, the pair terms of
-  :func:`pipeline.sph.dissipation.pair_dissipation`; the viscous acceleration is
+  :func:`pipeline.sph.dissipation.pair_dissipation` (:func:`pair_terms`); the viscous acceleration is
   ``sum_j m_j q_v w_ij rhat_ij`` (in 1D, ``w_ij rhat_ij = v_ij``).
 
 Every pair force is ``K_ij (r_i - r_j)`` with ``K_ij`` written so that ``K_ji`` is the same
@@ -36,7 +36,6 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from pipeline.sph.dissipation import pair_dissipation
 from pipeline.sph.eos import pressure, sound_speed2
 
 from .kernel import INV_PI
@@ -209,6 +208,35 @@ def pass_density(prm, box, nb, wk, rt, n):
 
 
 @njit(cache=True)
+def pair_terms(alpha_p, alpha_v, beta_v, alpha_e, aij, r2, vdx, rbar, cbar, dP, de_ij):
+    """The dissipation of one pair in vector form, without branches (11 arguments).
+
+    The terms of :func:`pipeline.sph.dissipation.pair_dissipation` (a test checks that they
+    agree) with ``F = -aij r``, ``aij = a_ij(h_i) + a_ij(h_j)``, ``w = v_ij . r_ij / r``,
+    ``vdx = v_ij . r_ij``: written with ``w- = min(w, 0)`` so that receding pairs give zero
+    viscosity and heating without a branch, and one division for ``1/r``, ``1/rbar`` and
+    ``1/(rbar cbar)``. Returns ``(t_rho, k_v, t_heat, t_cond, vsig_ij)``: per unit partner mass
+    ``drho_i += m_j t_rho``, ``de_i += m_j (t_heat + t_cond)``; the viscous force
+    ``m_i dv_i += m_i m_j k_v (r_i - r_j)`` (``k_v = q_v w- / r``); the signal velocity
+    ``cbar - beta_v w- / 2``. Symmetric in ``i, j`` except the odd ``t_rho``, ``t_cond``, so the
+    pair's contributions cancel exactly."""
+    r = math.sqrt(r2)
+    rc = rbar * cbar
+    inv = 1.0 / (r * rc) if r > 0.0 else 0.0
+    inv_r = inv * rc
+    inv_rc = inv * r
+    inv_rbar = inv_rc * cbar
+    F = -aij * r
+    wneg = min(vdx, 0.0) * inv_r
+    vsig = cbar - 0.5 * beta_v * wneg
+    q_v = alpha_v * vsig * inv_rbar * F
+    t_rho = alpha_p * dP * inv_rc * F
+    t_heat = -0.5 * q_v * wneg * wneg
+    t_cond = alpha_e * cbar * de_ij * inv_rbar * F
+    return t_rho, q_v * wneg * inv_r, t_heat, t_cond, vsig
+
+
+@njit(cache=True)
 def _pressure_pair(scheme, grad_avg, ss, pci, pcj, ai, aj, r2, hi, hj, q2max):
     """``(K_p, g)``: the pressure force ``m_i dv_i += K_p (r_i - r_j)`` and, for traditional,
     ``g`` with ``Gbar_ij = -g (r_i - r_j)``. ``ss = s_i s_j``."""
@@ -318,19 +346,16 @@ def pass_force(prm, stp, box, nb, wk, rt, n):
             vdx = (vxi - VX[j]) * dx + (vyi - VY[j]) * dy
             if trad:
                 trho += M[j] * g * vdx
-            r = math.sqrt(r2)
-            inv_r = 1.0 / r if r > 0.0 else 0.0
-            wv = vdx * inv_r
             cbar = 0.5 * (ci + C[j])
-            t_rho, q_v, t_heat, t_cond = pair_dissipation(alpha_p, alpha_v, beta_v, alpha_e, -(ai + aj) * r, 0.0, wv,
-                0.5 * (ri + RHO[j]), cbar, pi - P[j], ei - E[j])
+            t_rho, kvis, t_heat, t_cond, vs_ij = pair_terms(
+                alpha_p, alpha_v, beta_v, alpha_e, ai + aj, r2, vdx, 0.5 * (ri + RHO[j]), cbar,
+                pi - P[j], ei - E[j])
             flux += M[j] * t_rho
-            kt = kp + (mi * M[j]) * q_v * wv * inv_r
+            kt = kp + (mi * M[j]) * kvis
             kx += kt * dx
             ky += kt * dy
             dde += M[j] * (t_heat + t_cond)
-            if wv < 0.0:
-                vs = max(vs, cbar - 0.5 * beta_v * wv)
+            vs = max(vs, vs_ij)
         ax = kx / mi
         ay = ky / mi
         dvx[i] = ax
