@@ -4,7 +4,7 @@ Rebuild (:func:`rebuild`), done when the list is no longer valid or when asked:
 
 1. periodic coordinates are wrapped into the box; ``R = q_max (1 + skin) max_i h_i``; a periodic
    period not above ``2 q_max max h`` fails the run (``PERIOD_TOO_SMALL``);
-2. cells of side ``>= R`` (the period divided into whole cells; elsewhere the particles' bounding
+2. cells of side ``>= R / SPAN`` (the period divided into whole cells; elsewhere the particles' bounding
    box widened by ``2 R``); the real particles are re-sorted by cell (a stable counting sort),
    so that memory access follows the cells; ``Const2.order`` keeps each slot's original index;
 3. mirror ghosts: for every wall side, the real particles (and, for the bottom and top walls,
@@ -54,33 +54,38 @@ def min_image(d, period, periodic):
     return d
 
 
+#: cells are at least R / SPAN wide and a particle scans SPAN cells on each side: with 2, the
+#: 5 x 5 cells cover 6.25 R^2 of candidates instead of the 9 R^2 of 3 x 3 cells of width R
+SPAN = 2
+
+
 @njit(cache=True)
-def _axis_cells(c, n, periodic):
-    """The distinct cells among ``c-1, c, c+1`` on one axis, increasing: ``(a0, a1, a2, count)``."""
+def _axis_runs(c, n, periodic):
+    """The distinct cells ``c-SPAN .. c+SPAN`` on one axis as at most two increasing runs
+    ``[a0, b0]``, ``[a1, b1]`` (``b1 < a1``: none), every cell of the first below the second."""
+    s = SPAN
     if periodic:
-        if n <= 3:
-            return 0, 1, 2, n
-        if c == 0:
-            return 0, 1, n - 1, 3
-        if c == n - 1:
-            return 0, n - 2, n - 1, 3
-        return c - 1, c, c + 1, 3
-    lo = max(c - 1, 0)
-    hi = min(c + 1, n - 1)
-    return lo, lo + 1, lo + 2, hi - lo + 1
+        if n <= 2 * s + 1:
+            return 0, n - 1, 0, -1
+        if c - s < 0:
+            return 0, c + s, n + c - s, n - 1
+        if c + s >= n:
+            return 0, c + s - n, c - s, n - 1
+        return c - s, c + s, 0, -1
+    return max(c - s, 0), min(c + s, n - 1), 0, -1
 
 
 @njit(cache=True)
 def _grid_axis(lo_box, hi_box, lo_p, hi_p, R, periodic, n):
-    """``(origin, 1/width, cells)`` of one axis; width >= R; at most about ``sqrt(4 n)`` cells
-    on a free or walled axis whose particles spread far."""
+    """``(origin, 1/width, cells)`` of one axis; width >= R / SPAN; at most about ``sqrt(4 n)``
+    cells on a free or walled axis whose particles spread far."""
     if periodic:
         span = hi_box - lo_box
         origin = lo_box
     else:
         origin = lo_p - 2.0 * R
         span = (hi_p - lo_p) + 4.0 * R
-    cells = max(1, int(span / R))
+    cells = max(1, int(span * SPAN / R))
     if not periodic:
         cells = min(cells, int(math.sqrt(4.0 * n)) + 3)
     return origin, cells / span, cells
@@ -247,25 +252,28 @@ def _scan_row(i, grid, per, X, Y, H, cs, gcs, r2fac, nbr, k0, write):
     xi = X[i]
     yi = Y[i]
     hi = H[i]
-    ax0, ax1, ax2, nax = _axis_cells(_cell(xi, x0, ix, ncx), ncx, px)
-    ay0, ay1, ay2, nay = _axis_cells(_cell(yi, y0, iy, ncy), ncy, py)
+    xa0, xb0, xa1, xb1 = _axis_runs(_cell(xi, x0, ix, ncx), ncx, px)
+    ya0, yb0, ya1, yb1 = _axis_runs(_cell(yi, y0, iy, ncy), ncy, py)
     k = k0
     for part in range(2):
         c_s = cs if part == 0 else gcs
-        for a in range(nay):
-            row = ay0 if a == 0 else (ay1 if a == 1 else ay2)
-            for b in range(nax):
-                c = row * ncx + (ax0 if b == 0 else (ax1 if b == 1 else ax2))
-                for j in range(c_s[c], c_s[c + 1]):
-                    if j == i:
+        for yrun in range(2):
+            for row in range(ya0 if yrun == 0 else ya1, (yb0 if yrun == 0 else yb1) + 1):
+                for xrun in range(2):
+                    a = xa0 if xrun == 0 else xa1
+                    b = xb0 if xrun == 0 else xb1
+                    if b < a:
                         continue
-                    dx = min_image(xi - X[j], Lx, px)
-                    dy = min_image(yi - Y[j], Ly, py)
-                    hm = max(hi, H[j])
-                    if dx * dx + dy * dy <= r2fac * hm * hm:
-                        if write:
-                            nbr[k] = j
-                        k += 1
+                    for j in range(c_s[row * ncx + a], c_s[row * ncx + b + 1]):
+                        if j == i:
+                            continue
+                        dx = min_image(xi - X[j], Lx, px)
+                        dy = min_image(yi - Y[j], Ly, py)
+                        hm = max(hi, H[j])
+                        if dx * dx + dy * dy <= r2fac * hm * hm:
+                            if write:
+                                nbr[k] = j
+                            k += 1
     return k - k0
 
 
