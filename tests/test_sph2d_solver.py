@@ -192,3 +192,22 @@ def test_same_configuration_same_bits():
     num = Numerics(scheme="traditional", timestep="cfl", cfl=0.05, snapshots=2)
     _same(solver.run_particles(p, num, 0.02, threads=2, progress=False),
           solver.run_particles(p, num, 0.02, threads=2, progress=False))
+
+
+def test_run_case_adds_the_run_attributes():
+    """run_case with given particles: the Run dataset carries run_attrs (run_id, config, the
+    options) plus dimension 2, boundaries and threads; a configuration whose case has no
+    `units` is dimensionless ("1")."""
+    from pipeline.cases import make_run
+    cfg = make_run("test2", scheme="v", t_end=0.004, dt0=1e-3, snapshots=2)
+    ds = solver.run_case(cfg, threads=1, particles=_wavy(), progress=False)
+    assert ds.attrs["run_id"] == cfg.run_id and ds.attrs["scheme"] == "v"
+    assert ds.attrs["dimension"] == 2 and ds.attrs["threads"] == 1 and ds.attrs["status"] == "ok"
+    assert ds.attrs["timestep"] == "fixed" and ds.time.values[-1] == 0.004
+    assert ds.rho.attrs["units"] == "1"
+
+
+def test_bad_threads_is_a_config_error():
+    from pipeline.config import ConfigError
+    with pytest.raises(ConfigError, match="threads: got 0; allowed: 1 to"):
+        solver.run_particles(_wavy(), Numerics(snapshots=2), 0.01, threads=0)

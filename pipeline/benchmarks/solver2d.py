@@ -7,7 +7,8 @@ fixed step of 0.2 h / c. Sizes 1e4, 1e5 and 1e6 particles, 1 and 2 threads.
 
 The time is the wall time of the time loop (:meth:`pipeline.twod.solver.Machine.advance`:
 neighbour rebuilds, rate evaluations, kicks, diagnostics) over ``steps`` steps after one warm-up
-step, divided by particles x steps; the median of ``repeats``. Memory: the growth of the
+step, divided by particles x steps; the median of ``repeats``; the process CPU time beside it
+(summed over threads; on a loaded machine the steadier figure for one thread). Memory: the growth of the
 process's peak resident set while the largest size is set up and run, divided by its particle
 count (the peak before it is below it, since the sizes run in increasing order); it includes
 the particle set, every work array, the neighbour list and two snapshots.
@@ -71,7 +72,7 @@ def time_steps(n_side: int, steps: int, threads: int, repeats: int) -> tuple[flo
     from ..twod import solver
     p = lattice(n_side)
     num = _numerics(n_side)
-    times = []
+    times, cpu = [], []
     with solver._threads(threads):
         for _ in range(repeats):
             mach = solver.Machine(p, num)
@@ -80,12 +81,13 @@ def time_steps(n_side: int, steps: int, threads: int, repeats: int) -> tuple[flo
             mach.ctl.iv[5] = 1
             mach.advance(1)  # first evaluation, first rebuild, buffer growth
             mach.ctl.iv[1] = 1 + steps
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             mach.advance(steps)
             times.append((time.perf_counter() - t0) / steps)
+            cpu.append((time.process_time() - c0) / steps)
             assert mach.ctl.iv[7] == 0 and mach.ctl.iv[0] == 1 + steps
     info = {"rebuilds": int(mach.nb.info[2]), "pairs_per_particle": mach.nb.info[1] / p.n,
-            "ghosts": int(mach.nb.info[0])}
+            "ghosts": int(mach.nb.info[0]), "cpu_s_per_step": statistics.median(cpu)}
     return statistics.median(times), info
 
 
@@ -113,7 +115,9 @@ def bench_solver2d(repeats: int = 3, sizes=SIZES, threads=THREADS, out=print) ->
             sec, info = time_steps(n_side, steps, th, repeats if n < 10**6 else 1)
             rows.append({"bench": "solver2d", "n_particles": n_side ** 2, "threads": th,
                          "steps": steps, "s_per_step": sec,
-                         "ns_per_particle_step": sec / n_side ** 2 * 1e9, **info})
+                         "ns_per_particle_step": sec / n_side ** 2 * 1e9,
+                         "cpu_ns_per_particle_step": info.pop("cpu_s_per_step") / n_side ** 2 * 1e9,
+                         **info})
     n, steps = sizes[-1]
     mem = memory_per_particle(int(round(math.sqrt(n))), steps)
     for r in rows:
@@ -123,12 +127,14 @@ def bench_solver2d(repeats: int = 3, sizes=SIZES, threads=THREADS, out=print) ->
 
 
 def format_table(rows: list[dict], mem: float) -> str:
-    head = f"{'particles':>10} {'threads':>7} {'steps':>5} {'ns/particle-step':>17} {'rebuilds':>8} {'pairs/particle':>14}"
+    head = (f"{'particles':>10} {'threads':>7} {'steps':>5} {'ns/particle-step':>17} {'(CPU time)':>11} "
+            f"{'rebuilds':>8} {'pairs/particle':>14}")
     lines = ["solver2d: periodic lattice, m-scheme, all dissipation on, kdk "
              f"(goal <= {GOAL_NS:g} ns on one thread, 2 threads >= 1.8x, <= 1 KB/particle)",
              head, "-" * len(head)]
     for r in rows:
         lines.append(f"{r['n_particles']:>10} {r['threads']:>7} {r['steps']:>5} "
-                     f"{r['ns_per_particle_step']:>17.1f} {r['rebuilds']:>8} {r['pairs_per_particle']:>14.1f}")
+                     f"{r['ns_per_particle_step']:>17.1f} {r['cpu_ns_per_particle_step']:>11.1f} "
+                     f"{r['rebuilds']:>8} {r['pairs_per_particle']:>14.1f}")
     lines.append(f"peak memory of the largest run: {mem:.0f} bytes per particle")
     return "\n".join(lines)

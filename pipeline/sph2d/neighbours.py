@@ -389,7 +389,7 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
         start[i + 1] = start[i] + cnt[i]
     total = start[n]
     if total > nb.nbr.shape[0]:
-        cap = total + total // 8 + 64
+        cap = total + total // 32 + 64  # a small margin: the list is the largest array
         nb = Nbr2(start, np.zeros(cap, dtype=np.int32), np.zeros(cap, dtype=np.int32),
                   np.zeros(cap), nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
     _fill_pass(n, grid, per, wk.X, wk.Y, wk.H, cs, gcs, r2fac, start, nb.nbr)
