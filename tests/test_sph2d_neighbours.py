@@ -34,7 +34,7 @@ def _check(mach, box):
     """Every interacting pair (real-real by the minimum image, real-ghost by brute-force
     mirrors) is in the row, and every row entry is within the skin radius."""
     nb, n = mach.nb, mach.n
-    x, y = mach.wk.X[:n], mach.wk.Y[:n]
+    x, y = mach.wk.Q[:n, 0].copy(), mach.wk.Q[:n, 1].copy()
     h = mach.nb.href
     q = mach.prm.q_max
     order = mach.cst.order

@@ -31,7 +31,8 @@ import numpy as np
 from numba import njit, prange
 
 from .state import (FREE, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS, INFO_REBUILDS, OK, PERIODIC,
-                    PERIOD_TOO_SMALL, SCHEME_TRADITIONAL, WALL, Nbr2, Work2)
+                    PERIOD_TOO_SMALL, Q_WIDTH, QC, QE, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY,
+                    SCHEME_TRADITIONAL, WALL, Nbr2, Work2)
 
 
 @njit(cache=True)
@@ -212,46 +213,42 @@ def _select_ghosts(box, x, y, R, gsrc, gflip):
 
 
 @njit(cache=True)
-def ghost_positions(box, x, y, nb, X, Y, n, ng):
-    """Ghost positions ``X[n+g], Y[n+g]`` mirrored from their sources."""
+def ghost_positions(box, x, y, nb, Q, n, ng):
+    """Ghost positions ``Q[n+g, QX], Q[n+g, QY]`` mirrored from their sources."""
     for g in range(ng):
         s = nb.gsrc[g]
         f = nb.gflip[g]
-        X[n + g] = _mirror(x[s], f, 1, box.xmin, box.xmax)
-        Y[n + g] = _mirror(y[s], f >> 2, 1, box.ymin, box.ymax)
+        Q[n + g, QX] = _mirror(x[s], f, 1, box.xmin, box.xmax)
+        Q[n + g, QY] = _mirror(y[s], f >> 2, 1, box.ymin, box.ymax)
 
 
 @njit(cache=True)
 def refresh_ghosts(box, nb, wk, n):
     """Every per-slot quantity of the ghosts from their sources: positions and velocities
-    mirrored (normal component reversed), the rest copied (``X Y VX VY RHO E P C H IH M SW``)."""
+    mirrored (normal component reversed), the rest copied (every column of ``Q`` but ``p``)."""
     ng = nb.info[INFO_NGHOST]
-    ghost_positions(box, wk.X, wk.Y, nb, wk.X, wk.Y, n, ng)
+    Q = wk.Q
     for g in range(ng):
         s = nb.gsrc[g]
         f = nb.gflip[g]
         j = n + g
-        wk.VX[j] = -wk.VX[s] if f & 3 else wk.VX[s]
-        wk.VY[j] = -wk.VY[s] if f & 12 else wk.VY[s]
-        wk.RHO[j] = wk.RHO[s]
-        wk.E[j] = wk.E[s]
-        wk.P[j] = wk.P[s]
-        wk.C[j] = wk.C[s]
-        wk.H[j] = wk.H[s]
-        wk.IH[j] = wk.IH[s]
-        wk.M[j] = wk.M[s]
-        wk.SW[j] = wk.SW[s]
+        Q[j, QX] = _mirror(Q[s, QX], f, 1, box.xmin, box.xmax)
+        Q[j, QY] = _mirror(Q[s, QY], f >> 2, 1, box.ymin, box.ymax)
+        Q[j, QVX] = -Q[s, QVX] if f & 3 else Q[s, QVX]
+        Q[j, QVY] = -Q[s, QVY] if f & 12 else Q[s, QVY]
+        for col in (QSW, QIH, QRHO, QP, QC, QE, QM, QH):
+            Q[j, col] = Q[s, col]
 
 
 @njit(cache=True)
-def _scan_row(i, grid, per, X, Y, H, cs, gcs, r2fac, nbr, k0, write):
+def _scan_row(i, grid, per, Q, cs, gcs, r2fac, nbr, k0, write):
     """Partners of ``i`` (reals in increasing index, then ghosts); written from ``nbr[k0]`` when
     ``write``; returns their count."""
     x0, ix, ncx, y0, iy, ncy = grid
     px, py, Lx, Ly = per
-    xi = X[i]
-    yi = Y[i]
-    hi = H[i]
+    xi = Q[i, QX]
+    yi = Q[i, QY]
+    hi = Q[i, QH]
     xa0, xb0, xa1, xb1 = _axis_runs(_cell(xi, x0, ix, ncx), ncx, px)
     ya0, yb0, ya1, yb1 = _axis_runs(_cell(yi, y0, iy, ncy), ncy, py)
     k = k0
@@ -267,9 +264,9 @@ def _scan_row(i, grid, per, X, Y, H, cs, gcs, r2fac, nbr, k0, write):
                     for j in range(c_s[row * ncx + a], c_s[row * ncx + b + 1]):
                         if j == i:
                             continue
-                        dx = min_image(xi - X[j], Lx, px)
-                        dy = min_image(yi - Y[j], Ly, py)
-                        hm = max(hi, H[j])
+                        dx = min_image(xi - Q[j, QX], Lx, px)
+                        dy = min_image(yi - Q[j, QY], Ly, py)
+                        hm = max(hi, Q[j, QH])
                         if dx * dx + dy * dy <= r2fac * hm * hm:
                             if write:
                                 nbr[k] = j
@@ -278,15 +275,15 @@ def _scan_row(i, grid, per, X, Y, H, cs, gcs, r2fac, nbr, k0, write):
 
 
 @njit(parallel=True, cache=True)
-def _count_pass(n, grid, per, X, Y, H, cs, gcs, r2fac, cnt, nbr):
+def _count_pass(n, grid, per, Q, cs, gcs, r2fac, cnt, nbr):
     for i in prange(n):
-        cnt[i] = _scan_row(i, grid, per, X, Y, H, cs, gcs, r2fac, nbr, 0, False)
+        cnt[i] = _scan_row(i, grid, per, Q, cs, gcs, r2fac, nbr, 0, False)
 
 
 @njit(parallel=True, cache=True)
-def _fill_pass(n, grid, per, X, Y, H, cs, gcs, r2fac, start, nbr):
+def _fill_pass(n, grid, per, Q, cs, gcs, r2fac, start, nbr):
     for i in prange(n):
-        _scan_row(i, grid, per, X, Y, H, cs, gcs, r2fac, nbr, start[i], True)
+        _scan_row(i, grid, per, Q, cs, gcs, r2fac, nbr, start[i], True)
 
 
 @njit(cache=True)
@@ -310,9 +307,7 @@ def build_rev(n, start, nbr, rev):
 def new_work(n, gcap):
     """Work arrays for ``n`` real particles and up to ``gcap`` ghosts."""
     m = n + gcap
-    return Work2(np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m),
-                 np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m),
-                 np.zeros(m), np.zeros(m), np.zeros(m, dtype=np.int64), np.zeros(m),
+    return Work2(np.zeros((m, Q_WIDTH)), np.zeros(m), np.zeros(m, dtype=np.int64), np.zeros(m),
                  np.zeros(m, dtype=np.int64))
 
 
@@ -331,26 +326,26 @@ def _ghosts(box, st, R, nb, wk, grid):
     the work arrays; returns ``(ghost cell starts offset by N, nb, wk)``."""
     n = st.x.shape[0]
     ng = _select_ghosts(box, st.x, st.y, R, nb.gsrc, nb.gflip)
-    if ng > nb.gsrc.shape[0] or n + ng > wk.X.shape[0]:
+    if ng > nb.gsrc.shape[0] or n + ng > wk.Q.shape[0]:
         gcap = ng + ng // 4 + 16
         nb = Nbr2(nb.start, nb.nbr, nb.rev, nb.w, np.zeros(gcap, dtype=np.int64),
                   np.zeros(gcap, dtype=np.int64), nb.xref, nb.yref, nb.href, nb.info)
         wk = new_work(n, gcap)
         _select_ghosts(box, st.x, st.y, R, nb.gsrc, nb.gflip)
     nb.info[INFO_NGHOST] = ng
-    ghost_positions(box, st.x, st.y, nb, wk.X, wk.Y, n, ng)
+    ghost_positions(box, st.x, st.y, nb, wk.Q, n, ng)
     x0, ix, ncx, y0, iy, ncy = grid
     keys = np.empty(ng, dtype=np.int64)
     for g in range(ng):
-        keys[g] = _cell(wk.Y[n + g], y0, iy, ncy) * ncx + _cell(wk.X[n + g], x0, ix, ncx)
+        keys[g] = _cell(wk.Q[n + g, QY], y0, iy, ncy) * ncx + _cell(wk.Q[n + g, QX], x0, ix, ncx)
     perm = np.empty(ng, dtype=np.int64)
     gcs = np.empty(ncx * ncy + 1, dtype=np.int64)
     counting_sort(keys, ncx * ncy, perm, gcs)
     permute(nb.gsrc, perm, wk.itmp)
     permute(nb.gflip, perm, wk.itmp)
-    ghost_positions(box, st.x, st.y, nb, wk.X, wk.Y, n, ng)
+    ghost_positions(box, st.x, st.y, nb, wk.Q, n, ng)
     for g in range(ng):
-        wk.H[n + g] = nb.href[nb.gsrc[g]]
+        wk.Q[n + g, QH] = nb.href[nb.gsrc[g]]
     gcs += n
     return gcs, nb, wk
 
@@ -376,13 +371,13 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
     grid = (gx[0], gx[1], gx[2], gy[0], gy[1], gy[2])
     cs = _sort_reals(box, st, pred, cst, nb.href, grid, wk)
     gcs, nb, wk = _ghosts(box, st, R, nb, wk, grid)
-    wk.X[:n] = st.x
-    wk.Y[:n] = st.y
-    wk.H[:n] = nb.href
+    wk.Q[:n, QX] = st.x
+    wk.Q[:n, QY] = st.y
+    wk.Q[:n, QH] = nb.href
     per = (px, py, Lx, Ly)
     r2fac = (prm.q_max * (1.0 + prm.skin)) ** 2
     cnt = np.empty(n, dtype=np.int64)
-    _count_pass(n, grid, per, wk.X, wk.Y, wk.H, cs, gcs, r2fac, cnt, nb.nbr)
+    _count_pass(n, grid, per, wk.Q, cs, gcs, r2fac, cnt, nb.nbr)
     start = nb.start
     start[0] = 0
     for i in range(n):
@@ -392,7 +387,7 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
         cap = total + total // 32 + 64  # a small margin: the list is the largest array
         nb = Nbr2(start, np.zeros(cap, dtype=np.int32), np.zeros(cap, dtype=np.int32),
                   np.zeros(cap), nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
-    _fill_pass(n, grid, per, wk.X, wk.Y, wk.H, cs, gcs, r2fac, start, nb.nbr)
+    _fill_pass(n, grid, per, wk.Q, cs, gcs, r2fac, start, nb.nbr)
     build_rev(n, start, nb.nbr, nb.rev)
     nb.xref[:] = st.x
     nb.yref[:] = st.y

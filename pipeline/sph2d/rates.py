@@ -40,7 +40,7 @@ from pipeline.sph.eos import pressure, sound_speed2
 
 from .kernel import INV_PI
 from .neighbours import list_valid, min_image, rebuild, refresh_ghosts, smoothing_length
-from .state import (C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
+from .state import (QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
                     PERIODIC, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V,
                     WALL, WALL_CROSSED)
 
@@ -83,18 +83,7 @@ def prepare(prm, box, ev, cst, wk):
     material = cst.material
     mat_kind = cst.mat_kind
     mat_par = cst.mat_par
-    X = wk.X
-    Y = wk.Y
-    VX = wk.VX
-    VY = wk.VY
-    RHO = wk.RHO
-    E = wk.E
-    P = wk.P
-    C = wk.C
-    H = wk.H
-    IH = wk.IH
-    M = wk.M
-    SW = wk.SW
+    Q = wk.Q
     DW = wk.DW
     stat = wk.stat
     scheme = prm.scheme
@@ -113,47 +102,38 @@ def prepare(prm, box, ev, cst, wk):
         if s == OK and not h > 0.0:
             s = H_NONPOSITIVE
         stat[i] = s
-        X[i] = x[i]
-        Y[i] = y[i]
-        VX[i] = vx[i]
-        VY[i] = vy[i]
-        RHO[i] = rho[i]
-        E[i] = e[i]
-        M[i] = m[i]
-        H[i] = h
-        IH[i] = 1.0 / h
+        Q[i, QX] = x[i]
+        Q[i, QY] = y[i]
+        Q[i, QVX] = vx[i]
+        Q[i, QVY] = vy[i]
+        Q[i, QRHO] = rho[i]
+        Q[i, QE] = e[i]
+        Q[i, QM] = m[i]
+        Q[i, QH] = h
+        Q[i, QIH] = 1.0 / h
         d_i, s_i = scheme_weights(scheme, m[i], rho[i])
         DW[i] = d_i
-        SW[i] = s_i
+        Q[i, QSW] = s_i
     for k in range(mat_kind.shape[0]):
         kind = mat_kind[k]
         row = mat_par[k]
         for i in prange(n):
             if material[i] == k:
-                P[i] = pressure(kind, row, rho[i], e[i])
+                Q[i, QP] = pressure(kind, row, rho[i], e[i])
                 c2 = sound_speed2(kind, row, rho[i], e[i])
                 if c2 > 0.0:
-                    C[i] = math.sqrt(c2)
+                    Q[i, QC] = math.sqrt(c2)
                 else:
-                    C[i] = 0.0
+                    Q[i, QC] = 0.0
                     if stat[i] == OK:
                         stat[i] = C2_NONPOSITIVE
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def pass_density(prm, box, nb, wk, rt, n):
     """Store ``W_ij(h_i)`` for every row entry; Omega, ``drho|scheme`` (not traditional), ``p_i``."""
-    X = wk.X
-    Y = wk.Y
-    VX = wk.VX
-    VY = wk.VY
-    RHO = wk.RHO
-    P = wk.P
-    H = wk.H
-    IH = wk.IH
-    SW = wk.SW
+    Q = wk.Q
     DW = wk.DW
-    PC = wk.PC
     start = nb.start
     nbr = nb.nbr
     w = nb.w
@@ -166,45 +146,45 @@ def pass_density(prm, box, nb, wk, rt, n):
     px = box.left == PERIODIC
     py = box.bottom == PERIODIC
     for i in prange(n):
-        xi = X[i]
-        yi = Y[i]
-        vxi = VX[i]
-        vyi = VY[i]
-        ihi = IH[i]
+        xi = Q[i, QX]
+        yi = Q[i, QY]
+        vxi = Q[i, QVX]
+        vyi = Q[i, QVY]
+        ihi = Q[i, QIH]
         ihi2 = ihi * ihi
         acc_om = 0.0
         acc_rho = 0.0
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
-            dx = min_image(xi - X[j], Lx, px)
-            dy = min_image(yi - Y[j], Ly, py)
+            dx = min_image(xi - Q[j, QX], Lx, px)
+            dy = min_image(yi - Q[j, QY], Ly, py)
             q2 = (dx * dx + dy * dy) * ihi2
             wv = 0.0
             if q2 <= q2max:
                 wv = math.exp(-q2) * INV_PI * ihi2
             w[k] = wv
-            sw = SW[j] * wv
+            sw = Q[j, QSW] * wv
             acc_om += sw * (2.0 * q2 - 2.0)
-            acc_rho += sw * ((vxi - VX[j]) * dx + (vyi - VY[j]) * dy)
-        r = RHO[i]
+            acc_rho += sw * ((vxi - Q[j, QVX]) * dx + (vyi - Q[j, QVY]) * dy)
+        r = Q[i, QRHO]
         if scheme == SCHEME_TRADITIONAL:
             om[i] = 1.0
             drho_s[i] = 0.0
-            PC[i] = P[i] / (r * r)
+            Q[i, QPC] = Q[i, QP] / (r * r)
         else:
             # sum_j s_j dW_ij(h_i)/dh with the self term s_i W(0, h_i) (0 - 2) / h_i
-            dsum = (acc_om - 2.0 * SW[i] * INV_PI * ihi2) * ihi
-            o = 1.0 + H[i] / (2.0 * r) * DW[i] * dsum
+            dsum = (acc_om - 2.0 * Q[i, QSW] * INV_PI * ihi2) * ihi
+            o = 1.0 + Q[i, QH] / (2.0 * r) * DW[i] * dsum
             om[i] = o
             # G_ij(h_i) = -2 W_ij(h_i)/h_i^2 (r_i - r_j)
             drho_s[i] = DW[i] / o * (-2.0 * ihi2) * acc_rho
             if scheme == SCHEME_M:
-                PC[i] = P[i] / (o * r * r)
+                Q[i, QPC] = Q[i, QP] / (o * r * r)
             elif scheme == SCHEME_N:
                 vol = DW[i] / r  # V_i = m_i / rho_i (d_i = m_i)
-                PC[i] = P[i] * vol * vol / o
+                Q[i, QPC] = Q[i, QP] * vol * vol / o
             else:
-                PC[i] = P[i] / o
+                Q[i, QPC] = Q[i, QP] / o
 
 
 @njit(cache=True)
@@ -256,22 +236,10 @@ def _pressure_pair(scheme, grad_avg, ss, pci, pcj, ai, aj, r2, hi, hj, q2max):
     return ss * (pci + pcj) * g, g
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def pass_force(prm, stp, box, nb, wk, rt, n):
     """Forces, dissipation, totals, signal velocity and the CFL step of every real particle."""
-    X = wk.X
-    Y = wk.Y
-    VX = wk.VX
-    VY = wk.VY
-    RHO = wk.RHO
-    E = wk.E
-    P = wk.P
-    C = wk.C
-    H = wk.H
-    IH = wk.IH
-    M = wk.M
-    SW = wk.SW
-    PC = wk.PC
+    Q = wk.Q
     stat = wk.stat
     start = nb.start
     nbr = nb.nbr
@@ -304,19 +272,19 @@ def pass_force(prm, stp, box, nb, wk, rt, n):
     px = box.left == PERIODIC
     py = box.bottom == PERIODIC
     for i in prange(n):
-        xi = X[i]
-        yi = Y[i]
-        vxi = VX[i]
-        vyi = VY[i]
-        ri = RHO[i]
-        ei = E[i]
-        pi = P[i]
-        ci = C[i]
-        mi = M[i]
-        si = SW[i]
-        pci = PC[i]
-        hi = H[i]
-        ihi = IH[i]
+        xi = Q[i, QX]
+        yi = Q[i, QY]
+        vxi = Q[i, QVX]
+        vyi = Q[i, QVY]
+        ri = Q[i, QRHO]
+        ei = Q[i, QE]
+        pi = Q[i, QP]
+        ci = Q[i, QC]
+        mi = Q[i, QM]
+        si = Q[i, QSW]
+        pci = Q[i, QPC]
+        hi = Q[i, QH]
+        ihi = Q[i, QIH]
         ihi2 = ihi * ihi
         kx = 0.0
         ky = 0.0
@@ -326,11 +294,11 @@ def pass_force(prm, stp, box, nb, wk, rt, n):
         vs = ci
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
-            dx = min_image(xi - X[j], Lx, px)
-            dy = min_image(yi - Y[j], Ly, py)
+            dx = min_image(xi - Q[j, QX], Lx, px)
+            dy = min_image(yi - Q[j, QY], Ly, py)
             r2 = dx * dx + dy * dy
             wi = w[k]
-            ihj = IH[j]
+            ihj = Q[j, QIH]
             ihj2 = ihj * ihj
             if j < n:
                 wj = w[rev[k]]
@@ -341,20 +309,20 @@ def pass_force(prm, stp, box, nb, wk, rt, n):
                 continue  # in the skin, outside both supports
             ai = wi * ihi2
             aj = wj * ihj2
-            kp, g = _pressure_pair(scheme, grad_avg, si * SW[j], pci, PC[j], ai, aj, r2, hi,
-                                   H[j], q2max)
-            vdx = (vxi - VX[j]) * dx + (vyi - VY[j]) * dy
+            kp, g = _pressure_pair(scheme, grad_avg, si * Q[j, QSW], pci, Q[j, QPC], ai, aj, r2, hi,
+                                   Q[j, QH], q2max)
+            vdx = (vxi - Q[j, QVX]) * dx + (vyi - Q[j, QVY]) * dy
             if trad:
-                trho += M[j] * g * vdx
-            cbar = 0.5 * (ci + C[j])
+                trho += Q[j, QM] * g * vdx
+            cbar = 0.5 * (ci + Q[j, QC])
             t_rho, kvis, t_heat, t_cond, vs_ij = pair_terms(
-                alpha_p, alpha_v, beta_v, alpha_e, ai + aj, r2, vdx, 0.5 * (ri + RHO[j]), cbar,
-                pi - P[j], ei - E[j])
-            flux += M[j] * t_rho
-            kt = kp + (mi * M[j]) * kvis
+                alpha_p, alpha_v, beta_v, alpha_e, ai + aj, r2, vdx, 0.5 * (ri + Q[j, QRHO]), cbar,
+                pi - Q[j, QP], ei - Q[j, QE])
+            flux += Q[j, QM] * t_rho
+            kt = kp + (mi * Q[j, QM]) * kvis
             kx += kt * dx
             ky += kt * dy
-            dde += M[j] * (t_heat + t_cond)
+            dde += Q[j, QM] * (t_heat + t_cond)
             vs = max(vs, vs_ij)
         ax = kx / mi
         ay = ky / mi
@@ -392,8 +360,9 @@ def first_failure(stat, n):
 @njit(cache=True)
 def copy_ghost_pc(nb, wk, n):
     """The ghosts' force coefficients (``p``) from their sources, after :func:`pass_density`."""
+    Q = wk.Q
     for g in range(nb.info[0]):
-        wk.PC[n + g] = wk.PC[nb.gsrc[g]]
+        Q[n + g, QPC] = Q[nb.gsrc[g], QPC]
 
 
 @njit(cache=True)

@@ -18,8 +18,9 @@ Box2        ``xmin xmax ymin ymax left right bottom top`` (side codes ``FREE PER
 Step2       ``integrator timestep dt cfl cfl_force dt_max diag_every`` (``dt_max <= 0``: none)
 Nbr2        neighbour list (:mod:`.neighbours`): ``start nbr rev w gsrc gflip xref yref href
             info``
-Work2       per-slot arrays over real particles then ghosts (length ``N + ghost capacity``):
-            ``X Y VX VY RHO E P C H IH M SW DW PC``, and ``stat`` (int64) ``tmp`` ``itmp``
+Work2       per-slot data over real particles then ghosts (``N + ghost capacity`` rows):
+            ``Q[slot, column]`` (columns ``QX ...``, one 128-byte row per slot so that a
+            partner's data is one or two cache lines), ``DW``, ``stat`` (int64), ``tmp``, ``itmp``
 Ctl2        step control: ``fs`` (float64: t, t_target, dt_last), ``iv`` (int64, see
             :mod:`.integrate`), ``dts`` (dt of every step), ``diag_t``, ``diag``
 ==========  ==================================================================================
@@ -35,8 +36,13 @@ Params2 = namedtuple("Params2", "scheme grad_avg eta q_max alpha_p alpha_v beta_
 Box2 = namedtuple("Box2", "xmin xmax ymin ymax left right bottom top")
 Step2 = namedtuple("Step2", "integrator timestep dt cfl cfl_force dt_max diag_every")
 Nbr2 = namedtuple("Nbr2", "start nbr rev w gsrc gflip xref yref href info")
-Work2 = namedtuple("Work2", "X Y VX VY RHO E P C H IH M SW DW PC stat tmp itmp")
+Work2 = namedtuple("Work2", "Q DW stat tmp itmp")
 Ctl2 = namedtuple("Ctl2", "fs iv dts diag_t diag")
+
+# columns of Work2.Q: position, velocity, s_j, 1/h (the density pass reads 0-5), then density,
+# pressure, sound speed, energy, mass, force coefficient p, h
+QX, QY, QVX, QVY, QSW, QIH, QRHO, QP, QC, QE, QM, QPC, QH = range(13)
+Q_WIDTH = 16
 
 # scheme and gradient-average codes: those of pipeline.config (SCHEME_CODE, GRADIENT_AVERAGE_CODE)
 SCHEME_M = 0

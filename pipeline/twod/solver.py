@@ -227,7 +227,7 @@ def evaluate_rates(particles: Particles2D, numerics: Numerics, threads: int | No
         raise SolverFailure(_reason(mach, status, slot))
     names = {"drho_s": "drho_scheme", "de_s": "de_scheme", "om": "omega", "dtc": "dt_cfl"}
     out = {names.get(k, k): mach.in_particle_order(getattr(mach.rt, k)) for k in S.Rates2._fields}
-    out["h"] = mach.in_particle_order(mach.wk.H[:mach.n].copy())
+    out["h"] = mach.in_particle_order(mach.wk.Q[:mach.n, S.QH].copy())
     return out
 
 
