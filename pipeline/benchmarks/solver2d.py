@@ -138,3 +138,32 @@ def format_table(rows: list[dict], mem: float) -> str:
                      f"{r['rebuilds']:>8} {r['pairs_per_particle']:>14.1f}")
     lines.append(f"peak memory of the largest run: {mem:.0f} bytes per particle")
     return "\n".join(lines)
+
+
+def bench_skin(skins=(0.0, 0.05, 0.1, 0.2), n: int = 40_000, steps: int = 20, repeats: int = 3,
+               out=print) -> list[dict]:
+    """The rebuild policy: CPU ns per particle-step (one thread) for each neighbour-list skin
+    (0: the list is rebuilt at every evaluation). Interleaved, median of ``repeats`` rounds."""
+    from ..twod import solver
+    solver.warmup()
+    n_side = int(round(math.sqrt(n)))
+    saved = solver.SKIN
+    cpu = {s: [] for s in skins}
+    info = {}
+    try:
+        for _ in range(repeats):
+            for s in skins:
+                solver.SKIN = s
+                _, inf = time_steps(n_side, steps, 1, 1)
+                cpu[s].append(inf.pop("cpu_s_per_step"))
+                info[s] = inf
+    finally:
+        solver.SKIN = saved
+    rows = [{"bench": "solver2d-skin", "skin": s, "n_particles": n_side ** 2,
+             "cpu_ns_per_particle_step": statistics.median(cpu[s]) / n_side ** 2 * 1e9, **info[s]}
+            for s in skins]
+    out("\n".join([f"solver2d skin: {n_side ** 2} particles, one thread, {steps} steps",
+                   f"{'skin':>6} {'CPU ns/particle-step':>21} {'rebuilds':>8} {'pairs/particle':>14}"] +
+                  [f"{r['skin']:>6.2f} {r['cpu_ns_per_particle_step']:>21.1f} {r['rebuilds']:>8} "
+                   f"{r['pairs_per_particle']:>14.1f}" for r in rows]))
+    return rows

@@ -236,6 +236,61 @@ def _pressure_pair(scheme, grad_avg, ss, pci, pcj, ai, aj, r2, hi, hj, q2max):
     return ss * (pci + pcj) * g, g
 
 
+@njit(cache=True, error_model="numpy")
+def _force_row(i, Q, start, nbr, rev, w, n, prm, geo):
+    """Particle ``i``'s sums over its row: ``(m_i a_x, m_i a_y, mass flux, dissipative de,
+    traditional density sum, vsig_i)``. ``geo = (Lx, Ly, periodic x, periodic y)``."""
+    Lx, Ly, px, py = geo
+    scheme = prm.scheme
+    q2max = prm.q_max * prm.q_max
+    xi = Q[i, QX]
+    yi = Q[i, QY]
+    vxi = Q[i, QVX]
+    vyi = Q[i, QVY]
+    ri = Q[i, QRHO]
+    ei = Q[i, QE]
+    pi = Q[i, QP]
+    ci = Q[i, QC]
+    mi = Q[i, QM]
+    si = Q[i, QSW]
+    pci = Q[i, QPC]
+    hi = Q[i, QH]
+    ihi2 = Q[i, QIH] * Q[i, QIH]
+    kx = ky = flux = dde = trho = 0.0
+    vs = ci
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        dx = min_image(xi - Q[j, QX], Lx, px)
+        dy = min_image(yi - Q[j, QY], Ly, py)
+        r2 = dx * dx + dy * dy
+        wi = w[k]
+        ihj2 = Q[j, QIH] * Q[j, QIH]
+        if j < n:
+            wj = w[rev[k]]
+        else:  # a ghost has no row: W_ij(h_j) here
+            q2j = r2 * ihj2
+            wj = math.exp(-q2j) * INV_PI * ihj2 if q2j <= q2max else 0.0
+        if wi == 0.0 and wj == 0.0:
+            continue  # in the skin, outside both supports
+        ai = wi * ihi2
+        aj = wj * ihj2
+        kp, g = _pressure_pair(scheme, prm.grad_avg, si * Q[j, QSW], pci, Q[j, QPC], ai, aj, r2,
+                               hi, Q[j, QH], q2max)
+        vdx = (vxi - Q[j, QVX]) * dx + (vyi - Q[j, QVY]) * dy
+        mj = Q[j, QM]
+        trho += mj * g * vdx
+        t_rho, kvis, t_heat, t_cond, vs_ij = pair_terms(
+            prm.alpha_p, prm.alpha_v, prm.beta_v, prm.alpha_e, ai + aj, r2, vdx,
+            0.5 * (ri + Q[j, QRHO]), 0.5 * (ci + Q[j, QC]), pi - Q[j, QP], ei - Q[j, QE])
+        flux += mj * t_rho
+        kt = kp + (mi * mj) * kvis
+        kx += kt * dx
+        ky += kt * dy
+        dde += mj * (t_heat + t_cond)
+        vs = max(vs, vs_ij)
+    return kx, ky, flux, dde, trho, vs
+
+
 @njit(parallel=True, cache=True, error_model="numpy")
 def pass_force(prm, stp, box, nb, wk, rt, n):
     """Forces, dissipation, totals, signal velocity and the CFL step of every real particle."""
@@ -257,87 +312,28 @@ def pass_force(prm, stp, box, nb, wk, rt, n):
     om = rt.om
     Pout = rt.P
     cout = rt.c
-    scheme = prm.scheme
-    grad_avg = prm.grad_avg
-    alpha_p = prm.alpha_p
-    alpha_v = prm.alpha_v
-    beta_v = prm.beta_v
-    alpha_e = prm.alpha_e
     cfl = stp.cfl
     cfl_force = stp.cfl_force
-    trad = scheme == SCHEME_TRADITIONAL
-    q2max = prm.q_max * prm.q_max
-    Lx = box.xmax - box.xmin
-    Ly = box.ymax - box.ymin
-    px = box.left == PERIODIC
-    py = box.bottom == PERIODIC
+    trad = prm.scheme == SCHEME_TRADITIONAL
+    geo = (box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC)
     for i in prange(n):
-        xi = Q[i, QX]
-        yi = Q[i, QY]
-        vxi = Q[i, QVX]
-        vyi = Q[i, QVY]
+        kx, ky, flux, dde, trho, vs = _force_row(i, Q, start, nbr, rev, w, n, prm, geo)
         ri = Q[i, QRHO]
-        ei = Q[i, QE]
-        pi = Q[i, QP]
-        ci = Q[i, QC]
-        mi = Q[i, QM]
-        si = Q[i, QSW]
-        pci = Q[i, QPC]
         hi = Q[i, QH]
-        ihi = Q[i, QIH]
-        ihi2 = ihi * ihi
-        kx = 0.0
-        ky = 0.0
-        flux = 0.0
-        dde = 0.0
-        trho = 0.0
-        vs = ci
-        for k in range(start[i], start[i + 1]):
-            j = nbr[k]
-            dx = min_image(xi - Q[j, QX], Lx, px)
-            dy = min_image(yi - Q[j, QY], Ly, py)
-            r2 = dx * dx + dy * dy
-            wi = w[k]
-            ihj = Q[j, QIH]
-            ihj2 = ihj * ihj
-            if j < n:
-                wj = w[rev[k]]
-            else:  # a ghost has no row: W_ij(h_j) here
-                q2j = r2 * ihj2
-                wj = math.exp(-q2j) * INV_PI * ihj2 if q2j <= q2max else 0.0
-            if wi == 0.0 and wj == 0.0:
-                continue  # in the skin, outside both supports
-            ai = wi * ihi2
-            aj = wj * ihj2
-            kp, g = _pressure_pair(scheme, grad_avg, si * Q[j, QSW], pci, Q[j, QPC], ai, aj, r2, hi,
-                                   Q[j, QH], q2max)
-            vdx = (vxi - Q[j, QVX]) * dx + (vyi - Q[j, QVY]) * dy
-            if trad:
-                trho += Q[j, QM] * g * vdx
-            cbar = 0.5 * (ci + Q[j, QC])
-            t_rho, kvis, t_heat, t_cond, vs_ij = pair_terms(
-                alpha_p, alpha_v, beta_v, alpha_e, ai + aj, r2, vdx, 0.5 * (ri + Q[j, QRHO]), cbar,
-                pi - Q[j, QP], ei - Q[j, QE])
-            flux += Q[j, QM] * t_rho
-            kt = kp + (mi * Q[j, QM]) * kvis
-            kx += kt * dx
-            ky += kt * dy
-            dde += Q[j, QM] * (t_heat + t_cond)
-            vs = max(vs, vs_ij)
-        ax = kx / mi
-        ay = ky / mi
+        ax = kx / Q[i, QM]
+        ay = ky / Q[i, QM]
         dvx[i] = ax
         dvy[i] = ay
         ds = -trho if trad else drho_s[i]
         drho_s[i] = ds
-        de_s[i] = pi / (ri * ri) * ds
+        de_s[i] = Q[i, QP] / (ri * ri) * ds
         drho[i] = ds + flux
         de[i] = de_s[i] + dde
         # dh/dt = -h/(n rho) drho/dt (traditional; n = 2), with the total drho
         dh[i] = -hi / (2.0 * ri) * drho[i] if trad else 0.0
         vsig[i] = vs
-        Pout[i] = pi
-        cout[i] = ci
+        Pout[i] = Q[i, QP]
+        cout[i] = Q[i, QC]
         acc = math.sqrt(ax * ax + ay * ay)
         dt_i = cfl * hi / vs
         if acc > 0.0:
