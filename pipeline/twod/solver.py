@@ -141,22 +141,30 @@ class Machine:
         out[self.cst.order] = a
         return out
 
-    def snapshot(self) -> dict[str, np.ndarray]:
-        """The state in particle order (periodic coordinates wrapped into the box)."""
-        st, b = self.st, self.p.box
-        P = np.empty(self.n)
+    def snapshot_into(self, rows: dict[str, np.ndarray]) -> None:
+        """Write the state in particle order into ``rows`` (one ``float64[N]`` per variable of
+        the snapshot; periodic coordinates wrapped into the box). Few temporaries: a run's
+        peak memory is set here and in the neighbour list."""
+        st, b, order = self.st, self.p.box, self.cst.order
+        tmp = np.empty(self.n)
         c2 = np.empty(self.n)
-        _eos.eval_eos(self.cst.material, self.cst.mat_kind, self.cst.mat_par, st.rho, st.e, P, c2)
+        _eos.eval_eos(self.cst.material, self.cst.mat_kind, self.cst.mat_par, st.rho, st.e, tmp, c2)
+        rows["P"][order] = tmp
         with np.errstate(invalid="ignore"):
-            c = np.where(c2 > 0, np.sqrt(np.where(c2 > 0, c2, 0.0)), np.nan)
-        x, y = st.x.copy(), st.y.copy()
-        if b.periodic_x:
-            x = b.xmin + np.mod(x - b.xmin, b.xmax - b.xmin)
-        if b.periodic_y:
-            y = b.ymin + np.mod(y - b.ymin, b.ymax - b.ymin)
-        vals = {"x": x, "y": y, "vx": st.vx, "vy": st.vy, "rho": st.rho, "P": P, "e": st.e,
-                "h": st.h, "c": c}
-        return {k: self.in_particle_order(v) for k, v in vals.items()}
+            np.sqrt(c2, out=tmp, where=c2 > 0)
+        tmp[~(c2 > 0)] = np.nan
+        rows["c"][order] = tmp
+        for name, a, periodic, lo, hi in (("x", st.x, b.periodic_x, b.xmin, b.xmax),
+                                          ("y", st.y, b.periodic_y, b.ymin, b.ymax)):
+            if periodic:
+                np.subtract(a, lo, out=tmp)
+                np.mod(tmp, hi - lo, out=tmp)
+                tmp += lo
+                rows[name][order] = tmp
+            else:
+                rows[name][order] = a
+        for name in ("vx", "vy", "rho", "e", "h"):
+            rows[name][order] = getattr(st, name)
 
     # --- checkpoints ------------------------------------------------------------------------
 
@@ -287,7 +295,9 @@ class _Run:
     def __init__(self, mach: Machine, targets, ck_path, ck_key: str, write_ck: bool) -> None:
         self.mach, self.targets = mach, targets
         self.ck_path, self.ck_key, self.write_ck = ck_path, ck_key, write_ck
-        self.snaps: list[dict[str, np.ndarray]] = []
+        # snapshot rows, written in place; a failure's state takes the row of the snapshot
+        # its chunk did not reach
+        self.data = {k: np.empty((len(targets), mach.n)) for k in _SNAP_VARS}
         self.times: list[float] = []
         self.status, self.failure = "ok", ""
         self.first = 1
@@ -302,18 +312,24 @@ class _Run:
         arrays, meta = loaded
         self.mach.restore(arrays)
         self.times = list(meta["times"])
-        self.snaps = [{k: arrays[f"snap_{k}"][s] for k in _SNAP_VARS} for s in range(len(self.times))]
+        for k in _SNAP_VARS:
+            self.data[k][:len(self.times)] = arrays[f"snap_{k}"]
         self.first = int(meta["next"])
         self.resumed = True
 
     def take(self, t: float) -> None:
-        self.snaps.append(self.mach.snapshot())
+        row = len(self.times)
+        self.mach.snapshot_into({k: self.data[k][row] for k in _SNAP_VARS})
         self.times.append(float(t))
+
+    def snapshots(self) -> dict[str, np.ndarray]:
+        """The snapshots so far, ``[time, particle]`` per variable (views)."""
+        return {k: v[:len(self.times)] for k, v in self.data.items()}
 
     def save(self, nxt: int) -> None:
         arrays = self.mach.arrays()
         for k in _SNAP_VARS:
-            arrays[f"snap_{k}"] = np.stack([s[k] for s in self.snaps])
+            arrays[f"snap_{k}"] = self.snapshots()[k]
         ckpt.save(self.ck_path, arrays, {"key": self.ck_key, "times": self.times, "next": nxt})
 
     def chunk(self, index: int) -> bool:
@@ -467,7 +483,7 @@ def _annotate(ds: xr.Dataset, units: str) -> xr.Dataset:
 
 def build_dataset(mach: Machine, run: _Run, wall: float, units: str, extra: dict) -> xr.Dataset:
     dims = ("time", "particle")
-    data = {k: (dims, np.stack([s[k] for s in run.snaps])) for k in _SNAP_VARS}
+    data = {k: (dims, v) for k, v in run.snapshots().items()}
     data["m"] = (("particle",), mach.in_particle_order(mach.cst.m))
     data["material"] = (("particle",), mach.in_particle_order(mach.cst.material))
     c = mach.ctl
