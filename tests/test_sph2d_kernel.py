@@ -49,3 +49,14 @@ def test_inline_form_agrees():
     """The pair loops' form W(q^2, 1/h^2) is the same function."""
     for r, h in ((0.2, 0.5), (1.4, 0.5), (1.6, 0.5)):
         assert kernel_wq2((r / h) ** 2, 1 / h ** 2, 9.0) == pytest.approx(kernel_w(r, h, 3.0), rel=1e-14)
+
+
+def test_2d_numba_layer_imports_no_heavy_libraries():
+    """pipeline.sph2d is pure Numba (numpy, numba, math and the shared 1D formulas)."""
+    import subprocess
+    import sys
+    code = ("import sys, pipeline.sph2d.integrate, pipeline.sph2d.reference; "
+            "bad = [m for m in ('xarray', 'dask', 'distributed', 'matplotlib', 'pandas') if m in sys.modules]; "
+            "print(','.join(bad))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""
