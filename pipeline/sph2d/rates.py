@@ -1,0 +1,387 @@
+"""The four schemes in 2D (docs/equations.md, two dimensions): one rate evaluation.
+
+Weights as in the 1D layer (``pipeline.sph.schemes``): ``d_i, s_i`` = ``(1, m_i)`` for m and
+traditional, ``(m_i, 1)`` for n, ``(rho_i, V_i)`` for v, and the force coefficient ``p_i`` =
+``P_i/(Omega_i rho_i^2)`` (m), ``P_i V_i^2/Omega_i`` (n), ``P_i/Omega_i`` (v), ``P_i/rho_i^2``
+(traditional). With ``G_ij(h) = -2 a_ij(h) (r_i - r_j)``, ``a_ij(h) = W_ij(h)/h^2``:
+
+- ``Omega_i = 1 + h_i/(2 rho_i) d_i sum_j s_j dW_ij(h_i)/dh`` (self term included; 1 for
+  traditional);
+- ``drho_i/dt|scheme = (d_i/Omega_i) sum_j s_j v_ij . G_ij(h_i)``; traditional:
+  ``sum_j m_j v_ij . Gbar_ij``;
+- ``m_i dv_i/dt = -sum_j s_i s_j [p_i G_ij(h_i) + p_j G_ij(h_j)]``; traditional
+  ``-sum_j m_i m_j (p_i + p_j) Gbar_ij`` (``Gbar`` mean, ``hbar`` or the non-conservative
+  ``own``: ``G_ij(h_i)``);
+- ``de_i/dt|scheme = P_i/rho_i^2 drho_i/dt|scheme``;
+- dissipation with ``rhat_ij``, ``w_ij = v_ij . rhat_ij``, ``F_ij = rhat_ij . (G_ij(h_i) +
+  G_ij(h_j))/2 = -(a_ij(h_i) + a_ij(h_j)) r_ij <= 0``, the pair terms of
+  :func:`pipeline.sph.dissipation.pair_dissipation` (:func:`pair_terms`); the viscous acceleration is
+  ``sum_j m_j q_v w_ij rhat_ij`` (in 1D, ``w_ij rhat_ij = v_ij``).
+
+Every pair force is ``K_ij (r_i - r_j)`` with ``K_ij`` written so that ``K_ji`` is the same
+floating-point number (the same products of the same factors, only commuted): the pair's
+contributions to ``i`` and ``j`` are exact negatives, so both momentum components and the
+angular momentum are conserved to round-off.
+
+Passes: :func:`prepare` (h, EOS, weights, checks), :func:`pass_density` (the kernel values
+``W_ij(h_i)`` of every row stored in ``Nbr2.w``; Omega, the scheme's density rate, ``p_i``),
+:func:`pass_force` (forces, dissipation, signal velocity and the CFL step; ``W_ij(h_j)`` is
+read from ``j``'s row through ``rev``: one ``exp`` per ordered pair in all). Each is a
+``prange`` over particles, each particle summing over its row in the row's fixed order, so the
+result does not depend on the number of threads.
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from pipeline.sph.eos import pressure, sound_speed2
+
+from .kernel import INV_PI
+from .neighbours import list_valid, min_image, rebuild, refresh_ghosts, smoothing_length
+from .state import (QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
+                    PERIODIC, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V,
+                    WALL, WALL_CROSSED)
+
+
+@njit(cache=True)
+def _finite(a):
+    return a - a == 0.0
+
+
+@njit(cache=True)
+def scheme_weights(scheme, m_i, rho_i):
+    """``(d_i, s_i)`` of the module docstring."""
+    if scheme == SCHEME_N:
+        return m_i, 1.0
+    elif scheme == SCHEME_V:
+        return rho_i, m_i / rho_i
+    return 1.0, m_i
+
+
+@njit(cache=True)
+def _outside(box, x, y):
+    """Whether ``(x, y)`` lies beyond a wall side of the box."""
+    return ((box.left == WALL and x < box.xmin) or (box.right == WALL and x > box.xmax)
+            or (box.bottom == WALL and y < box.ymin) or (box.top == WALL and y > box.ymax))
+
+
+@njit(parallel=True, cache=True)
+def prepare(prm, box, ev, cst, wk):
+    """Copy the evaluation state into the work arrays; ``h``, ``1/h``, weights, ``P`` and ``c``.
+
+    Per-particle checks go to ``wk.stat`` (``OK`` or the failure code)."""
+    x = ev.x
+    y = ev.y
+    vx = ev.vx
+    vy = ev.vy
+    rho = ev.rho
+    e = ev.e
+    hs = ev.h
+    m = cst.m
+    material = cst.material
+    mat_kind = cst.mat_kind
+    mat_par = cst.mat_par
+    Q = wk.Q
+    DW = wk.DW
+    stat = wk.stat
+    scheme = prm.scheme
+    eta = prm.eta
+    n = x.shape[0]
+    for i in prange(n):
+        s = OK
+        if not (_finite(x[i]) and _finite(y[i]) and _finite(vx[i]) and _finite(vy[i])
+                and _finite(rho[i]) and _finite(e[i]) and _finite(hs[i])):
+            s = NONFINITE
+        elif not rho[i] > 0.0:
+            s = RHO_NONPOSITIVE
+        elif _outside(box, x[i], y[i]):
+            s = WALL_CROSSED
+        h = smoothing_length(scheme, eta, m[i], rho[i], hs[i]) if s == OK else 1.0
+        if s == OK and not h > 0.0:
+            s = H_NONPOSITIVE
+        stat[i] = s
+        Q[i, QX] = x[i]
+        Q[i, QY] = y[i]
+        Q[i, QVX] = vx[i]
+        Q[i, QVY] = vy[i]
+        Q[i, QRHO] = rho[i]
+        Q[i, QE] = e[i]
+        Q[i, QM] = m[i]
+        Q[i, QH] = h
+        Q[i, QIH] = 1.0 / h
+        d_i, s_i = scheme_weights(scheme, m[i], rho[i])
+        DW[i] = d_i
+        Q[i, QSW] = s_i
+    for k in range(mat_kind.shape[0]):
+        kind = mat_kind[k]
+        row = mat_par[k]
+        for i in prange(n):
+            if material[i] == k:
+                Q[i, QP] = pressure(kind, row, rho[i], e[i])
+                c2 = sound_speed2(kind, row, rho[i], e[i])
+                if c2 > 0.0:
+                    Q[i, QC] = math.sqrt(c2)
+                else:
+                    Q[i, QC] = 0.0
+                    if stat[i] == OK:
+                        stat[i] = C2_NONPOSITIVE
+
+
+@njit(parallel=True, cache=True, error_model="numpy")
+def pass_density(prm, box, nb, wk, rt, n):
+    """Store ``W_ij(h_i)`` for every row entry; Omega, ``drho|scheme`` (not traditional), ``p_i``."""
+    Q = wk.Q
+    DW = wk.DW
+    start = nb.start
+    nbr = nb.nbr
+    w = nb.w
+    om = rt.om
+    drho_s = rt.drho_s
+    scheme = prm.scheme
+    q2max = prm.q_max * prm.q_max
+    Lx = box.xmax - box.xmin
+    Ly = box.ymax - box.ymin
+    px = box.left == PERIODIC
+    py = box.bottom == PERIODIC
+    for i in prange(n):
+        xi = Q[i, QX]
+        yi = Q[i, QY]
+        vxi = Q[i, QVX]
+        vyi = Q[i, QVY]
+        ihi = Q[i, QIH]
+        ihi2 = ihi * ihi
+        acc_om = 0.0
+        acc_rho = 0.0
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            dx = min_image(xi - Q[j, QX], Lx, px)
+            dy = min_image(yi - Q[j, QY], Ly, py)
+            q2 = (dx * dx + dy * dy) * ihi2
+            wv = 0.0
+            if q2 <= q2max:
+                wv = math.exp(-q2) * INV_PI * ihi2
+            w[k] = wv
+            sw = Q[j, QSW] * wv
+            acc_om += sw * (2.0 * q2 - 2.0)
+            acc_rho += sw * ((vxi - Q[j, QVX]) * dx + (vyi - Q[j, QVY]) * dy)
+        r = Q[i, QRHO]
+        if scheme == SCHEME_TRADITIONAL:
+            om[i] = 1.0
+            drho_s[i] = 0.0
+            Q[i, QPC] = Q[i, QP] / (r * r)
+        else:
+            # sum_j s_j dW_ij(h_i)/dh with the self term s_i W(0, h_i) (0 - 2) / h_i
+            dsum = (acc_om - 2.0 * Q[i, QSW] * INV_PI * ihi2) * ihi
+            o = 1.0 + Q[i, QH] / (2.0 * r) * DW[i] * dsum
+            om[i] = o
+            # G_ij(h_i) = -2 W_ij(h_i)/h_i^2 (r_i - r_j)
+            drho_s[i] = DW[i] / o * (-2.0 * ihi2) * acc_rho
+            if scheme == SCHEME_M:
+                Q[i, QPC] = Q[i, QP] / (o * r * r)
+            elif scheme == SCHEME_N:
+                vol = DW[i] / r  # V_i = m_i / rho_i (d_i = m_i)
+                Q[i, QPC] = Q[i, QP] * vol * vol / o
+            else:
+                Q[i, QPC] = Q[i, QP] / o
+
+
+@njit(cache=True)
+def pair_terms(alpha_p, alpha_v, beta_v, alpha_e, aij, r2, vdx, rbar, cbar, dP, de_ij):
+    """The dissipation of one pair in vector form, without branches (11 arguments).
+
+    The terms of :func:`pipeline.sph.dissipation.pair_dissipation` (a test checks that they
+    agree) with ``F = -aij r``, ``aij = a_ij(h_i) + a_ij(h_j)``, ``w = v_ij . r_ij / r``,
+    ``vdx = v_ij . r_ij``: written with ``w- = min(w, 0)`` so that receding pairs give zero
+    viscosity and heating without a branch, and one division for ``1/r``, ``1/rbar`` and
+    ``1/(rbar cbar)``. Returns ``(t_rho, k_v, t_heat, t_cond, vsig_ij)``: per unit partner mass
+    ``drho_i += m_j t_rho``, ``de_i += m_j (t_heat + t_cond)``; the viscous force
+    ``m_i dv_i += m_i m_j k_v (r_i - r_j)`` (``k_v = q_v w- / r``); the signal velocity
+    ``cbar - beta_v w- / 2``. Symmetric in ``i, j`` except the odd ``t_rho``, ``t_cond``, so the
+    pair's contributions cancel exactly."""
+    r = math.sqrt(r2)
+    rc = rbar * cbar
+    inv = 1.0 / (r * rc) if r > 0.0 else 0.0
+    inv_r = inv * rc
+    inv_rc = inv * r
+    inv_rbar = inv_rc * cbar
+    F = -aij * r
+    wneg = min(vdx, 0.0) * inv_r
+    vsig = cbar - 0.5 * beta_v * wneg
+    q_v = alpha_v * vsig * inv_rbar * F
+    t_rho = alpha_p * dP * inv_rc * F
+    t_heat = -0.5 * q_v * wneg * wneg
+    t_cond = alpha_e * cbar * de_ij * inv_rbar * F
+    return t_rho, q_v * wneg * inv_r, t_heat, t_cond, vsig
+
+
+@njit(cache=True)
+def _pressure_pair(scheme, grad_avg, ss, pci, pcj, ai, aj, r2, hi, hj, q2max):
+    """``(K_p, g)``: the pressure force ``m_i dv_i += K_p (r_i - r_j)`` and, for traditional,
+    ``g`` with ``Gbar_ij = -g (r_i - r_j)``. ``ss = s_i s_j``."""
+    if scheme != SCHEME_TRADITIONAL:
+        return 2.0 * ss * (pci * ai + pcj * aj), 0.0
+    if grad_avg == GRAD_HBAR:
+        hb = 0.5 * (hi + hj)
+        ihb2 = 1.0 / (hb * hb)
+        q2 = r2 * ihb2
+        g = 0.0
+        if q2 <= q2max:
+            g = 2.0 * math.exp(-q2) * INV_PI * ihb2 * ihb2
+    elif grad_avg == GRAD_OWN:
+        g = 2.0 * ai  # not the spec's: G_ij(h_i) in i's equations (not momentum-conserving)
+    else:
+        g = ai + aj
+    return ss * (pci + pcj) * g, g
+
+
+@njit(cache=True, error_model="numpy")
+def _force_row(i, Q, start, nbr, rev, w, n, prm, geo):
+    """Particle ``i``'s sums over its row: ``(m_i a_x, m_i a_y, mass flux, dissipative de,
+    traditional density sum, vsig_i)``. ``geo = (Lx, Ly, periodic x, periodic y)``."""
+    Lx, Ly, px, py = geo
+    scheme = prm.scheme
+    q2max = prm.q_max * prm.q_max
+    xi = Q[i, QX]
+    yi = Q[i, QY]
+    vxi = Q[i, QVX]
+    vyi = Q[i, QVY]
+    ri = Q[i, QRHO]
+    ei = Q[i, QE]
+    pi = Q[i, QP]
+    ci = Q[i, QC]
+    mi = Q[i, QM]
+    si = Q[i, QSW]
+    pci = Q[i, QPC]
+    hi = Q[i, QH]
+    ihi2 = Q[i, QIH] * Q[i, QIH]
+    kx = ky = flux = dde = trho = 0.0
+    vs = ci
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        dx = min_image(xi - Q[j, QX], Lx, px)
+        dy = min_image(yi - Q[j, QY], Ly, py)
+        r2 = dx * dx + dy * dy
+        wi = w[k]
+        ihj2 = Q[j, QIH] * Q[j, QIH]
+        if j < n:
+            wj = w[rev[k]]
+        else:  # a ghost has no row: W_ij(h_j) here
+            q2j = r2 * ihj2
+            wj = math.exp(-q2j) * INV_PI * ihj2 if q2j <= q2max else 0.0
+        if wi == 0.0 and wj == 0.0:
+            continue  # in the skin, outside both supports
+        ai = wi * ihi2
+        aj = wj * ihj2
+        kp, g = _pressure_pair(scheme, prm.grad_avg, si * Q[j, QSW], pci, Q[j, QPC], ai, aj, r2,
+                               hi, Q[j, QH], q2max)
+        vdx = (vxi - Q[j, QVX]) * dx + (vyi - Q[j, QVY]) * dy
+        mj = Q[j, QM]
+        trho += mj * g * vdx
+        t_rho, kvis, t_heat, t_cond, vs_ij = pair_terms(
+            prm.alpha_p, prm.alpha_v, prm.beta_v, prm.alpha_e, ai + aj, r2, vdx,
+            0.5 * (ri + Q[j, QRHO]), 0.5 * (ci + Q[j, QC]), pi - Q[j, QP], ei - Q[j, QE])
+        flux += mj * t_rho
+        kt = kp + (mi * mj) * kvis
+        kx += kt * dx
+        ky += kt * dy
+        dde += mj * (t_heat + t_cond)
+        vs = max(vs, vs_ij)
+    return kx, ky, flux, dde, trho, vs
+
+
+@njit(parallel=True, cache=True, error_model="numpy")
+def pass_force(prm, stp, box, nb, wk, rt, n):
+    """Forces, dissipation, totals, signal velocity and the CFL step of every real particle."""
+    Q = wk.Q
+    stat = wk.stat
+    start = nb.start
+    nbr = nb.nbr
+    rev = nb.rev
+    w = nb.w
+    drho = rt.drho
+    dvx = rt.dvx
+    dvy = rt.dvy
+    de = rt.de
+    dh = rt.dh
+    drho_s = rt.drho_s
+    de_s = rt.de_s
+    vsig = rt.vsig
+    dtc = rt.dtc
+    om = rt.om
+    Pout = rt.P
+    cout = rt.c
+    cfl = stp.cfl
+    cfl_force = stp.cfl_force
+    trad = prm.scheme == SCHEME_TRADITIONAL
+    geo = (box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC)
+    for i in prange(n):
+        kx, ky, flux, dde, trho, vs = _force_row(i, Q, start, nbr, rev, w, n, prm, geo)
+        ri = Q[i, QRHO]
+        hi = Q[i, QH]
+        ax = kx / Q[i, QM]
+        ay = ky / Q[i, QM]
+        dvx[i] = ax
+        dvy[i] = ay
+        ds = -trho if trad else drho_s[i]
+        drho_s[i] = ds
+        de_s[i] = Q[i, QP] / (ri * ri) * ds
+        drho[i] = ds + flux
+        de[i] = de_s[i] + dde
+        # dh/dt = -h/(n rho) drho/dt (traditional; n = 2), with the total drho
+        dh[i] = -hi / (2.0 * ri) * drho[i] if trad else 0.0
+        vsig[i] = vs
+        Pout[i] = Q[i, QP]
+        cout[i] = Q[i, QC]
+        acc = math.sqrt(ax * ax + ay * ay)
+        dt_i = cfl * hi / vs
+        if acc > 0.0:
+            dt_i = min(dt_i, cfl_force * math.sqrt(hi / acc))
+        dtc[i] = dt_i
+        if stat[i] == OK and not (_finite(ax) and _finite(ay) and _finite(drho[i])
+                                  and _finite(de[i]) and _finite(om[i])):
+            stat[i] = NONFINITE
+
+
+@njit(cache=True)
+def first_failure(stat, n):
+    """``(status, particle)`` of the first failing slot, or ``(OK, -1)``."""
+    for i in range(n):
+        if stat[i] != OK:
+            return stat[i], i
+    return OK, -1
+
+
+@njit(cache=True)
+def copy_ghost_pc(nb, wk, n):
+    """The ghosts' force coefficients (``p``) from their sources, after :func:`pass_density`."""
+    Q = wk.Q
+    for g in range(nb.info[0]):
+        Q[n + g, QPC] = Q[nb.gsrc[g], QPC]
+
+
+@njit(cache=True)
+def evaluate(prm, stp, box, ev, st, pred, cst, rt, nb, wk, force):
+    """Rates at the state ``ev`` (positions of ``st``; the rest ``st`` or ``pred``).
+
+    Rebuilds the neighbour list first when ``force`` or when it is no longer valid (which
+    re-sorts ``st``, ``pred`` and ``cst`` in place). Returns ``(status, particle, rebuilt,
+    nb, wk)``; ``rt`` then holds the rates, ``wk`` the EOS state (``P``, ``c``, ``h``)."""
+    n = st.x.shape[0]
+    prepare(prm, box, ev, cst, wk)
+    status, i1 = first_failure(wk.stat, n)
+    if status != OK:
+        return status, i1, False, nb, wk
+    rebuilt = force or not list_valid(prm, ev, cst, nb)
+    if rebuilt:
+        status, nb, wk = rebuild(prm, box, ev, st, pred, cst, nb, wk)
+        if status != OK:
+            return status, -1, True, nb, wk
+        prepare(prm, box, ev, cst, wk)
+    refresh_ghosts(box, nb, wk, n)
+    pass_density(prm, box, nb, wk, rt, n)
+    copy_ghost_pc(nb, wk, n)
+    pass_force(prm, stp, box, nb, wk, rt, n)
+    status, i1 = first_failure(wk.stat, n)
+    return status, i1, rebuilt, nb, wk
