@@ -117,6 +117,17 @@ VARIABLES: dict[str, Variable] = _declare(
     ("internal_energy", "energy", "total internal energy sum m_i e_i"),
     ("abs_energy", "energy", "sum m_i (v_i^2/2 + |e_i|) (scale of the energy drift)"),
     ("total_energy", "energy", "total energy E = sum m_i (v_i^2/2 + e_i)"),
+    # two dimensions (Run dataset of a 2D run): positions, velocities, vector and angular momenta
+    ("y", "length", "position y"),
+    ("vx", "velocity", "velocity x"),
+    ("vy", "velocity", "velocity y"),
+    ("momentum_x", "momentum", "total momentum x, sum m_i vx_i"),
+    ("momentum_y", "momentum", "total momentum y, sum m_i vy_i"),
+    ("angular_momentum", "angular_momentum", "total angular momentum sum m_i (x_i vy_i - y_i vx_i)"),
+    ("abs_angular_momentum", "angular_momentum", "sum m_i |x_i vy_i - y_i vx_i| (scale of its drift)"),
+    # the time steps taken (Run dataset, when the step is chosen by the CFL condition)
+    ("step", "1", "time step index"),
+    ("dt_step", "time", "length of each time step"),
     # scores (Summary dataset)
     *((f"L1_{q}", k, _L1.format(q=q)) for q, k in _QUANTITY.items()),
     *((f"L1p_{q}", k, _L1P.format(q=q)) for q, k in _QUANTITY.items()),

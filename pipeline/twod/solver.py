@@ -386,7 +386,7 @@ def _bar(progress, n_chunks: int, est_s: float, desc: str):
 def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
                   threads: int | None = None, checkpoint_dir=None, checkpoint: bool | None = None,
                   progress: bool | Callable[[float, float], None] | None = None,
-                  key: str | None = None, units: str = "1", attrs: dict | None = None) -> xr.Dataset:
+                  key: str | None = None, units: str = "dimensionless", attrs: dict | None = None) -> xr.Dataset:
     """Advance ``particles`` to ``t_end``; return the 2D Run dataset.
 
     ``checkpoint_dir``: where checkpoints live; a checkpoint of the same run (``key``: the
@@ -433,52 +433,11 @@ def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
 # The dataset
 # --------------------------------------------------------------------------------------------
 
-#: unit of each quantity in the two unit systems of the cases (UDUNITS-2 strings); masses and
-#: energies are per unit depth (planar 2D)
-UNIT_SYSTEMS = {
-    "1": dict.fromkeys(("length", "velocity", "density", "pressure", "specific_energy", "time",
-                        "mass", "momentum", "angular_momentum", "energy"), "1"),
-    "cm-g-us": {"length": "cm", "velocity": "cm us-1", "density": "g cm-3", "pressure": "Mbar",
-                "specific_energy": "Mbar cm3 g-1", "time": "us", "mass": "g cm-1",
-                "momentum": "g us-1", "angular_momentum": "g cm us-1", "energy": "Mbar cm2"},
-}
-
-#: (quantity, long_name) of every variable of the 2D Run dataset
-VARIABLES = {
-    "time": ("time", "model time of the snapshot"),
-    "x": ("length", "particle position x"), "y": ("length", "particle position y"),
-    "vx": ("velocity", "particle velocity x"), "vy": ("velocity", "particle velocity y"),
-    "rho": ("density", "particle density"), "P": ("pressure", "particle pressure"),
-    "e": ("specific_energy", "particle specific internal energy"),
-    "h": ("length", "particle smoothing length"), "c": ("velocity", "particle sound speed"),
-    "m": ("mass", "particle mass per unit depth"),
-    "material": (None, "material index into the `materials` attribute"),
-    "particle": (None, "particle index, in the order of the initial state"),
-    "diag_time": ("time", "time of the conservation diagnostics"),
-    "momentum_x": ("momentum", "total momentum x, sum m_i vx_i"),
-    "momentum_y": ("momentum", "total momentum y, sum m_i vy_i"),
-    "angular_momentum": ("angular_momentum", "total angular momentum sum m_i (x_i vy_i - y_i vx_i)"),
-    "kinetic_energy": ("energy", "total kinetic energy sum m_i |v_i|^2 / 2"),
-    "internal_energy": ("energy", "total internal energy sum m_i e_i"),
-    "total_energy": ("energy", "total energy E = sum m_i (|v_i|^2/2 + e_i)"),
-    "abs_momentum": ("momentum", "sum m_i |v_i| (scale of the momentum drifts)"),
-    "abs_angular_momentum": ("angular_momentum", "sum m_i |x_i vy_i - y_i vx_i| (scale of its drift)"),
-    "abs_energy": ("energy", "sum m_i (|v_i|^2/2 + |e_i|) (scale of the energy drift)"),
-    "step": (None, "time step index"),
-    "dt_step": ("time", "length of each time step"),
-}
-
-
 def _annotate(ds: xr.Dataset, units: str) -> xr.Dataset:
-    if units not in UNIT_SYSTEMS:
-        raise ConfigError(f"units: got {units!r}; allowed: {', '.join(UNIT_SYSTEMS)}")
-    table = UNIT_SYSTEMS[units]
-    suffix = " (in the problem's units)" if units == "1" else ""
-    for name in ds.variables:
-        q, long_name = VARIABLES[name]
-        ds[name].attrs["units"] = "1" if q is None else table[q]
-        ds[name].attrs["long_name"] = long_name + (suffix if q is not None else "")
-    return ds
+    """Units, long names and Conventions from :mod:`pipeline.variables` (declared once there)."""
+    from .. import variables
+
+    return variables.annotate(ds, units, dimension=2)
 
 
 def build_dataset(mach: Machine, run: _Run, wall: float, units: str, extra: dict) -> xr.Dataset:
@@ -523,7 +482,7 @@ def run_case(config, threads: int | None = None, checkpoint_dir=None, progress=N
     :func:`pipeline.solver.run_attrs` plus ``dimension``, ``boundaries``, ``threads``.
 
     ``particles`` overrides the initial state (else :func:`pipeline.twod.layouts.initial_particles`).
-    The case's unit system is its ``units`` attribute when it has one (``"1"`` or ``"cm-g-us"``)."""
+    The case's unit system is its ``units`` attribute when it has one (``"dimensionless"`` or ``"cm-g-us"``)."""
     from ..solver import run_attrs
     if particles is None:
         from .layouts import initial_particles
@@ -531,7 +490,7 @@ def run_case(config, threads: int | None = None, checkpoint_dir=None, progress=N
     num = config.numerics
     ds = run_particles(particles, num, config.t_end, threads=threads, checkpoint_dir=checkpoint_dir,
                        checkpoint=checkpoint, progress=progress, key=config.run_id,
-                       units=getattr(config.case, "units", None) or "1")
+                       units=getattr(config.case, "units", None) or "dimensionless")
     attrs = run_attrs(config, particles.n, ds.attrs["status"], ds.attrs["failure"],
                       ds.attrs["wall_time_s"], particles.material_names)
     attrs["timestep"] = num.timestep
