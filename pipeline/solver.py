@@ -394,6 +394,7 @@ def run_attrs(config: RunConfig, n_particles: int, status: str, failure: str, wa
         "n_particles": int(n_particles),
         "status": status,
         "failure": failure,
+        "failure_kind": "blow-up" if status == "failed" else "",  # pipeline.sweep.run_state
         "wall_time_s": float(wall_time_s),
         "version": version(),
         "materials": json.dumps(list(material_names)),

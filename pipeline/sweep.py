@@ -1,7 +1,10 @@
 """Running a study's runs on a Dask cluster: planning, the worker task, failures, progress, cost.
 
-- :func:`plan` splits the runs of a study into those already done (a complete Run dataset with
-  status ok, :func:`pipeline.io.run_status`) and those to run (missing, incomplete or failed).
+- :func:`plan` splits the runs of a study by the state of their files (:func:`run_state`):
+  results are kept (status ok, and physical blow-ups: ``failure_kind`` blow-up), runs that
+  raised (``failure_kind`` exception) and missing or incomplete files are run again;
+  ``retry_failed`` reruns the blow-ups too, ``force`` everything. :func:`remove_temporaries`
+  clears what a killed writer left behind.
 - :func:`execute_run` is the task: it runs on a worker, re-creates the configuration from its
   canonical JSON (nothing is evaluated), runs the solver and writes ``DIR/runs/<run_id>.nc``
   atomically *on the worker* (a filesystem shared by the client and every worker is assumed).
@@ -20,6 +23,7 @@ from __future__ import annotations
 import datetime as _dt
 import math
 import os
+import re
 import sys
 import time
 import traceback
@@ -148,32 +152,106 @@ def run_path(out: Path, run_id: str) -> Path:
     return Path(out) / "runs" / f"{run_id}.nc"
 
 
+#: what a run file in ``DIR/runs/`` holds (:func:`run_state`); ``None``: no complete file
+RUN_STATES = ("ok", "blow-up", "exception")
+
+
+def run_state(path: str | os.PathLike) -> str | None:
+    """``'ok'``, ``'blow-up'`` (a physical blow-up: a result), ``'exception'`` (the record of a
+    run that raised or lost its worker), or ``None`` (missing, or not a complete Run dataset).
+
+    A failed file says which by its ``failure_kind`` attribute; one written before that
+    attribute existed is a blow-up if it holds data (the solver's dataset), an exception if it
+    holds only attributes (the record :func:`failed_dataset` writes).
+    """
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            a = ds.attrs
+            if a.get("status") not in ("ok", "failed") or "run_id" not in a:
+                return None
+            if a["status"] == "ok":
+                return "ok"
+            kind = str(a.get("failure_kind", ""))
+            if kind in RUN_STATES:
+                return kind
+            return "blow-up" if ds.data_vars else "exception"
+    except Exception:  # unreadable or truncated: not a result
+        return None
+
+
 @dataclass
 class Plan:
-    """The runs of a study split by the state of their files."""
+    """The runs of a study split by the state of their files, and what a sweep runs.
+
+    Kept (results): ``done`` (ok) and ``blow_ups`` (a physical blow-up is deterministic: running
+    it again gives the same failure). Run again: ``raised`` (an exception or a lost worker),
+    ``missing`` (no complete file), and ``rerun`` (results run again on request:
+    ``retry_failed`` adds the blow-ups, ``force`` every run).
+    """
 
     runs: list[RunSpec]
-    done: list[RunSpec] = field(default_factory=list)      # ok, kept
-    failed: list[RunSpec] = field(default_factory=list)    # a failed result: run again
-    missing: list[RunSpec] = field(default_factory=list)   # no complete file
+    done: list[RunSpec] = field(default_factory=list)
+    blow_ups: list[RunSpec] = field(default_factory=list)
+    raised: list[RunSpec] = field(default_factory=list)
+    missing: list[RunSpec] = field(default_factory=list)
+    rerun: list[RunSpec] = field(default_factory=list)
 
     @property
     def todo(self) -> list[RunSpec]:
-        return self.failed + self.missing
+        return self.raised + self.missing + self.rerun
+
+    @property
+    def kept(self) -> int:
+        """Runs whose result stays as it is (not run by the sweep)."""
+        return len(self.runs) - len(self.todo)
+
+    def counts(self) -> str:
+        """One line: how many runs of each kind, and how many the sweep runs."""
+        kept_b = len([s for s in self.blow_ups if s not in self.rerun])
+        return (f"{len(self.runs)} runs: {len(self.done)} ok, {len(self.blow_ups)} blow-up "
+                f"({kept_b} kept), {len(self.raised)} raised (run again), "
+                f"{len(self.missing)} missing or incomplete; {len(self.todo)} to run")
 
 
-def plan(study: Study, out: Path, force: bool = False) -> Plan:
-    """Which runs are done (``ok`` file, kept unless ``force``) and which must run."""
+def plan(study: Study, out: Path, force: bool = False, retry_failed: bool = False) -> Plan:
+    """Which runs keep their result and which the sweep runs (see :class:`Plan`)."""
     p = Plan(runs=study.runs())
     for spec in p.runs:
-        status = run_status(run_path(out, spec.run_id))
-        if status == "ok" and not force:
-            p.done.append(spec)
-        elif status is not None:
-            p.failed.append(spec)
-        else:
-            p.missing.append(spec)
+        state = run_state(run_path(out, spec.run_id))
+        {"ok": p.done, "blow-up": p.blow_ups, "exception": p.raised, None: p.missing}[state].append(spec)
+        if (state == "ok" and force) or (state == "blow-up" and (force or retry_failed)):
+            p.rerun.append(spec)
     return p
+
+
+#: the temporary files of :func:`pipeline.io.atomic_target` (``.<name>.<8 random>.tmp``) and
+#: of :func:`pipeline.io.check_writable` (``.write-probe.<8 random>``)
+TEMPORARY = re.compile(r"^\.(.+\.[a-z0-9_]{8}\.tmp|write-probe\.[a-z0-9_]{8})$")
+#: a temporary file at least this much older than the sweep's start has no writer left (a file
+#: is written in one go, a run's NetCDF in well under a second); a younger one may belong to
+#: another sweep of the same directory that is writing it now, and is left alone
+TEMPORARY_AGE_S = 60.0
+
+
+def remove_temporaries(out: Path, before: float) -> list[Path]:
+    """Remove the temporary files a killed writer left in the study directory ``out`` (and its
+    ``runs/``, ``metrics/`` and ``figures/``): only names of the pipeline's own pattern
+    (:data:`TEMPORARY`) last modified before ``before - TEMPORARY_AGE_S`` (a ``time.time()``)."""
+    removed = []
+    for d in (Path(out), Path(out) / "runs", Path(out) / "metrics", Path(out) / "figures"):
+        if not d.is_dir():
+            continue
+        for f in d.iterdir():
+            try:
+                if TEMPORARY.match(f.name) and f.is_file() and f.stat().st_mtime < before - TEMPORARY_AGE_S:
+                    f.unlink()
+                    removed.append(f)
+            except FileNotFoundError:  # removed meanwhile (by its writer, or another sweep)
+                continue
+    return removed
 
 
 def prepare_directory(study: Study, out: Path) -> None:
@@ -299,7 +377,8 @@ class Progress:
 @dataclass
 class SweepResult:
     total: int                 # runs of the study
-    skipped: int               # already done (ok) before this sweep
+    skipped: int               # results kept from before this sweep (ok, and blow-ups)
+    kept_blow_ups: int = 0     # of which blow-ups (a result: kept unless --retry-failed)
     ok: int = 0                # run now, status ok
     failed: int = 0            # run now, a physical blow-up (status failed: a result)
     errors: int = 0            # run now, an exception (after the retry) or a lost worker
@@ -312,9 +391,10 @@ class SweepResult:
         return self.ok + self.failed + self.errors
 
     def line(self, study: str) -> str:
-        return (f"study {study}: {self.ok + self.skipped}/{self.total} runs ok ({self.skipped} kept from before, "
-                f"{self.ok} run now), {self.failed} failed (blow-up), {self.errors} errors, "
-                f"{format_duration(self.elapsed_s)}")
+        kept_ok = self.skipped - self.kept_blow_ups
+        return (f"study {study}: {self.ok + kept_ok}/{self.total} runs ok ({kept_ok} kept from before, "
+                f"{self.ok} run now), {self.failed + self.kept_blow_ups} failed by a blow-up ({self.kept_blow_ups} "
+                f"kept from before, {self.failed} run now), {self.errors} errors, {format_duration(self.elapsed_s)}")
 
 
 class FailureLog:
@@ -389,23 +469,26 @@ def _submit(client: Any, order: Sequence[RunSpec], out: Path, force: bool) -> di
     return futures
 
 
-def run_sweep(study: Study, out: Path, client: Any, *, force: bool = False, todo: list[RunSpec] | None = None,
-              skipped: int | None = None, progress: str | None = None, stream: TextIO | None = None,
+def run_sweep(study: Study, out: Path, client: Any, *, force: bool = False, retry_failed: bool = False,
+              planned: Plan | None = None, progress: str | None = None, stream: TextIO | None = None,
               echo: Callable[[str], None] | None = None, cost: CostModel | None = None) -> SweepResult:
-    """Run the study's missing or failed runs (all with ``force``) on ``client``'s cluster.
+    """Run the study's runs that have no result on ``client``'s cluster: missing, incomplete, or
+    raised (:func:`plan`); with ``retry_failed`` the blow-ups too, with ``force`` all.
 
-    Writes ``DIR/study.yaml``, ``DIR/VERSION``, the run files and ``DIR/failures.log``.
+    Removes the temporaries a killed writer left (:func:`remove_temporaries`); writes
+    ``DIR/study.yaml``, ``DIR/VERSION``, the run files and ``DIR/failures.log``.
     Ctrl-C (KeyboardInterrupt) cancels the queued runs and is re-raised after a summary line.
     """
     from distributed import as_completed
 
+    started = time.time()
     out = Path(out).resolve()  # workers may have another working directory
     echo = echo or (lambda s: print(s, flush=True))
-    if todo is None:
-        p = plan(study, out, force)
-        todo, skipped = p.todo, len(p.done)
-    skipped = skipped or 0
-    result = SweepResult(total=len(study.runs()), skipped=skipped)
+    p = planned if planned is not None else plan(study, out, force, retry_failed)
+    todo, skipped = p.todo, p.kept
+    result = SweepResult(total=len(p.runs), skipped=skipped,
+                         kept_blow_ups=sum(s not in p.rerun for s in p.blow_ups))
+    remove_temporaries(out, started)
     prepare_directory(study, out)
     log = FailureLog(out / "failures.log",
                      f"{_dt.datetime.now().isoformat(timespec='seconds')} sweep {study.name} ({version_line()})")

@@ -8,6 +8,8 @@ from __future__ import annotations
 import io
 import itertools
 import math
+import os
+import time
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +21,8 @@ from pipeline.config import ConfigError, RunConfig
 from pipeline.exact import valid_until
 from pipeline.io import write_dataset
 from pipeline.study import Study, coords_of, load_study, loads_study
-from pipeline.sweep import CostModel, Progress, particle_count, plan, step_count
+from pipeline.sweep import (TEMPORARY_AGE_S, CostModel, Progress, failed_dataset, particle_count, plan,
+                            remove_temporaries, run_state, step_count)
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMES = ["m", "n", "v", "traditional"]
@@ -348,36 +351,84 @@ def test_workers_must_be_positive(tmp_path, capsys):
 # --------------------------------------------------------------------------------------------
 
 
-def _fake_run_file(path: Path, spec, status: str, wall: float = 1.0) -> None:
-    """A minimal file with the attributes run_status and the cost model read."""
-    ds = xr.Dataset({"x": (("particle",), np.zeros(3), {"units": "1", "long_name": "x"})},
-                    attrs={"run_id": spec.run_id, "status": status, "n_particles": particle_count(spec.config),
-                           "t_end": spec.config.t_end, "dt": spec.config.numerics.dt, "wall_time_s": wall})
-    write_dataset(ds, path)
+def _fake_run_file(path: Path, spec, status: str, wall: float = 1.0, kind: str | None = None,
+                   data: bool = True) -> None:
+    """A minimal file with the attributes run_state and the cost model read; ``kind`` the
+    ``failure_kind`` attribute (None: absent, as in files written before it existed)."""
+    attrs = {"run_id": spec.run_id, "status": status, "n_particles": particle_count(spec.config),
+             "t_end": spec.config.t_end, "dt": spec.config.numerics.dt, "wall_time_s": wall}
+    if kind is not None:
+        attrs["failure_kind"] = kind
+    data_vars = {"x": (("particle",), np.zeros(3), {"units": "1", "long_name": "x"})} if data else {}
+    write_dataset(xr.Dataset(data_vars, attrs=attrs), path)
 
 
-def test_plan_keeps_ok_runs_and_reruns_failed_missing_and_partial(tmp_path):
+def test_plan_keeps_ok_runs_and_blow_ups_and_reruns_raised_missing_and_partial(tmp_path):
     study = load_study(ROOT / "studies" / "smoke.yaml")
     runs = study.runs()
     assert len(runs) == 4
+    f = [tmp_path / "runs" / f"{r.run_id}.nc" for r in runs]
     (tmp_path / "runs").mkdir()
-    _fake_run_file(tmp_path / "runs" / f"{runs[0].run_id}.nc", runs[0], "ok")
-    _fake_run_file(tmp_path / "runs" / f"{runs[1].run_id}.nc", runs[1], "failed")
+    _fake_run_file(f[0], runs[0], "ok")
+    _fake_run_file(f[1], runs[1], "failed", kind="blow-up")
+    _fake_run_file(f[2], runs[2], "failed", kind="exception", data=False)
     # a file cut short (as by a crash in the middle of a non-atomic write) is never a result
-    good = (tmp_path / "runs" / f"{runs[0].run_id}.nc").read_bytes()
-    (tmp_path / "runs" / f"{runs[2].run_id}.nc").write_bytes(good[: len(good) // 2])
+    good = f[0].read_bytes()
+    f[3].write_bytes(good[: len(good) // 2])
+    assert [run_state(x) for x in f] == ["ok", "blow-up", "exception", None]
     p = plan(study, tmp_path)
     assert [s.run_id for s in p.done] == [runs[0].run_id]
-    assert [s.run_id for s in p.failed] == [runs[1].run_id]
-    assert {s.run_id for s in p.missing} == {runs[2].run_id, runs[3].run_id}
+    assert [s.run_id for s in p.blow_ups] == [runs[1].run_id]
+    assert [s.run_id for s in p.raised] == [runs[2].run_id]
+    assert [s.run_id for s in p.missing] == [runs[3].run_id]
+    assert {s.run_id for s in p.todo} == {runs[2].run_id, runs[3].run_id} and p.kept == 2
+    assert "4 runs: 1 ok, 1 blow-up (1 kept), 1 raised (run again), 1 missing or incomplete; 2 to run" == p.counts()
+    retry = plan(study, tmp_path, retry_failed=True)
+    assert {s.run_id for s in retry.todo} == {r.run_id for r in runs[1:]} and retry.kept == 1
     assert len(plan(study, tmp_path, force=True).todo) == 4
+
+
+def test_failed_files_without_failure_kind_are_told_apart_by_their_data(tmp_path):
+    """Files written before ``failure_kind`` existed: the solver's blow-up dataset holds the
+    snapshots it reached, the record of a run that raised only attributes."""
+    spec = load_study(ROOT / "studies" / "smoke.yaml").runs()[0]
+    _fake_run_file(tmp_path / "a.nc", spec, "failed")
+    _fake_run_file(tmp_path / "b.nc", spec, "failed", data=False)
+    assert run_state(tmp_path / "a.nc") == "blow-up" and run_state(tmp_path / "b.nc") == "exception"
+    # the record the sweep writes for a run that raised says so
+    write_dataset(failed_dataset(spec.config, "boom"), tmp_path / "c.nc")
+    assert run_state(tmp_path / "c.nc") == "exception"
+
+
+def test_leftover_temporaries_are_removed_only_if_ours_and_old(tmp_path):
+    from pipeline.io import atomic_target
+
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    # a temporary of pipeline.io, as a killed writer leaves it: take the real name pattern
+    with pytest.raises(KeyboardInterrupt):
+        with atomic_target(runs / "0123456789abcdef.nc") as tmp:
+            name = tmp.name
+            raise KeyboardInterrupt
+    now = time.time()
+    old = now - 2 * TEMPORARY_AGE_S
+    files = {"old": runs / name, "fresh": runs / (name[:-12] + "abcdefgh.tmp"),
+             "top": tmp_path / ".summary.nc.zz_9yx8w.tmp", "probe": tmp_path / ".write-probe.k2j4h6g8",
+             "user": runs / "notes.tmp", "user2": runs / ".hidden.nc"}
+    for key, path in files.items():
+        path.write_text("x")
+        os.utime(path, (old, old) if key != "fresh" else (now, now))
+    removed = remove_temporaries(tmp_path, now)
+    assert {p.name for p in removed} == {files[k].name for k in ("old", "top", "probe")}
+    assert all(files[k].exists() for k in ("fresh", "user", "user2"))
 
 
 def test_dry_run_counts_and_estimates_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "out"
     assert cli.main(["sweep", str(ROOT / "studies" / "smoke.yaml"), "--out", str(out), "--dry-run"]) == 0
     text = capsys.readouterr().out
-    assert "4 runs, 0 done" in text and "4 to run" in text and "estimated time" in text
+    assert "4 runs: 0 ok, 0 blow-up (0 kept), 0 raised (run again), 4 missing or incomplete; 4 to run" in text
+    assert "estimated time" in text
     assert not out.exists()
     # with finished runs the estimate is calibrated on them and they are not counted as to run
     study = load_study(ROOT / "studies" / "smoke.yaml")
@@ -385,10 +436,29 @@ def test_dry_run_counts_and_estimates_and_writes_nothing(tmp_path, capsys):
         _fake_run_file(out / "runs" / f"{spec.run_id}.nc", spec, "ok", wall=2.0)
     assert cli.main(["sweep", str(ROOT / "studies" / "smoke.yaml"), "--out", str(out), "--dry-run"]) == 0
     text = capsys.readouterr().out
-    assert "4 runs, 3 done" in text and "1 to run" in text and "calibrated on 3 finished runs" in text
+    assert "4 runs: 3 ok, 0 blow-up (0 kept), 0 raised (run again), 1 missing or incomplete; 1 to run" in text
+    assert "calibrated on 3 finished runs" in text
     # the smoke runs all have the same cost, so the calibrated estimate of the last one is its
     # solver time 2 s plus the default 0.05 s around the solver
     assert "estimated time: 0:02" in text
+
+
+def test_dry_run_counts_each_kind_and_retry_failed_adds_the_blow_ups(tmp_path, capsys):
+    out = tmp_path / "out"
+    study = load_study(ROOT / "studies" / "smoke.yaml")
+    r = study.runs()
+    _fake_run_file(out / "runs" / f"{r[0].run_id}.nc", r[0], "ok")
+    _fake_run_file(out / "runs" / f"{r[1].run_id}.nc", r[1], "failed", kind="blow-up")
+    _fake_run_file(out / "runs" / f"{r[2].run_id}.nc", r[2], "failed", kind="exception", data=False)
+    before = sorted(p.name for p in (out / "runs").iterdir())
+    args = ["sweep", str(ROOT / "studies" / "smoke.yaml"), "--out", str(out), "--dry-run"]
+    assert cli.main(args) == 0
+    assert "4 runs: 1 ok, 1 blow-up (1 kept), 1 raised (run again), 1 missing or incomplete; 2 to run" \
+        in capsys.readouterr().out
+    assert cli.main(args + ["--retry-failed"]) == 0
+    assert ("4 runs: 1 ok, 1 blow-up (0 kept), 1 raised (run again), 1 missing or incomplete; 3 to run "
+            "(--retry-failed: blow-ups too)") in capsys.readouterr().out
+    assert sorted(p.name for p in (out / "runs").iterdir()) == before  # a dry run writes nothing
 
 
 def test_particle_and_step_counts_follow_spec_section_6():

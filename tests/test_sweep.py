@@ -324,3 +324,50 @@ def test_local_cluster_listens_on_localhost_only_with_one_thread_per_worker(clus
     assert listening and set(listening) == {"127.0.0.1"}, listening
     # the warm-up ran once per worker process, however many tasks the workers have run
     assert set(client.run(warmup_count).values()) == {1}
+
+
+def test_resume_keeps_blow_ups_and_reruns_exactly_the_raised_and_the_truncated(tmp_path, cluster):
+    """Issue 12: a blow-up is a result (kept), a raised run and a truncated file run again, a
+    killed writer's temporary is removed; --retry-failed then runs the blow-up too."""
+    from pipeline.sweep import TEMPORARY_AGE_S, failed_dataset, plan, run_state
+    from pipeline.io import write_dataset
+
+    c, client = cluster
+    # alpha_v 0 without mass flux: test1's impact shock crosses particles within ~30 steps
+    study = loads_study("""
+name: resume
+case: test1
+t_end: 0.02
+fixed: {layout: equal-spacing, alpha_p: 0.0}
+axes: {alpha_v: [0.0, 0.5, 1.0, 2.0]}
+""", "resume.yaml")
+    by_alpha = {s.config.numerics.alpha_v: s for s in study.runs()}
+    path = {a: tmp_path / "runs" / f"{s.run_id}.nc" for a, s in by_alpha.items()}
+    first = run_sweep(study, tmp_path, client, progress="none", echo=lambda s: None)
+    assert (first.ok, first.failed, first.errors) == (3, 1, 0)
+    assert run_state(path[0.0]) == "blow-up"
+    with xr.open_dataset(path[0.0]) as ds:
+        assert ds.attrs["failure_kind"] == "blow-up"
+    # run 0.5 raised (its record as the sweep writes it), run 1.0 was cut short
+    write_dataset(failed_dataset(by_alpha[0.5].config, "exception after a retry: boom"), path[0.5])
+    good = path[1.0].read_bytes()
+    path[1.0].write_bytes(good[: len(good) // 3])
+    leftover = tmp_path / "runs" / f".{by_alpha[1.0].run_id}.nc.a1b2c3d4.tmp"
+    leftover.write_bytes(good[:100])
+    old = time.time() - 2 * TEMPORARY_AGE_S
+    os.utime(leftover, (old, old))
+    before = mtimes(tmp_path)
+    res = run_sweep(study, tmp_path, client, progress="none", echo=lambda s: None)
+    assert (res.ran, res.ok, res.failed, res.errors, res.skipped, res.kept_blow_ups) == (2, 2, 0, 0, 2, 1)
+    after = mtimes(tmp_path)
+    rewritten = {a for a in by_alpha if after[by_alpha[a].run_id] != before[by_alpha[a].run_id]}
+    assert rewritten == {0.5, 1.0}
+    assert [run_state(path[a]) for a in (0.0, 0.5, 1.0, 2.0)] == ["blow-up", "ok", "ok", "ok"]
+    assert not leftover.exists()
+    assert "1 blow-up (1 kept)" in plan(study, tmp_path).counts()
+    # --retry-failed runs the blow-up again (and it blows up again: it is deterministic)
+    again = run_sweep(study, tmp_path, client, retry_failed=True, progress="none", echo=lambda s: None)
+    assert (again.ran, again.failed, again.kept_blow_ups) == (1, 1, 0)
+    final = mtimes(tmp_path)
+    assert {a for a in by_alpha if final[by_alpha[a].run_id] != after[by_alpha[a].run_id]} == {0.0}
+    assert run_state(path[0.0]) == "blow-up"

@@ -1,8 +1,9 @@
-"""``pipeline sweep STUDY [--workers N] [--scheduler ADDRESS] [--out DIR] [--force] [--dry-run]``.
+"""``pipeline sweep STUDY [--workers N] [--scheduler ADDRESS] [--out DIR] [--retry-failed] [--force] [--dry-run]``.
 
 Expands a study file into runs (validating every run first: a bad study exits 2 with one line
-and writes nothing), skips the runs whose file in ``DIR/runs/`` is complete with status ok, and
-runs the others on a Dask cluster: by default a local one of N worker processes (one thread
+and writes nothing), keeps the runs whose file in ``DIR/runs/`` is a result (status ok, or a
+physical blow-up; ``--retry-failed`` reruns the blow-ups, ``--force`` everything), and runs the
+others (missing, incomplete, or raised) on a Dask cluster: by default a local one of N worker processes (one thread
 each, 127.0.0.1 only, Numba compiled once per worker), or the running cluster at ``--scheduler``.
 
 Exit status: 0 when every run has a result (ok, or failed by a physical blow-up, which is a
@@ -15,13 +16,15 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import time
 from pathlib import Path
 
 from ..cluster import connect, dashboard_line, disconnect
 from ..config import WORKERS, ConfigError
 from ..io import check_writable
 from ..study import default_out, load_study, valid_until
-from ..sweep import CostModel, finished_samples, format_duration, particle_steps, plan, run_sweep
+from ..sweep import (CostModel, finished_samples, format_duration, particle_steps, plan, remove_temporaries,
+                     run_sweep)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -32,6 +35,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="run on the existing Dask cluster at ADDRESS (e.g. tcp://127.0.0.1:8786, "
                              "or a scheduler JSON file) instead of a local one")
     parser.add_argument("--out", metavar="DIR", default=None, help="study directory (default results/<study name>)")
+    parser.add_argument("--retry-failed", action="store_true",
+                        help="also rerun the runs that blew up (kept as results otherwise)")
     parser.add_argument("--force", action="store_true", help="rerun every run, also those already done")
     parser.add_argument("--dry-run", action="store_true",
                         help="print the number of runs, how many are done, and a time estimate; run nothing")
@@ -56,13 +61,13 @@ def main(args: argparse.Namespace) -> int:
         raise ConfigError(f"--out {out}: exists and is not a directory; allowed: a directory (created if missing)")
     check_writable(out / "runs" / "study.probe")
     workers = args.workers if args.workers is not None else WORKERS
+    started = time.time()  # temporaries older than this (by TEMPORARY_AGE_S) are removed
 
-    p = plan(study, out, args.force)
+    p = plan(study, out, args.force, args.retry_failed)
     todo = p.todo
     cases = study.axes["case"]
-    print(f"study {study.name} ({study.path}): {len(p.runs)} runs, {len(p.done)} done, "
-          f"{len(p.failed)} failed before, {len(p.missing)} missing; {len(todo)} to run"
-          + (" (--force: all)" if args.force else "") + f"; results in {out}")
+    flag = " (--force: all)" if args.force else (" (--retry-failed: blow-ups too)" if args.retry_failed else "")
+    print(f"study {study.name} ({study.path}): {p.counts()}{flag}; results in {out}")
     beyond = [s for s in p.runs if s.config.t_end > valid_until_or_inf(s) * (1 + 1e-12)]
     if beyond:
         print(f"note: {len(beyond)} runs end after the time their exact solution holds "
@@ -81,7 +86,9 @@ def main(args: argparse.Namespace) -> int:
         print("note: --workers applies to a local cluster; the cluster at --scheduler uses its own workers",
               file=sys.stderr)
     if not todo:
-        print("nothing to run: every run of the study is done (--force reruns them)")
+        remove_temporaries(out, started)
+        print("nothing to run: every run of the study has a result (--retry-failed reruns the blow-ups, "
+              "--force every run)")
         return 0
 
     client, cluster = connect(args.scheduler, workers, dimensions={s.config.case.dimension for s in todo})
@@ -90,7 +97,7 @@ def main(args: argparse.Namespace) -> int:
         where = args.scheduler or client.scheduler.address
         print(f"cluster: {where}, {n} workers; {dashboard_line(client)}", flush=True)
         cost = CostModel.calibrate(finished_samples(out))
-        result = run_sweep(study, out, client, force=args.force, todo=todo, skipped=len(p.done), cost=cost)
+        result = run_sweep(study, out, client, force=args.force, planned=p, cost=cost)
     finally:
         disconnect(client, cluster)
     print(result.line(study.name))
