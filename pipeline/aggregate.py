@@ -41,8 +41,8 @@ from . import metrics, registry
 from .config import WORKERS, ConfigError, RunConfig
 from .provenance import version
 from .report import report_markdown
-from .study import same_value
-from .variables import MIXED, annotate, axis_variable, summary_unit_system
+from .study import problem_label, same_value
+from .variables import MIXED, Variable, annotate, axis_variable, summary_unit_system
 
 #: float variables of the summary, in order
 FLOAT_VARS = metrics.SCORES + ("wall_time_s", "n_particles")
@@ -191,6 +191,55 @@ def collect(directory: str | os.PathLike, client: Any = None, *, workers: int = 
 
 
 # --------------------------------------------------------------------------------------------
+# Problems: a case and its Mach ratio
+# --------------------------------------------------------------------------------------------
+
+#: the study axes a summary's ``problem`` dimension replaces
+PROBLEM_AXES = ("case", "mach_ratio")
+
+
+def problem_axes(axes: Mapping[str, Sequence[Any]], expected: Sequence["Expected"]
+                 ) -> tuple[dict[str, list[Any]], list["Expected"], list[tuple[str, float]]]:
+    """The study's axes with ``case`` and ``mach_ratio`` replaced by one ``problem`` axis (first),
+    the runs with their ``problem`` coordinate, and the ``(case, mach_ratio)`` of each problem:
+    the problems the runs have, in the order of the study's cases and Mach ratios."""
+    mach = list(axes.get("mach_ratio", [math.nan]))
+    pairs = []
+    for case in axes["case"]:
+        for m in mach:
+            if any(e.coords["case"] == case and same_value(e.coords.get("mach_ratio", math.nan), m)
+                   for e in expected):
+                pairs.append((case, float(m)))
+    out = {"problem": [problem_label(c, m) for c, m in pairs]}
+    out.update({k: list(v) for k, v in axes.items() if k not in PROBLEM_AXES})
+    runs = []
+    for e in expected:
+        coords = {"problem": problem_label(e.coords["case"], e.coords.get("mach_ratio", math.nan))}
+        coords.update({k: v for k, v in e.coords.items() if k not in PROBLEM_AXES})
+        runs.append(Expected(e.run_id, coords, e.config))
+    return out, runs, pairs
+
+
+def case_view(summary: xr.Dataset, case: str) -> xr.Dataset:
+    """The problems of ``case``, with ``mach_ratio`` as their dimension when the case has Mach
+    ratios (``case_view(s, "test1").sel(mach_ratio=0.5)``), without it otherwise."""
+    idx = np.flatnonzero(summary["case"].values == case)
+    if idx.size == 0:
+        raise KeyError(f"case {case!r} is not in the summary; it has {sorted(set(summary['case'].values.tolist()))}")
+    sub = summary.isel(problem=idx)
+    if "mach_ratio" in sub.coords and np.all(np.isfinite(sub["mach_ratio"].values)):
+        return sub.swap_dims(problem="mach_ratio").drop_vars("problem")
+    return sub.isel(problem=0)
+
+
+def open_summary(path: str | os.PathLike) -> xr.Dataset:
+    """``DIR/summary.nc`` (or ``DIR``) read into memory."""
+    path = Path(path)
+    with xr.open_dataset(path / "summary.nc" if path.is_dir() else path, engine="netcdf4") as ds:
+        return ds.load()
+
+
+# --------------------------------------------------------------------------------------------
 # The summary dataset
 # --------------------------------------------------------------------------------------------
 
@@ -254,12 +303,12 @@ class _Cells:
 
 
 def _unit_system(ds: xr.Dataset, expected: Sequence[Expected]) -> str:
-    """The summary's unit system (pipeline.variables); a ``unit_system`` coordinate on ``case``
-    when its cases use different ones."""
+    """The summary's unit system (pipeline.variables); a ``unit_system`` coordinate on
+    ``problem`` when its cases use different ones."""
     by_case = {e.config.case.name: e.config.case.units for e in expected if e.config is not None}
     system = summary_unit_system(by_case.values()) if by_case else "dimensionless"
-    if system == MIXED and "case" in ds.dims:
-        ds.coords["unit_system"] = ("case", np.array([by_case.get(c, "") for c in ds["case"].values], dtype=object))
+    if system == MIXED and "problem" in ds.dims:
+        ds.coords["unit_system"] = ("problem", np.array([by_case.get(c, "") for c in ds["case"].values], dtype=object))
     return system
 
 
@@ -267,15 +316,21 @@ def build_summary(records: Iterable[Mapping[str, Any]], axes: Mapping[str, Seque
                   expected: Sequence[Expected], attrs: Mapping[str, Any] | None = None) -> xr.Dataset:
     """The Summary dataset over ``axes`` from per-run ``records`` and the study's runs.
 
-    Every run of ``expected`` gets its cell; its record (matched by ``run_id``) fills the cell,
+    The study's ``case`` and ``mach_ratio`` axes become one ``problem`` dimension
+    (:func:`problem_axes`), with ``case`` and (when swept) ``mach_ratio`` as its coordinates:
+    a case without a Mach ratio is its own problem, never a NaN row of a product. Every run of ``expected`` gets its cell; its record (matched by ``run_id``) fills the cell,
     a run without a record is ``missing``. Cells no run maps to are missing too. Records of runs
     the study does not ask for are ignored. Two runs mapping to one cell is an error in the
     study's axes (a varied option that is not an axis): the first is kept and the clash listed in
     the ``collisions`` attribute. Units: those of the cases' unit system (pipeline.variables).
     """
-    cells = _Cells.fill(records, axes, expected)
+    paxes, pexpected, pairs = problem_axes(axes, expected)
+    cells = _Cells.fill(records, paxes, pexpected)
     names, strings = cells.names, cells.strings
-    ds = xr.Dataset(coords={a: _coord_array(axes[a]) for a in names})
+    ds = xr.Dataset(coords={a: _coord_array(paxes[a]) for a in names})
+    ds.coords["case"] = ("problem", np.array([c for c, _ in pairs], dtype=object))
+    if "mach_ratio" in axes:
+        ds.coords["mach_ratio"] = ("problem", np.array([m for _, m in pairs], dtype=float))
     for k in FLOAT_VARS:
         ds[k] = (names, cells.data[k])
     for k in STRING_VARS:
@@ -295,7 +350,8 @@ def build_summary(records: Iterable[Mapping[str, Any]], axes: Mapping[str, Seque
     if attrs:
         ds.attrs.update({k: v for k, v in attrs.items() if v is not None})
     system = _unit_system(ds, expected)
-    return annotate(ds, system, extra=[axis_variable(a) for a in names])
+    extra = [axis_variable(a) for a in names if a != "problem"] + [axis_variable(a) for a in PROBLEM_AXES]
+    return annotate(ds, system, extra=extra + [Variable("problem", "1", "study problem: a case at one Mach ratio")])
 
 
 def _coord_array(values: Sequence[Any]) -> np.ndarray:
@@ -327,7 +383,8 @@ def run_table(records: Iterable[Mapping[str, Any]], axes: Mapping[str, Sequence[
     rows = []
     for exp in expected:
         rec = by_id.get(exp.run_id, {})
-        row: dict[str, Any] = {"run_id": exp.run_id, "status": rec.get("status", "missing")}
+        row: dict[str, Any] = {"run_id": exp.run_id, "status": rec.get("status", "missing"),
+                               "problem": problem_label(exp.coords["case"], exp.coords.get("mach_ratio", math.nan))}
         row.update({a: exp.coords[a] for a in axes})
         if exp.config is not None:
             for k in CSV_OPTIONS:

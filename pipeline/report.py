@@ -1,8 +1,10 @@
 """The study report (``DIR/report.md``) from a Summary dataset and its per-run rows.
 
-:func:`report_markdown` joins one section per function: the header, the best settings within
-each problem and resolution, the tables against the dissipation axes, the conservation drifts,
-the convergence orders, the failures, the missing runs and the figures.
+:func:`report_markdown` joins one section per function: the header; the answer first (per
+problem, the best setting by ``L1_P`` and by ``blip_P`` with the problem's heat maps embedded);
+the failures in one short table, each with its ``pipeline show`` command; then the long tables
+(best settings per scheme and layout, the tables against the dissipation axes, the conservation
+drifts, the convergence orders), the missing runs and the list of figures.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import xarray as xr
 
 from . import __version__
 from .metrics import QUANTITIES
-from .study import same_value
+from .study import heatmap_stem, same_value
 
 #: axes the report tabulates the scores against (when the study sweeps them)
 TABLE_AXES = ("alpha_p", "alpha_e", "mach_ratio")
@@ -69,10 +71,10 @@ class _Study:
 
         df = pd.DataFrame(list(rows))
         axes = [str(a) for a in summary.dims]
-        # the problem (case, its mach_ratio) and the resolution (refine) are not settings to
+        # the problem (a case at its mach_ratio) and the resolution (refine) are not settings to
         # choose: the best settings are looked for within each of them, never across them
-        group = [a for a in ("case", "mach_ratio", "refine", "scheme", "layout")
-                 if a in axes and (a in ("case", "scheme", "layout") or summary.sizes[a] > 1)]
+        group = [a for a in ("problem", "refine", "scheme", "layout")
+                 if a in axes and (a in ("problem", "scheme", "layout") or summary.sizes[a] > 1)]
         varying = [a for a in axes if a not in group and summary.sizes[a] > 1]
         ok = df[df["status"] == "ok"] if len(df) else df
         return cls(summary, df, axes, group, varying, ok)
@@ -102,10 +104,53 @@ def _header(st: _Study, name: str, description: str, version: str, extra_files: 
     return out
 
 
+def _best_row(sub: Any, metric: str) -> Any:
+    """The row of ``sub`` with the lowest finite ``metric``, or None."""
+    s = sub[np.isfinite(sub[metric].astype(float))]
+    return None if len(s) == 0 else s.loc[s[metric].astype(float).idxmin()]
+
+
+def _answer(st: _Study, figures: Sequence[str]) -> list[str]:
+    """The first table: per problem (and resolution), the best setting by L1_P and by blip_P
+    over every other axis, scheme and layout included, with the problem's heat maps."""
+    keys = [g for g in st.group if g in ("problem", "refine")]
+    settings = [a for a in st.axes if a not in keys and st.summary.sizes[a] > 1]
+    stems = {Path(f).stem for f in figures}
+    out = ["## Best setting per problem", "",
+           "Lowest volume-weighted pressure error `L1_P` and lowest interface pressure blip `blip_P` of the "
+           "completed runs of each problem (a case at one Mach ratio), over " + (", ".join(f"`{a}`" for a in settings)
+                                                                                or "no swept axis") + ".", ""]
+    body = []
+    for key, sub in (st.ok.groupby(keys, sort=False) if len(st.ok) else []):
+        key = key if isinstance(key, tuple) else (key,)
+        line: list[Any] = list(key)
+        for metric, other in (("L1_P", "blip_P"), ("blip_P", "L1_P")):
+            best = _best_row(sub, metric)
+            line += ["—", math.nan, math.nan] if best is None else [_settings(best, settings), best[metric], best[other]]
+        maps = [f"![{m} {key[0]}](figures/{s}.png)" for m in ("L1_P", "blip_P")
+                for s in [heatmap_stem(m, str(key[0]), y) for y in (None, "alpha_e")] if s in stems]
+        body.append(line + [" ".join(maps) or "—"])
+    return out + [_table(keys + ["best by L1_P", "L1_P", "blip_P there", "best by blip_P", "blip_P", "L1_P there",
+                                 "heat maps"], body), ""]
+
+
+def _failures_short(st: _Study) -> list[str]:
+    """The failed runs in one table, each with the command that shows it."""
+    df = st.df
+    failed = df[df["status"] == "failed"] if len(df) else df
+    out = [f"## Failures ({len(failed)})", ""]
+    if len(failed) == 0:
+        return out + ["No run failed.", ""]
+    settings = [a for a in st.axes if a != "problem" and st.summary.sizes[a] > 1]
+    body = [[r["problem"], _settings(r, settings), r["failure"] or "(no reason recorded)",
+             f"`pipeline show runs/{r['run_id']}.nc`"] for _, r in failed.iterrows()]
+    return out + [_table(["problem", "setting", "reason", "look at it"], body), ""]
+
+
 def _best_settings(st: _Study) -> list[str]:
     """The settings with the lowest L1_P and the lowest blip_P, within each group."""
     group, varying, ok = st.group, st.varying, st.ok
-    out = ["## Best settings per case, scheme and layout", "",
+    out = ["## Best settings per problem, scheme and layout", "",
            "Lowest volume-weighted pressure error `L1_P`, and lowest interface pressure blip `blip_P`, "
            "over the other axes (" + (", ".join(f"`{a}`" for a in varying) or "none swept") + "), "
            "separately for each " + ", ".join(f"`{g}`" for g in group) + ".", ""]
@@ -127,15 +172,18 @@ def _best_settings(st: _Study) -> list[str]:
 
 
 def _axis_tables(st: _Study) -> list[str]:
-    """``L1_P`` and ``blip_P`` against each swept axis of :data:`TABLE_AXES` (minima)."""
+    """``L1_P`` and ``blip_P`` against each swept axis of :data:`TABLE_AXES` (minima); against
+    ``mach_ratio`` the rows are cases (a problem is a case at one Mach ratio)."""
     out: list[str] = []
-    summary, ok = st.summary, st.ok
+    summary, ok, df = st.summary, st.ok, st.df
     for axis in TABLE_AXES:
-        if axis not in st.axes or summary.sizes[axis] < 2:
+        if axis not in df.columns:
             continue
-        values = [v for v in summary[axis].values.tolist()]
-        tgroup = [g for g in st.group if g != axis]
-        others = [a for a in st.axes if a not in tgroup and a != axis and summary.sizes[a] > 1]
+        values = sorted({float(v) for v in df[axis] if not _isnan(float(v))})
+        if len(values) < 2:
+            continue
+        tgroup = [("case" if g == "problem" else g) for g in st.group] if axis == "mach_ratio" else st.group
+        others = [a for a in st.axes if a not in st.group and a != axis and summary.sizes[a] > 1]
         for metric in ("L1_P", "blip_P"):
             out += [f"## `{metric}` against `{axis}`", "",
                     f"Minimum over the other axes ({', '.join(f'`{a}`' for a in others) or 'none'}) of the completed runs; — : no completed run.", ""]
@@ -149,7 +197,7 @@ def _axis_tables(st: _Study) -> list[str]:
                         s = s[np.isfinite(s)]
                         line.append(s.min() if len(s) else math.nan)
                     body.append(line)
-            out += [_table(tgroup + [f"{axis}={_fmt(v) if not _isnan(v) else 'none'}" for v in values], body), ""]
+            out += [_table(tgroup + [f"{axis}={_fmt(v)}" for v in values], body), ""]
     return out
 
 
@@ -195,16 +243,10 @@ def _convergence(st: _Study) -> list[str]:
     return out + [_table(shown + [f"p(L1_{q})" for q in QUANTITIES] + ["N over refine", "L1_P over refine"], body), ""]
 
 
-def _failures(st: _Study) -> list[str]:
-    """Every failed run with its reason, and completed runs with a note."""
-    df, ok, axes = st.df, st.ok, st.axes
-    failed = df[df["status"] == "failed"] if len(df) else df
-    out = ["## Failures", ""]
-    if len(failed) == 0:
-        out += ["No run failed.", ""]
-    else:
-        out += [_table(["run_id"] + axes + ["reason"],
-                       [[r["run_id"]] + [r[a] for a in axes] + [r["failure"] or "(no reason recorded)"] for _, r in failed.iterrows()]), ""]
+def _noted(st: _Study) -> list[str]:
+    """Completed runs with a note (an error in scoring them)."""
+    ok, axes = st.ok, st.axes
+    out: list[str] = []
     noted = ok[ok["note"].astype(str) != ""] if len(ok) else ok
     if len(noted):
         out += ["## Completed runs with unscored errors", "",
@@ -239,6 +281,7 @@ def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, n
     """The study report (Markdown) from the summary and the per-run rows."""
     st = _Study.of(summary, rows)
     out = _header(st, name, description, version, extra_files, errors)
-    for section in (_best_settings, _axis_tables, _conservation, _convergence, _failures, _missing):
+    out += _answer(st, figures) + _failures_short(st)
+    for section in (_best_settings, _axis_tables, _conservation, _convergence, _noted, _missing):
         out += section(st)
     return "\n".join(out + _figures(figures))

@@ -125,6 +125,24 @@ def same_value(a: Any, b: Any) -> bool:
     return math.isclose(fa, fb, rel_tol=1e-12, abs_tol=1e-15)
 
 
+def problem_label(case: str, mach_ratio: Any = math.nan) -> str:
+    """The ``problem`` label of a case at a Mach ratio: ``'test1 Ma=0.5'``, or the case name
+    for a case without one (``'test2'``)."""
+    mr = float(mach_ratio) if mach_ratio is not None else math.nan
+    return case if math.isnan(mr) else f"{case} Ma={mr:g}"
+
+
+def problem_slug(label: str) -> str:
+    """A file-name form of a problem label (``'test1 Ma=0.5'`` -> ``'test1_Ma0.5'``)."""
+    return label.replace(" Ma=", "_Ma").replace(" ", "_")
+
+
+def heatmap_stem(metric: str, key: str, y_axis: str | None) -> str:
+    """File stem of a study heat map (``DIR/figures/``): ``L1_P_test2``, ``L1_P_test1_Ma0.5_alpha_e``
+    (a problem over ``(alpha_p, alpha_e)``), ``L1_P_test1_mach_ratio`` (a case over its Mach ratios)."""
+    return f"{metric}_{problem_slug(key)}" + (f"_{y_axis}" if y_axis else "")
+
+
 # --------------------------------------------------------------------------------------------
 # Validation helpers: every message is "<file>: <key>: <what was given>; allowed: <...>"
 # --------------------------------------------------------------------------------------------

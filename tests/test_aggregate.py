@@ -63,13 +63,18 @@ def test_summary_dimensions_and_missing_cells_on_a_study_with_exclusions(tmp_pat
     records[1] = _record(runs[1], status="failed", failure="blow-up at t=0.005 (step 50)")
     s = agg.build_summary(records, study.axes, expected)
 
-    assert list(s.dims) == list(study.axes) == ["case", "scheme", "layout", "alpha_p", "alpha_e", "mach_ratio"]
-    assert s["L1_P"].shape == tuple(len(v) for v in study.axes.values())
+    # case and mach_ratio are one problem dimension: test1 at its own Mach ratio 2, and test2
+    # (which has none) as a problem of its own, not a NaN row of a case x mach_ratio product
+    assert list(study.axes) == ["case", "scheme", "layout", "alpha_p", "alpha_e", "mach_ratio"]
+    assert list(s.dims) == ["problem", "scheme", "layout", "alpha_p", "alpha_e"]
+    assert s["problem"].values.tolist() == ["test1 Ma=2", "test2"]
+    assert s["case"].values.tolist() == ["test1", "test2"]
+    assert s["mach_ratio"].values[0] == 2.0 and np.isnan(s["mach_ratio"].values[1])
+    assert s["L1_P"].shape == (2, 2, 2, 2, 2)
     # each scored run sits at its own coordinates
     for i, r in enumerate(runs[:-1]):
-        cell = s.sel({k: v for k, v in r.coords.items() if not (isinstance(v, float) and math.isnan(v))})
-        if "mach_ratio" in cell.dims:  # test2's mach_ratio is NaN: select it by position
-            cell = cell.isel(mach_ratio=-1)
+        c = dict(r.coords)
+        cell = s.sel(problem=agg.problem_label(c.pop("case"), c.pop("mach_ratio")), **c)
         assert str(cell["run_id"].item()) == r.run_id
         if i == 1:
             assert cell["status"].item() == "failed" and math.isnan(float(cell["L1_P"]))
@@ -77,12 +82,12 @@ def test_summary_dimensions_and_missing_cells_on_a_study_with_exclusions(tmp_pat
         else:
             assert cell["status"].item() == "ok" and float(cell["L1_P"]) == i + 1
     # the excluded combinations are missing values, not zeros, and belong to no run
-    excl = s.sel(case="test1", scheme="n", layout="equal-mass", alpha_e=0.0, mach_ratio=2.0)
+    excl = s.sel(problem="test1 Ma=2", scheme="n", layout="equal-mass", alpha_e=0.0)
     assert (excl["status"] == "missing").all() and (excl["run_id"] == "").all()
     assert np.isnan(excl["L1_P"]).all() and np.isnan(excl["momentum_drift"]).all()
     # the run not scored yet is missing but keeps its run_id
     last = runs[-1]
-    cell = s.sel(case="test2", scheme="m", layout="equal-mass", alpha_p=0.3, alpha_e=last.coords["alpha_e"]).isel(mach_ratio=-1)
+    cell = s.sel(problem="test2", scheme="m", layout="equal-mass", alpha_p=0.3, alpha_e=last.coords["alpha_e"])
     assert cell["status"].item() == "missing" and cell["run_id"].item() == last.run_id
     assert math.isnan(float(cell["L1_P"]))
     # counts: every cell is ok, failed or missing; no cell holds a zero
@@ -93,12 +98,14 @@ def test_summary_dimensions_and_missing_cells_on_a_study_with_exclusions(tmp_pat
     # it survives a round trip through NetCDF (strings, NaN coordinates, missing values)
     pio.write_dataset(s, tmp_path / "summary.nc")
     with xr.open_dataset(tmp_path / "summary.nc") as back:
-        assert back["status"].sel(case="test1", scheme="n", layout="equal-mass").values.ravel().tolist().count("missing") \
-            == back["status"].sel(case="test1", scheme="n", layout="equal-mass").size
+        assert back["status"].sel(problem="test1 Ma=2", scheme="n", layout="equal-mass").values.ravel().tolist().count("missing") \
+            == back["status"].sel(problem="test1 Ma=2", scheme="n", layout="equal-mass").size
         assert np.isnan(back["mach_ratio"].values[-1])
-        assert float(back["L1_P"].sel(case="test1", scheme="m", layout="equal-mass", alpha_p=0.0,
-                                      alpha_e=0.0, mach_ratio=2.0)) == 1.0
-        for k in ("L1_P", "L1p_P", "blip_P", "status", "run_id", "failure"):
+        assert float(back["L1_P"].sel(problem="test1 Ma=2", scheme="m", layout="equal-mass", alpha_p=0.0,
+                                      alpha_e=0.0)) == 1.0
+        assert float(agg.case_view(back, "test1").L1_P.sel(mach_ratio=2.0, scheme="m", layout="equal-mass",
+                                                            alpha_p=0.0, alpha_e=0.0)) == 1.0
+        for k in ("L1_P", "L1p_P", "blip_P", "status", "run_id", "failure", "problem", "case", "mach_ratio"):
             assert back[k].attrs["long_name"]
 
 
@@ -138,13 +145,13 @@ def test_aggregate_a_small_real_study_and_rescore_only_new_runs(tmp_path, monkey
     res = agg.aggregate(d)
     s = res.summary
     assert res.collected.n_scored == 2 and res.collected.n_cached == 0
-    assert list(s.dims) == ["case", "scheme", "alpha_p"]
+    assert list(s.dims) == ["problem", "scheme", "alpha_p"] and s["problem"].values.tolist() == ["test2"]
     # each run's status in its cell is the run file's: the m-scheme with equal spacing and no mass
     # flux fails on the shock tube (a particle overtakes its neighbour, as the paper reports for
     # unequal masses without the mass flux); its reason is kept and reported
     file_status = {r.run_id: pio.open_run(d / "runs" / f"{r.run_id}.nc").attrs for r in specs[:2]}
     for r in specs[:2]:
-        cell = s.sel(case=r.coords["case"], scheme=r.coords["scheme"], alpha_p=r.coords["alpha_p"])
+        cell = s.sel(problem=r.coords["case"], scheme=r.coords["scheme"], alpha_p=r.coords["alpha_p"])
         assert cell["status"].item() == file_status[r.run_id]["status"]
         assert cell["failure"].item() == file_status[r.run_id]["failure"]
     n_ok = sum(a["status"] == "ok" for a in file_status.values())
@@ -165,9 +172,9 @@ def test_aggregate_a_small_real_study_and_rescore_only_new_runs(tmp_path, monkey
     assert len(csv_lines) == 1 + 3  # header and one row per run of the study (one missing)
     assert sum(",missing," in line for line in csv_lines) == 1
     report = (d / "report.md").read_text()
-    for heading in ("## Best settings per case, scheme and layout", "## `L1_P` against `alpha_p`",
-                    "## `blip_P` against `alpha_p`", "## Conservation drift per scheme and integrator",
-                    "## Failures", "## Missing runs (1)"):
+    for heading in ("## Best setting per problem", "## Best settings per problem, scheme and layout",
+                    "## `L1_P` against `alpha_p`", "## `blip_P` against `alpha_p`",
+                    "## Conservation drift per scheme and integrator", "## Failures", "## Missing runs (1)"):
         assert heading in report
     for a in file_status.values():
         if a["status"] == "failed":

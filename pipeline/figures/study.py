@@ -24,6 +24,8 @@ from matplotlib.figure import Figure
 
 from .. import metrics
 from ..config import SCHEMES
+from ..aggregate import case_view
+from ..study import heatmap_stem
 from .common import save
 
 
@@ -39,24 +41,38 @@ def _has(summary: xr.Dataset, dim: str) -> bool:
     return dim in summary.dims
 
 
-def _heat_axes(summary: xr.Dataset, case: str) -> list[str]:
-    """The second axes of the heat maps of ``case``: alpha_e and/or mach_ratio where they vary."""
-    out = []
-    sub = summary.sel(case=case)
+def _varies(sub: xr.Dataset, dim: str) -> bool:
+    """Whether completed runs of ``sub`` sit at two or more values of ``dim``."""
+    if dim not in sub.dims or sub.sizes[dim] < 2:
+        return False
     ok = sub["status"] == "ok"
-    for dim in ("alpha_e", "mach_ratio"):
-        if dim in sub.dims and sub.sizes[dim] > 1:
-            present = ok.any([d for d in ok.dims if d != dim])
-            if int(present.sum()) > 1:
-                out.append(dim)
-    return out or [None]
+    return int(ok.any([d for d in ok.dims if d != dim]).sum()) > 1
 
 
-def _panels(summary: xr.Dataset, case: str) -> list[tuple[str | None, str | None]]:
-    """(scheme, layout) pairs of ``case`` with at least one run of the study."""
-    sub = summary.sel(case=case)
-    schemes = list(sub["scheme"].values) if _has(summary, "scheme") else [None]
-    layouts = list(sub["layout"].values) if _has(summary, "layout") else [None]
+def _heat_axes(summary: xr.Dataset, problem: str) -> list[str | None]:
+    """The second axis of the heat maps of ``problem``: alpha_e where it varies, else none."""
+    return ["alpha_e"] if _varies(summary.sel(problem=problem), "alpha_e") else [None]
+
+
+def mach_cases(summary: xr.Dataset) -> list[str]:
+    """The cases whose completed runs span two or more Mach ratios (a heat map over mach_ratio)."""
+    if "mach_ratio" not in summary.coords:
+        return []
+    cases = dict.fromkeys(str(c) for c in summary["case"].values)
+    return [c for c in cases if "mach_ratio" in case_view(summary, c).dims and _varies(case_view(summary, c), "mach_ratio")]
+
+
+def _view(summary: xr.Dataset, key: str, y_axis: str | None) -> xr.Dataset | None:
+    """The part of the summary a heat map draws: one problem, or a case over its Mach ratios."""
+    if y_axis == "mach_ratio":
+        return case_view(summary, key) if key in set(summary["case"].values.tolist()) else None
+    return summary.sel(problem=key) if key in summary["problem"].values else None
+
+
+def _panels(sub: xr.Dataset) -> list[tuple[str | None, str | None]]:
+    """(scheme, layout) pairs of ``sub`` with at least one run of the study."""
+    schemes = list(sub["scheme"].values) if _has(sub, "scheme") else [None]
+    layouts = list(sub["layout"].values) if _has(sub, "layout") else [None]
     out = []
     for s in schemes:
         for lay in layouts:
@@ -66,21 +82,22 @@ def _panels(summary: xr.Dataset, case: str) -> list[tuple[str | None, str | None
     return out
 
 
-def heatmap(summary: xr.Dataset, metric: str, case: str, y_axis: str | None) -> Figure | None:
-    """``metric`` over ``(alpha_p, y_axis)`` for each scheme and layout of ``case``.
+def heatmap(summary: xr.Dataset, metric: str, key: str, y_axis: str | None) -> Figure | None:
+    """``metric`` over ``(alpha_p, y_axis)`` for each scheme and layout of problem ``key``
+    (of case ``key`` over its Mach ratios when ``y_axis`` is ``mach_ratio``).
 
     Cells show the minimum over the other axes; one logarithmic colour scale for all panels
     (linear if a value is not positive); grey: no completed run.
     """
-    if case not in summary["case"].values:
+    sub = _view(summary, key, y_axis)
+    if sub is None:
         return None
-    panels = _panels(summary, case)
+    panels = _panels(sub)
     if not panels:
         return None
-    x_axis = "alpha_p" if _has(summary, "alpha_p") else None
+    x_axis = "alpha_p" if _has(sub, "alpha_p") else None
     keep = [d for d in ("scheme", "layout", x_axis, y_axis) if d]
-    sub = summary.sel(case=case)
-    # only the axis values this case has runs at (test2 has no mach_ratio but NaN, for example)
+    # only the axis values this problem has runs at
     in_study = _reduce_any(sub["run_id"] != "", keep)
     for d in (x_axis, y_axis):
         if d:
@@ -125,7 +142,7 @@ def heatmap(summary: xr.Dataset, metric: str, case: str, y_axis: str | None) -> 
     for ax in axs[len(panels):]:
         ax.set_visible(False)
     fig.colorbar(mesh, ax=axs[: len(panels)].tolist(), label=metric)
-    fig.suptitle(f"{case}: {metric} (minimum over the other axes; grey: no completed run)", fontsize=10)
+    fig.suptitle(f"{key}: {metric} (minimum over the other axes; grey: no completed run)", fontsize=10)
     return fig
 
 
@@ -144,14 +161,14 @@ def _ticks(setter, values, most: int = 15) -> None:
     setter(idx, [f"{values[i]:g}" for i in idx])
 
 
-def heatmap_L1_P(summary: xr.Dataset, case: str, y_axis: str | None, rows=None) -> Figure | None:
-    """Volume-weighted pressure error of ``case`` over (alpha_p, y_axis), per scheme and layout."""
-    return heatmap(summary, "L1_P", case, y_axis)
+def heatmap_L1_P(summary: xr.Dataset, key: str, y_axis: str | None, rows=None) -> Figure | None:
+    """Volume-weighted pressure error of ``key`` over (alpha_p, y_axis), per scheme and layout."""
+    return heatmap(summary, "L1_P", key, y_axis)
 
 
-def heatmap_blip_P(summary: xr.Dataset, case: str, y_axis: str | None, rows=None) -> Figure | None:
-    """Interface pressure blip of ``case`` over (alpha_p, y_axis), per scheme and layout."""
-    return heatmap(summary, "blip_P", case, y_axis)
+def heatmap_blip_P(summary: xr.Dataset, key: str, y_axis: str | None, rows=None) -> Figure | None:
+    """Interface pressure blip of ``key`` over (alpha_p, y_axis), per scheme and layout."""
+    return heatmap(summary, "blip_P", key, y_axis)
 
 
 #: drifts below this are drawn at it (an exactly conserved total has drift 0 on a log axis)
@@ -197,18 +214,18 @@ def drift(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]] | None = None) 
 
 
 def failures(summary: xr.Dataset, rows=None) -> Figure | None:
-    """Map of every cell's status: ok, failed, not yet run, not in the study; one panel per case."""
-    cases = [c for c in summary["case"].values if bool((summary["run_id"].sel(case=c) != "").any())]
+    """Map of every cell's status: ok, failed, not yet run, not in the study; one panel per problem."""
+    cases = [c for c in summary["problem"].values if bool((summary["run_id"].sel(problem=c) != "").any())]
     if not cases:
         return None
     rowdims = [d for d in ("scheme", "layout") if _has(summary, d)]
-    allcols = [d for d in summary.dims if d not in rowdims and d != "case"]
+    allcols = [d for d in summary.dims if d not in rowdims and d != "problem"]
     fig = Figure(figsize=(10, 1.2 + 1.6 * len(cases) + 0.25 * len(cases) * 4), layout="constrained")
     axs = np.atleast_1d(fig.subplots(len(cases), 1, squeeze=False)).ravel()
     cmap = mcolors.ListedColormap(["white", "0.75", "tab:red", "tab:green"])
     norm = mcolors.BoundaryNorm([-0.5, 0.5, 1.5, 2.5, 3.5], 4)
     for ax, case in zip(axs, cases):
-        sub = summary.sel(case=case)
+        sub = summary.sel(problem=case)
         # the columns: the axes whose values vary among this case's runs (others are dropped)
         inst = sub["run_id"] != ""
         coldims = []
@@ -251,16 +268,16 @@ def convergence(summary: xr.Dataset, rows=None) -> Figure | None:
     """``L1_P`` and ``L1_rho`` against the particle count over ``refine``, with fitted orders."""
     if "refine" not in summary.dims or summary.sizes["refine"] < 2:
         return None
-    cases = [c for c in summary["case"].values if bool((summary["status"].sel(case=c) == "ok").any())]
+    cases = [c for c in summary["problem"].values if bool((summary["status"].sel(problem=c) == "ok").any())]
     if not cases:
         return None
     fig = Figure(figsize=(4.2 * len(cases), 6.4), layout="constrained")
     axs = fig.subplots(2, len(cases), squeeze=False)
-    others = [d for d in summary.dims if d not in ("case", "refine")]
+    others = [d for d in summary.dims if d not in ("problem", "refine")]
     from matplotlib.ticker import NullFormatter
 
     for j, case in enumerate(cases):
-        sub = summary.sel(case=case)
+        sub = summary.sel(problem=case)
         stacked = sub.stack(cell=others) if others else sub.expand_dims(cell=[0])
         cells = [c for c in range(stacked.sizes["cell"])
                  if int(np.isfinite(stacked.isel(cell=c)["L1_P"].values).sum()) >= 2]
@@ -310,7 +327,8 @@ def _rows_from_summary(summary: xr.Dataset) -> list[dict[str, Any]]:
 
 @dataclass(frozen=True)
 class StudyFigure:
-    """A study figure: its function, and whether it is drawn once per case and second axis."""
+    """A study figure: its function, and whether it is drawn once per problem (and once per
+    case over its Mach ratios)."""
 
     function: Callable[..., Figure | None]
     per_case: bool = False
@@ -326,15 +344,16 @@ STUDY_FIGURES: dict[str, StudyFigure] = {
 
 
 def study_figures(summary: xr.Dataset, rows=None) -> dict[str, Figure]:
-    """Every applicable study figure by file stem (e.g. ``L1_P_test1_alpha_e``)."""
+    """Every applicable study figure by file stem (:func:`heatmap_stem`, ``drift``, ...)."""
     out: dict[str, Figure] = {}
     for name, spec in STUDY_FIGURES.items():
         if spec.per_case:
-            for case in summary["case"].values:
-                for y in _heat_axes(summary, str(case)):
-                    fig = spec.function(summary, str(case), y, rows=rows)
-                    if fig is not None:
-                        out[f"{name}_{case}" + (f"_{y}" if y else "")] = fig
+            keys = [(str(p), y) for p in summary["problem"].values for y in _heat_axes(summary, str(p))]
+            keys += [(c, "mach_ratio") for c in mach_cases(summary)]
+            for key, y in keys:
+                fig = spec.function(summary, key, y, rows=rows)
+                if fig is not None:
+                    out[heatmap_stem(name, key, y)] = fig
         else:
             fig = spec.function(summary, rows=rows)
             if fig is not None:
