@@ -126,7 +126,8 @@ def _answer(st: _Study, figures: Sequence[str]) -> list[str]:
         line: list[Any] = list(key)
         for metric, other in (("L1_P", "blip_P"), ("blip_P", "L1_P")):
             best = _best_row(sub, metric)
-            line += ["—", math.nan, math.nan] if best is None else [_settings(best, settings), best[metric], best[other]]
+            here = [a for a in settings if sub[a].astype(str).nunique() > 1]  # what varies in this problem
+            line += ["—", math.nan, math.nan] if best is None else [_settings(best, here), best[metric], best[other]]
         maps = [f"![{m} {key[0]}](figures/{s}.png)" for m in ("L1_P", "blip_P")
                 for s in [heatmap_stem(m, str(key[0]), y) for y in (None, "alpha_e")] if s in stems]
         body.append(line + [" ".join(maps) or "—"])

@@ -356,3 +356,109 @@ def test_two_runs_in_one_cell_keep_the_first_and_list_the_clash():
     cell = s.isel({d: 0 for d in s.dims})
     assert cell["run_id"].item() == "first0000000000a" and float(cell["L1_P"]) == 1.0
     assert "first0000000000a" in s.attrs["collisions"] and "second000000000b" in s.attrs["collisions"]
+
+
+# test1 at two Mach ratios (to t = 0.3: the shock has crossed the interface at 0.8, so the blip
+# is defined), and test2 (no Mach ratio) with conduction, where the m-scheme with equal spacing
+# and no mass flux blows up (particles overtake at the contact, as the paper reports)
+MIXED_STUDY = """
+name: mixed
+groups:
+  - case: test1
+    t_end: 0.3
+    axes: {scheme: [m, n], layout: [equal-mass, equal-spacing], alpha_p: [0.0, 0.3], mach_ratio: [0.5, 2.0]}
+  - case: test2
+    t_end: 0.01
+    axes: {scheme: [m, n], layout: [equal-mass, equal-spacing], alpha_p: [0.0, 0.3], alpha_e: [0.0, 0.5]}
+"""
+
+
+@pytest.fixture(scope="module")
+def mixed(tmp_path_factory):
+    d, specs = _make_study_dir(tmp_path_factory.mktemp("mixed"), MIXED_STUDY, slice(None))
+    return d, specs, agg.aggregate(d)
+
+
+def _first_table(report: str) -> list[dict[str, str]]:
+    """The rows of the report's first table, by column name."""
+    lines = report.splitlines()
+    start = next(i for i, ln in enumerate(lines) if ln.startswith("| "))
+    assert "## Best setting per problem" in "\n".join(lines[:start])  # the first section
+    header = [c.strip() for c in lines[start].strip("|").split("|")]
+    rows = []
+    for ln in lines[start + 2:]:
+        if not ln.startswith("|"):
+            break
+        rows.append(dict(zip(header, [c.strip() for c in ln.strip("|").split("|")])))
+    return rows
+
+
+def test_mixed_study_summary_is_selected_by_problem(mixed):
+    d, specs, res = mixed
+    s = agg.open_summary(d)
+    assert s["problem"].values.tolist() == ["test1 Ma=0.5", "test1 Ma=2", "test2"]
+    assert "mach_ratio" not in s.dims and "case" not in s.dims
+    # test2 has no Mach ratio: it is one problem, with no NaN row beside it
+    t2 = s.sel(problem="test2")
+    assert t2["case"].item() == "test2" and math.isnan(float(t2["mach_ratio"]))
+    ran = t2["run_id"].values[t2["run_id"].values != ""]
+    assert sorted(ran.tolist()) == sorted(r.run_id for r in specs if r.config.case.name == "test2")
+    # test1 at Ma 0.5: by its problem label, and by case and Mach ratio (case_view)
+    by_label = s.L1_P.sel(problem="test1 Ma=0.5")
+    by_case = agg.case_view(s, "test1").L1_P.sel(mach_ratio=0.5)
+    assert by_label.dims == by_case.dims and np.array_equal(by_label.values, by_case.values, equal_nan=True)
+    for r in specs:
+        if r.config.case.name == "test1" and r.config.numerics.mach_ratio == 0.5:
+            c = {k: v for k, v in r.coords.items() if k in s.dims}
+            assert s["run_id"].sel(problem="test1 Ma=0.5", **c).item() == r.run_id
+    assert agg.case_view(s, "test2")["case"].item() == "test2"  # no Mach dimension to select
+
+
+def test_report_opens_with_the_summary_minima_per_problem_and_their_heat_maps(mixed):
+    d, specs, res = mixed
+    s, report = res.summary, (d / "report.md").read_text()
+    rows = _first_table(report)
+    assert [r["problem"] for r in rows] == s["problem"].values.tolist()
+    for r in rows:
+        sub = s.sel(problem=r["problem"])
+        for metric in ("L1_P", "blip_P"):
+            best = float(sub[metric].where(sub["status"] == "ok").min())
+            # the table prints 3 significant digits: equal to 0.5 in the last digit
+            assert float(r[metric]) == pytest.approx(best, rel=5e-3), (r["problem"], metric)
+            at = sub.where(sub[metric] == best, drop=True)  # the setting named is the one at the minimum
+            named = r[f"best by {metric}"]
+            assert f"scheme={at['scheme'].values.ravel()[0]}" in named or sub.sizes["scheme"] == 1
+            assert f"alpha_p={float(at['alpha_p'].values.ravel()[0]):g}" in named
+        links = re.findall(r"\]\((figures/[^)]+\.png)\)", r["heat maps"])
+        assert links and all((d / link).is_file() for link in links)
+        slug = r["problem"].replace(" Ma=", "_Ma")
+        assert {f"figures/L1_P_{slug}{y}.png" for y in ("", "_alpha_e")} & set(links)
+    # then the failures, one short table with the command that shows each
+    failed = [str(x) for x in s["run_id"].values[s["status"].values == "failed"]]
+    assert failed and all(x.config.case.name == "test2" for x in specs if x.run_id in failed)
+    head = report.index(f"## Failures ({len(failed)})")
+    assert report.index("## Best setting per problem") < head < report.index("## Best settings per problem, scheme and layout")
+    short = report[head:report.index("## Best settings per problem, scheme and layout")]
+    assert all(f"`pipeline show runs/{x}.nc`" in short for x in failed)
+
+
+def _readme_snippets() -> list[str]:
+    """The Python blocks of README.md that read a summary."""
+    text = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    return [b for b in blocks if "summary.nc" in b]
+
+
+def test_readme_summary_snippets_run_on_a_real_summary(mixed, monkeypatch):
+    d, specs, res = mixed
+    snippets = _readme_snippets()
+    assert snippets
+    monkeypatch.chdir(d.parent)
+    (d.parent / "results").mkdir(exist_ok=True)
+    link = d.parent / "results" / "sweep"
+    if not link.exists():
+        link.symlink_to(d)
+    for code in snippets:
+        env: dict = {}
+        exec(compile(code, "README.md", "exec"), env)  # the README's own code, nothing else
+        assert "s" in env and "problem" in env["s"].dims
