@@ -351,7 +351,7 @@ def build_summary(records: Iterable[Mapping[str, Any]], axes: Mapping[str, Seque
         ds.attrs.update({k: v for k, v in attrs.items() if v is not None})
     system = _unit_system(ds, expected)
     extra = [axis_variable(a) for a in names if a != "problem"] + [axis_variable(a) for a in PROBLEM_AXES]
-    return annotate(ds, system, extra=extra + [Variable("problem", "1", "study problem: a case at one Mach ratio")])
+    return annotate(ds, system, extra=extra + [Variable("problem", "1", "study axis problem")])
 
 
 def _coord_array(values: Sequence[Any]) -> np.ndarray:

@@ -123,7 +123,8 @@ def files(tmp_path_factory):
         pio.write_dataset(run_case(spec.config, progress=False), d / "runs" / f"{spec.run_id}.nc")
     assert main(["aggregate", str(d), "--workers", "0", "--no-figures"]) == 0
     return {"Run dataset": run, "Exact dataset": exact, "Summary dataset": d / "summary.nc",
-            "axes": tuple(study.axes)}
+            # the summary's dimensions: case and mach_ratio are one problem dimension
+            "axes": ("problem",) + tuple(a for a in study.axes if a not in ("case", "mach_ratio"))}
 
 
 def _dims(token: str, axes: tuple[str, ...]) -> tuple[str, ...]:
