@@ -168,7 +168,7 @@ def test_beyond_valid_until_is_a_one_line_error():
     with pytest.raises(ExactError) as err:
         solve_case(case, vu + 0.01)
     msg = str(err.value)
-    assert "\n" not in msg and "valid_until" in msg and "free end" in msg
+    assert "\n" not in msg and "valid_until" in msg and "rarefaction meets another wave" in msg
     solve_case(case, vu)  # at valid_until itself the solution still holds
 
 
@@ -403,15 +403,17 @@ def test_user_case_free_ends_of_a_compressed_slab():
 
 
 @pytest.mark.parametrize("x0", [0.3, 0.7])
-def test_valid_until_is_when_the_first_shock_reaches_either_free_end(x0):
+def test_first_shock_at_a_free_end_reflects_a_rarefaction_to_zero_pressure(x0):
     """A barotropic slab (rho0 1, Ma 1: c = 1, spec §4) on [0, 1], its part left of x0 moving at
     v = 1 into the part at rest. Both ends are at P = 0 (rho = rho0), so they emit nothing and
     move with the material (spec §6). By hand: symmetric impact, u* = 1/2; the right shock of
     speed s satisfies mass rho0 s = rho* (s - u*) and momentum P* = rho0 s u* with
     P* = c^2 (rho* - rho0), so s (s - u*) = c^2, s = (u* + sqrt(u*^2 + 4 c^2))/2; the left shock
     is its mirror image about u*, speed 1 - s. The left shock meets the left end (speed 1) at
-    t = x0/s, the right shock the right end (at rest) at t = (1 - x0)/s: valid_until is the
-    earlier one, at whichever end it is (x0 = 0.7: the right end, the last pair of fronts)."""
+    t = x0/s, the right shock the right end (at rest) at t = (1 - x0)/s. At the earlier one the
+    end emits a rarefaction from the star state (rho* = s/(s - u*), u*) back to P = 0, i.e.
+    rho = rho0; along it u -/+ c ln rho is constant (Riemann invariant of the barotropic EOS),
+    so the end leaves at u* - c ln rho* (left end) or u* + c ln rho* (right end)."""
     from pipeline.config import Case
 
     case = Case.from_dict("slab-impact", {
@@ -424,12 +426,26 @@ def test_valid_until_is_when_the_first_shock_reaches_either_free_end(x0):
     s = 0.5 * (v_star + math.sqrt(v_star**2 + 4.0 * c**2))
     t_left, t_right = x0 / s, (1.0 - x0) / s
     want = min(t_left, t_right)
+    refl = [e for e in exact_events(case) if e["kind"] == "reflection"][0]
     # tolerance: the tracker's meeting time gap/ds is exact up to round-off of a few operations
-    assert valid_until(case) == pytest.approx(want, rel=1e-12)
-    last = exact_events(case)[-1]
-    assert last["kind"] == "unsolved" and "free end" in last["reason"]
-    x_meet = t_left if t_left < t_right else 1.0  # the left end has moved to x = t
-    assert last["x"] == pytest.approx(x_meet, abs=1e-12)
+    assert refl["time"] == pytest.approx(want, rel=1e-12)
+    left_end = t_left < t_right
+    x_meet = t_left if left_end else 1.0  # the left end has moved to x = t
+    assert refl["x"] == pytest.approx(x_meet, abs=1e-12)
+    rho_star = s / (s - v_star)
+    u_end = v_star - c * math.log(rho_star) if left_end else v_star + c * math.log(rho_star)
+    (fan,) = refl["result"]
+    assert fan["kind"] == "rarefaction" and fan["family"] == ("right" if left_end else "left")
+    # tolerance: the Hugoniot root (brentq, xtol 1e-15 rho) and a logarithm
+    assert refl["P_star"] == pytest.approx(0.0, abs=1e-12) and refl["v_star"] == pytest.approx(u_end, rel=1e-11)
+    # head into the star state at u* -/+ c, tail at the end's new speed -/+ c
+    sign = 1.0 if left_end else -1.0
+    assert fan["head_speed"] == pytest.approx(v_star + sign * c, rel=1e-12)
+    assert fan["tail_speed"] == pytest.approx(u_end + sign * c, rel=1e-11)
+    # afterwards the end moves at u_end
+    t = want + 0.01
+    end_x = solve_case(case, t).domain[0 if left_end else 1]
+    assert end_x == pytest.approx(x_meet + u_end * 0.01, abs=1e-12)
     # the shock speeds the tracker uses are the hand values (round-off of the Hugoniot root)
     speeds = sorted(w["speed"] for w in solve_case(case, 0.5 * want).waves if w["kind"] == "shock")
     assert speeds == pytest.approx([1.0 - s, s], rel=1e-12)

@@ -71,12 +71,15 @@ def test_events_table(run_cli, tmp_path):
     assert any("0.156155" in ln and "contact (material line from x = 0.8)" in ln for ln in lines)
     vu = valid_until(make_run("test1").case)
     assert lines[-1].startswith(f"valid_until = {vu:.9g}")
-    assert any("unsolved" in ln and "free end" in ln for ln in lines)
+    # the impact's left shock reflects from the projectile's free end (t = 0.4685), then the
+    # reflected rarefaction meets the one from x = 0.8: the first interaction without a closed form
+    assert any("reflection" in ln and "left free end" in ln and "0.468466" in ln for ln in lines)
+    assert any("unsolved" in ln and "rarefaction meets another wave" in ln for ln in lines)
 
 
 @pytest.mark.parametrize("argv,needle", [
     (("nope",), "case: got 'nope'"),
-    (("test1", "--t", "0.6"), "valid_until = 0.468"),
+    (("test1", "--t", "0.6"), "valid_until = 0.556"),
     (("test1", "--t", "nan"), "--t"),
     (("test1", "--points", "1"), "--points"),
     (("test1", "--mach-ratio", "-1"), "mach_ratio"),

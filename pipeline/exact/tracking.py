@@ -1,4 +1,5 @@
-"""Wave-interaction tracking for piecewise-constant layered data with free ends (docs/exact.md).
+"""Wave-interaction tracking for piecewise-constant layered data with free ends and walls
+(docs/exact.md).
 
 The exact solution of a :class:`~pipeline.config.Case` is a superposition of Riemann fans
 until two waves meet. The tracker keeps the solution as an ordered sequence
@@ -8,7 +9,7 @@ until two waves meet. The tracker keeps the solution as an ordered sequence
 where a *region* is a uniform :class:`~.material.UniformState` or part of a centred rarefaction
 (:class:`FanRec`), and a *front* is a shock, a contact (material interface, or a jump in ``e``
 alone), a passive material line (same material and state on both sides), a fan's head or tail,
-or a free end. Fronts move on straight lines, except a material line inside a fan, which
+or an end (a free end or a wall). Fronts move on straight lines, except a material line inside a fan, which
 follows the flow ``dx/dt = u(x/t)`` (:class:`FanPath`).
 
 Events, taken in time order (each is recorded: time, place, incoming fronts, states, result):
@@ -18,14 +19,22 @@ Events, taken in time order (each is recorded: time, place, incoming fronts, sta
   leaves keeps the material-line label(s) of the one that was hit;
 - a shock or a fan edge meets a passive material line: the wave passes unchanged; the line
   enters / leaves the fan or takes the velocity behind the shock;
-- anything else - a rarefaction meeting any wave other than a passive line, any wave reaching a
-  free end - has no closed form here: it is recorded as an ``unsolved`` event and the
-  solution is valid only up to its time (:func:`valid_until`); asking for a later time raises
+- a shock reaches a wall: it reflects; the state beside the wall solves the mirrored Riemann
+  problem (the state against its mirror image ``(rho, -v, P, e)``, so ``v = 0`` at the wall);
+- a shock reaches a free end: the end emits the wave to ``P = 0`` from the state behind the
+  shock (a centred rarefaction; for an ideal gas one into vacuum, whose tail is the end);
+- anything else - a rarefaction meeting any wave other than a passive line, a rarefaction
+  reaching an end (its reflection is not centred), several waves at once at an end - has no
+  closed form here: it is recorded as an ``unsolved`` event and the solution is valid only up
+  to its time (:func:`valid_until`); asking for a later time raises
   :class:`~.material.ExactError` naming when, where and which waves.
 
-Free ends have ``P = 0`` outside. At ``t = 0`` an end whose inside pressure is 0 emits no wave
-(test1, test3: the end just moves with the material); otherwise it emits the wave to ``P = 0``
-(test2: a rarefaction into vacuum, whose tail is the moving end).
+Ends (``Case.boundaries``): a free end has ``P = 0`` outside. At ``t = 0`` a free end whose
+inside pressure is 0 emits no wave (test1, test3: the end just moves with the material);
+otherwise it emits the wave to ``P = 0`` (test2: a rarefaction into vacuum, whose tail is the
+moving end). A wall stays in place; at ``t = 0`` it emits the wave of the mirrored Riemann
+problem (none if the material beside it is at rest). Periodic ends are not tracked: an
+``unsolved`` event at ``t = 0`` (the solution holds only at ``t = 0``).
 """
 
 from __future__ import annotations
@@ -120,7 +129,9 @@ class FanPath:
 # Fronts and regions
 # ==========================================================================================
 
-KINDS = ("shock", "contact", "line", "head", "tail", "end")
+KINDS = ("shock", "contact", "line", "head", "tail", "end", "wall")
+#: the kinds of front that bound the material
+END_KINDS = ("end", "wall")
 
 
 @dataclass(frozen=True, eq=False)
@@ -135,7 +146,7 @@ class Front:
     fan: FanRec | None = None  # head / tail (and an end that is a vacuum front)
     origins: tuple[float, ...] = ()  # initial positions of the material lines it carries
     path: FanPath | None = None  # a material line inside a fan
-    side: str = ""  # ends: 'left' / 'right'
+    side: str = ""  # ends and walls: 'left' / 'right'
 
     def position(self, t: float) -> float:
         if self.path is not None:
@@ -158,6 +169,8 @@ class Front:
             return "material line" + (f" from x = {self.origins[0]:g}" if self.origins else "")
         if self.kind == "end":
             return f"{self.side} free end"
+        if self.kind == "wall":
+            return f"{self.side} wall"
         return self.kind
 
     def describe(self) -> dict[str, Any]:
@@ -287,8 +300,8 @@ class Tracker:
         xl, xr = case.domain
         fronts: list[Front] = []
         regions: list[Zone] = []
-        # left end
-        f_end, r_end = self._free_end(states[0], xl, "left")
+        kind_l, kind_r = self._end_kinds()
+        f_end, r_end, _, _ = self._end_fronts(states[0], xl, 0.0, "left", kind_l, (xl,))
         fronts.extend(f_end)
         regions.extend(r_end)
         regions.append(Zone(states[0]))
@@ -306,45 +319,78 @@ class Tracker:
             fronts.extend(nf)
             regions.extend(nr)
             regions.append(Zone(b))
-        f_end, r_end = self._free_end(states[-1], xr, "right")
+        f_end, r_end, _, _ = self._end_fronts(states[-1], xr, 0.0, "right", kind_r, (xr,))
         regions.extend(r_end)
         fronts.extend(f_end)
         self.history.append(Structure(0.0, tuple(fronts), tuple(regions)))
         self._check(self.history[-1])
+        if self.case.boundaries[0] == "periodic":
+            ev = {"time": 0.0, "x": xl, "kind": "unsolved", "incoming": [], "left": None, "right": None,
+                  "reason": "periodic ends are not tracked (no closed form here)",
+                  "description": "periodic ends are not tracked: the exact solution holds at t = 0 only"}
+            self.events.append(ev)
+            self.failure = ev
 
-    def _free_end(self, st: UniformState, x: float, side: str):
-        """Fronts (end first for 'left', end last for 'right') and the regions between them,
-        not including the region of ``st`` itself."""
+    def _end_kinds(self) -> tuple[str, str]:
+        """The front kind of each end: ``wall``, ``end`` (free) or ``periodic`` (a placeholder
+        end that emits nothing: the tracker stops at t = 0 for periodic ends)."""
+        return tuple("end" if b == "free" else b for b in self.case.boundaries)  # type: ignore[return-value]
+
+    def _wall_wave(self, st: UniformState, sign: int) -> tuple[UniformState, Wave]:
+        """The wave a wall emits into the material beside it (``sign`` +1: a left wall, the wave
+        faces right): the mirrored Riemann problem between ``st`` and ``(rho, -v, P, e)``. By
+        symmetry the star velocity is 0; it is set to exactly 0."""
+        mirror = UniformState(st.material, st.rho, -st.v, st.P, st.e)
+        if sign > 0:
+            sol = solve_states(self.mats, mirror, st, self.method)
+            star, w = sol.star_right, sol.right_wave
+        else:
+            sol = solve_states(self.mats, st, mirror, self.method)
+            star, w = sol.star_left, sol.left_wave
+        return UniformState(star.material, star.rho, 0.0, star.P, star.e), w
+
+    def _end_fronts(self, st: UniformState, x: float, t: float, side: str, kind: str,
+                    origins: tuple[float, ...]):
+        """Fronts (the end first for 'left', last for 'right') and the regions between them that
+        an end of kind ``kind`` (``end``: free, ``wall``) beside state ``st`` makes at ``(x, t)``,
+        not including the region of ``st`` itself; then the state beside the end and the wave
+        (a :class:`~.riemann.Wave`, kind ``none`` if there is none). At ``t = 0`` a wave is
+        recorded as an event (later ones by the caller)."""
         sign = +1 if side == "left" else -1
-        star, w = free_end(self.mats[st.material], st, sign, P_OUTSIDE, self.method)
+        if kind == "periodic":
+            return [Front("end", x, t, 0.0, 0, None, origins, side=side)], [], st, None
+        if kind == "wall":
+            star, w = self._wall_wave(st, sign)
+        else:
+            star, w = free_end(self.mats[st.material], st, sign, P_OUTSIDE, self.method)
+        speed = 0.0 if kind == "wall" else star.v
+        end = Front(kind, x, t, speed, 0, None, origins, side=side)
         if w.kind == "none":
-            return [Front("end", x, 0.0, st.v, 0, None, (x,), side=side)], []
-        self.events.append({
-            "time": 0.0, "x": x, "kind": "free_end",
-            "incoming": [{"kind": "end", "label": f"{side} free end"}],
-            "left": None if side == "left" else self._state_dict(st),
-            "right": self._state_dict(st) if side == "left" else None,
-            "result": [_wave_dict(w, self.names)],
-            "description": f"{side} free end at x = {x:g} emits a {w.kind} to P = 0",
-        })
+            return [end], [], star, w
+        if t == 0.0:
+            what = "wall" if kind == "wall" else "free end"
+            to = "(the mirrored Riemann problem, v = 0 at the wall)" if kind == "wall" else "to P = 0"
+            self.events.append({
+                "time": 0.0, "x": x, "kind": "wall" if kind == "wall" else "free_end",
+                "incoming": [{"kind": kind, "label": end.label()}],
+                "left": None if side == "left" else self._state_dict(st),
+                "right": self._state_dict(st) if side == "left" else None,
+                "P_star": float(star.P), "v_star": float(star.v),
+                "result": [_wave_dict(w, self.names)],
+                "description": f"{side} {what} at x = {x:g} emits a {w.kind} {to}",
+            })
         if w.kind == "shock":
-            sh = Front("shock", x, 0.0, float(w.speed), w.sign)
-            end = Front("end", x, 0.0, star.v, 0, None, (x,), side=side)
-            if side == "left":
-                return [end, sh], [Zone(star)]
-            return [sh, end], [Zone(star)]
-        rec = self._new_fan(w.fan, x, 0.0)
-        head = Front("head", x, 0.0, w.fan.xi_head, w.sign, rec)
+            sh = Front("shock", x, t, float(w.speed), w.sign)
+            return ([end, sh] if side == "left" else [sh, end]), [Zone(star)], star, w
+        rec = self._new_fan(w.fan, x, t)
+        head = Front("head", x, t, w.fan.xi_head, w.sign, rec)
         if w.fan.vacuum:
-            end = Front("end", x, 0.0, w.fan.xi_tail, w.sign, rec, (x,), side=side)
-            if side == "left":
-                return [end, head], [Zone(fan=rec)]
-            return [head, end], [Zone(fan=rec)]
-        tail = Front("tail", x, 0.0, w.fan.xi_tail, w.sign, rec)
-        end = Front("end", x, 0.0, star.v, 0, None, (x,), side=side)
+            end = Front(kind, x, t, w.fan.xi_tail, w.sign, rec, origins, side=side)
+            return ([end, head] if side == "left" else [head, end]), [Zone(fan=rec)], star, w
+        tail = Front("tail", x, t, w.fan.xi_tail, w.sign, rec)
         if side == "left":
-            return [end, tail, head], [Zone(star), Zone(fan=rec)]
-        return [head, tail, end], [Zone(fan=rec), Zone(star)]
+            return [end, tail, head], [Zone(star), Zone(fan=rec)], star, w
+        return [head, tail, end], [Zone(fan=rec), Zone(star)], star, w
 
     def _check(self, s: Structure) -> None:
         if len(s.regions) != len(s.fronts) - 1:  # an internal bookkeeping error, not user input
@@ -432,8 +478,8 @@ class Tracker:
             self.events.append(ev)
             self.failure = ev
 
-        if "end" in kinds:
-            fail("a wave reaches a free end (no closed form for the reflection)")
+        if any(k in END_KINDS for k in kinds):
+            self._at_end(fronts, regions, lo, hi, group, t, x, fail)
             return
         if len(others) == 1 and others[0].kind in ("shock", "head", "tail"):
             # a wave crosses passive material line(s): swap them through it
@@ -461,6 +507,46 @@ class Tracker:
         else:
             new_fronts = fronts[:lo] + nf + fronts[hi + 1:]
             new_regions = regions[:lo] + nr + regions[hi:]
+        st = Structure(t, tuple(new_fronts), tuple(new_regions))
+        self._check(st)
+        self.history.append(st)
+
+    def _at_end(self, fronts, regions, lo, hi, group, t: float, x: float, fail) -> None:
+        """Fronts ``fronts[lo:hi+1]`` (``group``) meet at an end. One shock alone reflects: from
+        a wall as the mirrored Riemann problem of the state behind it, from a free end as the
+        wave to ``P = 0``. Anything else is unsolved."""
+        end = group[0] if group[0].kind in END_KINDS else group[-1]
+        what = "wall" if end.kind == "wall" else "free end"
+        waves = [f for f in group if f is not end]
+        if any(f.kind in ("head", "tail") for f in waves):
+            fail(f"a rarefaction reaches the {end.side} {what} (its reflection is not a centred wave: no closed form)")
+            return
+        if len(waves) != 1 or waves[0].kind != "shock" or len(fronts) < 3:
+            fail(f"several fronts or a contact reach the {end.side} {what} at once (no closed form here)")
+            return
+        left_side = end.side == "left"
+        inside = regions[hi] if left_side else regions[lo - 1]
+        if inside.fan is not None:
+            fail(f"a shock reaches the {end.side} {what} next to a rarefaction (no closed form)")
+            return
+        try:
+            nf, nr, star, w = self._end_fronts(inside.state, x, t, end.side, end.kind, end.origins)
+        except ExactError as err:
+            fail(f"no reflection at the {end.side} {what} ({err})")
+            return
+        if left_side:
+            new_fronts, new_regions = nf + fronts[hi + 1:], nr + regions[hi:]
+        else:
+            new_fronts, new_regions = fronts[:lo] + nf, regions[:lo] + nr
+        ev = self._event("reflection", t, x, group, None if left_side else inside.state,
+                         inside.state if left_side else None, None,
+                         f"{waves[0].label()} reaches the {end.side} {what}: "
+                         + ("reflected by the mirrored Riemann problem (v = 0 at the wall)" if end.kind == "wall"
+                            else "the end emits the wave to P = 0"))
+        # the state the end leaves beside itself (a free end: P = 0, v its new speed)
+        ev["P_star"], ev["v_star"] = float(star.P), float(star.v)
+        ev["result"] = [] if w.kind == "none" else [_wave_dict(w, self.names)]
+        self.events.append(ev)
         st = Structure(t, tuple(new_fronts), tuple(new_regions))
         self._check(st)
         self.history.append(st)
