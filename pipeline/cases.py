@@ -94,10 +94,12 @@ BUILTIN: dict[str, dict[str, Any]] = {
 
 
 def _builtin() -> dict[str, Mapping[str, Any]]:
-    """Every built-in case: the 1D ones above and the 2D ones of :mod:`pipeline.twod.cases`."""
+    """Every built-in case: the 1D ones above, the standard problems of
+    :mod:`pipeline.standard_cases` and the 2D ones of :mod:`pipeline.twod.cases`."""
+    from .standard_cases import BUILTIN as STANDARD
     from .twod.cases import BUILTIN as BUILTIN_2D
 
-    return {**BUILTIN, **BUILTIN_2D}
+    return {**BUILTIN, **STANDARD, **BUILTIN_2D}
 
 
 def names() -> tuple[str, ...]:

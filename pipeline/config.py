@@ -68,6 +68,11 @@ BOUNDARY_KINDS = ("free", "wall", "periodic")
 GRADIENT_AVERAGE_CODE = {name: i for i, name in enumerate(GRADIENT_AVERAGES)}
 #: grid points of an Exact dataset (``pipeline exact --points``, ``ExactSolution.to_dataset``)
 EXACT_POINTS = 5601
+#: where the reference runs of cases without an exact solution live (``pipeline reference``,
+#: relative to the working directory; docs/exact.md, reference runs)
+REFERENCE_DIR = "results/reference"
+#: refine levels of a reference's convergence check: the reference's own, halved, quartered
+REFERENCE_LEVELS = 3
 #: worker processes of a local Dask cluster (``pipeline sweep`` and ``pipeline aggregate``)
 WORKERS = 2
 #: cap of a study's ``t_end: auto`` for a mach_ratio the paper did not run (``t_end_cap``)
@@ -302,7 +307,7 @@ class Case:
     dimension: ClassVar[int] = 1
     #: keys of the case dictionary that label the case without changing any computed value:
     #: left out of the run_id (so labelling a case never renames its runs)
-    LABEL_KEYS: ClassVar[tuple[str, ...]] = ("units",)
+    LABEL_KEYS: ClassVar[tuple[str, ...]] = ("units", "reference")
 
     name: str
     materials: tuple[Material, ...]
@@ -318,9 +323,14 @@ class Case:
     #: ``(left, right)``: each ``free`` or ``wall``, or both ``periodic``
     boundaries: tuple[str, str] = ("free", "free")
     units: str = "dimensionless"
+    #: run options (``Numerics`` fields, as sorted ``(key, value)`` pairs) of the converged
+    #: reference run that scores this case in place of an exact solution (docs/exact.md,
+    #: reference runs), or ``None``: the exact solution scores it
+    reference: tuple[tuple[str, Any], ...] | None = None
 
     KEYS = ("materials", "regions", "t_end", "spacing", "mass", "window", "blip_interface",
-            "mach_material", "t_end_by_mach", "description", "boundaries", "units", "dimension")
+            "mach_material", "t_end_by_mach", "description", "boundaries", "units", "dimension",
+            "reference")
 
     def __post_init__(self) -> None:
         ctx = f"cases.{self.name}"
@@ -409,6 +419,8 @@ class Case:
                                else {"left": self.boundaries[0], "right": self.boundaries[1]})
         if self.units != "dimensionless":  # a later key: written only when not the default
             d["units"] = self.units
+        if self.reference is not None:  # a later key: written only when set
+            d["reference"] = dict(self.reference)
         return d
 
     @classmethod
@@ -449,7 +461,18 @@ class Case:
             description=str(data.get("description", "")),
             boundaries=_parse_boundaries(data.get("boundaries"), f"{ctx}.boundaries"),
             units=as_choice(data.get("units", "dimensionless"), f"{ctx}.units", UNIT_SYSTEMS),
+            reference=_parse_reference(data.get("reference"), f"{ctx}.reference"),
         )
+
+
+def _parse_reference(value: Any, ctx: str) -> tuple[tuple[str, Any], ...] | None:
+    """``None``, or a mapping of run options (checked as :class:`Numerics`) for a reference run."""
+    if value is None:
+        return None
+    if not isinstance(value, Mapping):
+        raise ConfigError(f"{ctx}: got {value!r}; allowed: a mapping of run options (scheme, layout, refine, ...)")
+    Numerics.from_dict(value, ctx)  # every key a run option, every value allowed
+    return tuple(sorted((str(k), v) for k, v in value.items()))
 
 
 def case_from_dict(name: str, data: Mapping[str, Any]) -> Case:

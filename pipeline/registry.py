@@ -44,7 +44,7 @@ SOLVERS: dict[int, Solver] = {
     1: Solver(
         dimension=1,
         run="pipeline.solver:run_case",
-        exact="pipeline.exact:solve_case",
+        exact="pipeline.reference:solve_case",  # the exact solution, or a reference run
         metrics="pipeline.metrics:run_metrics",
         warmup="pipeline.solver:warmup",
         case_from_dict="pipeline.config:case_from_dict",

@@ -1,4 +1,4 @@
-"""Command line: ``pipeline run | exact | sweep | aggregate | figures | bench``.
+"""Command line: ``pipeline run | exact | sweep | aggregate | figures | bench | reference``.
 
 Each command is a module of this package (``pipeline.cli.<name>``) exposing
 ``add_arguments(parser)`` and ``main(args) -> int``; this module only dispatches and turns
@@ -23,6 +23,7 @@ COMMANDS = {
     "aggregate": "score a study's runs against the exact solutions: summary.nc, summary.csv, report.md, figures",
     "figures": "draw the paper's figures 1-6 and the figures beyond the paper",
     "bench": "speed benchmarks: solver ns per particle-step, exact-solution time, sweep throughput",
+    "reference": "build the converged reference run of a case without an exact solution (and its convergence check)",
 }
 
 
