@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export MPLBACKEND := Agg
 
-.PHONY: venv test test-fast sweep smoke figures convergence bench clean
+.PHONY: venv test test-fast sweep smoke figures convergence bench clean standard
 
 venv: $(STAMP)
 
@@ -54,6 +54,13 @@ figures: $(STAMP) $(CACHE_STAMP)
 convergence: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/convergence.yaml
 	$(PY) -m pipeline aggregate results/convergence
+
+## the standard problems (Toro's tests, water-air, Noh, Woodward-Colella, impacts) with the CFL
+## step: wc-blast's reference run first when missing, then the study and its aggregation
+standard: $(STAMP) $(CACHE_STAMP)
+	$(PY) -m pipeline reference wc-blast --if-missing
+	$(PY) -m pipeline sweep studies/standard.yaml
+	$(PY) -m pipeline aggregate results/standard
 
 ## speed: ns per particle-step, exact-solution time, sweep throughput
 bench: $(STAMP) $(CACHE_STAMP)

@@ -653,9 +653,9 @@ class Study:
             loc = f"cases.{cname}"
             if not isinstance(cname, str) or not _NAME_RE.match(cname):
                 raise ctx.error(loc, "allowed case names: letters, digits, '_', '-', '.', '+'")
-            if cname in _cases.BUILTIN:
+            if cname in _cases.names():
                 raise ctx.error(loc, f"{cname!r} is a built-in case; allowed: a new name "
-                                     f"(built-in: {', '.join(_cases.BUILTIN)})")
+                                     f"(built-in: {', '.join(_cases.names())})")
             if not isinstance(cdef, Mapping):
                 raise ctx.error(loc, f"got {_show(cdef)}; allowed: a case definition (materials, regions, t_end, spacing, mass)")
             try:
@@ -664,7 +664,7 @@ class Study:
                 msg = str(err)
                 raise ctx.error("", msg if msg.startswith(loc) else f"{loc}.{msg}") from None
             extra[cname] = _plain(cdef)
-        known = tuple(_cases.BUILTIN) + tuple(extra)
+        known = tuple(_cases.names()) + tuple(extra)
 
         defaults = {k: data[k] for k in DEFAULT_KEYS if k in data}
         if "groups" in data:
