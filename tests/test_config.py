@@ -71,8 +71,9 @@ def test_mach_ratio_on_a_case_without_mach_material_is_rejected():
 
 
 def test_unknown_case_names_the_allowed_ones():
-    with pytest.raises(ConfigError, match="allowed: impact-2d, noh-2d, test1, test1-2d, test2, test2-2d, "
-                                          "test2-price, test3, test3-2d$"):
+    with pytest.raises(ConfigError, match="allowed: al-impact-tillotson, blast, colliding, cu-al-impact, impact-2d, "
+                                          "noh-1d, noh-2d, sod, test1, test1-2d, test2, test2-2d, test2-price, test3, "
+                                          "test3-2d, vacuum, water-air, wc-blast$"):
         cases.get("test4")
 
 

@@ -458,17 +458,21 @@ axes: {scheme: [m, n]}
 
 
 def test_t_end_auto_stops_at_valid_until_when_the_case_asks_for_more():
-    """The case asks for t_end = 1, but its exact solution holds only until the right shock
-    reaches the right free end. By hand (barotropic, c = 1/Ma = 1, spec §4): symmetric impact
-    at v = 1, u* = 1/2; the shock speed s solves s (s - u*) = c^2 (mass and momentum with
-    P = c^2 (rho - rho0)), s = (u* + sqrt(u*^2 + 4 c^2))/2; it starts at 0.7 and reaches the end
-    at rest at x = 1 at t = 0.3/s (the left shock reaches the left end only at 0.7/s)."""
+    """The case asks for t_end = 1, but its exact solution holds only until two reflected
+    rarefactions meet. By hand (barotropic, c = 1/Ma = 1, spec §4): symmetric impact at v = 1,
+    u* = 1/2; the shock speed s solves s (s - u*) = c^2 (mass and momentum with
+    P = c^2 (rho - rho0)), s = (u* + sqrt(u*^2 + 4 c^2))/2. The right shock reaches the right end
+    (at rest, x = 1) at t_R = 0.3/s, the left one the left end (moving at 1: x = t) at
+    t_L = 0.7/s; each end reflects a rarefaction whose head runs into the star state at
+    u* -/+ c = -1/2 (from the right end) and 3/2 (from the left end). The heads meet when
+    1 - (t - t_R)/2 = t_L + 3 (t - t_L)/2, i.e. at t = 1/2 + (t_R + t_L)/4 = 1/2 + 1/(4 s): a
+    rarefaction meeting a rarefaction, no closed form."""
     s = 0.5 * (0.5 + math.sqrt(0.25 + 4.0))
     runs = loads_study(SLAB_IMPACT, "beyond.yaml").runs()
     assert len(runs) == 2
     for r in runs:
         # tolerance: round-off of the tracker's meeting time and of the Hugoniot root
-        assert r.config.t_end == pytest.approx(0.3 / s, rel=1e-12)
+        assert r.config.t_end == pytest.approx(0.5 + 0.25 / s, rel=1e-12)
     # an explicit t_end is used as given, even past valid_until (the user's choice)
     explicit = loads_study(SLAB_IMPACT.replace("t_end: auto", "t_end: 0.9"), "b.yaml").runs()
     assert {r.config.t_end for r in explicit} == {0.9}
