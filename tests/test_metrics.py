@@ -205,8 +205,8 @@ def test_real_run_equal_to_the_exact_solution_scores_zero():
 def test_run_beyond_the_exact_solution_keeps_its_drifts_and_says_why():
     from pipeline.exact import valid_until
 
-    cfg = cases.make_run("test3", t_end=0.6)
-    assert valid_until(cfg.case) < 0.6  # a shock reaches the free end first (docs/exact.md)
+    cfg = cases.make_run("test3", t_end=0.7)
+    assert valid_until(cfg.case) < 0.7  # a reflected rarefaction meets a shock first (docs/exact.md)
     x = np.linspace(0.2, 1.39, 100)
     t = np.linspace(0.0, 0.6, 7)
     ds = synthetic_run(cfg, x, 0.007, 2.785, 0.0, 0.0, 0.0, diag_time=t, momentum=1 + 1e-3 * t)
