@@ -645,25 +645,7 @@ class Study:
         if not isinstance(description, str):
             raise ctx.error("description", f"got {_show(description)}; allowed: a string")
 
-        extra: dict[str, dict[str, Any]] = {}
-        raw_cases = data.get("cases") or {}
-        if not isinstance(raw_cases, Mapping):
-            raise ctx.error("cases", f"got {_show(raw_cases)}; allowed: a mapping of case name to case definition")
-        for cname, cdef in raw_cases.items():
-            loc = f"cases.{cname}"
-            if not isinstance(cname, str) or not _NAME_RE.match(cname):
-                raise ctx.error(loc, "allowed case names: letters, digits, '_', '-', '.', '+'")
-            if cname in _cases.BUILTIN:
-                raise ctx.error(loc, f"{cname!r} is a built-in case; allowed: a new name "
-                                     f"(built-in: {', '.join(_cases.BUILTIN)})")
-            if not isinstance(cdef, Mapping):
-                raise ctx.error(loc, f"got {_show(cdef)}; allowed: a case definition (materials, regions, t_end, spacing, mass)")
-            try:
-                case_from_dict(cname, cdef)
-            except ConfigError as err:
-                msg = str(err)
-                raise ctx.error("", msg if msg.startswith(loc) else f"{loc}.{msg}") from None
-            extra[cname] = _plain(cdef)
+        extra = _parse_extra_cases(data.get("cases") or {}, ctx)
         known = tuple(_cases.BUILTIN) + tuple(extra)
 
         defaults = {k: data[k] for k in DEFAULT_KEYS if k in data}
@@ -687,6 +669,30 @@ class Study:
         return study
 
 
+def _parse_extra_cases(raw_cases: Any, ctx: _Ctx) -> dict[str, dict[str, Any]]:
+    """A study's ``cases:`` mapping (case name to definition), each case validated by the
+    solver of its dimension; the definitions as plain data."""
+    extra: dict[str, dict[str, Any]] = {}
+    if not isinstance(raw_cases, Mapping):
+        raise ctx.error("cases", f"got {_show(raw_cases)}; allowed: a mapping of case name to case definition")
+    for cname, cdef in raw_cases.items():
+        loc = f"cases.{cname}"
+        if not isinstance(cname, str) or not _NAME_RE.match(cname):
+            raise ctx.error(loc, "allowed case names: letters, digits, '_', '-', '.', '+'")
+        if cname in _cases.BUILTIN:
+            raise ctx.error(loc, f"{cname!r} is a built-in case; allowed: a new name "
+                                 f"(built-in: {', '.join(_cases.BUILTIN)})")
+        if not isinstance(cdef, Mapping):
+            raise ctx.error(loc, f"got {_show(cdef)}; allowed: a case definition (materials, regions, t_end, spacing, mass)")
+        try:
+            case_from_dict(cname, cdef)
+        except ConfigError as err:
+            msg = str(err)
+            raise ctx.error("", msg if msg.startswith(loc) else f"{loc}.{msg}") from None
+        extra[cname] = _plain(cdef)
+    return extra
+
+
 def _hashable(v: Any) -> Any:
     return "<nan>" if isinstance(v, float) and math.isnan(v) else v
 
@@ -699,9 +705,8 @@ def _plain(obj: Any) -> Any:
     return obj
 
 
-def loads_study(text: str, path: str = "<study>") -> Study:
-    """Parse and validate a study from YAML text (``yaml.safe_load``; nothing is evaluated)."""
-    ctx = _Ctx(str(path))
+def _safe_yaml(text: str, ctx: _Ctx) -> Any:
+    """The data of a YAML text (``yaml.safe_load`` after the repeated-key check); one-line errors."""
     try:
         _check_unique_keys(text, ctx)
         data = yaml.safe_load(text)
@@ -711,21 +716,47 @@ def loads_study(text: str, path: str = "<study>") -> Study:
         problem = getattr(err, "problem", None) or str(err).splitlines()[0]
         raise ctx.error(where, f"not valid YAML ({' '.join(str(problem).split())}); allowed: plain YAML "
                                "mappings, lists, strings and numbers (no tags)") from None
+    return data
+
+
+def loads_study(text: str, path: str = "<study>") -> Study:
+    """Parse and validate a study from YAML text (``yaml.safe_load``; nothing is evaluated)."""
+    ctx = _Ctx(str(path))
+    data = _safe_yaml(text, ctx)
     if data is None:
         raise ctx.error("", "the study file is empty; allowed: a mapping with keys " + ", ".join(STUDY_KEYS))
     return Study.from_dict(data, path=str(path), text=text)
 
 
+def _read(p: Path, what: str) -> str:
+    try:
+        return p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{p}: no such {what}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{p}: cannot read the {what} ({err.__class__.__name__}: {err})") from None
+
+
 def load_study(path: str | os.PathLike) -> Study:
     """Load and validate a study file (safe YAML, strict). Raises :class:`ConfigError`."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"{p}: no such study file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise ConfigError(f"{p}: cannot read the study file ({err.__class__.__name__}: {err})") from None
-    return loads_study(text, str(p))
+    return loads_study(_read(p, "study file"), str(p))
+
+
+def load_cases(path: str | os.PathLike) -> dict[str, dict[str, Any]]:
+    """The user cases of a YAML file with a ``cases:`` mapping, for ``pipeline run --cases``
+    and ``pipeline exact --cases``: a file of cases only, or a study file (only its ``cases:``
+    is read, with the study loader's own checks and one-line errors). Raises :class:`ConfigError`."""
+    p = Path(path)
+    ctx = _Ctx(str(p))
+    data = _safe_yaml(_read(p, "cases file"), ctx)
+    if data is None:
+        raise ctx.error("", "the file is empty; allowed: a mapping with a cases: mapping of case name to case definition")
+    ctx.keys(data, STUDY_KEYS, "", "a mapping with a cases: key (a study file's keys allowed: "
+                                   + ", ".join(STUDY_KEYS) + ")")
+    if not data.get("cases"):
+        raise ctx.error("cases", "missing or empty; allowed: a mapping of case name to case definition")
+    return _parse_extra_cases(data["cases"], ctx)
 
 
 def default_out(study: Study) -> Path:

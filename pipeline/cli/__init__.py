@@ -1,4 +1,4 @@
-"""Command line: ``pipeline run | exact | sweep | aggregate | figures | bench``.
+"""Command line: ``pipeline run | exact | show | sweep | aggregate | figures | bench``.
 
 Each command is a module of this package (``pipeline.cli.<name>``) exposing
 ``add_arguments(parser)`` and ``main(args) -> int``; this module only dispatches and turns
@@ -19,6 +19,7 @@ from ..config import ConfigError
 COMMANDS = {
     "run": "run one case with the SPH solver and write a Run dataset",
     "exact": "exact solution of a case at a time (Exact dataset), or its wave-interaction events",
+    "show": "draw one run (a Run dataset) against its exact solution, with its conservation and dt series",
     "sweep": "expand a study file into runs and execute them on a Dask cluster",
     "aggregate": "score a study's runs against the exact solutions: summary.nc, summary.csv, report.md, figures",
     "figures": "draw the paper's figures 1-6 and the figures beyond the paper",

@@ -1,11 +1,13 @@
-"""``pipeline exact CASE [--mach-ratio R] [--t T] [--points N] [--out FILE] [--events]``.
+"""``pipeline exact CASE [--cases FILE] [--mach-ratio R] [--t T] [--points N] [--out FILE] [--events]``.
 
 Writes the Exact dataset (``docs/datasets.md``) of a case at time ``t`` (default: the
 case's end time, which depends on ``mach_ratio``) on ``N`` uniform points over the material
 domain at ``t`` (default 5601), to ``results/exact/<case>[-Ma<R>]-t<T>.nc`` unless ``--out`` is
 given. ``--events`` prints the wave-interaction list as a table instead (up to and including
 the first interaction without a closed form). A ``t`` past that interaction is a one-line error
-naming it and ``valid_until`` (exit 2); nothing is written.
+naming it and ``valid_until`` (exit 2); nothing is written. ``--cases FILE`` solves a case of
+one's own, defined in a YAML file with a ``cases:`` mapping (a study file works too), with the
+same one-line errors as a study's cases.
 """
 
 from __future__ import annotations
@@ -16,10 +18,12 @@ from pathlib import Path
 
 from ..cases import make_run, names
 from ..config import EXACT_POINTS, ConfigError
+from .run import add_cases_flag, user_cases
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("case", help=f"case name ({', '.join(names())})")
+    parser.add_argument("case", help=f"case name ({', '.join(names())}, or a case of --cases FILE)")
+    add_cases_flag(parser)
     parser.add_argument("--mach-ratio", type=float, default=None, dest="mach_ratio",
                         help="Ma of the case's mach_material (test1's middle layer; default: the case's own)")
     parser.add_argument("--t", type=float, default=None,
@@ -68,7 +72,7 @@ def main(args: argparse.Namespace) -> int:
     from .. import exact, registry
     from ..io import check_writable, write_dataset
 
-    run = make_run(args.case, mach_ratio=args.mach_ratio)
+    run = make_run(args.case, user_cases(args.cases), mach_ratio=args.mach_ratio)
     case = run.case
     t = run.t_end if args.t is None else args.t
     if not (math.isfinite(t) and t >= 0.0):

@@ -4,7 +4,10 @@ Every run option is a flag generated from a :class:`pipeline.config.Numerics` fi
 (``--alpha-p`` for ``alpha_p``; its help text and default come from the field), so a new option
 is one field and nothing here. Flags left unset take the field's default.
 
-Every option is validated before anything runs (unknown case or scheme, negative alpha,
+``--cases FILE`` runs a case of one's own: FILE is a YAML file with a ``cases:`` mapping in
+the form of a study's (a study file works too; :func:`pipeline.study.load_cases`).
+
+Every option is validated before anything runs (a bad cases file, unknown case or scheme, negative alpha,
 refine 0, an unwritable ``--out``): a bad one is one line on stderr and exit code 2, and no
 file is written. The dataset is written atomically (:func:`pipeline.io.write_dataset`). A run
 that blows up is a result: its dataset is written with ``status = failed``, the reason goes to
@@ -44,8 +47,25 @@ def add_numerics_flags(p: argparse.ArgumentParser) -> None:
                            default=None, help=option_help(f))
 
 
+def add_cases_flag(p: argparse.ArgumentParser) -> None:
+    """``--cases FILE``: user cases from a YAML file with a ``cases:`` mapping (a study file too)."""
+    p.add_argument("--cases", default=None, metavar="FILE",
+                   help="YAML file with a cases: mapping (a study file works too) defining CASE, "
+                        "in the form of a study's cases (docs/sweep.md)")
+
+
+def user_cases(path: str | None) -> dict | None:
+    """The cases of ``--cases FILE`` (:func:`pipeline.study.load_cases`), or None without it."""
+    if path is None:
+        return None
+    from ..study import load_cases
+
+    return load_cases(path)
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("case", help=f"case name ({', '.join(names())})")
+    p.add_argument("case", help=f"case name ({', '.join(names())}, or a case of --cases FILE)")
+    add_cases_flag(p)
     add_numerics_flags(p)
     p.add_argument("--out", default=None, help="output file (default results/runs/<run_id>.nc)")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
@@ -56,7 +76,7 @@ def main(args: argparse.Namespace) -> int:
     from .. import cases, registry
     from ..io import check_writable, write_dataset
 
-    config = cases.make_run(args.case, **{name: getattr(args, name) for name in Numerics.field_names()})
+    config = cases.make_run(args.case, user_cases(args.cases), **{name: getattr(args, name) for name in Numerics.field_names()})
     out = Path(args.out) if args.out else Path("results", "runs", f"{config.run_id}.nc")
     check_writable(out, create_parents=True)
 
