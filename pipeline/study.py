@@ -679,9 +679,9 @@ def _parse_extra_cases(raw_cases: Any, ctx: _Ctx) -> dict[str, dict[str, Any]]:
         loc = f"cases.{cname}"
         if not isinstance(cname, str) or not _NAME_RE.match(cname):
             raise ctx.error(loc, "allowed case names: letters, digits, '_', '-', '.', '+'")
-        if cname in _cases.BUILTIN:
+        if cname in _cases.names():  # 1D and 2D built-ins: a user case may not shadow one
             raise ctx.error(loc, f"{cname!r} is a built-in case; allowed: a new name "
-                                 f"(built-in: {', '.join(_cases.BUILTIN)})")
+                                 f"(built-in: {', '.join(_cases.names())})")
         if not isinstance(cdef, Mapping):
             raise ctx.error(loc, f"got {_show(cdef)}; allowed: a case definition (materials, regions, t_end, spacing, mass)")
         try:
