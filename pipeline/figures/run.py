@@ -163,10 +163,15 @@ def _draw_1d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, exact: xr.Dataset | 
     """The four profiles (particles and exact line) on the top two rows of a 3 x 2 grid."""
     axs = fig.subplots(3, 2).ravel()
     x = np.asarray(snap["x"], dtype=float)
+    if exact is not None:  # the exact line over the particles' extent (not a free end's fan into vacuum)
+        finite = x[np.isfinite(x)]
+        pad = 0.03 * (finite.max() - finite.min()) if finite.size else 0.0
+        xe = np.asarray(exact["x"], dtype=float)
+        keep = (xe >= finite.min() - pad) & (xe <= finite.max() + pad) if finite.size else np.ones(xe.size, bool)
     for ax, q in zip(axs[:4], QUANTITIES):
         out[q], = ax.plot(x, np.asarray(snap[q], dtype=float), label="SPH", **_PARTICLES)
         if exact is not None:
-            out[f"{q}_exact"], = ax.plot(np.asarray(exact["x"], dtype=float), np.asarray(exact[q], dtype=float),
+            out[f"{q}_exact"], = ax.plot(xe[keep], np.asarray(exact[q], dtype=float)[keep],
                                          "k-", lw=0.9, label="exact", zorder=3)
         ax.set_xlabel(_label(ds, "x"))
         ax.set_ylabel(_label(ds, q))
@@ -202,6 +207,7 @@ def _draw_2d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, e
         out[f"map_{q}"] = sc = ax.scatter(x, y, c=np.asarray(snap[q], dtype=float), s=size, cmap="viridis",
                                           linewidths=0)
         fig.colorbar(sc, ax=ax, label=_label(ds, q))
+        ax.set_title({"P": "pressure", "rho": "density"}[q], fontsize=9)
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel(_label(ds, "x"))
         ax.set_ylabel(_label(ds, "y"))
