@@ -79,7 +79,13 @@ def main(args: argparse.Namespace) -> int:
         raise ConfigError(f"--t: got {args.t!r}; allowed: a finite time >= 0")
     if args.points < 2:
         raise ConfigError(f"--points: got {args.points!r}; allowed: an integer >= 2")
-    vu = exact.valid_until(case)
+    try:
+        vu = exact.valid_until(case)
+    except ConfigError:
+        raise
+    except Exception as err:  # the exact solver failed on a user's case: one line, nothing written
+        raise ConfigError(f"the exact solution of case {case.name!r} failed ({type(err).__name__}: "
+                          f"{' '.join(str(err).split())[:200]})") from None
     if args.events:
         print(format_events(exact.events(case), vu, run.t_end))
         return 0

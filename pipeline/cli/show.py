@@ -21,7 +21,7 @@ import xarray as xr
 
 from ..config import ConfigError
 
-#: the attributes and variables every Run dataset has (docs/datasets.md)
+#: the attributes and variables every Run dataset has (docs/datasets.md; 1D adds v, 2D y)
 RUN_ATTRS = ("run_id", "config", "status", "t_end")
 RUN_VARS = ("x", "rho", "P", "e")
 
@@ -54,7 +54,8 @@ def read_run(path: Path) -> xr.Dataset:
     if "time" not in ds.dims or ds.sizes["time"] == 0:
         why = f" (failed: {ds.attrs.get('failure', '')})" if ds.attrs.get("status") == "failed" else ""
         raise ConfigError(f"{path}: the run has no snapshot to draw{why}")
-    absent = [v for v in RUN_VARS if v not in ds.variables]
+    needed = RUN_VARS + (("y",) if int(ds.attrs.get("dimension", 1)) == 2 else ("v",))
+    absent = [v for v in needed if v not in ds.variables]
     if absent:
         raise ConfigError(f"{path}: not a Run dataset (no variable {', '.join(absent)}); "
                           "allowed: a file written by pipeline run or pipeline sweep")
