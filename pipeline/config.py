@@ -334,6 +334,10 @@ class Case:
 
     def __post_init__(self) -> None:
         ctx = f"cases.{self.name}"
+        # canonical material numbering: by name, as the canonical JSON (and so the run_id and
+        # every worker's copy of the case) orders them; a case written with its materials in
+        # another order is the same run with the same material indices
+        object.__setattr__(self, "materials", tuple(sorted(self.materials, key=lambda m: m.name)))
         as_choice(self.units, f"{ctx}.units", UNIT_SYSTEMS)
         if not self.regions:
             raise ConfigError(f"{ctx}.regions: a case needs at least one region")

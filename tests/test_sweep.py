@@ -111,7 +111,7 @@ def test_small_sweep_then_rerun_skips_everything(tmp_path, cli_env):
 
     again = sweep(SMOKE, "--out", out, env=cli_env)
     assert again.returncode == 0, again.stderr
-    assert "4 done" in again.stdout and "0 to run" in again.stdout
+    assert "4 runs: 4 ok" in again.stdout and "0 to run" in again.stdout
     assert mtimes(out) == before  # nothing redone
 
     forced = sweep(SMOKE, "--out", out, "--force", "--workers", "1", env=cli_env)
@@ -199,7 +199,7 @@ def test_interrupted_sweep_resumes_without_redoing_finished_runs(tmp_path, clust
     before = mtimes(out)
     rerun = sweep(study_file, "--out", out, env=cli_env)
     assert rerun.returncode == 0, rerun.stderr
-    assert f"{len(kept)} done" in rerun.stdout and f"{len(study.runs()) - len(kept)} to run" in rerun.stdout
+    assert f"{len(kept)} ok" in rerun.stdout and f"{len(study.runs()) - len(kept)} to run" in rerun.stdout
     assert results(out) == {s.run_id: "ok" for s in study.runs()}
     after = mtimes(out)
     assert all(after[rid] == t for rid, t in before.items())

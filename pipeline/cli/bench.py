@@ -17,6 +17,7 @@ BENCHES = {
     "solver": ("pipeline.benchmarks.solver", "bench_solver"),
     "exact": ("pipeline.benchmarks.exact", "bench_exact"),
     "sweep": ("pipeline.benchmarks.sweep", "bench_sweep"),
+    "solver2d": ("pipeline.benchmarks.solver2d", "bench_solver2d"),
 }
 
 

@@ -275,6 +275,10 @@ class Case2D:
 
     def __post_init__(self) -> None:
         ctx = f"cases.{self.name}"
+        # canonical material numbering: by name, as the canonical JSON (and so the run_id and
+        # every worker's copy of the case) orders them; a case written with its materials in
+        # another order is the same run with the same material indices
+        object.__setattr__(self, "materials", tuple(sorted(self.materials, key=lambda m: m.name)))
         if not self.regions:
             raise ConfigError(f"{ctx}.regions: a case needs at least one region")
         for i, r in enumerate(self.regions):
