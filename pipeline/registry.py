@@ -29,6 +29,9 @@ class Solver:
     - ``metrics``: ``(ds: xr.Dataset, exact=None) -> dict`` (the scores of one Run dataset)
     - ``warmup``: ``() -> None`` (compile every kernel; once per process or Dask worker)
     - ``case_from_dict``: ``(name: str, data: Mapping) -> case``
+    - ``execution``: the keyword arguments of ``run`` beyond ``progress`` that say how to run,
+      never what is computed (so they are not part of the run_id): ``threads`` (a result is
+      bit-identical for any thread count), ``checkpoint_dir`` (restart from a checkpoint)
     """
 
     dimension: int
@@ -37,6 +40,7 @@ class Solver:
     metrics: str
     warmup: str
     case_from_dict: str
+    execution: tuple[str, ...] = ()
 
 
 #: the registered solvers by dimension
@@ -56,6 +60,7 @@ SOLVERS: dict[int, Solver] = {
         metrics="pipeline.twod.metrics:run_metrics",
         warmup="pipeline.twod.solver:warmup",
         case_from_dict="pipeline.twod.config:case_from_dict",
+        execution=("threads", "checkpoint_dir"),
     ),
 }
 
@@ -102,6 +107,18 @@ def exact_solution(case, t: float):
     return load(solver_for(case.dimension).exact)(case, t)
 
 
-def run(config, **kwargs):
-    """Run ``config`` with the solver of its case's dimension: the Run dataset."""
-    return load(solver_for(config.case.dimension).run)(config, **kwargs)
+def run(config, progress=None, strict: bool = True, **execution):
+    """Run ``config`` with the solver of its case's dimension: the Run dataset.
+
+    ``execution`` options left ``None`` are not passed. An option the solver does not take
+    (:attr:`Solver.execution`) is a :class:`ConfigError` when ``strict`` (the command line:
+    ``--threads`` for a 1D case), and is dropped otherwise (a sweep asks every run for one
+    thread and a checkpoint directory; a solver without them ignores the request)."""
+    solver = solver_for(config.case.dimension)
+    given = {k: v for k, v in execution.items() if v is not None}
+    unknown = sorted(set(given) - set(solver.execution))
+    if unknown and strict:
+        allowed = ", ".join(solver.execution) or "none"
+        raise ConfigError(f"{unknown[0]}: not an option of the {solver.dimension}D solver; allowed: {allowed}")
+    kwargs = {k: v for k, v in given.items() if k in solver.execution}
+    return load(solver.run)(config, progress=progress, **kwargs)

@@ -280,7 +280,10 @@ def execute_run(config_json: str, run_id: str, path: str, force: bool = False) -
     if not force and run_status(path) == "ok":  # finished meanwhile (another sweep of the same DIR)
         return {"run_id": run_id, "status": "ok", "failure": "", "skipped": True, "pid": os.getpid()}
     t0 = time.perf_counter()
-    ds = registry.run(config, progress=False)
+    # one thread per worker (the cluster parallelises across runs); a long run checkpoints at its
+    # snapshots beside the runs, so a resumed sweep continues it rather than starting again
+    ds = registry.run(config, progress=False, strict=False, threads=1,
+                      checkpoint_dir=str(Path(path).parent.parent / "checkpoints"))
     # Inside a worker, xarray would guard the NetCDF write with a *distributed* lock (a
     # scheduler round trip per file, and a worker-side client that outlives a Ctrl-C); the
     # dataset is in memory and the file is this task's own, so a local lock is enough.

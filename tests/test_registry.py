@@ -54,14 +54,6 @@ def test_a_case_dictionary_chooses_its_solver_by_its_dimension(monkeypatch):
     assert built == [("tube7", 7), ("tube7", 7)]
 
 
-def test_dimension_2_is_refused_until_a_2d_solver_is_registered():
-    data = {**cases.BUILTIN["test2"], "dimension": 2}
-    if 2 in registry.SOLVERS:
-        pytest.skip("a 2D solver is registered")
-    with pytest.raises(ConfigError, match=r"cases\.tube\.dimension: got 2; allowed: 1"):
-        registry.case_from_dict("tube", data)
-
-
 def test_dimension_and_units_keys_keep_every_run_id():
     """``dimension: 1`` is omitted from the canonical dictionary, and ``units`` labels the output
     without entering the run_id: saying either explicitly, or labelling a case differently,
@@ -139,3 +131,35 @@ def test_the_figures_and_the_summary_find_the_metrics_by_the_files_dimension(mon
     assert aggregate.score_run(path) == {"run_id": "r", "dim": 7}
     rec = aggregate.score_run(tmp_path / "missing.nc")  # unreadable: reported, not raised
     assert rec["status"] == "missing" and math.isnan(rec["L1_P"])
+
+
+def test_execution_options_reach_only_the_solvers_that_take_them(monkeypatch):
+    """``--threads`` for a 1D case is a one-line error; a sweep's request for one thread and a
+    checkpoint directory reaches the 2D solver and is dropped for the 1D one."""
+    seen = {}
+
+    def fake_run(config, progress=None, **kw):
+        seen.update(kw)
+        return "ran"
+
+    import sys
+    import types
+
+    mod = types.ModuleType("fake_exec_solver")
+    mod.run = fake_run
+    monkeypatch.setitem(sys.modules, "fake_exec_solver", mod)
+    registry.load.cache_clear()
+    one = dataclasses.replace(registry.SOLVERS[1], run="fake_exec_solver:run")
+    two = dataclasses.replace(registry.SOLVERS[2], run="fake_exec_solver:run")
+    monkeypatch.setitem(registry.SOLVERS, 1, one)
+    monkeypatch.setitem(registry.SOLVERS, 2, two)
+    config = cases.make_run("test2")
+    with pytest.raises(ConfigError, match=r"^threads: not an option of the 1D solver; allowed: none$"):
+        registry.run(config, threads=2)
+    assert registry.run(config, strict=False, threads=1, checkpoint_dir="/tmp/x") == "ran"
+    assert seen == {}
+    assert registry.run(config, threads=None) == "ran"  # unset options are not passed
+    config2 = cases.make_run("test3-2d")
+    assert registry.run(config2, threads=2, checkpoint_dir="ck") == "ran"
+    assert seen == {"threads": 2, "checkpoint_dir": "ck"}
+    registry.load.cache_clear()

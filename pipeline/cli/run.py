@@ -68,6 +68,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_cases_flag(p)
     add_numerics_flags(p)
     p.add_argument("--out", default=None, help="output file (default results/runs/<run_id>.nc)")
+    p.add_argument("--threads", type=int, default=None, metavar="N",
+                   help="threads of one run (2D solver; default every core); the result does not depend on it")
+    p.add_argument("--checkpoint-dir", default=None, metavar="DIR",
+                   help="2D solver: write checkpoints at snapshot times in DIR and resume from one if present")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="progress bar (default: when stderr is a terminal and the run is long)")
 
@@ -80,7 +84,7 @@ def main(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("results", "runs", f"{config.run_id}.nc")
     check_writable(out, create_parents=True)
 
-    ds = registry.run(config, progress=args.progress)  # imports numba: only after the input is known good
+    ds = registry.run(config, progress=args.progress, threads=args.threads, checkpoint_dir=args.checkpoint_dir)  # imports numba: only after the input is known good
     try:
         path = write_dataset(ds, out)
     except OSError as err:  # the probe passed but the write did not (disk full, race)
