@@ -151,8 +151,8 @@ def as_str(value: Any, ctx: str) -> str:
 
 @dataclass(frozen=True)
 class Material:
-    """One material: an EOS kind and its parameters (spec §4; the impact EOS in
-    docs/equations.md).
+    """One material: an EOS kind and its parameters (docs/equations.md, equations of
+    state, and its equations of state for impacts).
 
     ``params`` holds exactly the names of ``EOS_PARAMS[eos]``, each within its range
     (:data:`_EOS_BOUNDS`); ``table_row()`` packs them into the fixed-width float64 row the

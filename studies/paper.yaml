@@ -9,7 +9,7 @@
 # `kdk` (kick-drift-kick leapfrog) is compared in "beyond (b)".
 # End times are the paper's: test1 0.4 (0.3 for Fig. 3's Mach ratio 0.5), test2 0.2, test3 0.3.
 # Dissipation defaults are the paper's: alpha_v 1, beta_v 2; the paper's beta = 0 for the
-# conduction of Fig. 4 has no counterpart (our conduction, spec §3, has no beta).
+# conduction of Fig. 4 has no counterpart (our conduction, docs/equations.md, artificial dissipation, has no beta).
 name: paper
 description: >-
   The paper's Figs. 1-6 (test1 m/n/v schemes and layouts with and without mass flux, test1 at
@@ -103,7 +103,7 @@ groups:
       layout: equal-spacing
       alpha_p: 0.3
       gradient_average: hbar
-  # NOT the spec's scheme: each particle's own h in its own equations (gradient_average: own,
+  # NOT a momentum-conserving scheme: each particle's own h in its own equations (gradient_average: own,
   # docs/solver.md), the common non-conservative "gather" form; the only variant that could give
   # the paper's 0.2 % momentum variation. Same settings as the traditional runs above, plus kdk
   # and refine 2, 4 (dt = dt0/refine) to show that the loss does not fall with resolution.

@@ -5,12 +5,13 @@ Everything here is built from the specification alone, never from the solver's c
 - small user cases as :class:`pipeline.config.Case` data (``make_case``), their mirror image;
 - states derived from a solver-built initial state (``with_arrays``, ``perturbed``,
   ``mirrored_particles``) so that only the public fields of ``Particles`` are relied on;
-- conservation sums of the semi-discrete rates (spec §2, last paragraph; §3 last line);
+- conservation sums of the semi-discrete rates (docs/equations.md, rates and
+  artificial dissipation);
 - an independent numpy implementation of the *density estimates* (not of the schemes) of
-  spec §2, solved self-consistently with ``h = eta m / rho`` by Newton's method, and the
+  docs/equations.md, density estimates and the Omega terms, solved self-consistently with ``h = eta m / rho`` by Newton's method, and the
   Lagrangian potential ``U(x) = sum_j m_j u_j(rho_j(x))`` whose negative gradient the
-  variational schemes must reproduce (paper eqs. 10-17, spec §2);
-- the spec's equations of state (§4) written out again, for the EOS finite-difference tests.
+  variational schemes must reproduce (paper eqs. 10-17, docs/equations.md, density estimates and the Omega terms);
+- the equations of state of docs/equations.md written out again, for the EOS finite-difference tests.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from pipeline.config import SCHEMES, Case, Material, Region, RunConfig
 
 EPS = np.finfo(np.float64).eps
 
-#: all dissipation switched on (spec §3), used wherever a test says "dissipation included"
+#: all dissipation switched on (docs/equations.md, artificial dissipation), used wherever a test says "dissipation included"
 ALL_DISSIPATION = dict(alpha_p=0.3, alpha_v=1.0, beta_v=2.0, alpha_e=0.5)
 #: no dissipation at all: the bare variational schemes
 NO_DISSIPATION = dict(alpha_p=0.0, alpha_v=0.0, beta_v=0.0, alpha_e=0.0)
@@ -48,7 +49,7 @@ def material(name: str, eos: str, **params: float) -> Material:
 
 def make_case(name: str, materials: Iterable[Material], regions: Iterable[Region], *,
               spacing: float, mass: float | None = None, t_end: float = 0.01) -> Case:
-    """A user case: contiguous regions, free ends (spec §6). ``mass`` defaults to ``spacing``."""
+    """A user case: contiguous regions, free ends (docs/equations.md, cases, layouts and particle counts). ``mass`` defaults to ``spacing``."""
     return Case(name=name, materials=tuple(materials), regions=tuple(regions), t_end=t_end,
                 spacing=spacing, mass=spacing if mass is None else mass)
 
@@ -128,7 +129,7 @@ def perturbed(p, eta: float, *, seed: int = 1, dx_frac: float = 0.1, rho_frac: f
     Positions jitter by up to ``dx_frac`` of the local spacing (order kept), densities by
     ``rho_frac``, velocities by ``v_amp`` (default 5% of the case's largest speed, or 0.05),
     energies by ``e_amp`` (relative 1% plus an additive positive part, so that e = 0 states
-    get a thermal part); ``h = eta m / rho`` is kept consistent (spec §1).
+    get a thermal part); ``h = eta m / rho`` is kept consistent (docs/equations.md, kernel and smoothing length).
     """
     rng = np.random.default_rng(seed)
     n = p.x.size
@@ -162,7 +163,7 @@ def rates(config: RunConfig, p) -> dict[str, np.ndarray]:
 
 
 # ----------------------------------------------------------------------------------------------
-# Conservation sums (spec §2 last paragraph, §3 last line, §8)
+# Conservation sums (docs/equations.md: rates, artificial dissipation, metrics)
 # ----------------------------------------------------------------------------------------------
 
 
@@ -190,7 +191,7 @@ def snapshot(ds, k: int, name: str) -> np.ndarray:
 
 
 def energy_drift(ds) -> float:
-    """Spec §8: ``max_t |E(t) - E(0)| / max_t sum m (v^2/2 + |e|)`` (scale from the snapshots)."""
+    """docs/equations.md, metrics: ``max_t |E(t) - E(0)| / max_t sum m (v^2/2 + |e|)`` (scale from the snapshots)."""
     E = np.asarray(ds["total_energy"].values)
     m = np.asarray(ds["m"].values)
     scale = max(math.fsum(m * (0.5 * snapshot(ds, k, "v") ** 2 + np.abs(snapshot(ds, k, "e"))))
@@ -201,12 +202,13 @@ def energy_drift(ds) -> float:
 
 
 # ----------------------------------------------------------------------------------------------
-# Independent density estimates (spec §1-§2) and the Lagrangian potential (paper eqs. 9-12)
+# Independent density estimates (docs/equations.md: kernel and smoothing length; density estimates
+# and the Omega terms) and the Lagrangian potential (paper eqs. 9-12)
 # ----------------------------------------------------------------------------------------------
 
 
 def kernel_w(r, h, q_max):
-    """Spec §1 Gaussian, truncated at ``q_max h``."""
+    """The Gaussian of docs/equations.md (kernel and smoothing length), truncated at ``q_max h``."""
     r = np.abs(r)
     w = np.exp(-((r / h) ** 2)) / (math.sqrt(math.pi) * h)
     return np.where(r <= q_max * h, w, 0.0)
@@ -218,7 +220,7 @@ def kernel_dwdh(r, h, q_max):
 
 
 def summation_density(scheme: str, x, m, h, q_max):
-    """The explicit estimates of spec §2 at given ``h``: m (and traditional) or n."""
+    """The explicit estimates of docs/equations.md, density estimates and the Omega terms at given ``h``: m (and traditional) or n."""
     dx = x[:, None] - x[None, :]
     W = kernel_w(dx, h[:, None], q_max)
     if scheme in ("m", "traditional"):
@@ -231,7 +233,7 @@ def summation_density(scheme: str, x, m, h, q_max):
 def self_consistent_density(scheme: str, x, m, eta, q_max, rho_start, iters: int = 60):
     """Solve ``rho_i = estimate_i(h_i)``, ``h_i = eta m_i / rho_i`` particle by particle (Newton).
 
-    ``f(rho) = rho - S(h(rho))``, ``f' = 1 + (h/rho) dS/dh = Omega_i`` (spec §2 table): the
+    ``f(rho) = rho - S(h(rho))``, ``f' = 1 + (h/rho) dS/dh = Omega_i`` (docs/equations.md, density estimates and the Omega terms table): the
     Newton step is ``rho -= f / Omega``. Converges quadratically to full precision.
     """
     rho = np.array(rho_start, dtype=np.float64)
@@ -259,7 +261,7 @@ def ideal_potential(scheme, x, m, K, gamma, eta, q_max, rho_start):
 
 
 # ----------------------------------------------------------------------------------------------
-# Equations of state written out from spec §4 (for the finite-difference tests)
+# Equations of state written out from docs/equations.md, equations of state (for the finite-difference tests)
 # ----------------------------------------------------------------------------------------------
 
 

@@ -69,7 +69,7 @@ def rates(p, scheme="m", alpha_p=0.3, alpha_v=1.0, beta_v=2.0, alpha_e=0.0, eta=
         drho_s = d / omega * (s[None, :] * (-2 * ai) * vdx).sum(1)
         pc = {"m": P / (omega * rho ** 2), "n": P * V ** 2 / omega, "v": P / omega}[scheme]
         K = 2 * s[:, None] * s[None, :] * (pc[:, None] * ai + pc[None, :] * aj)
-    # dissipation (spec §3 with vectors): F = -(a_i + a_j) r <= 0, w = v_ij . rhat
+    # dissipation (docs/equations.md, artificial dissipation with vectors): F = -(a_i + a_j) r <= 0, w = v_ij . rhat
     with np.errstate(invalid="ignore", divide="ignore"):
         w = np.where(r > 0, vdx / r, 0.0)
         rhat_over_r = np.where(r > 0, 1.0 / r, 0.0)

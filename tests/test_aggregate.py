@@ -161,7 +161,7 @@ def test_aggregate_a_small_real_study_and_rescore_only_new_runs(tmp_path, monkey
     assert np.isnan(s["L1_P"].where(s["status"] != "ok")).all()  # failed and missing: NaN, not 0
     # physics of the completed runs: the pressure error of waves smeared over a few smoothing
     # lengths (h = 0.003, pressure jump 0.9, on [0, 1]) is far below 0.05 and not zero; momentum
-    # is conserved to round-off by every scheme (spec §2), here within 1e-12 relative
+    # is conserved to round-off by every scheme (docs/equations.md, density estimates and the Omega terms), here within 1e-12 relative
     l1 = ok["L1_P"].values[np.isfinite(ok["L1_P"].values)]
     assert l1.size == n_ok and np.all((l1 > 0) & (l1 < 0.05))
     md = ok["momentum_drift"].values[np.isfinite(ok["momentum_drift"].values)]
@@ -267,7 +267,7 @@ def test_paper_figures_from_short_runs(tmp_path):
     d6 = figures.fig6(store)
     ys = [ln.get_ydata() for ax in d6.fig.axes for ln in ax.get_lines()]
     assert len(ys) == 6 and all(len(y) > 1 for y in ys)
-    # momentum is conserved to round-off (spec §2): the plotted relative variation shows it
+    # momentum is conserved to round-off (docs/equations.md, rates): the plotted relative variation shows it
     momentum_lines = d6.fig.axes[0].get_lines()
     assert len(momentum_lines) == 3
     assert max(float(np.max(np.abs(ln.get_ydata()))) for ln in momentum_lines) < 1e-12

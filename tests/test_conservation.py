@@ -1,4 +1,5 @@
-"""Conservation of momentum and energy (spec §2 last paragraph, §3, §5, §8).
+"""Conservation of momentum and energy (docs/equations.md: rates,
+artificial dissipation, time step and integrators, metrics).
 
 What is asserted, and why it must hold:
 
@@ -17,7 +18,7 @@ What is asserted, and why it must hold:
 - Variational consistency (m and n schemes): with ``rho`` the self-consistent density estimate
   and ``h = eta m/rho``, ``drho/dt|scheme`` is the time derivative of that estimate and
   ``m_k dv_k/dt = -dU/dx_k`` for ``U = sum_j m_j u_j(rho_j(x))`` on fixed isentropes (paper
-  eqs. 10-17 with the spec's corrections). Checked by finite differences of an independent
+  eqs. 10-17 with the corrections of docs/equations.md). Checked by finite differences of an independent
   numpy implementation of the *density estimates* only.
 
 Round-off tolerances: a sum over N ~ 10^3 particles of rates that are themselves sums of ~10
@@ -79,13 +80,13 @@ def test_semi_discrete_rates_conserve_momentum_and_energy(variant, case, case_op
     assert dJ <= RATE_TOL * Jscale, f"sum m dv/dt = {dJ:.3e} vs sum m|dv/dt| = {Jscale:.3e}"
     assert dE <= RATE_TOL * Escale, f"dE/dt = {dE:.3e} vs scale {Escale:.3e}"
 
-    # the energy equation uses the non-dissipative part of drho/dt (spec §2)
+    # the energy equation uses the non-dissipative part of drho/dt (docs/equations.md, rates)
     de_rev = r["P"] / p.rho**2 * r["drho_scheme"]
     assert np.allclose(r["de_scheme"], de_rev, rtol=1e-13, atol=1e-13 * np.max(np.abs(de_rev)) + 1e-300)
     if variant["scheme"] != "traditional":
         assert np.all(r["dh"] == 0.0), "h is not a state variable of the variational schemes"
     else:
-        # dh/dt = -h/(n rho) drho/dt, n = 1 (spec §2); either drho (total or scheme part) pairs
+        # dh/dt = -h/(n rho) drho/dt, n = 1 (docs/equations.md, rates); either drho (total or scheme part) pairs
         # with it, so accept the one the solver uses but require one of them exactly
         cand = [-p.h / p.rho * r["drho"], -p.h / p.rho * r["drho_scheme"]]
         scale = max(np.max(np.abs(c)) for c in cand) + 1e-300
@@ -258,7 +259,7 @@ def test_variational_schemes_are_the_euler_lagrange_equations(scheme):
     x, m, rho, v = (np.asarray(a) for a in (p.x, p.m, p.rho, p.v))
     r = rates(config, p)
 
-    # Omega_i = 1 + (h_i/rho_i) dS_i/dh (spec §2 table) = the Newton derivative at the solution
+    # Omega_i = 1 + (h_i/rho_i) dS_i/dh (docs/equations.md, density estimates and the Omega terms table) = the Newton derivative at the solution
     from _physics_helpers import kernel_dwdh
 
     h = eta * m / rho

@@ -1,4 +1,5 @@
-"""Kernel, density estimates, Omega and smoothing lengths (spec §1, §2, §6).
+"""Kernel, density estimates, Omega and smoothing lengths (docs/equations.md:
+kernel and smoothing length; density estimates and the Omega terms; cases, layouts and particle counts).
 
 The number-density estimate ``rho_i = m_i sum_j W_ij(h_i)`` (n-scheme) sees only the particle
 *arrangement*: on an equal-spacing lattice with ``h = eta dx`` everywhere it returns every
@@ -26,7 +27,7 @@ Q = 3.0
 
 
 # ----------------------------------------------------------------------------------------------
-# Kernel (spec §1)
+# Kernel (docs/equations.md, kernel and smoothing length)
 # ----------------------------------------------------------------------------------------------
 
 
@@ -57,7 +58,7 @@ def test_kernel_values_normalisation_and_derivatives(h):
 
 
 # ----------------------------------------------------------------------------------------------
-# Density estimates against their definitions (spec §2 table)
+# Density estimates against their definitions (docs/equations.md, density estimates and the Omega terms table)
 # ----------------------------------------------------------------------------------------------
 
 
@@ -75,7 +76,7 @@ def test_density_estimate_and_omega_are_the_spec_definitions(scheme, case, layou
         want = summation_density(scheme, x, m, h, Q)
     assert np.allclose(est, want, rtol=1e-13, atol=0)
 
-    # Omega_i = 1 + (h_i/rho_i) d(estimate_i)/dh_i for m, n, v (spec §2 table, n = 1): the
+    # Omega_i = 1 + (h_i/rho_i) d(estimate_i)/dh_i for m, n, v (docs/equations.md, density estimates and the Omega terms table, n = 1): the
     # estimate of particle i depends on h_i only, so one central difference in all h at once
     om = omega(code, x, m, rho, h, Q)
     if scheme == "traditional":
@@ -136,7 +137,8 @@ def test_number_density_is_exact_on_equal_spacing_where_the_summation_smears():
 
 
 def test_each_scheme_h_follows_its_own_estimate():
-    """Iterate rho <- estimate(h = eta m / rho) (spec §1-§2, the explicit estimates solved with
+    """Iterate rho <- estimate(h = eta m / rho) (docs/equations.md: kernel and smoothing length; density estimates;
+    the explicit estimates solved with
     their h): the n-scheme's fixed point keeps both densities and one h = eta dx; the
     m-scheme's fixed point keeps the smeared jump, and its h differs there."""
     config, p = _two_density_state()
@@ -182,10 +184,10 @@ def test_equal_mass_makes_the_m_and_n_estimates_identical(case):
 
 
 # ----------------------------------------------------------------------------------------------
-# Initial state (spec §1 last line, §6 layouts) and h in runs
+# Initial state (docs/equations.md: kernel and smoothing length; layouts) and h in runs
 # ----------------------------------------------------------------------------------------------
 
-# spec §6: 400 per unit length over test1's 1.4 (560, not the printed 550); test3 200 per unit
+# docs/equations.md, cases, layouts and particle counts: 400 per unit length over test1's 1.4 (560, not the printed 550); test3 200 per unit
 # (280); test1 equal-mass m = 0.002: 300 + 100 + 50 + 100 = 550; the shock tubes padded to
 # [-0.5, 1.5]: 800 at equal spacing, m = 0.001: 1000 + 100 (test2), 1000 + 125 (test2-price)
 EXPECTED_COUNT = {("test1", "equal-spacing"): 560, ("test3", "equal-spacing"): 280,
@@ -218,7 +220,7 @@ def test_initial_state_is_the_exact_piecewise_data(case, layout):
             P = np.array([eos.pressure(kind, par, r, ei) for r, ei in zip(rho[sel], e[sel])])
             assert np.allclose(P, reg.P, rtol=1e-12, atol=1e-14), "e from P via the EOS"
         # the layout's nominal mass or spacing, up to rounding the region's particle count
-        # (spec §6: "round the count and keep the region's density exact")
+        # (docs/equations.md, cases, layouts and particle counts: round the count and keep the region's density exact)
         n_reg = int(sel.sum())
         length = reg.x1 - reg.x0
         assert np.allclose(m[sel], reg.rho * length / n_reg, rtol=1e-12, atol=0)
@@ -235,7 +237,7 @@ def test_initial_state_is_the_exact_piecewise_data(case, layout):
 
 @pytest.mark.parametrize("scheme", ["m", "n", "v"])
 def test_variational_schemes_recompute_h_from_rho(scheme):
-    """Spec §1: for m, n, v, h = eta m / rho at every step (here: every snapshot)."""
+    """docs/equations.md, kernel and smoothing length: for m, n, v, h = eta m / rho at every step (here: every snapshot)."""
     from pipeline.solver import run_case
 
     config = run_config("test1", scheme=scheme, layout="equal-spacing", t_end=0.02, **ALL_DISSIPATION)

@@ -1,6 +1,6 @@
-"""Artificial dissipation (spec §3; paper eqs. 25-27 with the conduction sign made diffusive).
+"""Artificial dissipation (docs/equations.md, artificial dissipation; paper eqs. 25-27 with the conduction sign made diffusive).
 
-Pair quantities (spec §3): ``xhat_ij = sign(x_i - x_j)``, ``F_ij = xhat_ij (G_ij(h_i) +
+Pair quantities (docs/equations.md, artificial dissipation): ``xhat_ij = sign(x_i - x_j)``, ``F_ij = xhat_ij (G_ij(h_i) +
 G_ij(h_j))/2 <= 0``, ``rhobar``, ``cbar`` the pair means, ``w_ij = v_ij xhat_ij`` (< 0:
 approaching), ``vsig = cbar - beta_v w_ij / 2``.
 
@@ -33,7 +33,7 @@ OFF = dict(alpha_p=0.0, alpha_v=0.0, beta_v=0.0, alpha_e=0.0)
 
 
 def _G(xi, xj, h):
-    """Spec §1: dW_ij/dx_i = -2 (x_i - x_j)/h^2 W (q_max = 3 does not truncate at these r)."""
+    """docs/equations.md, kernel and smoothing length: dW_ij/dx_i = -2 (x_i - x_j)/h^2 W (q_max = 3 does not truncate at these r)."""
     return -2.0 * (xi - xj) / h**2 * float(kernel_w(xi - xj, h, 3.0))
 
 
@@ -83,7 +83,7 @@ def test_viscosity_and_heating_of_an_approaching_pair(scheme, beta_v):
     h = eta * m / rho
     F = -(_G(x[0], x[1], h[0]) + _G(x[0], x[1], h[1])) / 2  # xhat_01 = -1
     assert F < 0
-    rhobar, cbar = (rho[0] + rho[1]) / 2, (1.0 + 0.5) / 2  # c = 1/Ma (spec §4)
+    rhobar, cbar = (rho[0] + rho[1]) / 2, (1.0 + 0.5) / 2  # c = 1/Ma (docs/equations.md, equations of state)
     w = -(v[0] - v[1])
     vsig = cbar - beta_v * w / 2
     dv0 = m[1] * alpha_v * vsig * (v[0] - v[1]) / rhobar * F  # eq. 26
@@ -96,7 +96,7 @@ def test_viscosity_and_heating_of_an_approaching_pair(scheme, beta_v):
     assert np.allclose(de, [de0, de1], rtol=1e-12, atol=0), (de, [de0, de1])
     # signs: the pair decelerates (left one slows, right one too), both heat up
     assert dv[0] < 0 < dv[1] and de[0] > 0 and de[1] > 0
-    # kinetic energy lost = internal energy gained (pairwise, spec §3)
+    # kinetic energy lost = internal energy gained (pairwise, docs/equations.md, artificial dissipation)
     assert math.isclose(float(np.sum(m * v * dv)), -float(np.sum(m * de)), rel_tol=1e-12)
     # P = 0 (rho = rho0): no pressure force at all, and nothing but viscosity acts on v
     assert np.all(off["dv"] == 0.0)
@@ -121,7 +121,7 @@ def test_conduction_of_a_pair_runs_from_hot_to_cold(scheme):
     h = 1.2 * m / rho
     F = -(_G(x[0], x[1], h[0]) + _G(x[0], x[1], h[1])) / 2
     rhobar, cbar = (rho[0] + rho[1]) / 2, 0.75
-    de0 = m[1] / rhobar * alpha_e * cbar * (e[0] - e[1]) * F  # eq. 27, diffusive sign (spec §3)
+    de0 = m[1] / rhobar * alpha_e * cbar * (e[0] - e[1]) * F  # eq. 27, diffusive sign (docs/equations.md, artificial dissipation)
     de1 = m[0] / rhobar * alpha_e * cbar * (e[1] - e[0]) * F
     de = on["de"] - off["de"]
     assert np.allclose(de, [de0, de1], rtol=1e-12, atol=0), (de, [de0, de1])
@@ -152,7 +152,7 @@ def test_mass_flux_lowers_density_where_pressure_is_high(scheme):
     assert np.allclose(flux, [d0, d1], rtol=1e-12, atol=0), (flux, [d0, d1])
     assert flux[0] < 0 < flux[1]
     assert np.all(on["drho_scheme"] == 0.0), "v = 0: no compression"
-    # the mass flux does not enter de/dt or dv/dt (spec §3)
+    # the mass flux does not enter de/dt or dv/dt (docs/equations.md, artificial dissipation)
     assert np.array_equal(on["de"], off["de"]) and np.array_equal(on["dv"], off["dv"])
     assert np.array_equal(on["drho_scheme"], off["drho_scheme"])
 

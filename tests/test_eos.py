@@ -1,7 +1,7 @@
-"""Equations of state (spec §4): pressure formula, c^2 as the isentropic derivative of P, and a
+"""Equations of state (docs/equations.md, equations of state): pressure formula, c^2 as the isentropic derivative of P, and a
 non-positive c^2 turning into a failed run with a clear reason (never a NaN).
 
-The expected c^2 is a finite difference of the *spec's* pressure along the isentrope
+The expected c^2 is a finite difference of the pressure of docs/equations.md along the isentrope
 ``de = P/rho^2 drho`` (first law with ds = 0, paper §2.2), integrated by RK4: it does not use
 the code's ``sound_speed2`` at all.
 """
@@ -18,8 +18,8 @@ from _physics_helpers import isentrope, make_case, material, run_config, snapsho
 from pipeline.config import EOS_CODE, Region
 from pipeline.sph import eos
 
-AL = dict(rho0=2.785, K1=0.791, K2=1.325, K3=0.8058, B0=2.03, B1=2.03)  # spec §6, test3
-LIGHT = dict(rho0=0.696, K1=2.0, K2=3.0, K3=1.6, B0=4.0, B1=4.0)  # spec §6, test3
+AL = dict(rho0=2.785, K1=0.791, K2=1.325, K3=0.8058, B0=2.03, B1=2.03)  # docs/equations.md, cases, layouts and particle counts, test3
+LIGHT = dict(rho0=0.696, K1=2.0, K2=3.0, K3=1.6, B0=4.0, B1=4.0)  # docs/equations.md, cases, layouts and particle counts, test3
 
 # (eos, parameters, rho, e): barotropic and ideal states, and test3's two materials
 # compressed (mu = +0.3, a shocked state of the impact) and expanded (mu = -0.05), cold and hot.
@@ -72,7 +72,7 @@ def test_c2_is_the_isentropic_derivative_of_pressure(eos_kind, par, rho, e):
 
 
 def test_c2_closed_forms():
-    """barotropic: c = 1/Ma (the paper's 'twice higher sound speed' for Ma = 2 is half; spec §4);
+    """barotropic: c = 1/Ma (the paper's 'twice higher sound speed' for Ma = 2 is half; docs/equations.md, equations of state);
     ideal: c^2 = gamma P / rho."""
     assert eos.sound_speed2(EOS_CODE["barotropic"], _row("barotropic", dict(rho0=0.25, Ma=2.0)), 0.3, 0.0) == 0.25
     g = 5.0 / 3.0
@@ -89,7 +89,7 @@ def test_energy_from_pressure_inverts_pressure(eos_kind, par, rho, e):
 
 
 # ----------------------------------------------------------------------------------------------
-# c^2 <= 0: a failed run with a clear reason (spec §4 last line), never a NaN
+# c^2 <= 0: a failed run with a clear reason (docs/equations.md, equations of state), never a NaN
 # ----------------------------------------------------------------------------------------------
 
 FAILURE_FORMAT = re.compile(r".+ at t=\S+ \(step \d+\)")
@@ -113,7 +113,7 @@ def _assert_clear_failure(ds):
 def test_negative_c2_at_the_start_fails_clearly():
     """A polynomial material with K1 < 0 at mu = 0, e = 0: c^2 = K1/rho0 < 0 from the start.
 
-    The spec makes this "a failure of the run with a clear message"; a one-line ConfigError
+    docs/equations.md makes this "a failure of the run with a clear message"; a one-line ConfigError
     naming the sound speed would also be acceptable for a state that is bad from t = 0.
     """
     from pipeline.config import ConfigError

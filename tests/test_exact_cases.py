@@ -1,5 +1,6 @@
 """Exact solutions of the paper's cases: wave tracking, events, conservation, Rankine-Hugoniot,
-rarefaction invariants, interface positions and the Exact dataset (spec §6-§7)."""
+rarefaction invariants, interface positions and the Exact dataset (docs/equations.md:
+cases, layouts and particle counts; exact solutions)."""
 
 from __future__ import annotations
 
@@ -404,9 +405,9 @@ def test_user_case_free_ends_of_a_compressed_slab():
 
 @pytest.mark.parametrize("x0", [0.3, 0.7])
 def test_first_shock_at_a_free_end_reflects_a_rarefaction_to_zero_pressure(x0):
-    """A barotropic slab (rho0 1, Ma 1: c = 1, spec §4) on [0, 1], its part left of x0 moving at
+    """A barotropic slab (rho0 1, Ma 1: c = 1, docs/equations.md, equations of state) on [0, 1], its part left of x0 moving at
     v = 1 into the part at rest. Both ends are at P = 0 (rho = rho0), so they emit nothing and
-    move with the material (spec §6). By hand: symmetric impact, u* = 1/2; the right shock of
+    move with the material (docs/equations.md, cases, layouts and particle counts). By hand: symmetric impact, u* = 1/2; the right shock of
     speed s satisfies mass rho0 s = rho* (s - u*) and momentum P* = rho0 s u* with
     P* = c^2 (rho* - rho0), so s (s - u*) = c^2, s = (u* + sqrt(u*^2 + 4 c^2))/2; the left shock
     is its mirror image about u*, speed 1 - s. The left shock meets the left end (speed 1) at
@@ -454,7 +455,7 @@ def test_first_shock_at_a_free_end_reflects_a_rarefaction_to_zero_pressure(x0):
 def test_untracked_material_points_move_by_hand_kinematics_test1():
     """Material points that start inside a region (not at an interface) are located by their
     Lagrangian mass coordinate. At t = 0.1 in test1 (Ma = 2), by hand (barotropic, c = 1 in
-    the outer layers, spec §4): the impact at 0.6 sends shocks of speed s and 1 - s,
+    the outer layers, docs/equations.md, equations of state): the impact at 0.6 sends shocks of speed s and 1 - s,
     s (s - 1/2) = 1, behind which the material moves at u* = 1/2. The right shock reaches the
     light layer only at t = 0.2/s > 0.1, so the point from 1.0 (rho 0.25: its mass coordinate
     0.85 differs from its length coordinate) is still at rest; the point from 0.7 was hit at

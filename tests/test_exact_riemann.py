@@ -1,5 +1,5 @@
 """The two-material exact Riemann solver (pipeline.exact.riemann), checked against published
-values and against relations evaluated independently in the test (spec §4, §7)."""
+values and against relations evaluated independently in the test (docs/equations.md, equations of state, exact solutions)."""
 
 from __future__ import annotations
 
@@ -329,7 +329,7 @@ def preset(name: str, **override) -> Material:
 
 WATER, AIR = preset("water"), preset("air")
 AL_MG, CU_MG, AL_T = preset("al-6061-mg"), preset("cu-mg"), preset("al-tillotson")
-#: Tillotson aluminium's regime boundaries (spec §C)
+#: Tillotson aluminium's regime boundaries (docs/equations.md, equations of state for impacts)
 T_RHO0, T_EIV, T_ECV = 2.7, 0.03, 0.139
 
 
@@ -378,7 +378,7 @@ def test_impact_eos_shocks_satisfy_rankine_hugoniot(what, mats, left, right):
 @pytest.mark.parametrize("mat", [AL_MG, CU_MG], ids=["al-6061", "copper"])
 @pytest.mark.parametrize("v", [0.05, 0.2, 0.5, 1.0])
 def test_mie_gruneisen_principal_hugoniot_is_linear_in_us_up(mat, v):
-    """A symmetric impact at v from (rho0, e = 0, P = 0): on the principal Hugoniot the spec's
+    """A symmetric impact at v from (rho0, e = 0, P = 0): on the principal Hugoniot the documented
     P_H is exactly U_s = C0 + S u_p (mass u_p = eta U_s and momentum P = rho0 U_s u_p give
     U_s (1 - S eta) = C0), and the Rankine-Hugoniot energy e = P eta/(2 rho0) is e_H, so
     P = P_H. Tolerance: rho* is found to 1e-15 relative, and eta = 1 - rho0/rho* loses

@@ -2,7 +2,7 @@
 Mie-Gruneisen, Tillotson, in the Numba layer (pipeline.sph.eos), their validation, the named
 materials (pipeline.materials) and a state outside an EOS's domain failing the run.
 
-Expected values come from the spec's formulas written out again here (``spec_p``), from hand
+Expected values come from the formulas of docs/equations.md written out again here (``spec_p``), from hand
 computations at reference states, and from finite differences of ``spec_p`` along the isentrope
 ``de = P/rho^2 drho`` (first law with ds = 0), integrated by RK4: never from the code's
 ``sound_speed2``.
@@ -21,7 +21,7 @@ from pipeline import cases, materials
 from pipeline.config import EOS_CODE, Case, ConfigError, Material, Region, material_table
 from pipeline.sph import eos
 
-# spec §C parameter sets (cm, g, us, Mbar; energies in Mbar cm^3/g), typed from the spec
+# docs/equations.md, equations of state for impacts parameter sets (cm, g, us, Mbar; energies in Mbar cm^3/g), typed from that section
 WATER = dict(gamma=4.4, P_inf=6e-3)
 AL_MG = dict(rho0=2.703, C0=0.524, S=1.40, Gamma0=1.97)
 CU_MG = dict(rho0=8.93, C0=0.394, S=1.489, Gamma0=2.02)
@@ -29,7 +29,7 @@ AL_T = dict(rho0=2.7, A=0.752, B=0.65, a=0.5, b=1.63, alpha=5.0, beta=5.0, e0=0.
 
 
 # ----------------------------------------------------------------------------------------------
-# The spec's pressures, written out again
+# The pressures of docs/equations.md, written out again
 # ----------------------------------------------------------------------------------------------
 
 
@@ -118,7 +118,7 @@ def test_pressure_is_the_spec_formula(kind, par, rho, e, what):
 
 @pytest.mark.parametrize("kind,par,rho,e,what", STATES, ids=IDS)
 def test_c2_is_the_isentropic_derivative_of_pressure(kind, par, rho, e, what):
-    """c^2 = (dP/drho)_s by a central difference of the spec's P along the isentrope."""
+    """c^2 = (dP/drho)_s by a central difference of the documented P along the isentrope."""
     k, r = row(kind, par)
     c2 = eos.sound_speed2(k, r, rho, e)
     d = 1e-4 * rho
@@ -148,7 +148,7 @@ def test_energy_from_pressure_inverts_pressure(kind, par, rho, e, what):
 
 
 def test_stiffened_gas_with_zero_p_inf_is_the_ideal_gas_bit_for_bit():
-    """P_inf = 0: the same floating-point operations as the ideal gas (spec §C)."""
+    """P_inf = 0: the same floating-point operations as the ideal gas (docs/equations.md, equations of state for impacts)."""
     ks, rs = row("stiffened", dict(gamma=1.4, P_inf=0.0))
     ki, ri = row("ideal", dict(gamma=1.4))
     for rho, e in ((1.0, 2.5), (0.125, 2.0), (3.7, 1e-3), (1e-3, 40.0)):
@@ -159,7 +159,7 @@ def test_stiffened_gas_with_zero_p_inf_is_the_ideal_gas_bit_for_bit():
 
 
 def test_stiffened_gas_sound_speed_closed_form():
-    """spec §C: c^2 = gamma (P + P_inf)/rho. Water at 1 g/cm^3 and 1 bar (1e-6 Mbar):
+    """docs/equations.md, equations of state for impacts: c^2 = gamma (P + P_inf)/rho. Water at 1 g/cm^3 and 1 bar (1e-6 Mbar):
     c^2 = 4.4 (1e-6 + 6e-3) = 0.0264044, c = 1625 m/s."""
     k, r = row("stiffened", WATER)
     e = eos.energy_from_pressure(k, r, 1.0, 1e-6)

@@ -1,4 +1,4 @@
-"""The truncated Gaussian kernel (spec §1): normalisation and derivatives.
+"""The truncated Gaussian kernel (docs/equations.md, kernel and smoothing length): normalisation and derivatives.
 
 Expected values come from the kernel's definition (an integral, the Poisson-summation bound of a
 lattice sum, central finite differences), never from the code's own output.

@@ -1,4 +1,4 @@
-"""Scores of runs whose answers are known (spec physics.md §8), on synthetic Run datasets.
+"""Scores of runs whose answers are known (docs/equations.md, metrics), on synthetic Run datasets.
 
 The synthetic runs follow the Run dataset contract (datasets.md): particles on (time, particle),
 conservation series on diag_time, the configuration as JSON. No solver is run here.
@@ -227,7 +227,7 @@ def test_only_the_figures_module_imports_matplotlib(cli_env):
 def test_blip_is_measured_around_the_interface_where_it_is_at_t_not_where_it_started():
     """test1's blip interface starts at x = 0.8; at t the exact solution has moved it (here a
     known solution puts it at 0.9). The band |x - x_I| <= 0.05 and the scale P_exact(x_I) are
-    taken there (spec §8): a spike 0.03 right of x = 0.9 (0.13 from 0.8) is the blip, a spike
+    taken there (docs/equations.md, metrics): a spike 0.03 right of x = 0.9 (0.13 from 0.8) is the blip, a spike
     0.02 left of the initial position 0.8 (0.12 from 0.9) is not."""
     cfg = cases.make_run("test1", t_end=0.1)
     assert cfg.case.blip_interface == 0.8

@@ -1,4 +1,4 @@
-"""Omega (the grad-h term) of each scheme, from the scheme's own density estimate (spec §2).
+"""Omega (the grad-h term) of each scheme, from the scheme's own density estimate (docs/equations.md, density estimates and the Omega terms).
 
 Derivation (n = 1). Each variational scheme defines its density implicitly by its estimate
 ``rho_i = est_i(x, h_i)`` with ``h_i = eta m_i / rho_i``, so ``dh_i/drho_i = -h_i/(n rho_i)``.
@@ -13,7 +13,7 @@ hence ``Omega_i drho_i/dt = sum_j m_j v_ij G_ij(h_i)`` (for m) with
 ``est_i`` depends on ``h_i`` only (not on the other ``h_j``), so perturbing all ``h`` at once by
 a factor ``1 +- eps`` gives every ``d est_i/d h_i`` by a central difference. For the v-scheme
 the estimate is ``rho_i sum_j V_j W_ij(h_i)`` with the prefactor ``rho_i`` and the volumes
-``V_j`` held at their given values (the spec's ``Omega = 1 + h/n sum_j V_j dW/dh``); for
+``V_j`` held at their given values (docs/equations.md: ``Omega = 1 + h/n sum_j V_j dW/dh``); for
 traditional ``Omega = 1``.
 
 Two tests check the production pair loop (``evaluate_rates``) rather than the reference

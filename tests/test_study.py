@@ -248,7 +248,7 @@ axes: {scheme: [m, v]}
     assert [m.name for m in case.materials] == ["gas", "slab"]
     assert [r.material for r in case.regions] == ["gas", "slab", "gas"]
     assert case.regions[0].v == 0.5 and case.regions[1].rho == 4.0
-    # spec §6: equal-mass count per region = round(length * rho / mass) = 100 + 160 + 160
+    # docs/equations.md, cases, layouts and particle counts: equal-mass count per region = round(length * rho / mass) = 100 + 160 + 160
     assert particle_count(runs[0].config) == 420
     # the case travels with the run: the config attribute alone re-creates it
     assert RunConfig.from_json(runs[0].config.to_json()).case == case
@@ -462,13 +462,13 @@ def test_dry_run_counts_each_kind_and_retry_failed_adds_the_blow_ups(tmp_path, c
 
 
 def test_particle_and_step_counts_follow_spec_section_6():
-    # spec §6: test1 equal-spacing has 560 particles (400 per unit length over 1.4), equal-mass
+    # docs/equations.md, cases, layouts and particle counts: test1 equal-spacing has 560 particles (400 per unit length over 1.4), equal-mass
     # m = 0.002 gives 1.0/0.002 + 0.4/(0.002/0.25) = 500 + 50; test3 equal-spacing 280
     assert particle_count(cases.make_run("test1", layout="equal-spacing")) == 560
     assert particle_count(cases.make_run("test1", layout="equal-mass")) == 550
     assert particle_count(cases.make_run("test3", layout="equal-spacing")) == 280
     assert particle_count(cases.make_run("test1", layout="equal-spacing", refine=4)) == 2240
-    # spec §5: fixed dt = 1e-4 / refine
+    # docs/equations.md, time step and integrators: fixed dt = 1e-4 / refine
     assert step_count(cases.make_run("test1")) == 4000
     assert step_count(cases.make_run("test1", refine=2, t_end=0.01)) == 200
 
@@ -529,7 +529,7 @@ axes: {scheme: [m, n]}
 
 def test_t_end_auto_stops_at_valid_until_when_the_case_asks_for_more():
     """The case asks for t_end = 1, but its exact solution holds only until two reflected
-    rarefactions meet. By hand (barotropic, c = 1/Ma = 1, spec §4): symmetric impact at v = 1,
+    rarefactions meet. By hand (barotropic, c = 1/Ma = 1, docs/equations.md, equations of state): symmetric impact at v = 1,
     u* = 1/2; the shock speed s solves s (s - u*) = c^2 (mass and momentum with
     P = c^2 (rho - rho0)), s = (u* + sqrt(u*^2 + 4 c^2))/2. The right shock reaches the right end
     (at rest, x = 1) at t_R = 0.3/s, the left one the left end (moving at 1: x = t) at

@@ -1,4 +1,4 @@
-"""Symmetries and invariances of the discrete equations (spec §2-§3):
+"""Symmetries and invariances of the discrete equations (docs/equations.md, density estimates and the Omega terms; artificial dissipation):
 
 - mirror symmetry ``x -> a + b - x``, ``v -> -v``: every pair term is built from ``x_i - x_j``,
   ``v_i - v_j`` and ``xhat_ij`` so that rho, e, P, h are even and x - s/2, v, dv odd;

@@ -1,8 +1,8 @@
-"""The traditional scheme's gradient options (spec §2; pipeline.config.GRADIENT_AVERAGES).
+"""The traditional scheme's gradient options (docs/equations.md, density estimates and the Omega terms; pipeline.config.GRADIENT_AVERAGES).
 
 - ``mean`` (``Gbar_ij = (G_ij(h_i)+G_ij(h_j))/2``) and ``hbar`` (``G_ij((h_i+h_j)/2)``) are the
-  spec's forms: antisymmetric, so ``sum_i m_i dv_i/dt = 0`` to round-off on any state.
-- ``own`` is NOT the spec's scheme (kept for the comparison with the paper's "traditional
+  documented forms: antisymmetric, so ``sum_i m_i dv_i/dt = 0`` to round-off on any state.
+- ``own`` is NOT a momentum-conserving scheme (kept for the comparison with the paper's "traditional
   schemes fluctuate at 0.2 % of momentum", docs/aggregate.md beyond (a)): each particle uses its
   own smoothing length, ``dv_i/dt = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) G_ij(h_i)`` and
   ``drho_i/dt = sum_j m_j v_ij G_ij(h_i)``. Checked here against an independent numpy sum of
@@ -29,7 +29,7 @@ from pipeline import sph
 from pipeline.config import GRADIENT_AVERAGE_CODE, GRADIENT_AVERAGES, ConfigError, Numerics, Region
 from pipeline.solver import run_case
 
-#: the spec's forms conserve momentum to round-off: a sum over N ~ 10^2..10^3 particles of pair
+#: the documented forms conserve momentum to round-off: a sum over N ~ 10^2..10^3 particles of pair
 #: terms carries an error ~ sqrt(10 N) eps ~ 1e-14 relative to sum m|dv/dt| (test_conservation.py
 #: gives the same argument); 1e-12 leaves two orders of margin
 CONSERVED_TOL = 1e-12
@@ -99,7 +99,7 @@ def test_own_matches_its_formula_and_breaks_momentum_where_h_jumps():
     # sum of |terms|; 1e-12 leaves a wide margin, a wrong h or sign gives O(1)
     assert np.all(np.abs(r["dv"] - dv_ref) <= 1e-12 * s_dv + 1e-300)
     assert np.all(np.abs(r["drho_scheme"] - drho_ref) <= 1e-12 * s_rho + 1e-300)
-    # energy stays P_i/rho_i^2 drho_i|scheme (spec §2), whatever the gradient option
+    # energy stays P_i/rho_i^2 drho_i|scheme (docs/equations.md, rates), whatever the gradient option
     assert np.allclose(r["de_scheme"], r["P"] / p.rho**2 * r["drho_scheme"], rtol=1e-14, atol=0.0)
 
     dJ, Jscale = momentum_balance(p, r)
@@ -112,7 +112,7 @@ def test_own_matches_its_formula_and_breaks_momentum_where_h_jumps():
 
 @pytest.fixture(scope="module")
 def test1_shocked_state():
-    """test1, equal spacing, traditional/mean at t = 0.25: the evolved h (spec §2:
+    """test1, equal spacing, traditional/mean at t = 0.25: the evolved h (docs/equations.md, kernel and smoothing length:
     dh/dt = -h/rho drho/dt) differs between shocked and unshocked particles, and the right shock
     has crossed the x = 0.8 interface. (Earlier, e.g. at t = 0.05, the impact at x = 0.6 is
     mirror-symmetric, its two shocks' momentum errors cancel exactly and 'own' still sums to

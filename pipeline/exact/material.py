@@ -3,7 +3,7 @@
 
 No EOS formula is written here a second time: scalar values come from ``eos.pressure``,
 ``eos.sound_speed2`` and ``eos.energy_from_pressure``; the array versions are one plain loop
-over those same jitted functions (:func:`_eos_array`, spec §4).
+over those same jitted functions (:func:`_eos_array`, docs/equations.md, equations of state).
 
 :class:`UniformState` is ``(material, rho, v, P, e)``; ``material`` indexes the
 materials tuple of whatever owns the state (a :class:`pipeline.config.Case`, or the two

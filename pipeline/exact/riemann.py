@@ -1,4 +1,5 @@
-"""Two-material exact Riemann solver for any EOS of the project (spec §4, §7).
+"""Two-material exact Riemann solver for any EOS of the project (docs/equations.md,
+equations of state; exact solutions).
 
 Left and right states each carry their own material. The star pressure ``p*`` solves
 
@@ -375,7 +376,7 @@ class WaveCurve:
             rho = self.shock_rho(p)
             tau = 1.0 / st.rho - 1.0 / rho
             m = math.sqrt((p - st.P) / tau)
-            e = st.e + 0.5 * (p + st.P) * tau  # energy jump, spec §7
+            e = st.e + 0.5 * (p + st.P) * tau  # energy jump, docs/equations.md, exact solutions
             behind = UniformState(st.material, rho, v_star, p, e)
             return behind, Wave("shock", s, st, behind, speed=st.v + s * m / st.rho)
         # rarefaction
@@ -616,7 +617,7 @@ def riemann(left_state, right_state, left_material: Material, right_material: Ma
     return solve_states(mats, left, right, method)
 
 
-#: pressure outside a free end (spec §6: the ends are free surfaces)
+#: pressure outside a free end (docs/equations.md, exact solutions: free ends)
 P_OUTSIDE = 0.0
 
 

@@ -86,7 +86,7 @@ def _momentum_panels(store: RunStore, axs, pairs, own) -> dict[str, float]:
                 continue
             t, r = _series(store.run(store.own(lay, integ, 1)), "momentum")
             axs[0].plot(t, np.maximum(np.abs(r), _FLOOR), style, lw=1, color=color,
-                        label=f"trad., {label}, {lab} (not spec)")
+                        label=f"trad., {label}, {lab} (not conservative)")
             for ref, alpha in zip(store.group_values(OWN_GROUP, "refine"), (1.0, 0.7, 0.45)):
                 if not store.has(store.own(lay, integ, ref)):
                     continue

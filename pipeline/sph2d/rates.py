@@ -230,7 +230,7 @@ def _pressure_pair(scheme, grad_avg, ss, pci, pcj, ai, aj, r2, hi, hj, q2max):
         if q2 <= q2max:
             g = 2.0 * math.exp(-q2) * INV_PI * ihb2 * ihb2
     elif grad_avg == GRAD_OWN:
-        g = 2.0 * ai  # not the spec's: G_ij(h_i) in i's equations (not momentum-conserving)
+        g = 2.0 * ai  # G_ij(h_i) in i's equations (not momentum-conserving)
     else:
         g = ai + aj
     return ss * (pci + pcj) * g, g
