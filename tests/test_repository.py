@@ -76,6 +76,40 @@ def test_no_wording_about_who_wrote_what():
     assert not hits, "wording about how the code was written:\n" + "\n".join(hits)
 
 
+# citations of a specification the repository does not contain (cite docs/equations.md instead)
+SPEC_CITATION = ("spec" + " \u00a7",)
+#: TEMPORARY: files edited on other branches while the citations were replaced; they still cite
+#: the specification. Empty this tuple once those branches are merged and their citations fixed.
+SPEC_CITATION_ALLOWED_FOR_NOW = (
+    "pipeline/sph/", "pipeline/solver.py", "pipeline/twod/metrics.py", "pipeline/figures/twod.py",
+    "studies/*2d.yaml", "tests/test_twod_metrics.py", "tests/test_twod_study.py",
+    "tests/test_figures2d.py", "tests/test_timestep.py", "tests/test_boundaries.py",
+)
+
+
+def _spec_allowed(rel: str) -> bool:
+    from fnmatch import fnmatch
+
+    return any(rel.startswith(p) if p.endswith("/") else fnmatch(rel, p)
+               for p in SPEC_CITATION_ALLOWED_FOR_NOW)
+
+
+def test_no_tracked_file_cites_the_specification_by_section():
+    paths = [p for p in tracked_files() if not _spec_allowed(_rel(p))]
+    hits = _hits(SPEC_CITATION, paths)
+    assert not hits, "cite the section of docs/equations.md that states it, not a specification " \
+                     "the repository does not contain:\n" + "\n".join(hits)
+
+
+def test_the_specification_scan_reports_a_planted_citation(tmp_path):
+    planted = tmp_path / "x.py"
+    planted.write_text("# fine\n# as in " + SPEC_CITATION[0].upper() + "2\n")
+    hits = _hits(SPEC_CITATION, [planted])
+    assert len(hits) == 1 and hits[0].startswith(f"{planted}:2:")
+    assert _spec_allowed("pipeline/sph/rates.py") and _spec_allowed("studies/noh2d.yaml")
+    assert not _spec_allowed("pipeline/sph2d/rates.py") and not _spec_allowed("studies/paper.yaml")
+
+
 def test_the_scan_sees_every_kind_of_tracked_text_file(tmp_path):
     """The scan is not vacuous: it reads Python, Markdown, YAML and TOML files, and it reports a
     planted forbidden path (any case) with its line, but not inside a binary file."""
