@@ -1,7 +1,8 @@
 """docs/datasets.md is the NetCDF contract: real files of each kind must match its tables.
 
 One real file of each kind is made in a temporary directory with the commands a user runs: a
-``pipeline run`` of 20 steps, a ``pipeline exact`` on 50 points, and ``pipeline aggregate`` of a
+``pipeline run`` of 20 steps, a 2D ``pipeline run`` of a user case (500 particles, 40 steps), a
+``pipeline exact`` on 50 points, and ``pipeline aggregate`` of a
 study of 7 runs of 20-40 steps each (one cell left missing), all in this process (about a
 second once Numba is warm). Every row of the page's tables (name, kind, dimensions, type,
 units) is checked against the file, and every variable and coordinate of the file must be on
@@ -21,7 +22,7 @@ import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = ROOT / "docs" / "datasets.md"
-SECTIONS = ("Run dataset", "Exact dataset", "Summary dataset")
+SECTIONS = ("Run dataset", "2D Run dataset", "Exact dataset", "Summary dataset")
 COLUMNS = ["name", "kind", "dims", "type", "units", "meaning"]
 
 # the study behind the Summary file: it sweeps refine over two values, so that the convergence
@@ -36,6 +37,24 @@ axes:
   scheme: [m, n]
   alpha_p: [0.0, 0.3]
   refine: [1, 2]
+"""
+
+# the 2D Run file: a user case of 500 particles (a shock tube across x between walls, periodic
+# in y, whose period 0.2 exceeds 2 q_max h = 0.144), run for 40 steps
+CASES_2D = """
+cases:
+  tube-2d:
+    dimension: 2
+    materials: {gas: {eos: ideal, gamma: 1.4}}
+    regions:
+      - {shape: rect, x0: 0.0, x1: 0.5, material: gas, rho: 1.0, P: 1.0}
+      - {shape: rect, x0: 0.5, x1: 1.0, material: gas, rho: 0.125, P: 0.1}
+    width: 0.2
+    boundaries: {left: wall, right: wall, bottom: periodic, top: periodic}
+    t_end: 0.01
+    spacing: 0.02
+    mass: 4.0e-4
+    window: {kind: planar, x: [0.0, 1.0]}
 """
 
 
@@ -112,6 +131,11 @@ def files(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("contracts")
     run = tmp / "run.nc"
     assert main(["run", "test1", "--t-end", "0.002", "--snapshots", "2", "--out", str(run)]) == 0
+    cases_2d = tmp / "cases2d.yaml"
+    cases_2d.write_text(CASES_2D)
+    run_2d = tmp / "run2d.nc"
+    assert main(["run", "tube-2d", "--cases", str(cases_2d), "--layout", "equal-spacing",
+                 "--t-end", "0.004", "--snapshots", "2", "--out", str(run_2d)]) == 0
     exact = tmp / "exact.nc"
     assert main(["exact", "test2", "--points", "50", "--out", str(exact)]) == 0
     study = loads_study(STUDY, "docs-contract.yaml")
@@ -122,7 +146,7 @@ def files(tmp_path_factory):
     for spec in specs[:-1]:  # the last cell stays missing
         pio.write_dataset(run_case(spec.config, progress=False), d / "runs" / f"{spec.run_id}.nc")
     assert main(["aggregate", str(d), "--workers", "0", "--no-figures"]) == 0
-    return {"Run dataset": run, "Exact dataset": exact, "Summary dataset": d / "summary.nc",
+    return {"Run dataset": run, "2D Run dataset": run_2d, "Exact dataset": exact, "Summary dataset": d / "summary.nc",
             # the summary's dimensions: case and mach_ratio are one problem dimension
             "axes": ("problem",) + tuple(a for a in study.axes if a not in ("case", "mach_ratio"))}
 
@@ -217,6 +241,25 @@ def test_run_file_agrees_with_its_own_contract_values(files):
         # the one run left out is a missing cell, not a zero
         assert int((s.status == "missing").sum()) == 1 and s.attrs["n_missing_runs"] == 1
         assert bool(s.L1_P.where(s.status == "missing").isnull().all())
+
+
+def test_2d_run_file_agrees_with_its_own_contract_values(files):
+    """The 2D Run: dimension 2, the case's boundaries, the steps add up to t_end, the energy
+    series is the sum of its parts, and the run_id is the hash of its config."""
+    from pipeline.config import RunConfig
+
+    with xr.open_dataset(files["2D Run dataset"]) as ds:
+        assert ds.attrs["dimension"] == 2 and ds.attrs["status"] == "ok"
+        assert json.loads(ds.attrs["boundaries"]) == {"left": "wall", "right": "wall",
+                                                      "bottom": "periodic", "top": "periodic"}
+        assert json.loads(ds.attrs["box"]) == [0.0, 1.0, 0.0, 0.2]
+        assert RunConfig.from_json(ds.attrs["config"]).run_id == ds.attrs["run_id"]
+        assert ds.attrs["n_particles"] == ds.sizes["particle"] == 50 * 10  # 1/0.02 x 0.2/0.02
+        assert ds.sizes["step"] == ds.attrs["n_steps"] == 40  # t_end 0.004 / dt0 1e-4
+        # 40 additions of 1e-4: a few ulps of 0.004
+        assert math.isclose(float(ds.dt_step.sum()), ds.attrs["t_end"], rel_tol=1e-13)
+        assert float(ds.time[-1]) == ds.attrs["t_end"]
+        assert np.array_equal(ds.total_energy, ds.kinetic_energy + ds.internal_energy)
 
 
 def test_exact_waves_and_events_have_the_listed_keys(files):
