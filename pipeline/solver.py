@@ -21,8 +21,8 @@ import numpy as np
 import xarray as xr
 
 from . import sph
-from .config import (ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE, EOS_CODE, RunConfig,
-                     material_table)
+from .config import (BOUNDARY_KINDS, ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE,
+                     EOS_CODE, TIMESTEPS, RunConfig, material_table)
 from .sph import eos as _eos
 from .sph.integrate import diagnostics as _diagnostics
 from .provenance import version
@@ -148,12 +148,16 @@ def initial_particles(config: RunConfig) -> Particles:
 
 def _params(config: RunConfig) -> sph.Params:
     """The run's scalars for the kernels, with fixed types (so that every kernel compiles once)."""
-    num = config.numerics
+    num, case = config.numerics, config.case
     return sph.Params(
         scheme=int(SCHEME_CODE[num.scheme]), grad_avg=int(GRADIENT_AVERAGE_CODE[num.gradient_average]),
         integrator=int(INTEGRATORS.index(num.integrator)), eta=float(num.eta), q_max=float(num.q_max),
         alpha_p=float(num.alpha_p), alpha_v=float(num.alpha_v), beta_v=float(num.beta_v),
-        alpha_e=float(num.alpha_e))
+        alpha_e=float(num.alpha_e), timestep=int(TIMESTEPS.index(num.timestep)), cfl=float(num.cfl),
+        cfl_force=float(num.cfl_force), dt_max=math.inf if num.dt_max is None else float(num.dt_max),
+        bc_left=int(BOUNDARY_KINDS.index(case.boundaries[0])),
+        bc_right=int(BOUNDARY_KINDS.index(case.boundaries[1])),
+        x_left=float(case.regions[0].x0), x_right=float(case.regions[-1].x1))
 
 
 def _state(p: Particles) -> sph.State:
@@ -178,8 +182,11 @@ def _eos_state(p: Particles, rho: np.ndarray, e: np.ndarray) -> tuple[np.ndarray
     return P, c
 
 
-def _reason(status: int, i1: int, i2: int, p: Particles, x: np.ndarray, rho: np.ndarray) -> str:
-    """One-line description of a kernel failure (without the time)."""
+def _reason(status: int, i1: int, i2: int, p: Particles, x: np.ndarray, rho: np.ndarray,
+            failed_state: tuple[float, float] | None = None) -> str:
+    """One-line description of a kernel failure (without the time). ``failed_state``: particle
+    ``i1``'s ``(rho, e)`` in the state whose rates failed (for kdk the predicted one), named in
+    the reason of a ``c^2 <= 0`` failure; default ``(rho[i1], p.e[i1])``."""
     def who(i: int) -> str:
         name = p.material_names[int(p.material[i])]
         return f"particle {i} (material {name}, x={x[i]:.6g})"
@@ -188,7 +195,16 @@ def _reason(status: int, i1: int, i2: int, p: Particles, x: np.ndarray, rho: np.
         return (f"particle order violated: particles {i1} and {i2} swapped "
                 f"(x[{i1}]={x[i1]:.9g} >= x[{i2}]={x[i2]:.9g})")
     if status == sph.C2_NONPOSITIVE:
-        return f"squared sound speed c^2 <= 0 at {who(i1)}"
+        k = int(p.material[i1])
+        rho_f, e_f = failed_state if failed_state is not None else (rho[i1], p.e[i1])
+        why = _eos.domain_reason(p.mat_kind[k], p.mat_par[k], rho_f, e_f)
+        return f"squared sound speed c^2 <= 0 at {who(i1)}" + (f": {why}" if why else "")
+    if status == sph.WALL_CROSSED:
+        return f"particle {i1} reached a wall (x={x[i1]:.9g})"
+    if status == sph.PERIOD_SHORT:
+        return (f"periodic period no longer exceeds 2 q_max h: h = {p.h[i1]:.6g} at {who(i1)}")
+    if status == sph.DT_COLLAPSED:
+        return "cfl time step collapsed (below 1e-12 of the time left to the next snapshot)"
     if status == sph.RHO_NONPOSITIVE:
         if rho[i1] > 0.0:
             # kdk evaluates its second rates at the state predicted to step k+1; that
@@ -269,18 +285,24 @@ def _want_progress(progress: bool | None, work: float) -> bool:
     return tty and work * _EST_COST > 5.0
 
 
-def _check_supported(config: RunConfig) -> None:
-    num = config.numerics
-    if num.timestep != "fixed":  # the CFL step of the 1D solver is being built (issue 9)
-        raise ConfigError(f"timestep: got {num.timestep!r}; allowed in 1D for now: fixed")
-    if config.case.boundaries != ("free", "free"):  # walls and periodic ends: issue 9
-        raise ConfigError(f"boundaries: got {config.case.boundaries!r}; allowed in 1D for now: free ends")
+def _check_period(config: RunConfig, p: Particles) -> None:
+    """Periodic ends need a period above ``2 q_max h`` for every particle (docs/equations.md,
+    boundaries): refused before the run when the initial state breaks it."""
+    case, num = config.case, config.numerics
+    if case.boundaries != ("periodic", "periodic"):
+        return
+    period = case.regions[-1].x1 - case.regions[0].x0
+    need = 2.0 * num.q_max * float(p.h.max())
+    if not period > need:
+        raise ConfigError(f"cases.{case.name}.boundaries: periodic needs a period above 2 q_max h_max = "
+                          f"{need:.6g}; the domain is {period:.6g} long (more particles or a longer domain)")
 
 
 @dataclass
 class _Loop:
     """One run's time loop: the particles (advanced in place), the grouped kernel arguments
-    that persist between chunks (rates, pair buffers, diagnostics), and the snapshots."""
+    that persist between chunks (rates, pair buffers, diagnostics and the step log), and the
+    snapshots. ``t`` and ``steps``: the time and the number of steps reached."""
 
     p: Particles
     params: sph.Params
@@ -294,12 +316,15 @@ class _Loop:
     have_rates: bool = False
     snaps: list = field(default_factory=list)
     times: list = field(default_factory=list)
+    t: float = 0.0
+    steps: int = 0
 
     @classmethod
     def start(cls, config: RunConfig, p: Particles, nsteps: int) -> "_Loop":
         num = config.numerics
-        rows = nsteps // num.diag_every + 3
-        diag = sph.Diag(np.zeros(rows), np.zeros((rows, len(_DIAG_NAMES))), int(num.diag_every))
+        rows = nsteps // num.diag_every + 3 if num.timestep == "fixed" else 64
+        diag = sph.Diag(np.zeros(rows), np.zeros((rows, len(_DIAG_NAMES))), int(num.diag_every),
+                        np.zeros(0 if num.timestep == "fixed" else 256))
         _diagnostics(p.m, p.v, p.e, diag.values, 0)
         loop = cls(p, _params(config), nsteps, float(num.dt), float(config.t_end),
                    sph.new_rates(p.n), sph.new_pairs(p.n), diag)
@@ -313,27 +338,34 @@ class _Loop:
                            "e": p.e.copy(), "h": p.h.copy(), "c": c})
         self.times.append(t)
 
-    def advance(self, a: int, b: int, dt: float) -> str:
-        """Global steps ``a`` to ``b`` of ``dt``; returns ``''`` or the failure line (the state at
-        failure is then added as a snapshot when it is finite)."""
-        last = b == self.nsteps
-        chunk = sph.Chunk(int(a), int(b - a), float(dt), float(self.t_end if last else b * self.dt),
-                          bool(last), bool(self.have_rates))
-        st, fail_step, fail_at, i1, i2, ndiag, self.pairs = sph.advance(
+    def call(self, chunk: sph.Chunk) -> str:
+        """One call of :func:`pipeline.sph.advance`; returns ``''`` or the failure line (the
+        state at failure is then added as a snapshot when it is finite)."""
+        st, fail_step, fail_at, i1, i2, ndiag, self.pairs, t, rho_f, e_f = sph.advance(
             self.params, _state(self.p), self.p.m, _materials(self.p), self.rates, self.pairs,
             self.diag, int(self.ndiag), chunk)
         self.ndiag = int(ndiag)
         self.have_rates = True
+        self.steps = int(fail_at)
+        if self.params.timestep == sph.TIMESTEP_FIXED:
+            t = self.t_end if fail_at >= self.nsteps else fail_at * self.dt
+        self.t = float(t)
         if st == sph.OK:
             return ""
         p = self.p
-        t_fail = self.t_end if fail_at >= self.nsteps else fail_at * self.dt
-        failure = (f"{_reason(int(st), int(i1), int(i2), p, p.x, p.rho)} "
-                   f"at t={t_fail:.6g} (step {int(fail_step)})")
+        failure = (f"{_reason(int(st), int(i1), int(i2), p, p.x, p.rho, (rho_f, e_f))} "
+                   f"at t={self.t:.6g} (step {int(fail_step)})")
         finite = all(np.all(np.isfinite(getattr(p, k))) for k in ("x", "v", "rho", "e", "h"))
-        if finite and t_fail > self.times[-1]:
-            self.snapshot(t_fail)
+        if finite and self.t > self.times[-1]:
+            self.snapshot(self.t)
         return failure
+
+    def advance(self, a: int, b: int, dt: float) -> str:
+        """Fixed global steps ``a`` to ``b`` of ``dt``; returns ``''`` or the failure line."""
+        last = b == self.nsteps
+        return self.call(sph.Chunk(int(a), int(b - a), float(dt),
+                                   float(self.t_end if last else b * self.dt), bool(last),
+                                   bool(self.have_rates), 0.0))
 
     def march(self, plan: tuple, slice_steps: int, bar) -> str:
         """Run ``plan`` (:func:`step_plan`) snapshot by snapshot, in chunks of at most
@@ -357,6 +389,49 @@ class _Loop:
             self.snapshot(t_snap)
         return ""
 
+    def reserve(self, steps: int) -> None:
+        """Room in the diagnostics and the step log for ``steps`` more cfl steps."""
+        d = self.diag
+        rows = self.ndiag + steps // d.every + 2
+        if d.t.shape[0] < rows or d.dts.shape[0] < self.steps + steps:
+            rows = max(rows, 2 * d.t.shape[0])
+            n = max(self.steps + steps, 2 * d.dts.shape[0])
+            t, values, dts = np.zeros(rows), np.zeros((rows, d.values.shape[1])), np.zeros(n)
+            t[:self.ndiag], values[:self.ndiag], dts[:self.steps] = (
+                d.t[:self.ndiag], d.values[:self.ndiag], d.dts[:self.steps])
+            self.diag = sph.Diag(t, values, d.every, dts)
+
+    def march_cfl(self, snap_times: list[float], slice_steps: int, bar) -> str:
+        """cfl steps snapshot by snapshot (each hit exactly), at most ``slice_steps`` per
+        call; returns ``''`` or the failure line."""
+        for t_snap in snap_times[1:]:
+            while self.t < t_snap:
+                self.reserve(slice_steps)
+                t0 = self.t
+                failure = self.call(sph.Chunk(int(self.steps), int(slice_steps), 0.0, float(t_snap),
+                                              bool(t_snap == self.t_end), bool(self.have_rates),
+                                              float(self.t)))
+                if failure:
+                    return failure
+                if bar is not None:
+                    bar.update(self.t - t0)
+            self.snapshot(t_snap)
+        return ""
+
+    def dts(self, dt_last: float) -> np.ndarray:
+        """The step of every step taken (a fixed run's from its plan, ``dt_last`` the last)."""
+        if self.params.timestep == sph.TIMESTEP_CFL:
+            return self.diag.dts[:self.steps].copy()
+        dts = np.full(self.steps, self.dt)
+        if self.steps == self.nsteps and self.steps:
+            dts[-1] = dt_last
+        return dts
+
+
+def snapshot_times(t_end: float, snapshots: int) -> list[float]:
+    """``snapshots`` equally spaced times from 0 to ``t_end`` inclusive (the cfl step's)."""
+    return [k * t_end / (snapshots - 1) for k in range(snapshots - 1)] + [t_end]
+
 
 def run_case(config: RunConfig, particles: Particles | None = None,
              progress: bool | None = None) -> xr.Dataset:
@@ -365,14 +440,15 @@ def run_case(config: RunConfig, particles: Particles | None = None,
     ``particles`` overrides the initial state (its own material table is used). Never raises
     on a physical blow-up: the dataset then has ``status='failed'``, ``failure`` =
     ``'<reason> at t=<time> (step k)'``, the snapshots reached, and the state at failure as a
-    last snapshot when it is finite.
+    last snapshot when it is finite. Raises :class:`ConfigError` when periodic ends do not fit.
     """
     wall0 = _time.perf_counter()
-    _check_supported(config)
     num = config.numerics
     p = (initial_particles(config) if particles is None else particles).copy()
     if SCHEME_CODE[num.scheme] != sph.SCHEME_TRADITIONAL:
         p.h[:] = num.eta * p.m / p.rho
+    _check_period(config, p)
+    cfl = num.timestep == "cfl"
     plan = step_plan(float(config.t_end), float(num.dt), num.snapshots)
     nsteps = plan[0]
     loop = _Loop.start(config, p, nsteps)
@@ -380,17 +456,22 @@ def run_case(config: RunConfig, particles: Particles | None = None,
     bar = None
     if show:
         from tqdm import tqdm
-        bar = tqdm(total=nsteps, unit="step", desc=f"{config.case.name} {num.scheme}", leave=False)
+        bar = tqdm(total=float(config.t_end) if cfl else nsteps, unit="" if cfl else "step",
+                   desc=f"{config.case.name} {num.scheme}", leave=False)
+    slice_steps = max(1, _PROGRESS_SLICE // p.n)
     try:
-        failure = loop.march(plan, max(1, _PROGRESS_SLICE // p.n) if show else nsteps, bar)
+        if cfl:
+            failure = loop.march_cfl(snapshot_times(float(config.t_end), num.snapshots), slice_steps, bar)
+        else:
+            failure = loop.march(plan, slice_steps if show else nsteps, bar)
     finally:
         if bar is not None:
             bar.close()
     status = "failed" if failure else "ok"
     wall = _time.perf_counter() - wall0
     nd = loop.ndiag
-    return _dataset(config, p, loop.snaps, loop.times, loop.diag.t[:nd], loop.diag.values[:nd],
-                    status, failure, wall)
+    return _dataset(config, p, loop.snaps, loop.times, (loop.diag.t[:nd], loop.diag.values[:nd]),
+                    loop.dts(plan[1]), status, failure, wall)
 
 
 def run_attrs(config: RunConfig, n_particles: int, status: str, failure: str, wall_time_s: float,
@@ -431,8 +512,11 @@ def run_attrs(config: RunConfig, n_particles: int, status: str, failure: str, wa
     }
 
 
-def _dataset(config: RunConfig, p: Particles, snaps, times, diag_t, diag, status, failure,
+def _dataset(config: RunConfig, p: Particles, snaps, times, diags, dts, status, failure,
              wall) -> xr.Dataset:
+    """The Run dataset; ``diags = (diag_t, diag)``, ``dts`` the step log (``dt_step`` on
+    ``step``, attributes ``n_steps``, ``dt_smallest``, ``dt_largest``: NaN without a step)."""
+    diag_t, diag = diags
     dims = ("time", "particle")
     data_vars = {k: (dims, np.stack([s[k] for s in snaps])) for k in ("x", "v", "rho", "P", "e", "h", "c")}
     data_vars["m"] = (("particle",), p.m.copy())
@@ -440,10 +524,14 @@ def _dataset(config: RunConfig, p: Particles, snaps, times, diag_t, diag, status
     for k, name in enumerate(_DIAG_NAMES):
         data_vars[name] = (("diag_time",), diag[:, k].copy())
     data_vars["total_energy"] = (("diag_time",), diag[:, 2] + diag[:, 3])
+    data_vars["dt_step"] = (("step",), dts)
     coords = {"time": ("time", np.asarray(times, dtype=np.float64)),
+              "step": ("step", np.arange(dts.shape[0], dtype=np.int64)),
               "particle": ("particle", np.arange(p.n, dtype=np.int64)),
               "diag_time": ("diag_time", np.asarray(diag_t, dtype=np.float64))}
     attrs = run_attrs(config, p.n, status, failure, wall, p.material_names)
+    attrs.update(n_steps=int(dts.shape[0]), dt_smallest=float(dts.min()) if dts.size else math.nan,
+                 dt_largest=float(dts.max()) if dts.size else math.nan)
     return annotate(xr.Dataset(data_vars, coords=coords, attrs=attrs), config.case.units)
 
 

@@ -100,6 +100,7 @@ VARIABLES: dict[str, Variable] = _declare(
     ("time", "time", "model time of the snapshot"),
     ("particle", "1", "particle index, ordered by initial position"),
     ("diag_time", "time", "time of the conservation diagnostics"),
+    ("step", "1", "index of a time step"),
     # particle fields (Run dataset) and the exact solution's fields on its grid (Exact dataset)
     ("x", "length", "position"),
     ("v", "velocity", "velocity"),
@@ -117,6 +118,7 @@ VARIABLES: dict[str, Variable] = _declare(
     ("internal_energy", "energy", "total internal energy sum m_i e_i"),
     ("abs_energy", "energy", "sum m_i (v_i^2/2 + |e_i|) (scale of the energy drift)"),
     ("total_energy", "energy", "total energy E = sum m_i (v_i^2/2 + e_i)"),
+    ("dt_step", "time", "time step of each step taken"),
     # scores (Summary dataset)
     *((f"L1_{q}", k, _L1.format(q=q)) for q, k in _QUANTITY.items()),
     *((f"L1p_{q}", k, _L1P.format(q=q)) for q, k in _QUANTITY.items()),

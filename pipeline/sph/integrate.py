@@ -1,5 +1,6 @@
-"""Time integration, whole chunks of fixed steps in one call (docs/equations.md, time step and
-integrators; paper eqs. 28-31).
+"""Time integration, whole chunks of steps in one call (docs/equations.md, time step and
+integrators; paper eqs. 28-31). The step is fixed, or chosen every step (``cfl``,
+:mod:`.timestep`).
 
 Two integrators (codes as ``pipeline.config.INTEGRATORS``' order):
 
@@ -39,7 +40,10 @@ from numba import njit
 from .neighbours import check_order
 from .rates import compute_rates
 from .schemes import SCHEME_TRADITIONAL
-from .state import NONFINITE, OK, ORDER_SWAP, RHO_NONPOSITIVE, State, isfinite, new_work
+from .boundaries import check_ends, has_ghosts
+from .state import (DT_COLLAPSED, NONFINITE, OK, ORDER_SWAP, RHO_NONPOSITIVE, TIMESTEP_CFL, State,
+                    isfinite, new_work)
+from .timestep import DT_FLOOR, cfl_step, step_to
 
 KDK = 0
 PAPER = 1
@@ -130,50 +134,82 @@ def kick(params, state, m, rates, dt):
 
 
 @njit(cache=True)
+def failed(st, step, at, i1, i2, ndiag, pairs, t, state):
+    """The return tuple of :func:`advance` for a failure found in ``state``."""
+    rho_f = state.rho[i1] if i1 >= 0 else np.nan
+    e_f = state.e[i1] if i1 >= 0 else np.nan
+    return st, step, at, i1, i2, ndiag, pairs, t, rho_f, e_f
+
+
+@njit(cache=True)
 def advance(params, state, m, mats, rates, pairs, diag, ndiag, chunk):
-    """Advance ``state`` by ``chunk.nsteps`` steps of ``chunk.dt`` in place.
+    """Advance ``state`` in place by ``chunk.nsteps`` steps of ``chunk.dt`` (``fixed``), or by
+    cfl steps (:mod:`.timestep`) until ``chunk.t_stop`` but at most ``chunk.nsteps`` steps.
 
-    ``chunk.step0``: global index of the first step; the time after global step ``s`` is
-    ``(s+1) dt`` except after the chunk's last step, where it is ``chunk.t_stop`` (so that a
+    ``chunk.step0``: global index of the first step. ``fixed``: the time after global step ``s``
+    is ``(s+1) dt`` except after the chunk's last step, where it is ``chunk.t_stop`` (so that a
     shortened last step ends exactly at ``t_end``, and the times do not depend on how a run is
-    cut into chunks). ``chunk.have_rates``: ``rates`` hold ``f`` at the current state (kdk
-    carries them over between chunks; on ``False`` they are computed first). Diagnostics rows
-    are appended to ``diag`` from row ``ndiag`` at every global step that is a multiple of
-    ``diag.every`` and, with ``chunk.diag_last``, at the chunk's last step.
+    cut into chunks). ``cfl``: each step is chosen before the first kick from the rates at its
+    start, from ``chunk.t0`` on, the last one shortened to end exactly at ``chunk.t_stop``; the
+    steps are written to ``diag.dts[step]``. ``chunk.have_rates``: ``rates`` hold ``f`` at the
+    current state (kdk carries them over between chunks; on ``False`` they are computed first).
+    Diagnostics rows are appended to ``diag`` from row ``ndiag`` at every global step that is a
+    multiple of ``diag.every`` and, with ``chunk.diag_last``, at the step ending at ``t_stop``.
 
-    Returns ``(status, fail_step, fail_at, i1, i2, ndiag, pairs)``: ``fail_step`` is the global
-    index of the step in which the failure happened, ``fail_at`` the global step index of the
-    time the failing state belongs to (``fail_step`` for the paper integrator's rates at step k,
-    ``fail_step + 1`` after the drift), ``i1, i2`` the particles (``i2`` only for an order swap,
-    else -1). On success ``fail_step = fail_at = step0 + nsteps``.
+    Returns ``(status, fail_step, fail_at, i1, i2, ndiag, pairs, t, rho_f, e_f)``: ``fail_step`` is the
+    global index of the step in which the failure happened, ``fail_at`` the global step index
+    of the time the failing state belongs to (``fail_step`` for the paper integrator's rates at
+    step k, ``fail_step + 1`` after the drift), ``i1, i2`` the particles (``i2`` only for an
+    order swap, else -1), ``t`` that state's time, ``rho_f, e_f`` particle ``i1``'s density and
+    energy in the state that failed (for kdk's second rates: the predicted state). On success ``fail_step = fail_at`` = the
+    global index after the last step taken and ``t`` the time reached.
     """
     n = state.x.shape[0]
     work = new_work(n)
     pred = State(state.x, np.empty(n), np.empty(n), np.empty(n), np.empty(n))
-    nsteps, dt = chunk.nsteps, chunk.dt
+    cfl = params.timestep == TIMESTEP_CFL
+    ghosts = has_ghosts(params)
+    nsteps, dt, t = chunk.nsteps, chunk.dt, chunk.t0
+    done = chunk.step0 + nsteps
     for k in range(nsteps):
         step = chunk.step0 + k
         if params.integrator == PAPER or (k == 0 and not chunk.have_rates):
             # eq. (28): rates at step k (paper: every step; kdk: only when not carried over)
             st, i1, pairs = compute_rates(params, state, m, mats, rates, work, pairs)
             if st != OK:
-                return st, step, step, i1, -1, ndiag, pairs
+                return failed(st, step, step, i1, -1, ndiag, pairs, t, state)
+        last = k == nsteps - 1
+        if cfl:
+            dt, last = step_to(cfl_step(params, state.h, rates), t, chunk.t_stop)
+            if not (last or dt > DT_FLOOR * (chunk.t_stop - t)):
+                return failed(DT_COLLAPSED, step, step, -1, -1, ndiag, pairs, t, state)
+            diag.dts[step] = dt
+            t_new = chunk.t_stop if last else t + dt
+        else:
+            t_new = chunk.t_stop if last else (step + 1) * dt
         bad_x = kick_drift(params, state, rates, pred, dt)
         if bad_x >= 0:
-            return NONFINITE, step, step + 1, bad_x, -1, ndiag, pairs
+            return failed(NONFINITE, step, step + 1, bad_x, -1, ndiag, pairs, t_new, state)
         bad = check_order(state.x)
         if bad >= 0:
-            return ORDER_SWAP, step, step + 1, bad, bad + 1, ndiag, pairs
+            return failed(ORDER_SWAP, step, step + 1, bad, bad + 1, ndiag, pairs, t_new, state)
+        if ghosts:
+            st, i1, i2 = check_ends(params, state.x)
+            if st != OK:
+                return failed(st, step, step + 1, i1, i2, ndiag, pairs, t_new, state)
         if params.integrator == KDK:
             st, i1, pairs = compute_rates(params, pred, m, mats, rates, work, pairs)
             if st != OK:
-                return st, step, step + 1, i1, -1, ndiag, pairs
+                return failed(st, step, step + 1, i1, -1, ndiag, pairs, t_new, pred)
         st, i1 = kick(params, state, m, rates, dt)
         if st != OK:
-            return st, step, step + 1, i1, -1, ndiag, pairs
-        if (step + 1) % diag.every == 0 or (chunk.diag_last and k == nsteps - 1):
-            diag.t[ndiag] = chunk.t_stop if k == nsteps - 1 else (step + 1) * dt
+            return failed(st, step, step + 1, i1, -1, ndiag, pairs, t_new, state)
+        t = t_new
+        if (step + 1) % diag.every == 0 or (chunk.diag_last and last):
+            diag.t[ndiag] = t
             diagnostics(m, state.v, state.e, diag.values, ndiag)
             ndiag += 1
-    end = chunk.step0 + nsteps
-    return OK, end, end, -1, -1, ndiag, pairs
+        if cfl and last:
+            done = step + 1
+            break
+    return OK, done, done, -1, -1, ndiag, pairs, t, np.nan, np.nan

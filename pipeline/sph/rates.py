@@ -31,8 +31,10 @@ from .eos import eval_material
 from .kernel import INV_SQRT_PI, kernel_wq
 from .neighbours import build_pairs
 from .schemes import GRAD_HBAR, GRAD_OWN, SCHEME_TRADITIONAL, force_coefficient, scheme_weights
-from .state import (C2_NONPOSITIVE, H_NONPOSITIVE, NONFINITE, OK, RHO_NONPOSITIVE, Pairs,
-                    isfinite)
+from .boundaries import (check_period, copy_ghost_coefficients, gather, ghost_layout, has_ghosts,
+                         scatter_real)
+from .state import (C2_NONPOSITIVE, H_NONPOSITIVE, NONFINITE, OK, RHO_NONPOSITIVE, Materials,
+                    Pairs, Rates, State, isfinite, new_work)
 
 
 @njit(cache=True)
@@ -51,9 +53,18 @@ def compute_rates(params, state, m, mats, rates, work, pairs):
     For m, n, v ``state.h`` is overwritten with ``eta m/rho`` (docs/equations.md); for
     traditional it is read. Fills every field of ``rates``; ``work`` is scratch. Returns
     ``(status, particle, pairs)``: ``OK`` or the first failure found (``NONFINITE``,
-    ``RHO_NONPOSITIVE``, ``C2_NONPOSITIVE``, ``H_NONPOSITIVE``) with the particle's index, and
-    the pair buffers (new arrays when they had to grow).
+    ``RHO_NONPOSITIVE``, ``C2_NONPOSITIVE``, ``H_NONPOSITIVE``, ``PERIOD_SHORT``) with the
+    particle's index, and the pair buffers (new arrays when they had to grow). With walls or
+    periodic ends the phases run on the particles and their ghosts (:func:`ghost_rates`).
     """
+    if has_ghosts(params):
+        return ghost_rates(params, state, m, mats, rates, pairs)
+    return free_rates(params, state, m, mats, rates, work, pairs)
+
+
+@njit(cache=True)
+def free_rates(params, state, m, mats, rates, work, pairs):
+    """:func:`compute_rates` without ghosts: the seven phases on ``state``."""
     st, i = prepare(params, state, m, rates, work)
     if st != OK:
         return st, i, pairs
@@ -66,6 +77,44 @@ def compute_rates(params, state, m, mats, rates, work, pairs):
     force_pass(params, rates, work, pairs)
     st, i = totals(params, state, m, rates)
     return st, i, pairs
+
+
+@njit(cache=True)
+def ghost_rates(params, state, m, mats, rates, pairs):
+    """:func:`compute_rates` with walls or periodic ends (:mod:`.boundaries`): the checks and
+    ``h`` on the real particles, then the phases on the extended array (ghosts around the
+    real particles; a ghost's Omega and force coefficient copied from its source), and the
+    real particles' rates copied back. A failure names the real particle (a ghost's source)."""
+    n = state.x.shape[0]
+    st, i = prepare(params, state, m, rates, new_work(n))
+    if st != OK:
+        return st, i, pairs
+    st, i = check_period(params, state.h)
+    if st != OK:
+        return st, i, pairs
+    nl, src, xe, sign = ghost_layout(params, state.x, state.h)
+    ve = gather(state.v, src) * sign
+    ext = State(xe, ve, gather(state.rho, src), gather(state.e, src), gather(state.h, src))
+    me = gather(m, src)
+    mats_e = Materials(gather(mats.material, src), mats.kind, mats.par)
+    ne = src.shape[0]
+    rates_e = Rates(np.zeros(ne), np.zeros(ne), np.zeros(ne), np.zeros(ne), np.zeros(ne),
+                    np.zeros(ne), np.zeros(ne), np.zeros(ne), np.zeros(ne), np.zeros(ne))
+    work_e = new_work(ne)
+    st, i = prepare(params, ext, me, rates_e, work_e)
+    if st == OK:
+        st, i = equation_of_state(ext, mats_e, rates_e)
+    if st != OK:
+        return st, src[i], pairs
+    pairs = pair_list(params, ext, work_e, pairs)
+    pair_pass(params, ext, me, rates_e, work_e, pairs)
+    force_coefficients(params, ext, me, rates_e, work_e)
+    copy_ghost_coefficients(nl, n, src, rates_e.om, work_e.pc)
+    force_pass(params, rates_e, work_e, pairs)
+    st, i = totals(params, ext, me, rates_e)
+    for f in range(len(rates)):
+        scatter_real(rates_e[f], nl, rates[f])
+    return st, (src[i] if i >= 0 else -1), pairs
 
 
 @njit(cache=True)

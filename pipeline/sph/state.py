@@ -12,7 +12,9 @@ type            fields
 :data:`State`   ``x, v, rho, e, h`` (float64[N]): the evolved state, particles sorted by ``x``;
                 the kdk predicted state is a second ``State`` sharing ``x``
 :data:`Params`  plain scalars of a run: ``scheme, grad_avg, integrator`` (integer codes),
-                ``eta, q_max, alpha_p, alpha_v, beta_v, alpha_e``
+                ``eta, q_max, alpha_p, alpha_v, beta_v, alpha_e``; the time step
+                ``timestep`` (code), ``cfl, cfl_force, dt_max`` (``inf``: no limit); the ends
+                ``bc_left, bc_right`` (codes) at ``x_left, x_right`` (walls, the period)
 :data:`Materials` ``material`` (int64[N], a row of the table), ``kind`` (int64[M]), ``par``
                 (float64[M, W]): the EOS table of :mod:`.eos`
 :data:`Rates`   outputs of a rate evaluation (float64[N]): totals ``drho, dv, de, dh``, the
@@ -22,9 +24,11 @@ type            fields
                 ``fwd, reach`` (int64[N]), ``start`` (int64[N+1], the CSR offsets)
 :data:`Pairs`   the pair list ``pj`` (int64) and the pair buffers ``gi, gj, gb`` (float64);
                 grown inside the kernels when too small, so kernels return the (new) ``Pairs``
-:data:`Diag`    diagnostics: ``t`` (float64[K]), ``values`` (float64[K, 5]), ``every`` (int)
+:data:`Diag`    diagnostics: ``t`` (float64[K]), ``values`` (float64[K, 5]), ``every`` (int),
+                ``dts`` (float64[S]: the step of each global step, written with ``cfl`` only)
 :data:`Chunk`   one call of :func:`.integrate.advance`: ``step0, nsteps`` (int), ``dt, t_stop``
-                (float), ``diag_last, have_rates`` (bool)
+                (float), ``diag_last, have_rates`` (bool), ``t0`` (float: the time at
+                ``step0``, read with ``cfl``)
 ==============  =================================================================================
 
 Room for later options: a new run-wide scalar (a time-step rule, boundary codes) is a new
@@ -41,13 +45,15 @@ from numba import njit
 
 State = namedtuple("State", ("x", "v", "rho", "e", "h"))
 Params = namedtuple("Params", ("scheme", "grad_avg", "integrator", "eta", "q_max",
-                               "alpha_p", "alpha_v", "beta_v", "alpha_e"))
+                               "alpha_p", "alpha_v", "beta_v", "alpha_e",
+                               "timestep", "cfl", "cfl_force", "dt_max",
+                               "bc_left", "bc_right", "x_left", "x_right"))
 Materials = namedtuple("Materials", ("material", "kind", "par"))
 Rates = namedtuple("Rates", ("drho", "dv", "de", "dh", "drho_s", "de_s", "P", "c", "om", "vsig"))
 Work = namedtuple("Work", ("inv_h", "sw", "dw", "pc", "fwd", "reach", "start"))
 Pairs = namedtuple("Pairs", ("pj", "gi", "gj", "gb"))
-Diag = namedtuple("Diag", ("t", "values", "every"))
-Chunk = namedtuple("Chunk", ("step0", "nsteps", "dt", "t_stop", "diag_last", "have_rates"))
+Diag = namedtuple("Diag", ("t", "values", "every", "dts"))
+Chunk = namedtuple("Chunk", ("step0", "nsteps", "dt", "t_stop", "diag_last", "have_rates", "t0"))
 
 # status codes returned by the kernels; pipeline.solver formats the one-line reason
 OK = 0
@@ -56,6 +62,20 @@ RHO_NONPOSITIVE = 2
 C2_NONPOSITIVE = 3
 ORDER_SWAP = 4
 H_NONPOSITIVE = 5
+#: a particle reached or crossed a wall (``i1`` the particle)
+WALL_CROSSED = 6
+#: a periodic period no longer exceeds ``2 q_max h`` (``i1`` the particle with the largest h)
+PERIOD_SHORT = 7
+#: the cfl time step collapsed (below ``DT_FLOOR`` times the time to the next stop)
+DT_COLLAPSED = 8
+
+#: time-step rules (``Params.timestep``; ``pipeline.config.TIMESTEPS`` order)
+TIMESTEP_FIXED = 0
+TIMESTEP_CFL = 1
+#: kinds of an end (``Params.bc_left``, ``bc_right``; ``pipeline.config.BOUNDARY_KINDS`` order)
+BC_FREE = 0
+BC_WALL = 1
+BC_PERIODIC = 2
 
 #: initial pair-buffer entries per particle (a particle has ~3 partners j > i at h = 1.2 dx)
 PAIRS_PER_PARTICLE = 16
