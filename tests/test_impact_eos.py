@@ -271,7 +271,11 @@ def test_mie_gruneisen_state_past_its_domain_fails_the_run():
     case = make_case("past-pole", mats, (Region(0.0, 0.2, "al", rho=2.703 / 0.25, e=0.0),),
                      spacing=0.01, t_end=0.001)
     ds = run_case(run_config(case, layout="equal-spacing"), progress=False)
-    assert "(step 0)" in _failed_with_c2(ds)
+    failure = _failed_with_c2(ds)
+    assert "(step 0)" in failure
+    # the reason names the domain's limit (eta = 1 - rho0/rho = 0.75, 1/S = 1/1.4 = 0.714)
+    assert failure.startswith("squared sound speed c^2 <= 0 at particle 0 (material al, x=0.005): "
+                              "Mie-Gruneisen compression eta = 0.75 >= 1/S = 0.714 at t=0"), failure
 
 
 def test_tillotson_state_past_the_spinodal_fails_the_run():
@@ -284,7 +288,10 @@ def test_tillotson_state_past_the_spinodal_fails_the_run():
     mats = (material("al", "tillotson", **AL_T),)
     case = make_case("spall", mats, (Region(0.0, 0.2, "al", rho=0.81, e=0.0),), spacing=0.01, t_end=0.001)
     ds = run_case(run_config(case, layout="equal-spacing"), progress=False)
-    assert "(step 0)" in _failed_with_c2(ds)
+    failure = _failed_with_c2(ds)
+    assert "(step 0)" in failure
+    # c^2 = -0.605 by hand (test_tillotson_cold_expanded_spinodal), named in the reason
+    assert ": c^2 = -0.605 <= 0 (Tillotson expanded cold" in failure, failure
 
 
 def test_stiffened_p_inf_zero_run_is_the_ideal_gas_run_bit_for_bit():
