@@ -100,6 +100,7 @@ VARIABLES: dict[str, Variable] = _declare(
     ("time", "time", "model time of the snapshot"),
     ("particle", "1", "particle index, ordered by initial position"),
     ("diag_time", "time", "time of the conservation diagnostics"),
+    ("step", "1", "index of a time step"),
     # particle fields (Run dataset) and the exact solution's fields on its grid (Exact dataset)
     ("x", "length", "position"),
     ("v", "velocity", "velocity"),
@@ -126,7 +127,6 @@ VARIABLES: dict[str, Variable] = _declare(
     ("angular_momentum", "angular_momentum", "total angular momentum sum m_i (x_i vy_i - y_i vx_i)"),
     ("abs_angular_momentum", "angular_momentum", "sum m_i |x_i vy_i - y_i vx_i| (scale of its drift)"),
     # the time steps taken (Run dataset, when the step is chosen by the CFL condition)
-    ("step", "1", "time step index"),
     ("dt_step", "time", "length of each time step"),
     # scores (Summary dataset)
     *((f"L1_{q}", k, _L1.format(q=q)) for q, k in _QUANTITY.items()),
