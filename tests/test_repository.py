@@ -80,11 +80,7 @@ def test_no_wording_about_who_wrote_what():
 SPEC_CITATION = ("spec" + " \u00a7",)
 #: TEMPORARY: files edited on other branches while the citations were replaced; they still cite
 #: the specification. Empty this tuple once those branches are merged and their citations fixed.
-SPEC_CITATION_ALLOWED_FOR_NOW = (
-    "pipeline/sph/", "pipeline/solver.py", "pipeline/twod/metrics.py", "pipeline/figures/twod.py",
-    "studies/*2d.yaml", "tests/test_twod_metrics.py", "tests/test_twod_study.py",
-    "tests/test_figures2d.py", "tests/test_timestep.py", "tests/test_boundaries.py",
-)
+SPEC_CITATION_ALLOWED_FOR_NOW: tuple[str, ...] = ()  # every file cites docs/equations.md now
 
 
 def _spec_allowed(rel: str) -> bool:
@@ -106,7 +102,6 @@ def test_the_specification_scan_reports_a_planted_citation(tmp_path):
     planted.write_text("# fine\n# as in " + SPEC_CITATION[0].upper() + "2\n")
     hits = _hits(SPEC_CITATION, [planted])
     assert len(hits) == 1 and hits[0].startswith(f"{planted}:2:")
-    assert _spec_allowed("pipeline/sph/rates.py") and _spec_allowed("studies/noh2d.yaml")
     assert not _spec_allowed("pipeline/sph2d/rates.py") and not _spec_allowed("studies/paper.yaml")
 
 

@@ -1,4 +1,4 @@
-"""Equations of state (spec §4; impact EOS: docs/equations.md), one material per particle,
+"""Equations of state (docs/equations.md, equations of state; and equations of state for impacts), one material per particle,
 parameters as a float64 table.
 
 A material is an integer EOS kind (``pipeline.config.EOS_CODE``) and a row of
@@ -93,7 +93,7 @@ def _mg_hugoniot(q, rho):
 def _mie_gruneisen(q, rho, e):
     """``(P, (dP/drho)_e, (dP/de)_rho, inside)`` of the Mie-Gruneisen EOS.
 
-    ``P = P_H (1 - Gamma0 eta/2) + Gamma0 rho0 e`` (the spec's form with ``e_H`` substituted),
+    ``P = P_H (1 - Gamma0 eta/2) + Gamma0 rho0 e`` (docs/equations.md's form with ``e_H`` substituted),
     ``dP/drho = rho0/rho^2 [P_H' (1 - Gamma0 eta/2) - Gamma0 P_H/2]``, ``dP/de = Gamma0 rho0``.
     """
     rho0, g0 = q[0], q[3]
