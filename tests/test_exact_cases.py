@@ -328,9 +328,10 @@ def test_sample_outside_and_materials():
     assert np.all(np.isfinite(q["rho"][1:-1]))
     # the material switches at the tracked contacts
     x08, x12 = sol.interface_position(0.8), sol.interface_position(1.2)
-    mid = run.case.material_index("middle")
+    mid, out = run.case.material_index("middle"), run.case.material_index("outer")
+    assert mid != out
     q = sol.sample(np.array([x08 - 1e-9, x08 + 1e-9, x12 - 1e-9, x12 + 1e-9]))
-    assert list(q["material"]) == [0, mid, mid, 0]
+    assert list(q["material"]) == [out, mid, mid, out]
 
 
 def test_deterministic_bit_identical():

@@ -125,7 +125,8 @@ def test_deterministic_and_contract(cli_env, tmp_path):
         assert a["diag_time"].values[-1] == pytest.approx(0.00237, rel=1e-12)
         assert np.all(np.diff(a["diag_time"].values) <= 10 * a.attrs["dt"] * (1 + 1e-9))
         assert a.attrs["status"] == "ok" and a.attrs["failure"] == ""
-        assert json.loads(a.attrs["materials"]) == ["outer", "middle"]
+        # materials are numbered by name (canonical: the same numbering as the run_id's JSON)
+        assert json.loads(a.attrs["materials"]) == ["middle", "outer"]
         assert a.attrs["n_particles"] == 560 == a.sizes["particle"]
         # the config attribute is enough to re-run the case: same run_id, same arrays
         cfg = RunConfig.from_json(a.attrs["config"])

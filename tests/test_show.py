@@ -88,16 +88,17 @@ def test_1d_conservation_series_are_the_relative_drifts(run_ok):
         s = ds[series].values
         np.testing.assert_array_equal(x, t)
         np.testing.assert_allclose(y, (s - s[0]) / np.max(np.abs(ds[scale].values)), rtol=1e-15, atol=0.0)
-    # a fixed-step run has no dt series: nothing drawn, the step named instead
-    assert "dt" not in drawn.artists
-    texts = [t.get_text() for ax in drawn.fig.axes for t in ax.texts]
-    assert any("fixed step dt = 0.0001" in t for t in texts)
+    # a run logs every step (fixed steps too): the dt series drawn is the file's
+    x, y = _xy(drawn.artists["dt"])
+    np.testing.assert_array_equal(y, ds["dt_step"].values)
+    assert np.all(y[:-1] == 1e-4)  # the fixed step (only the last step may be shortened)
 
 
 def test_a_dt_series_is_drawn_against_the_time_each_step_starts(run_ok):
     _, ds = run_ok
     dt = np.array([1e-3, 2e-3, 2e-3, 5e-3])
-    with_dt = ds.assign(dt_step=("step", dt, {"units": "1", "long_name": "time step"}))
+    without = ds.drop_vars([v for v in ("dt_step", "step") if v in ds.variables])
+    with_dt = without.assign(dt_step=("step", dt, {"units": "1", "long_name": "time step"}))
     drawn = run_figure(with_dt)
     x, y = _xy(drawn.artists["dt"])
     np.testing.assert_array_equal(y, dt)
