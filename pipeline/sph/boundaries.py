@@ -20,7 +20,6 @@ to the end, so no interacting ghost is missed; ghosts beyond every support add n
 Ghosts act on real particles only: the rates computed for ghosts are discarded.
 """
 
-import numpy as np
 from numba import njit
 
 from .state import BC_FREE, BC_PERIODIC, BC_WALL, OK, ORDER_SWAP, PERIOD_SHORT, WALL_CROSSED
@@ -88,22 +87,25 @@ def _count(params, x, reach, left):
 
 
 @njit(cache=True)
-def ghost_layout(params, x, h):
-    """``(nl, src, xe, sign)`` of the extended array: ``nl`` left ghosts, then the ``N`` real
-    particles, then the right ghosts; ``src[k]`` the real particle copied to ``k``, ``xe[k]``
-    its position, ``sign[k]`` the factor of its velocity (-1 for a wall's mirror)."""
-    n = x.shape[0]
+def ghost_counts(params, x, h):
+    """``(nl, nr)``: the ghosts on each side of the extended array (the particles within
+    ``q_max h_max`` of the end)."""
     hmax = 0.0
-    for i in range(n):
+    for i in range(h.shape[0]):
         hmax = max(hmax, h[i])
     reach = params.q_max * hmax
+    return _count(params, x, reach, True), _count(params, x, reach, False)
+
+
+@njit(cache=True)
+def ghost_layout(params, x, nl, src, xe, sign):
+    """The extended array: ``nl`` left ghosts, then the ``N`` real particles, then the right
+    ghosts (``src.shape[0] - nl - N``); writes ``src[k]`` (the real particle copied to ``k``),
+    ``xe[k]`` (its position) and ``sign[k]`` (the factor of its velocity: -1 for a wall's
+    mirror)."""
+    n = x.shape[0]
+    nr = src.shape[0] - nl - n
     period = params.x_right - params.x_left
-    nl = _count(params, x, reach, True)
-    nr = _count(params, x, reach, False)
-    ne = nl + n + nr
-    src = np.empty(ne, dtype=np.int64)
-    xe = np.empty(ne)
-    sign = np.ones(ne)
     for k in range(nl):
         if params.bc_left == BC_WALL:
             s = nl - 1 - k
@@ -112,10 +114,12 @@ def ghost_layout(params, x, h):
         else:
             s = n - nl + k
             xe[k] = x[s] - period
+            sign[k] = 1.0
         src[k] = s
     for i in range(n):
         src[nl + i] = i
         xe[nl + i] = x[i]
+        sign[nl + i] = 1.0
     for g in range(nr):
         k = nl + n + g
         if params.bc_right == BC_WALL:
@@ -125,24 +129,41 @@ def ghost_layout(params, x, h):
         else:
             s = g
             xe[k] = x[s] + period
+            sign[k] = 1.0
         src[k] = s
-    return nl, src, xe, sign
 
 
 @njit(cache=True)
-def gather(a, src):
-    """``a[src]`` as a new array (the extended copy of a per-particle array)."""
-    out = np.empty(src.shape[0], dtype=a.dtype)
+def gather(state, m, material, src, sign, ext, me, mat_e):
+    """Fill the extended copies ``ext`` (``x`` already placed), ``me``, ``mat_e``: particle
+    ``k`` is a copy of ``src[k]``, its velocity times ``sign[k]``; one pass."""
+    v, rho, e, h = state.v, state.rho, state.e, state.h
     for k in range(src.shape[0]):
-        out[k] = a[src[k]]
-    return out
+        s = src[k]
+        ext.v[k] = sign[k] * v[s]
+        ext.rho[k] = rho[s]
+        ext.e[k] = e[s]
+        ext.h[k] = h[s]
+        me[k] = m[s]
+        mat_e[k] = material[s]
 
 
 @njit(cache=True)
 def scatter_real(ext, nl, out):
-    """``out[i] = ext[nl + i]``: a real particle's value back from the extended array."""
-    for i in range(out.shape[0]):
-        out[i] = ext[nl + i]
+    """The real particles' rates back from the extended array: ``out.f[i] = ext.f[nl + i]``
+    for every field of :data:`.state.Rates`; one pass."""
+    for i in range(out.drho.shape[0]):
+        k = nl + i
+        out.drho[i] = ext.drho[k]
+        out.dv[i] = ext.dv[k]
+        out.de[i] = ext.de[k]
+        out.dh[i] = ext.dh[k]
+        out.drho_s[i] = ext.drho_s[k]
+        out.de_s[i] = ext.de_s[k]
+        out.P[i] = ext.P[k]
+        out.c[i] = ext.c[k]
+        out.om[i] = ext.om[k]
+        out.vsig[i] = ext.vsig[k]
 
 
 @njit(cache=True)

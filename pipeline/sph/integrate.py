@@ -165,7 +165,8 @@ def advance(params, state, m, mats, rates, pairs, diag, ndiag, chunk):
     global index after the last step taken and ``t`` the time reached.
     """
     n = state.x.shape[0]
-    work = new_work(n)
+    # room for the ghosts of walls and periodic ends, allocated once per chunk
+    work = new_work(n, n // 8 + 256 if has_ghosts(params) else 0)
     pred = State(state.x, np.empty(n), np.empty(n), np.empty(n), np.empty(n))
     cfl = params.timestep == TIMESTEP_CFL
     ghosts = has_ghosts(params)

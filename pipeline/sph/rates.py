@@ -31,10 +31,10 @@ from .eos import eval_material
 from .kernel import INV_SQRT_PI, kernel_wq
 from .neighbours import build_pairs
 from .schemes import GRAD_HBAR, GRAD_OWN, SCHEME_TRADITIONAL, force_coefficient, scheme_weights
-from .boundaries import (check_period, copy_ghost_coefficients, gather, ghost_layout, has_ghosts,
-                         scatter_real)
-from .state import (C2_NONPOSITIVE, H_NONPOSITIVE, NONFINITE, OK, RHO_NONPOSITIVE, Materials,
-                    Pairs, Rates, State, isfinite, new_work)
+from .boundaries import (check_period, copy_ghost_coefficients, gather, ghost_counts, ghost_layout,
+                         has_ghosts, scatter_real)
+from .state import (C2_NONPOSITIVE, EXT_F_ROWS, EXT_I_ROWS, H_NONPOSITIVE, NONFINITE, OK,
+                    RHO_NONPOSITIVE, Materials, Pairs, Rates, State, Work, isfinite)
 
 
 @njit(cache=True)
@@ -58,7 +58,7 @@ def compute_rates(params, state, m, mats, rates, work, pairs):
     periodic ends the phases run on the particles and their ghosts (:func:`ghost_rates`).
     """
     if has_ghosts(params):
-        return ghost_rates(params, state, m, mats, rates, pairs)
+        return ghost_rates(params, state, m, mats, rates, work, pairs)
     return free_rates(params, state, m, mats, rates, work, pairs)
 
 
@@ -80,27 +80,37 @@ def free_rates(params, state, m, mats, rates, work, pairs):
 
 
 @njit(cache=True)
-def ghost_rates(params, state, m, mats, rates, pairs):
+def ghost_rates(params, state, m, mats, rates, work, pairs):
     """:func:`compute_rates` with walls or periodic ends (:mod:`.boundaries`): the checks and
     ``h`` on the real particles, then the phases on the extended array (ghosts around the
     real particles; a ghost's Omega and force coefficient copied from its source), and the
-    real particles' rates copied back. A failure names the real particle (a ghost's source)."""
+    real particles' rates copied back. A failure names the real particle (a ghost's source).
+    The extended arrays are rows of ``work.ext_f, ext_i`` when they fit (allocated once per
+    chunk, :func:`.state.new_work`), else new arrays."""
     n = state.x.shape[0]
-    st, i = prepare(params, state, m, rates, new_work(n))
+    st, i = prepare(params, state, m, rates, work)
     if st != OK:
         return st, i, pairs
     st, i = check_period(params, state.h)
     if st != OK:
         return st, i, pairs
-    nl, src, xe, sign = ghost_layout(params, state.x, state.h)
-    ve = gather(state.v, src) * sign
-    ext = State(xe, ve, gather(state.rho, src), gather(state.e, src), gather(state.h, src))
-    me = gather(m, src)
-    mats_e = Materials(gather(mats.material, src), mats.kind, mats.par)
-    ne = src.shape[0]
-    rates_e = Rates(np.zeros(ne), np.zeros(ne), np.zeros(ne), np.zeros(ne), np.zeros(ne),
-                    np.zeros(ne), np.zeros(ne), np.zeros(ne), np.zeros(ne), np.zeros(ne))
-    work_e = new_work(ne)
+    nl, nr = ghost_counts(params, state.x, state.h)
+    ne = nl + n + nr
+    xf, xi = work.ext_f, work.ext_i
+    if ne > xf.shape[1]:
+        xf = np.empty((EXT_F_ROWS, ne))
+        xi = np.empty((EXT_I_ROWS, ne + 1), dtype=np.int64)
+    src = xi[0, :ne]
+    ext = State(xf[0, :ne], xf[1, :ne], xf[2, :ne], xf[3, :ne], xf[4, :ne])
+    ghost_layout(params, state.x, nl, src, ext.x, xf[5, :ne])
+    me = xf[6, :ne]
+    mats_e = Materials(xi[1, :ne], mats.kind, mats.par)
+    gather(state, m, mats.material, src, xf[5, :ne], ext, me, mats_e.material)
+    # every field is written by the phases before it is read (prepare zeroes the sums)
+    rates_e = Rates(xf[7, :ne], xf[8, :ne], xf[9, :ne], xf[10, :ne], xf[11, :ne], xf[12, :ne],
+                    xf[13, :ne], xf[14, :ne], xf[15, :ne], xf[16, :ne])
+    work_e = Work(xf[17, :ne], xf[18, :ne], xf[19, :ne], xf[20, :ne], xi[2, :ne], xi[3, :ne],
+                  xi[4, :ne + 1], xf[:0], xi[:0])
     st, i = prepare(params, ext, me, rates_e, work_e)
     if st == OK:
         st, i = equation_of_state(ext, mats_e, rates_e)
@@ -112,8 +122,7 @@ def ghost_rates(params, state, m, mats, rates, pairs):
     copy_ghost_coefficients(nl, n, src, rates_e.om, work_e.pc)
     force_pass(params, rates_e, work_e, pairs)
     st, i = totals(params, ext, me, rates_e)
-    for f in range(len(rates)):
-        scatter_real(rates_e[f], nl, rates[f])
+    scatter_real(rates_e, nl, rates)
     return st, (src[i] if i >= 0 else -1), pairs
 
 

@@ -21,7 +21,9 @@ type            fields
                 scheme's parts ``drho_s, de_s``, and ``P, c, om`` (Omega), ``vsig`` (the largest
                 signal velocity ``max(c_i, max_j vsig_ij)``, for a CFL step)
 :data:`Work`    per-particle scratch of a rate evaluation: ``inv_h, sw, dw, pc`` (float64[N]),
-                ``fwd, reach`` (int64[N]), ``start`` (int64[N+1], the CSR offsets)
+                ``fwd, reach`` (int64[N]), ``start`` (int64[N+1], the CSR offsets);
+                ``ext_f, ext_i`` (float64[21, C], int64[5, C+1]): the extended arrays of
+                walls and periodic ends (``C = 0`` without)
 :data:`Pairs`   the pair list ``pj`` (int64) and the pair buffers ``gi, gj, gb`` (float64);
                 grown inside the kernels when too small, so kernels return the (new) ``Pairs``
 :data:`Diag`    diagnostics: ``t`` (float64[K]), ``values`` (float64[K, 5]), ``every`` (int),
@@ -50,7 +52,7 @@ Params = namedtuple("Params", ("scheme", "grad_avg", "integrator", "eta", "q_max
                                "bc_left", "bc_right", "x_left", "x_right"))
 Materials = namedtuple("Materials", ("material", "kind", "par"))
 Rates = namedtuple("Rates", ("drho", "dv", "de", "dh", "drho_s", "de_s", "P", "c", "om", "vsig"))
-Work = namedtuple("Work", ("inv_h", "sw", "dw", "pc", "fwd", "reach", "start"))
+Work = namedtuple("Work", ("inv_h", "sw", "dw", "pc", "fwd", "reach", "start", "ext_f", "ext_i"))
 Pairs = namedtuple("Pairs", ("pj", "gi", "gj", "gb"))
 Diag = namedtuple("Diag", ("t", "values", "every", "dts"))
 Chunk = namedtuple("Chunk", ("step0", "nsteps", "dt", "t_stop", "diag_last", "have_rates", "t0"))
@@ -87,11 +89,21 @@ def isfinite(a):
     return a - a == 0.0
 
 
+#: rows of ``Work.ext_f`` (float64) and ``Work.ext_i`` (int64): the extended arrays of a rate
+#: evaluation with ghosts (``State`` 5, velocity sign, ``m``, ``Rates`` 10, ``Work`` 4; source
+#: index, material, ``fwd, reach, start``), see :func:`.rates.ghost_rates`
+EXT_F_ROWS = 21
+EXT_I_ROWS = 5
+
+
 @njit(cache=True)
-def new_work(n):
-    """Scratch arrays of a rate evaluation for ``n`` particles."""
+def new_work(n, ghosts=0):
+    """Scratch arrays of a rate evaluation for ``n`` particles, with room for ``ghosts``
+    ghosts in the extended arrays (none by default: they are then allocated when needed)."""
+    cap = n + ghosts if ghosts > 0 else 0
     return Work(np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n, dtype=np.int64),
-                np.empty(n, dtype=np.int64), np.empty(n + 1, dtype=np.int64))
+                np.empty(n, dtype=np.int64), np.empty(n + 1, dtype=np.int64),
+                np.empty((EXT_F_ROWS, cap)), np.empty((EXT_I_ROWS, cap + 1), dtype=np.int64))
 
 
 def new_rates(n: int):
