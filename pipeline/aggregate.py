@@ -46,6 +46,10 @@ from .variables import MIXED, Variable, annotate, axis_variable, summary_unit_sy
 
 #: float variables of the summary, in order
 FLOAT_VARS = metrics.SCORES + ("wall_time_s", "n_particles")
+#: scores only some solvers give (the 2D ones, ``pipeline.twod.metrics.EXTRA_SCORES``): in the
+#: summary and CSV after :data:`FLOAT_VARS` when any record of the study has them
+EXTRA_FLOAT_VARS = ("momentum_y_drift", "angular_momentum_drift", "noh_central_density",
+                    "noh_central_density_error")
 #: string variables of the summary
 STRING_VARS = ("status", "run_id", "failure", "note")
 #: fewer stale runs than this are scored in-process: starting a cluster would cost more
@@ -63,7 +67,8 @@ def scoring_code_hash() -> str:
     the exact solutions and the EOS they call. Any edit there invalidates the cached scores, so
     nobody has to remember to bump ``METRICS_VERSION``."""
     root = Path(__file__).resolve().parent
-    files = [root / "metrics.py", root / "sph" / "eos.py", *sorted((root / "exact").glob("*.py"))]
+    files = [root / "metrics.py", root / "sph" / "eos.py", *sorted((root / "exact").glob("*.py")),
+             root / "twod" / "metrics.py", root / "twod" / "exact.py"]
     digest = hashlib.sha256()
     for f in files:
         digest.update(f.name.encode())
@@ -260,6 +265,11 @@ class Expected:
     config: RunConfig | None = None
 
 
+def float_vars(records: Sequence[Mapping[str, Any]]) -> tuple[str, ...]:
+    """:data:`FLOAT_VARS` and the :data:`EXTRA_FLOAT_VARS` some record has."""
+    return FLOAT_VARS + tuple(k for k in EXTRA_FLOAT_VARS if any(k in r for r in records))
+
+
 @dataclass
 class _Cells:
     """The values of the summary's cells, filled from the runs and their records."""
@@ -275,8 +285,9 @@ class _Cells:
              expected: Sequence[Expected]) -> "_Cells":
         names = list(axes)
         shape = tuple(len(axes[a]) for a in names)
+        records = list(records)
         by_id = {str(r["run_id"]): r for r in records}
-        cells = cls(names, shape, {k: np.full(shape, np.nan) for k in FLOAT_VARS},
+        cells = cls(names, shape, {k: np.full(shape, np.nan) for k in float_vars(records)},
                     {k: np.full(shape, "", dtype=object) for k in STRING_VARS}, [])
         cells.strings["status"][...] = "missing"
         taken: dict[tuple[int, ...], str] = {}
@@ -297,7 +308,7 @@ class _Cells:
         self.strings["status"][idx] = rec.get("status", "missing")
         self.strings["failure"][idx] = rec.get("failure", "") or ""
         self.strings["note"][idx] = rec.get("note", "") or ""
-        for k in FLOAT_VARS:
+        for k in self.data:
             v = rec.get(k)
             self.data[k][idx] = math.nan if v is None else float(v)
 
@@ -331,7 +342,7 @@ def build_summary(records: Iterable[Mapping[str, Any]], axes: Mapping[str, Seque
     ds.coords["case"] = ("problem", np.array([c for c, _ in pairs], dtype=object))
     if "mach_ratio" in axes:
         ds.coords["mach_ratio"] = ("problem", np.array([m for _, m in pairs], dtype=float))
-    for k in FLOAT_VARS:
+    for k in cells.data:
         ds[k] = (names, cells.data[k])
     for k in STRING_VARS:
         ds[k] = (names, strings[k])
@@ -379,7 +390,9 @@ CSV_OPTIONS = ("integrator", "t_end", "dt0")
 def run_table(records: Iterable[Mapping[str, Any]], axes: Mapping[str, Sequence[Any]],
               expected: Sequence[Expected]) -> list[dict[str, Any]]:
     """One row per run of the study, in the study's order (missing runs included)."""
+    records = list(records)
     by_id = {str(r["run_id"]): r for r in records}
+    floats = float_vars(records)
     rows = []
     for exp in expected:
         rec = by_id.get(exp.run_id, {})
@@ -390,7 +403,7 @@ def run_table(records: Iterable[Mapping[str, Any]], axes: Mapping[str, Sequence[
             for k in CSV_OPTIONS:
                 if k not in row:
                     row[k] = exp.config.t_end if k == "t_end" else getattr(exp.config.numerics, k)
-        for k in FLOAT_VARS:
+        for k in floats:
             v = rec.get(k)
             row[k] = math.nan if v is None else float(v)
         row["failure"] = rec.get("failure", "") or ""

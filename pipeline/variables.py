@@ -135,6 +135,11 @@ VARIABLES: dict[str, Variable] = _declare(
     ("blip_P", "1", "interface pressure blip: max |P_i - P_exact(x_i)| / |P_exact at the interface| within 0.05 of it"),
     ("momentum_drift", "1", "max_t |J(t) - J(0)| / max_t sum m_i |v_i|"),
     ("energy_drift", "1", "max_t |E(t) - E(0)| / max_t sum m_i (v_i^2/2 + |e_i|)"),
+    # scores of 2D runs only (pipeline.twod.metrics)
+    ("momentum_y_drift", "1", "max_t |J_y(t) - J_y(0)| / max_t sum m_i |v_i|"),
+    ("angular_momentum_drift", "1", "max_t |L(t) - L(0)| / max_t sum m_i |x_i vy_i - y_i vx_i|"),
+    ("noh_central_density", "density", "lowest density within r < t/6 of Noh's centre (exact: 16)"),
+    ("noh_central_density_error", "1", "1 - noh_central_density / exact post-shock density"),
     ("wall_time_s", "seconds", "wall-clock time of the run"),
     ("n_particles", "1", "number of particles of the run"),
     ("status", "1", "run status: ok, failed, or missing"),
