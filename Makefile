@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export MPLBACKEND := Agg
 
-.PHONY: venv test test-fast sweep smoke figures convergence bench golden clean standard
+.PHONY: venv test test-fast sweep smoke figures convergence bench golden clean standard sweep2d
 
 venv: $(STAMP)
 
@@ -38,6 +38,13 @@ test-fast: $(STAMP) $(CACHE_STAMP)
 sweep: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/sweep.yaml
 	$(PY) -m pipeline aggregate results/sweep
+
+## the 2D studies (planar cases, the impact, Noh) on the local Dask cluster, then their aggregation;
+## about 15 minutes on 2 cores at the studies' default resolutions (docs/sweep.md, 2D studies)
+STUDIES_2D := planar2d impact2d noh2d
+sweep2d: $(STAMP) $(CACHE_STAMP)
+	for s in $(STUDIES_2D); do $(PY) -m pipeline sweep studies/$$s.yaml || exit $$?; done
+	for s in $(STUDIES_2D); do $(PY) -m pipeline aggregate results/$$s || exit $$?; done
 
 ## a study of a few seconds, for a first look
 smoke: $(STAMP) $(CACHE_STAMP)

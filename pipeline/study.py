@@ -487,6 +487,9 @@ def valid_until(case: Case) -> float:
     from .exact import valid_until as exact_valid_until
 
     try:
+        if getattr(case, "dimension", 1) != 1:  # another solver's case: its exact solution says
+            from .registry import exact_solution
+            return float(exact_solution(case, 0.0).valid_until)
         return float(exact_valid_until(case))
     except ConfigError:
         raise

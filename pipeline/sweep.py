@@ -48,6 +48,12 @@ from .study import RunSpec, Study
 
 def particle_count(config: RunConfig) -> int:
     """Particles of the run's initial layout (docs/equations.md, cases, layouts and particle counts; :func:`pipeline.solver.region_counts`)."""
+    case = config.case
+    if getattr(case, "dimension", 1) != 1:  # a 2D case: area / spacing^2 per region (no CVT run)
+        num = config.numerics
+        lattice = num.layout in ("equal-spacing", "cvt-equal-volume")
+        return int(sum(r.area * (num.refine / case.spacing) ** 2 if lattice
+                       else r.area * r.rho * num.refine ** 2 / case.mass for r in case.regions))
     from .solver import region_counts
 
     return int(sum(region_counts(config)))
