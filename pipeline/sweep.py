@@ -21,6 +21,7 @@
 from __future__ import annotations
 
 import datetime as _dt
+import inspect
 import math
 import os
 import re
@@ -286,7 +287,10 @@ def execute_run(config_json: str, run_id: str, path: str, force: bool = False) -
     if not force and run_status(path) == "ok":  # finished meanwhile (another sweep of the same DIR)
         return {"run_id": run_id, "status": "ok", "failure": "", "skipped": True, "pid": os.getpid()}
     t0 = time.perf_counter()
-    ds = registry.run(config, progress=False)
+    # a worker is one thread (a run per core): a solver that can use several threads (the 2D
+    # one's `threads`, default every core) gets one, or the runs of a sweep oversubscribe the cores
+    run = registry.load(registry.solver_for(config.case.dimension).run)
+    ds = run(config, progress=False, **({"threads": 1} if "threads" in inspect.signature(run).parameters else {}))
     # Inside a worker, xarray would guard the NetCDF write with a *distributed* lock (a
     # scheduler round trip per file, and a worker-side client that outlives a Ctrl-C); the
     # dataset is in memory and the file is this task's own, so a local lock is enough.

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 import yaml
 
 from pipeline import aggregate as agg
@@ -90,6 +91,9 @@ def test_summary_of_a_small_real_2d_study_with_exclusions(tmp_path):
     assert len(specs) == 4  # 3 of tiny1 (n at alpha_p 0 excluded) and 1 of tinynoh
     for s in specs:
         execute_run(s.config.to_json(), s.run_id, str(d / "runs" / f"{s.run_id}.nc"))
+    # a sweep's worker is one thread: the 2D solver (default every core) is given one
+    with xr.open_dataset(d / "runs" / f"{specs[0].run_id}.nc") as ds:
+        assert int(ds.attrs["threads"]) == 1
     summary = agg.aggregate(d, figures=False).summary
 
     assert summary["L1_P"].dims == ("problem", "scheme", "alpha_p")
