@@ -4,8 +4,8 @@
 # time 0.2684 us: with 7 snapshots (every 0.05 us to 0.3) that is t = 0.25 (pipeline/twod/metrics.py).
 # t_end 0.3 is past the release time on purpose (the maps show the release); the sweep notes it.
 #
-# Resolution: impact-2d at spacing 1/50 (the built-in's 1/200 is 16x the particles and 4x the
-# steps: a cluster's job, docs/sweep.md). Matched 1D spacing: test3 at 1/50.
+# Resolution: impact-2d at spacing 1/40, 4 rows in the band (the built-in's 1/200 is 25x the
+# particles and 5x the steps: a cluster's job, docs/sweep.md). Matched 1D spacing: test3 at 1/40.
 name: impact2d
 description: Schemes x layouts x alpha_p x alpha_e on the 2D impact, timestep cfl.
 t_end: 0.3
@@ -13,9 +13,9 @@ fixed:
   timestep: cfl
   snapshots: 7
 cases:
-  impact-2d-50:
+  impact-2d-40:
     dimension: 2
-    description: 'impact-2d at 4x its spacing: Aluminium projectile into a layered plate, polynomial EOS
+    description: 'impact-2d at 5x its spacing: Aluminium projectile into a layered plate, polynomial EOS
       (test3 in 2D); cm, g, us, Mbar'
     materials:
       aluminium:
@@ -76,8 +76,8 @@ cases:
       vy: 0.0
       P: 0.0
     t_end: 0.3
-    spacing: 0.02
-    mass: 0.00027850000000000005
+    spacing: 0.025
+    mass: 0.00043515625000000005
     boundaries:
       left: free
       right: free
@@ -89,7 +89,7 @@ cases:
     blip_interface: 0.8
     units: cm-g-us
 groups:
-- case: impact-2d-50
+- case: impact-2d-40
   axes:
     scheme:
     - m

@@ -3,7 +3,7 @@
 # Scored on r <= 0.35 against the closed form; wall heating: noh_central_density, the lowest density
 # within r < t/6 (exact 16).
 #
-# Resolution: noh-2d at spacing 1/25 (refine 1) and 1/50 (refine 2); the built-in's 1/100 is refine 4
+# Resolution: noh-2d at spacing 1/20 (refine 1) and 1/40 (refine 2); the built-in's 1/100 is refine 5
 # of this case (docs/sweep.md).
 name: noh2d
 description: Schemes x alpha_p x alpha_e x refine on Noh's 2D implosion, timestep cfl.
@@ -12,9 +12,9 @@ fixed:
   timestep: cfl
   layout: equal-spacing
 cases:
-  noh-2d-25:
+  noh-2d-20:
     dimension: 2
-    description: 'noh-2d at 4x its spacing: Noh''s implosion: ideal gas 5/3 on the disc r <= 1 moving
+    description: 'noh-2d at 5x its spacing: Noh''s implosion: ideal gas 5/3 on the disc r <= 1 moving
       inwards at speed 1'
     materials:
       gas:
@@ -30,8 +30,8 @@ cases:
       P: 1.0e-06
       v_radial: -1.0
     t_end: 0.6
-    spacing: 0.04
-    mass: 0.0016
+    spacing: 0.05
+    mass: 0.0025
     boundaries:
       left: free
       right: free
@@ -41,7 +41,7 @@ cases:
       kind: noh
       r_max: 0.35
 groups:
-- case: noh-2d-25
+- case: noh-2d-20
   axes:
     scheme:
     - m
