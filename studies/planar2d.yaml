@@ -6,8 +6,8 @@
 # (and mass scaled by its square, so the equal-mass lattice keeps its ratio to the equal-spacing one)
 # and 16 rows across the y-period, so that the whole of `make sweep2d` stays under 15 minutes on a
 # 2-core machine. Matched 1D spacing: test1-2d-100 matches the 1D test1 at spacing 1/100 (the
-# paper's 1/400 is refine 4 of it), test2-2d-50 test2 at 1/50 (1/400: refine 8), test3-2d-100
-# test3 at 1/100 (the paper's 1/200: refine 2). Full resolution: the built-ins test1-2d, test2-2d,
+# paper's 1/400 is refine 4 of it), test2-2d-50 test2 at 1/50 (1/400: refine 8), test3-2d-50
+# test3 at 1/50 (the paper's 1/200: refine 4). Full resolution: the built-ins test1-2d, test2-2d,
 # test3-2d (20 rows at the paper's spacing; docs/sweep.md gives their cost).
 name: planar2d
 description: Schemes x layouts x alpha_p on the planar 2D tests (test1-2d at Mach ratio 0.5 and 2, test2-2d
@@ -127,9 +127,9 @@ cases:
       - 0.0
       - 1.0
     blip_interface: 0.5
-  test3-2d-100:
+  test3-2d-50:
     dimension: 2
-    description: "test3-2d at 2x its spacing, 16 rows (width 0.16): test3 extruded in y (periodic, width\
+    description: "test3-2d at 4x its spacing, 16 rows (width 0.32): test3 extruded in y (periodic, width\
       \ 0.05): Isentropic impact, polynomial EOS, aluminium and a light layer (paper \xA73.3, Figs. 5-6);\
       \ cm, g, us, Mbar"
     materials:
@@ -154,7 +154,7 @@ cases:
       x0: 0.0
       x1: 0.6
       y0: 0.0
-      y1: 0.16
+      y1: 0.32
       material: aluminium
       rho: 2.785
       P: 0.0
@@ -164,7 +164,7 @@ cases:
       x0: 0.6
       x1: 0.8
       y0: 0.0
-      y1: 0.16
+      y1: 0.32
       material: aluminium
       rho: 2.785
       P: 0.0
@@ -174,7 +174,7 @@ cases:
       x0: 0.8
       x1: 1.2
       y0: 0.0
-      y1: 0.16
+      y1: 0.32
       material: light
       rho: 0.696
       P: 0.0
@@ -184,16 +184,16 @@ cases:
       x0: 1.2
       x1: 1.4
       y0: 0.0
-      y1: 0.16
+      y1: 0.32
       material: aluminium
       rho: 2.785
       P: 0.0
       vx: 0.0
       vy: 0.0
     t_end: 0.3
-    spacing: 0.01
-    mass: 6.962500000000001e-05
-    width: 0.16
+    spacing: 0.02
+    mass: 0.00027850000000000005
+    width: 0.32
     boundaries:
       left: free
       right: free
@@ -239,7 +239,7 @@ groups:
     - 2.0
     - 4.0
 - name: test3-2d mass flux against conduction
-  case: test3-2d-100
+  case: test3-2d-50
   axes:
     scheme: *id001
     layout: *id002
