@@ -102,7 +102,7 @@ BUILTIN: dict[str, dict[str, Any]] = {
         "window": None,
         "blip_interface": None,
         "boundaries": {"left": "wall", "right": "wall"},
-        "reference": {"scheme": "v", "layout": "equal-spacing", "refine": 8, "timestep": "cfl"},
+        "reference": {"scheme": "v", "layout": "equal-spacing", "refine": 4, "timestep": "cfl"},
     },
     "cu-al-impact": {
         "description": "Mie-Gruneisen copper onto Mie-Gruneisen aluminium 6061 at 0.2 cm/us (Steinberg 1996 "

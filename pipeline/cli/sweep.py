@@ -107,7 +107,10 @@ def main(args: argparse.Namespace) -> int:
 
 
 def valid_until_or_inf(spec) -> float:
-    """For the note on runs past the exact solution's validity only: never stops a sweep."""
+    """For the note on runs past the exact solution's validity only: never stops a sweep. A case
+    scored by its reference run (docs/exact.md, reference runs) has no such limit."""
+    if spec.config.case.reference is not None:
+        return math.inf
     try:
         return valid_until(spec.config.case)
     except Exception:  # an exact solver that cannot handle a user case: no note
