@@ -201,3 +201,17 @@ def test_metrics_against_a_reference_agree_with_the_exact_ones_within_the_refere
     for q in ("rho", "v", "P"):
         assert m_ref[f"L1_{q}"] != m_ex[f"L1_{q}"]  # it did use the reference
         assert abs(m_ref[f"L1_{q}"] - m_ex[f"L1_{q}"]) <= 1.2 * ref_err[f"L1_{q}"]
+
+
+def test_sweep_note_on_runs_past_valid_until_skips_a_case_scored_by_its_reference():
+    """wc-blast's shock tracker stops at its first wall interaction (t ~ 0.0027 < t_end 0.038),
+    but the case is scored by its reference run, so the sweep's note must not count its runs;
+    sod keeps its finite exact-solution limit (its first interaction lies after t_end)."""
+    from types import SimpleNamespace
+
+    from pipeline.cli.sweep import valid_until_or_inf
+
+    wc = SimpleNamespace(config=cases.make_run(cases.get("wc-blast"), timestep="cfl"))
+    sod = SimpleNamespace(config=cases.make_run(cases.get("sod"), timestep="cfl"))
+    assert math.isinf(valid_until_or_inf(wc))
+    assert math.isfinite(valid_until_or_inf(sod)) and valid_until_or_inf(sod) > sod.config.t_end
