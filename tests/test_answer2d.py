@@ -1,0 +1,124 @@
+"""The 2D answer's verdicts on synthetic summaries whose answers are known by construction."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from pipeline.figures import answer2d as A
+
+SCHEMES = ["m", "n", "v", "traditional"]
+LAYOUTS = ["equal-mass", "equal-spacing"]
+ALPHA_P = [0.0, 0.3, 1.0]
+
+
+def summary(problems, blip=0.1, l1=0.01, drift=1e-15, status="ok") -> xr.Dataset:
+    """A summary of the aggregate's shape with every score constant (then edited per test)."""
+    dims = ("problem", "scheme", "layout", "alpha_p", "alpha_e")
+    shape = (len(problems), len(SCHEMES), len(LAYOUTS), len(ALPHA_P), 2)
+    coords = {"problem": problems, "scheme": SCHEMES, "layout": LAYOUTS, "alpha_p": ALPHA_P, "alpha_e": [0.0, 1.0]}
+    return xr.Dataset({"blip_P": (dims, np.full(shape, blip)), "L1_P": (dims, np.full(shape, l1)),
+                       "momentum_drift": (dims, np.full(shape, drift)),
+                       "status": (dims, np.full(shape, status, dtype=object))}, coords=coords)
+
+
+P1 = ["test1 Ma=0.5", "test1 Ma=2", "test2"]
+P2 = [A.problem_2d(p) for p in P1]
+
+
+def test_problem_label_2d():
+    assert A.problem_2d("test1 Ma=0.5") == "test1-2d Ma=0.5"
+    assert A.problem_2d("test2") == "test2-2d"
+
+
+def test_cell_defaults_alpha_e_zero_and_requires_named_axes():
+    s = summary(P1)
+    s["L1_P"].loc[dict(problem="test2", scheme="n", layout="equal-mass", alpha_p=0.3, alpha_e=0.0)] = 7.0
+    assert A.cell(s, "L1_P", "test2", scheme="n", layout="equal-mass", alpha_p=0.3) == 7.0
+    assert math.isnan(A.cell(s, "L1_P", "test3", scheme="n", layout="equal-mass", alpha_p=0.3))
+    with pytest.raises(KeyError):
+        A.cell(s, "L1_P", "test2", scheme="n", layout="equal-mass")
+
+
+def _flux(s, problem, factor_blip, factor_l1):
+    """Blip and L1 at alpha_p 0.3 set to factor x their alpha_p 0 value in every setting."""
+    s["blip_P"].loc[dict(problem=problem, alpha_p=0.3)] = 0.1 * factor_blip
+    s["L1_P"].loc[dict(problem=problem, alpha_p=0.3)] = 0.01 * factor_l1
+    return s
+
+
+def test_mass_flux_holds_when_blip_halves_at_small_cost():
+    s = _flux(summary(P1), "test1 Ma=2", 0.1, 1.05)   # blip 10x lower, L1 +5 %: holds
+    side = A.mass_flux_blip(s)
+    assert side.holds is True and side.numbers["settings where it holds"] == 8
+    s = _flux(summary(P1), "test1 Ma=2", 0.6, 1.05)   # blip only 40 % lower: not "removed"
+    assert A.mass_flux_blip(s).holds is False
+    s = _flux(summary(P1), "test1 Ma=2", 0.1, 1.5)    # removed, but L1 +50 %: not "little cost"
+    assert A.mass_flux_blip(s).holds is False
+    assert A.mass_flux_blip(summary(P1), "absent").holds is None
+
+
+def test_n_equal_spacing_best_at_stiff_mach():
+    s = summary(P1)
+    s["blip_P"].loc[dict(problem="test1 Ma=0.5", scheme="n", layout="equal-spacing", alpha_p=0.0)] = 1e-3
+    assert A.n_equal_spacing_best(s).holds is True
+    s["blip_P"].loc[dict(problem="test1 Ma=0.5", scheme="m", layout="equal-mass", alpha_p=1.0)] = 1e-4
+    assert A.n_equal_spacing_best(s).holds is False   # another setting is lower
+
+
+def test_shock_tube_failures():
+    s = summary(P1)
+    assert A.shock_tube_needs_flux(s).holds is False  # nothing fails: the flux is not needed
+    s["status"].loc[dict(problem="test2", scheme="m", layout="equal-spacing", alpha_p=0.0)] = "failed"
+    side = A.shock_tube_needs_flux(s)
+    assert side.holds is True and side.numbers["failed equal-spacing alpha_p 0"] == 2  # two alpha_e
+    s["status"].loc[dict(problem="test2", scheme="m", layout="equal-spacing", alpha_p=0.3)] = "failed"
+    assert A.shock_tube_needs_flux(s).holds is False  # the flux does not help
+
+
+def test_momentum_round_off_per_component():
+    s = summary(P1).rename(momentum_drift="momentum_drift_x")
+    s["momentum_drift_y"] = s["momentum_drift_x"].copy()
+    assert A.momentum_round_off(s).holds is True
+    s["momentum_drift_y"].loc[dict(scheme="v", problem="test2")] = 1e-8  # one component, one scheme
+    assert A.momentum_round_off(s).holds is False
+    # the traditional scheme's drift does not count against m, n, v
+    s = summary(P1)
+    s["momentum_drift"].loc[dict(scheme="traditional")] = 1e-3
+    assert A.momentum_round_off(s).holds is True
+
+
+def test_traditional_and_answer_side_by_side():
+    s1 = summary(P1)
+    s1["L1_P"].loc[dict(scheme="traditional")] = 0.02
+    s1["status"].loc[dict(problem="test2", scheme="traditional", alpha_p=0.0)] = "failed"
+    s2 = summary(P2)                                 # 2D: the traditional scheme is as good as the others
+    one, two = A.traditional(s1), A.traditional(s2, "test1-2d Ma=2")
+    assert one.holds is True and two.holds is False
+    verdicts = {v.key: v for v in A.answer(s1, s2)}
+    assert set(verdicts) == set(A.FINDINGS)
+    assert verdicts["traditional"].carries_over is False
+    assert verdicts["momentum"].carries_over is True
+
+
+def test_lattice_noise_and_equal_mass_lattices():
+    s1, s2 = summary(P1, blip=0.02), summary(P2, blip=0.02)
+    assert A.lattice_noise(s1, s2).holds is False     # ratio 1
+    s2["blip_P"][:] = 0.06
+    side = A.lattice_noise(s1, s2)
+    assert side.holds is True and side.numbers["median ratio"] == pytest.approx(3.0)
+    s2["blip_P"].loc[dict(layout="equal-mass")] = 0.2
+    assert A.equal_mass_lattices(s2).holds is True
+    s2["blip_P"].loc[dict(layout="equal-mass")] = 0.01
+    assert A.equal_mass_lattices(s2).holds is False
+
+
+def test_transverse():
+    assert A.transverse_ratio(np.array([1.0, -2.0]), np.array([0.0, 0.1])) == pytest.approx(0.05)
+    assert A.transverse({"a": 0.01, "b": 0.02}).holds is False
+    side = A.transverse({"a": 0.01, "b": 0.2})
+    assert side.holds is True and side.numbers["runs above 0.05"] == 1
+    assert A.transverse({}).holds is None
