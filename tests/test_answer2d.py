@@ -80,10 +80,10 @@ def test_shock_tube_failures():
 
 
 def test_momentum_round_off_per_component():
-    s = summary(P1).rename(momentum_drift="momentum_drift_x")
-    s["momentum_drift_y"] = s["momentum_drift_x"].copy()
+    s = summary(P1)
+    s["momentum_y_drift"] = s["momentum_drift"].copy()
     assert A.momentum_round_off(s).holds is True
-    s["momentum_drift_y"].loc[dict(scheme="v", problem="test2")] = 1e-8  # one component, one scheme
+    s["momentum_y_drift"].loc[dict(scheme="v", problem="test2")] = 1e-8  # one component, one scheme
     assert A.momentum_round_off(s).holds is False
     # the traditional scheme's drift does not count against m, n, v
     s = summary(P1)

@@ -148,8 +148,9 @@ def shock_tube_needs_flux(s: xr.Dataset, problem: str = SHOCK_TUBE) -> Side:
 
 
 def momentum_vars(s: xr.Dataset) -> list[str]:
-    """The momentum-drift scores of a summary (``momentum_drift``, or one per component)."""
-    return [v for v in s.data_vars if v.startswith("momentum_drift")]
+    """The linear-momentum drift scores of a summary: ``momentum_drift`` (1D; 2D: its ``x``
+    component) and ``momentum_y_drift`` (2D)."""
+    return [v for v in s.data_vars if v.startswith("momentum") and v.endswith("_drift")]
 
 
 def _max_drift(s: xr.Dataset, schemes) -> float:
