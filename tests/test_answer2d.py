@@ -32,6 +32,14 @@ P2 = [A.problem_2d(p) for p in P1]
 def test_problem_label_2d():
     assert A.problem_2d("test1 Ma=0.5") == "test1-2d Ma=0.5"
     assert A.problem_2d("test2") == "test2-2d"
+    assert A.problem_2d("test1-200 Ma=2") == "test1-2d-200 Ma=2"
+    s = summary(["test1-200 Ma=0.5", "test1-200 Ma=2", "test2-price", "test2-100"])
+    assert A.find_problem(s, "test1", 2.0) == "test1-200 Ma=2"
+    assert A.find_problem(s, "test2") == "test2-100"      # not the Price variant
+    assert A.find_problem(summary(["test2-2d-100"]), "test2") == "test2-2d-100"
+    assert A.find_problem(s, "test3") is None
+    pairs = A.pairs(s, summary(["test1-2d-200 Ma=2", "test2-2d-100"]))
+    assert pairs == [("test1-200 Ma=2", "test1-2d-200 Ma=2"), ("test2-100", "test2-2d-100")]
 
 
 def test_cell_defaults_alpha_e_zero_and_requires_named_axes():
@@ -106,14 +114,16 @@ def test_traditional_and_answer_side_by_side():
 
 def test_lattice_noise_and_equal_mass_lattices():
     s1, s2 = summary(P1, blip=0.02), summary(P2, blip=0.02)
-    assert A.lattice_noise(s1, s2).holds is False     # ratio 1
+    pairs = A.pairs(s1, s2)
+    assert len(pairs) == 3
+    assert A.lattice_noise(s1, s2, pairs).holds is False     # ratio 1
     s2["blip_P"][:] = 0.06
-    side = A.lattice_noise(s1, s2)
+    side = A.lattice_noise(s1, s2, pairs)
     assert side.holds is True and side.numbers["median ratio"] == pytest.approx(3.0)
     s2["blip_P"].loc[dict(layout="equal-mass")] = 0.2
-    assert A.equal_mass_lattices(s2).holds is True
+    assert A.equal_mass_lattices(s2, P2[:2]).holds is True
     s2["blip_P"].loc[dict(layout="equal-mass")] = 0.01
-    assert A.equal_mass_lattices(s2).holds is False
+    assert A.equal_mass_lattices(s2, P2[:2]).holds is False
 
 
 def test_transverse():

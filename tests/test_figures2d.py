@@ -110,7 +110,7 @@ def _summary(problems, refine=(1,)):
 
 def test_bars_are_the_summaries_cells():
     s1, s2 = _summary(["test1 Ma=2"]), _summary(["test1-2d Ma=2"])
-    d = T.bars(s1, s2, "blip_P", ["test1 Ma=2"])
+    d = T.bars(s1, s2, "blip_P", [("test1 Ma=2", "test1-2d Ma=2")])
     v1, v2 = d.artists["test1 Ma=2|values"]
     assert v1[1] == s1.blip_P.sel(problem="test1 Ma=2", scheme="m", layout="equal-spacing", alpha_p=0.3).item()
     assert v2[-1] == s2.blip_P.sel(problem="test1-2d Ma=2", scheme="traditional", layout="equal-spacing",

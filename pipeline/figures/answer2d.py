@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 import xarray as xr
@@ -36,9 +36,27 @@ SHOCK_TUBE, TEST1_PAPER, TEST1_STIFF = "test2", "test1 Ma=2", "test1 Ma=0.5"
 
 
 def problem_2d(problem_1d: str) -> str:
-    """The 2D problem label of a 1D one: ``'test1 Ma=0.5'`` -> ``'test1-2d Ma=0.5'``."""
+    """The 2D problem label of a 1D one: ``-2d`` after the case's base name (``'test1 Ma=0.5'``
+    -> ``'test1-2d Ma=0.5'``; ``'test1-200 Ma=2'`` -> ``'test1-2d-200 Ma=2'``, the matched-spacing
+    cases of ``studies/match1d.yaml`` and ``studies/planar2d.yaml``)."""
     case, sep, rest = problem_1d.partition(" ")
-    return f"{case}-2d{sep}{rest}"
+    base, dash, tail = case.partition("-")
+    return f"{base}-2d{dash}{tail}{sep}{rest}"
+
+
+def find_problem(s: xr.Dataset, base: str, mach: float | None = None) -> str | None:
+    """The first problem of ``s`` whose case is ``base`` or ``base-<suffix>`` (not a 2D or other
+    variant's ``-2d``, ``-price``: the suffix starts with a digit) at Mach ratio ``mach``."""
+    if "problem" not in s.dims:
+        return None
+    for p in s["problem"].values.tolist():
+        case, _, rest = p.partition(" Ma=")
+        head, dash, tail = case.partition("-")
+        if head != base or (dash and not tail[:1].isdigit() and not tail.startswith("2d")):
+            continue
+        if mach is None and not rest or mach is not None and rest and math.isclose(float(rest), mach):
+            return p
+    return None
 
 
 def g(v: float | None) -> str:
@@ -178,7 +196,7 @@ def traditional(s: xr.Dataset, problem: str = TEST1_PAPER) -> Side:
     others = [cell(s, "L1_P", problem, scheme=sc, layout="equal-spacing", alpha_p=FLUX) for sc in CONSERVING]
     others = [o for o in others if math.isfinite(o)]
     best = min(others) if others else math.nan
-    f0, n0 = _failed(s, SHOCK_TUBE, scheme="traditional", alpha_p=0.0)
+    f0, n0 = _failed(s, find_problem(s, "test2") or SHOCK_TUBE, scheme="traditional", alpha_p=0.0)
     nums = {"momentum drift": drift, "L1_P traditional": l1t, "L1_P best of m, n, v": best,
             "test2 failures at alpha_p 0": float(f0), "of": float(n0)}
     if not (math.isfinite(drift) and _both(l1t, best)):
@@ -203,42 +221,57 @@ class Verdict:
         return bool(self.one.holds and self.two.holds) if self.one.holds else None
 
 
-#: the findings, by key: (claim, function of a summary and a 1D problem label)
-FINDINGS: dict[str, tuple[str, Callable[..., Side], str | None]] = {
+#: the findings, by key: (claim, function of a summary and a problem, the problem's base case and
+#: Mach ratio; None: every problem)
+FINDINGS: dict[str, tuple[str, Callable[..., Side], tuple[str, float | None] | None]] = {
     "mass-flux": ("the mass flux (alpha_p 0.3) removes the interface blip at little L1 cost (test1, Ma 2)",
-                  mass_flux_blip, TEST1_PAPER),
-    "mach-0.5": ("at Mach ratio 0.5 the n-scheme with equal spacing is best without the mass flux",
-                 n_equal_spacing_best, TEST1_STIFF),
+                  mass_flux_blip, ("test1", 2.0)),
+    "mach-0.5": ("at Mach ratio 0.5 the n-scheme with equal spacing is best without the mass flux (test1)",
+                 n_equal_spacing_best, ("test1", 0.5)),
     "shock-tube": ("unequal masses (equal spacing) need the mass flux on the shock tube (test2)",
-                   shock_tube_needs_flux, SHOCK_TUBE),
+                   shock_tube_needs_flux, ("test2", None)),
     "momentum": ("the m-, n- and v-schemes conserve momentum to round-off", momentum_round_off, None),
-    "traditional": ("the traditional scheme: momentum at round-off, a larger L1_P, failures on test2 "
-                    "without the mass flux", traditional, TEST1_PAPER),
+    "traditional": ("the traditional scheme: momentum at round-off, a larger L1_P than m, n, v (test1, Ma 2), "
+                    "failures on test2 without the mass flux", traditional, ("test1", 2.0)),
 }
 
 
 def answer(s1: xr.Dataset, s2: xr.Dataset) -> list[Verdict]:
-    """Every finding of :data:`FINDINGS` on the 1D summary ``s1`` and the 2D summary ``s2``."""
+    """Every finding of :data:`FINDINGS` on the 1D summary ``s1`` and the 2D summary ``s2`` (the
+    problem of each found by its base case and Mach ratio, :func:`find_problem`)."""
     out = []
-    for key, (claim, fn, problem) in FINDINGS.items():
-        if problem is None:
+    for key, (claim, fn, where) in FINDINGS.items():
+        if where is None:
             one, two = fn(s1), fn(s2)
         else:
-            one, two = fn(s1, problem), fn(s2, problem_2d(problem))
+            p1, p2 = find_problem(s1, *where), find_problem(s2, *where)
+            one = fn(s1, p1) if p1 else Side(None)
+            two = fn(s2, p2) if p2 else Side(None)
         out.append(Verdict(key, claim, one, two))
     return out
 
 
-def lattice_noise(s1: xr.Dataset, s2: xr.Dataset, problems=(TEST1_PAPER, TEST1_STIFF, SHOCK_TUBE)) -> Side:
-    """2D-only: lattice noise at interfaces. Per problem, scheme and layout at ``alpha_p = FLUX``,
-    the ratio ``blip_2D / blip_1D``; holds (noise is a 2D effect) when the median ratio exceeds
-    :data:`NOISE_FACTOR`."""
+def pairs(s1: xr.Dataset, s2: xr.Dataset, where=(("test1", 2.0), ("test1", 0.5), ("test2", None),
+                                                  ("test3", None))) -> list[tuple[str, str]]:
+    """The ``(1D, 2D)`` problem labels of the same base case and Mach ratio in both summaries."""
+    out = []
+    for w in where:
+        p1, p2 = find_problem(s1, *w), find_problem(s2, *w)
+        if p1 and p2:
+            out.append((p1, p2))
+    return out
+
+
+def lattice_noise(s1: xr.Dataset, s2: xr.Dataset, problems: Sequence[tuple[str, str]]) -> Side:
+    """2D-only: lattice noise at interfaces. Per ``(1D, 2D)`` problem pair, scheme and layout at
+    ``alpha_p = FLUX``, the ratio ``blip_2D / blip_1D``; holds (noise is a 2D effect) when the
+    median ratio exceeds :data:`NOISE_FACTOR`."""
     ratios, nums = [], {}
-    for p in problems:
+    for p, p2 in problems:
         for sc in _values(s2, "scheme"):
             for lay in _values(s2, "layout"):
                 b1 = cell(s1, "blip_P", p, scheme=sc, layout=lay, alpha_p=FLUX)
-                b2 = cell(s2, "blip_P", problem_2d(p), scheme=sc, layout=lay, alpha_p=FLUX)
+                b2 = cell(s2, "blip_P", p2, scheme=sc, layout=lay, alpha_p=FLUX)
                 if _both(b1, b2) and b1 > 0:
                     ratios.append(b2 / b1)
                     nums[f"{p} {sc} {lay}"] = b2 / b1
@@ -249,15 +282,15 @@ def lattice_noise(s1: xr.Dataset, s2: xr.Dataset, problems=(TEST1_PAPER, TEST1_S
     return Side(med > NOISE_FACTOR, nums)
 
 
-def equal_mass_lattices(s2: xr.Dataset, problems=(TEST1_PAPER, TEST1_STIFF)) -> Side:
+def equal_mass_lattices(s2: xr.Dataset, problems: Sequence[str]) -> Side:
     """2D-only: two equal-mass lattices of different spacing meet at the interface. Holds (the
     mismatch costs) when the best equal-mass blip exceeds the best equal-spacing blip, over the
-    schemes and alpha_p, in every problem given."""
+    schemes and alpha_p, in every (2D) problem given."""
     nums, verdicts = {}, []
     for p in problems:
         best = {}
         for lay in ("equal-mass", "equal-spacing"):
-            vals = [cell(s2, "blip_P", problem_2d(p), scheme=sc, layout=lay, alpha_p=ap)
+            vals = [cell(s2, "blip_P", p, scheme=sc, layout=lay, alpha_p=ap)
                     for sc in _values(s2, "scheme") for ap in _values(s2, "alpha_p")]
             vals = [v for v in vals if math.isfinite(v)]
             best[lay] = min(vals) if vals else math.nan

@@ -248,23 +248,25 @@ def noh_density(runs: Mapping[str, xr.Dataset]) -> Figure2D:
 # --------------------------------------------------------------------------------------------
 
 
-def bars(s1: xr.Dataset, s2: xr.Dataset, metric: str, problems: Sequence[str],
-         alpha_p: float = A.FLUX) -> Figure2D:
-    """``metric`` in 1D against 2D (``problems``: 1D labels) per scheme and layout at
-    ``alpha_p`` (and ``alpha_e`` 0): one panel per problem, bar pairs per scheme x layout."""
+def bars(s1: xr.Dataset, s2: Mapping[str, xr.Dataset] | xr.Dataset, metric: str,
+         problems: Sequence[tuple[str, str]], alpha_p: float = A.FLUX) -> Figure2D:
+    """``metric`` in 1D against 2D per scheme and layout at ``alpha_p`` (and ``alpha_e`` 0):
+    one panel per ``(1D, 2D)`` problem pair, bar pairs per scheme x layout; ``s2`` is one 2D
+    summary or one per 2D problem."""
     out = Figure2D(Figure(figsize=(4.2 * max(len(problems), 1), 3.2), layout="constrained"))
     axs = out.fig.subplots(1, max(len(problems), 1), squeeze=False)[0]
     labels = [f"{s}\n{l.split('-')[1]}" for s in SCHEMES for l in LAYOUTS]
     pos = np.arange(len(labels))
-    for ax, p in zip(axs, problems):
+    for ax, (p, p2) in zip(axs, problems):
+        sum2 = s2 if isinstance(s2, xr.Dataset) else s2[p2]
         v1 = np.array([A.cell(s1, metric, p, scheme=s, layout=l, alpha_p=alpha_p) for s in SCHEMES for l in LAYOUTS])
-        v2 = np.array([A.cell(s2, metric, A.problem_2d(p), scheme=s, layout=l, alpha_p=alpha_p)
+        v2 = np.array([A.cell(sum2, metric, p2, scheme=s, layout=l, alpha_p=alpha_p)
                        for s in SCHEMES for l in LAYOUTS])
         out.artists[f"{p}|1D"] = ax.bar(pos - 0.2, np.nan_to_num(v1), 0.4, label="1D", color="C1")
         out.artists[f"{p}|2D"] = ax.bar(pos + 0.2, np.nan_to_num(v2), 0.4, label="2D", color="C0")
         out.artists[f"{p}|values"] = (v1, v2)
         ax.set_xticks(pos, labels, fontsize=6)
-        ax.set_title(f"{p}: {metric}, alpha_p {alpha_p:g}", fontsize=9)
+        ax.set_title(f"{p} / {p2}: {metric}, alpha_p {alpha_p:g}", fontsize=8)
         if np.any(np.nan_to_num(np.r_[v1, v2]) > 0):
             ax.set_yscale("log")
         ax.legend(fontsize=7)
