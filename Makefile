@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export MPLBACKEND := Agg
 
-.PHONY: venv test test-fast sweep smoke figures convergence bench golden clean standard
+.PHONY: venv test test-fast sweep smoke figures convergence bench golden clean standard figures2d
 
 venv: $(STAMP)
 
@@ -50,6 +50,15 @@ figures: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/convergence.yaml
 	$(PY) -m pipeline aggregate results/convergence
 	$(PY) -m pipeline figures
+
+## the 2D answer: the three 2D studies (skipping finished runs; about 15 min from scratch on 2 cores),
+## their 1D counterparts at the same spacing (288 runs, about 1 min), the 2D figures and
+## results/figures/2d/README.md (about 2 min); about 20 min in all from scratch
+FIGURES2D_STUDIES := planar2d impact2d noh2d match1d
+figures2d: $(STAMP) $(CACHE_STAMP)
+	for s in $(FIGURES2D_STUDIES); do $(PY) -m pipeline sweep studies/$$s.yaml || exit $$?; done
+	for s in $(FIGURES2D_STUDIES); do $(PY) -m pipeline aggregate results/$$s || exit $$?; done
+	$(PY) -m pipeline figures --2d
 
 convergence: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/convergence.yaml

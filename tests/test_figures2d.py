@@ -34,15 +34,25 @@ def _small_cases():
             for name, d in (("impact-small", impact), ("noh-small", noh), ("test1-small", t1))}
 
 
+#: the study directory each small case's runs go to (as `make figures2d` lays them out)
+DIRS = {"impact-small": "impact2d", "noh-small": "noh2d", "test1-small": "planar2d"}
+
+
 @pytest.fixture(scope="module")
-def study(tmp_path_factory):
+def root(tmp_path_factory):
     root = tmp_path_factory.mktemp("study2d")
-    for case in _small_cases().values():
+    for name, case in _small_cases().items():
         for scheme in SCHEMES:
-            ds = registry.run(make_run(case, scheme=scheme, layout="equal-spacing", timestep="cfl", snapshots=4))
+            ds = registry.run(make_run(case, scheme=scheme, layout="equal-spacing", timestep="cfl", snapshots=4,
+                                       alpha_p=0.3))
             assert ds.attrs["status"] == "ok", ds.attrs["failure"]
-            pio.write_dataset(ds, root / "runs" / f"{ds.attrs['run_id']}.nc")
-    return T.RunIndex.scan(root)
+            pio.write_dataset(ds, root / DIRS[name] / "runs" / f"{ds.attrs['run_id']}.nc")
+    return root
+
+
+@pytest.fixture(scope="module")
+def study(root):
+    return T.RunIndex.scan(*(root / d for d in DIRS.values()))
 
 
 def _runs(index, case):
@@ -125,3 +135,49 @@ def test_convergence_2d_and_order():
     assert np.allclose(d.artists["n"].get_xdata(), [1000, 4000])
     # L1 = N^-1/2 = spacing^1 (N ~ spacing^-2): first order in the spacing, by construction
     assert T.order(d.artists["n"].get_xdata(), d.artists["n"].get_ydata()) == pytest.approx(1.0)
+
+
+def _write(s: xr.Dataset, path):
+    s = s.copy()
+    if "status" in s:
+        s["status"] = s["status"].astype(str)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    s.to_netcdf(path)
+
+
+def test_draw_2d_writes_figures_and_the_computed_answer(root, tmp_path):
+    """End to end: the small runs plus summaries in which the mass flux halves the blip in 1D
+    but not in 2D; the README states exactly that, with both numbers."""
+    from pipeline.figures import draw2d as D
+
+    s1, s2 = _summary(["test1-200 Ma=2"]), _summary(["test1-2d-200 Ma=2"])
+    s1["blip_P"].loc[dict(alpha_p=0.0)] = 0.5
+    s1["blip_P"].loc[dict(alpha_p=0.3)] = 0.05    # 10x lower with the flux
+    s1["L1_P"][:] = 0.01
+    s2["blip_P"].loc[dict(alpha_p=0.0)] = 0.5
+    s2["blip_P"].loc[dict(alpha_p=0.3)] = 0.4     # barely lower in 2D
+    s2["L1_P"][:] = 0.01
+    _write(s1.isel(refine=0), root / "match1d" / "summary.nc")
+    _write(s2.isel(refine=0), root / "planar2d" / "summary.nc")
+    inp = D.Inputs(root / "planar2d", root / "impact2d", root / "noh2d", root / "match1d")
+    figs, text = D.draw_2d(inp, tmp_path / "out")
+    for name in ("impact_maps", "impact_axis", "noh_density", "planar_particles_equal-spacing", "bars_blip_P"):
+        assert (tmp_path / "out" / f"{name}.png").stat().st_size > 0, name
+        assert (tmp_path / "out" / f"{name}.pdf").is_file()
+    assert (tmp_path / "out" / "README.md").read_text() == text
+    first = text.split("### 1. ")[1].split("### 2. ")[0]
+    assert "1D: holds; 2D: does not hold. **Does NOT hold in 2D.**" in first
+    assert "| blip m equal-spacing | 0.05 | 0.4 |" in first
+    assert "Largest 1D-to-2D changes" in first
+
+
+def test_cli_2d_without_runs_is_one_line(tmp_path):
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "pipeline", "figures", "--2d", "--planar-dir", str(tmp_path / "a"),
+                        "--impact-dir", str(tmp_path / "b"), "--noh-dir", str(tmp_path / "c"),
+                        "--out", str(tmp_path / "out")], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert len(r.stderr.strip().splitlines()) == 1 and "runs/" in r.stderr
+    assert not (tmp_path / "out").exists()
