@@ -51,10 +51,10 @@ figures: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline aggregate results/convergence
 	$(PY) -m pipeline figures
 
-## the 2D answer: the three 2D studies (skipping finished runs; about 15 min from scratch on 2 cores),
-## their 1D counterparts at the same spacing (288 runs, about 1 min), the 2D figures and
-## results/figures/2d/README.md (about 2 min); about 20 min in all from scratch
-FIGURES2D_STUDIES := planar2d impact2d noh2d match1d
+## the 2D answer: studies/figures2d.yaml (96 small 2D runs) and its 1D counterparts at the same
+## spacing (studies/match1d.yaml, 72 runs), skipping finished runs, then the 2D figures and
+## results/figures/2d/README.md; the time from scratch on 2 cores: docs/aggregate.md (2D answer)
+FIGURES2D_STUDIES := figures2d match1d
 figures2d: $(STAMP) $(CACHE_STAMP)
 	for s in $(FIGURES2D_STUDIES); do $(PY) -m pipeline sweep studies/$$s.yaml || exit $$?; done
 	for s in $(FIGURES2D_STUDIES); do $(PY) -m pipeline aggregate results/$$s || exit $$?; done

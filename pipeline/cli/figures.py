@@ -31,11 +31,17 @@ def add_arguments(parser) -> None:
                              "beyond_convergence); README.md is then left as it is")
     parser.add_argument("--2d", dest="two_d", action="store_true",
                         help="draw the 2D figures and the 2D answer (results/figures/2d/README.md) instead")
-    parser.add_argument("--planar-dir", default="results/planar2d", metavar="DIR", help="with --2d: studies/planar2d.yaml's directory")
-    parser.add_argument("--impact-dir", default="results/impact2d", metavar="DIR", help="with --2d: studies/impact2d.yaml's directory")
-    parser.add_argument("--noh-dir", default="results/noh2d", metavar="DIR", help="with --2d: studies/noh2d.yaml's directory")
+    parser.add_argument("--planar-dir", default="results/figures2d", metavar="DIR",
+                        help="with --2d: the study directory of the planar runs (default results/figures2d, "
+                             "studies/figures2d.yaml's; the full study: results/planar2d)")
+    parser.add_argument("--impact-dir", default="results/figures2d", metavar="DIR",
+                        help="with --2d: the study directory of the impact runs (default results/figures2d, "
+                             "studies/figures2d.yaml's; the full study: results/impact2d)")
+    parser.add_argument("--noh-dir", default="results/figures2d", metavar="DIR",
+                        help="with --2d: the study directory of the noh runs (default results/figures2d, "
+                             "studies/figures2d.yaml's; the full study: results/noh2d)")
     parser.add_argument("--match-dir", default="results/match1d", metavar="DIR",
-                        help="with --2d: studies/match1d.yaml's directory (the 1D runs at the 2D spacing)")
+                        help="with --2d: the 1D runs at the 2D spacing (default results/match1d, studies/match1d.yaml's)")
 
 
 def main_2d(args) -> int:
@@ -46,7 +52,7 @@ def main_2d(args) -> int:
     inp = Inputs(Path(args.planar_dir), Path(args.impact_dir), Path(args.noh_dir), Path(args.match_dir))
     if not any((Path(d) / "runs").is_dir() for d in (inp.planar, inp.impact, inp.noh)):
         raise ConfigError(f"--2d: none of {inp.planar}, {inp.impact}, {inp.noh} has a runs/ directory "
-                          "(run `make sweep2d` first)")
+                          "(run `make figures2d` first)")
     out = Path(args.out or "results/figures/2d")
     pio.check_writable(out / "README.md", create_parents=True)
     figs, _ = draw_2d(inp, out)

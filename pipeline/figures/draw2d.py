@@ -25,11 +25,14 @@ from .common import save
 
 @dataclass(frozen=True)
 class Inputs:
-    """The study directories the 2D figures read."""
+    """The study directories the 2D figures read (by default all three from
+    ``studies/figures2d.yaml``'s directory; the full studies: ``results/planar2d``, ...). The
+    problems are found by their case names (``test*``, ``impact*``, ``noh*``), so one directory
+    may hold all three."""
 
-    planar: Path = Path("results/planar2d")
-    impact: Path = Path("results/impact2d")
-    noh: Path = Path("results/noh2d")
+    planar: Path = Path("results/figures2d")
+    impact: Path = Path("results/figures2d")
+    noh: Path = Path("results/figures2d")
     match1d: Path = Path("results/match1d")
 
 
@@ -104,29 +107,34 @@ def _summary_figures(s1, s2, simp, snoh) -> dict[str, T.Figure2D]:
     pairs = A.pairs(s1, s2) if s1 is not None and s2 is not None else []
     by2 = {p2: s2 for _, p2 in pairs}
     if s1 is not None and simp is not None:
-        p1, pi = A.find_problem(s1, "test3", None), _first(simp)
-        # the impact's 1D counterpart: the matched test3 at the impact's spacing (studies/match1d.yaml)
-        p1 = next((p for p in s1["problem"].values.tolist() if p.startswith("test3-50")), p1)
+        # the impact's 1D counterpart: test3 at the impact's spacing, when the 1D study has it
+        p1, pi = _first(s1, "test3-"), _first(simp, "impact")
         if p1 and pi:
             pairs.append((p1, pi))
             by2[pi] = simp
     for metric in ("L1_P", "blip_P"):
         if pairs:
             figs[f"bars_{metric}"] = T.bars(s1, by2, metric, pairs)
-    if snoh is not None and _first(snoh):
-        figs["convergence_2d"] = T.convergence_2d(snoh, "L1_rho", _first(snoh))
+    if _first(snoh, "noh"):
+        figs["convergence_2d"] = T.convergence_2d(snoh, "L1_rho", _first(snoh, "noh"))
     return figs
 
 
-def _first(s: xr.Dataset | None) -> str | None:
-    return None if s is None or "problem" not in s.dims else str(s["problem"].values[0])
+def _first(s: xr.Dataset | None, prefix: str) -> str | None:
+    """The first problem of ``s`` whose label starts with ``prefix``."""
+    if s is None or "problem" not in s.dims:
+        return None
+    return next((p for p in s["problem"].values.tolist() if p.startswith(prefix)), None)
 
 
 def draw_2d(inp: Inputs, out: Path | str) -> tuple[dict[str, T.Figure2D], str]:
     """Draw every 2D figure with data into ``out`` and write ``out/README.md``; returns the
     figures and the README's text."""
     out = Path(out)
-    s1, s2, simp, snoh = (_summary(d) for d in (inp.match1d, inp.planar, inp.impact, inp.noh))
+    opened: dict[Path, xr.Dataset | None] = {}
+    for d in (inp.match1d, inp.planar, inp.impact, inp.noh):
+        opened.setdefault(Path(d).resolve(), _summary(d))
+    s1, s2, simp, snoh = (opened[Path(d).resolve()] for d in (inp.match1d, inp.planar, inp.impact, inp.noh))
     figs = {**_run_figures(inp), **_summary_figures(s1, s2, simp, snoh)}
     for name, f in figs.items():
         save(f.fig, out / name)
@@ -209,7 +217,7 @@ def _effects(s1, s2, snoh, trans: Mapping[str, float], figs) -> list[str]:
 
 
 def _noh_lines(snoh, figs) -> list[str]:
-    p = _first(snoh)
+    p = _first(snoh, "noh")
     if p is None:
         return []
     lines = ["### Noh's implosion: wall heating and convergence", "",
@@ -227,11 +235,16 @@ def _noh_lines(snoh, figs) -> list[str]:
 
 def _resolution(s1, s2, simp, snoh) -> list[str]:
     lines = ["| study | problems | particles (min-max) |", "|---|---|---|"]
-    for name, s in (("match1d (1D)", s1), ("planar2d", s2), ("impact2d", simp), ("noh2d", snoh)):
+    seen = []
+    for name, s in (("1D at matched spacing", s1), ("planar 2D", s2), ("impact 2D", simp), ("Noh 2D", snoh)):
+        if s is not None and any(s is x for x in seen):
+            continue
+        seen.append(s)
         if s is None:
             lines.append(f"| {name} | not aggregated | |")
             continue
         n = s["n_particles"].values if "n_particles" in s else np.array([np.nan])
+        name = "2D" if name != "1D at matched spacing" and sum(x is s for x in (s2, simp, snoh)) > 1 else name
         lines.append(f"| {name} | {', '.join(s['problem'].values.tolist())} | {A.g(np.nanmin(n))}-{A.g(np.nanmax(n))} |")
     return lines + [""]
 
