@@ -21,6 +21,7 @@
 from __future__ import annotations
 
 import datetime as _dt
+import inspect
 import math
 import os
 import re
@@ -48,6 +49,12 @@ from .study import RunSpec, Study
 
 def particle_count(config: RunConfig) -> int:
     """Particles of the run's initial layout (docs/equations.md, cases, layouts and particle counts; :func:`pipeline.solver.region_counts`)."""
+    case = config.case
+    if getattr(case, "dimension", 1) != 1:  # a 2D case: area / spacing^2 per region (no CVT run)
+        num = config.numerics
+        lattice = num.layout in ("equal-spacing", "cvt-equal-volume")
+        return int(sum(r.area * (num.refine / case.spacing) ** 2 if lattice
+                       else r.area * r.rho * num.refine ** 2 / case.mass for r in case.regions))
     from .solver import region_counts
 
     return int(sum(region_counts(config)))
@@ -280,7 +287,10 @@ def execute_run(config_json: str, run_id: str, path: str, force: bool = False) -
     if not force and run_status(path) == "ok":  # finished meanwhile (another sweep of the same DIR)
         return {"run_id": run_id, "status": "ok", "failure": "", "skipped": True, "pid": os.getpid()}
     t0 = time.perf_counter()
-    ds = registry.run(config, progress=False)
+    # a worker is one thread (a run per core): a solver that can use several threads (the 2D
+    # one's `threads`, default every core) gets one, or the runs of a sweep oversubscribe the cores
+    run = registry.load(registry.solver_for(config.case.dimension).run)
+    ds = run(config, progress=False, **({"threads": 1} if "threads" in inspect.signature(run).parameters else {}))
     # Inside a worker, xarray would guard the NetCDF write with a *distributed* lock (a
     # scheduler round trip per file, and a worker-side client that outlives a Ctrl-C); the
     # dataset is in memory and the file is this task's own, so a local lock is enough.
