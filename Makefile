@@ -60,7 +60,8 @@ figures: $(STAMP) $(CACHE_STAMP)
 
 ## the 2D answer: studies/figures2d.yaml (96 small 2D runs) and its 1D counterparts at the same
 ## spacing (studies/match1d.yaml, 72 runs), skipping finished runs, then the 2D figures and
-## results/figures/2d/README.md; the time from scratch on 2 cores: docs/aggregate.md (2D answer)
+## results/figures/2d/README.md. From scratch about 20 min on 2 shared cores (Noh at refine 2 and
+## test2's equal-mass lattice of ~11,000 particles dominate); a second call only redraws (~1 min)
 FIGURES2D_STUDIES := figures2d match1d
 figures2d: $(STAMP) $(CACHE_STAMP)
 	for s in $(FIGURES2D_STUDIES); do $(PY) -m pipeline sweep studies/$$s.yaml || exit $$?; done

@@ -49,6 +49,12 @@ def test_cell_defaults_alpha_e_zero_and_requires_named_axes():
     assert math.isnan(A.cell(s, "L1_P", "test3", scheme="n", layout="equal-mass", alpha_p=0.3))
     with pytest.raises(KeyError):
         A.cell(s, "L1_P", "test2", scheme="n", layout="equal-mass")
+    # an axis of another group of a combined study (snapshots): the one value the cell has
+    s2 = xr.concat([s, s.where(s.L1_P < 0)], dim=xr.DataArray([5, 7], dims="snapshots", name="snapshots"))
+    s2["L1_P"].loc[dict(problem="test2", snapshots=5)] = np.nan
+    s2["L1_P"].loc[dict(problem="test2", snapshots=7)] = 3.0
+    assert A.cell(s2, "L1_P", "test2", scheme="n", layout="equal-mass", alpha_p=0.3) == 3.0
+    assert A.cell(s2, "L1_P", "test1 Ma=2", scheme="n", layout="equal-mass", alpha_p=0.3) == 0.01
 
 
 def _flux(s, problem, factor_blip, factor_l1):

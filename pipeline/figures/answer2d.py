@@ -82,8 +82,12 @@ def cell(s: xr.Dataset, var: str, problem: str, **sel: Any) -> float:
             da = da.sel(refine=da["refine"].values.min())
         elif da.sizes[dim] == 1:
             da = da.isel({dim: 0})
-        else:
-            raise KeyError(f"{var} of {problem}: axis {dim!r} not selected")
+        else:  # an axis of another group (a combined study): the one value this cell has
+            filled = np.isfinite(np.asarray(da.values, dtype=float)).reshape(da.shape)
+            along = filled.any(axis=tuple(i for i, d in enumerate(da.dims) if d != dim))
+            if along.sum() > 1:
+                raise KeyError(f"{var} of {problem}: axis {dim!r} not selected")
+            da = da.isel({dim: int(np.argmax(along))})
     v = da.values.item()
     return float(v) if isinstance(v, (int, float, np.floating)) else math.nan
 
