@@ -1,6 +1,8 @@
 # The 2D answer's own study (`make figures2d`), small enough for about 10 minutes on 2 cores:
 # test1 (Mach ratio 0.5 and 2) and test2 extruded in y at x-spacing 0.01 (the paper's 1D 1/400 is
-# 4x finer) with 16 rows, every scheme x layout x alpha_p {0, 0.3, 1}; the impact at spacing 0.04
+# 4x finer) with 16 rows: test1 every scheme x layout x alpha_p {0, 0.3}, test2 every scheme x
+# alpha_p {0, 0.3, 1} in equal spacing (its equal-mass lattice needs a wider y-period than 0.16:
+# the rarefied gas's h grows past period / (2 q_max)); the impact at spacing 0.04
 # and Noh at 0.04 and 0.02 (refine 1, 2), equal spacing, alpha_p {0, 0.3}. Equal mass: the first
 # region's lattice spacing is the 1D equal-mass spacing ratio (test1 0.8, test2 0.4) times the
 # x-spacing, so m = rho (ratio spacing)^2. End times: the cases' own (test1 0.3 at Mach ratio 0.5). The 1D runs at the same spacing: studies/match1d.yaml.
@@ -233,10 +235,9 @@ groups:
     layout: &id002
     - equal-mass
     - equal-spacing
-    alpha_p: &id003
+    alpha_p:
     - 0.0
     - 0.3
-    - 1.0
     mach_ratio:
     - 2.0
   t_end: 0.4
@@ -245,7 +246,9 @@ groups:
   axes:
     scheme: *id001
     layout: *id002
-    alpha_p: *id003
+    alpha_p:
+    - 0.0
+    - 0.3
     mach_ratio:
     - 0.5
   t_end: 0.3
@@ -253,12 +256,13 @@ groups:
   case: test2-2d-100
   axes:
     scheme: *id001
-    layout: *id002
     alpha_p:
     - 0.0
     - 0.3
     - 1.0
   t_end: 0.2
+  fixed:
+    layout: equal-spacing
 - name: impact in 2D
   case: impact-2d-25
   fixed:

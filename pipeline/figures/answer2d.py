@@ -317,6 +317,6 @@ def transverse(ratios: Mapping[str, float]) -> Side:
     if not ok:
         return Side(None, {})
     worst = max(ok, key=ok.get)
-    return Side(ok[worst] > TRANSVERSE, {"largest max|vy|/max|vx|": ok[worst], "runs": float(len(ok)),
+    return Side(ok[worst] > TRANSVERSE, {"largest max abs(vy) / max abs(vx)": ok[worst], "runs": float(len(ok)),
                                           f"runs above {TRANSVERSE:g}": float(sum(v > TRANSVERSE for v in ok.values())),
                                           "worst: " + worst: ok[worst]})

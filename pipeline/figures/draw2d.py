@@ -77,7 +77,9 @@ def transverse_ratios(index: T.RunIndex) -> dict[str, float]:
         with xr.open_dataset(r["path"], engine="netcdf4") as ds:
             last = ds.isel(time=-1)
             ratio = A.transverse_ratio(last["vx"].values, last["vy"].values)
-        out[f"{r['case']} Ma={r['mach_ratio']} {r['scheme']} {r['layout']} ap={r['alpha_p']:g} ae={r['alpha_e']:g}"] = ratio
+        mach = r.get("mach_ratio")
+        mach = f" Ma={float(mach):g}" if mach is not None and math.isfinite(float(mach)) else ""
+        out[f"{r['case']}{mach} {r['scheme']} {r['layout']} alpha_p {r['alpha_p']:g} alpha_e {r['alpha_e']:g}"] = ratio
     return out
 
 
@@ -206,7 +208,7 @@ def _effects(s1, s2, snoh, trans: Mapping[str, float], figs) -> list[str]:
         items.append(("Equal-mass lattices of different spacing meeting at the interface: the best "
                       "equal-mass blip against the best equal-spacing blip (test1-2d)",
                       A.equal_mass_lattices(s2, p2), "planar_particles_equal-mass"))
-    items.append((f"Transverse instabilities: max|vy| / max|vx| of the planar runs at their end (above "
+    items.append((f"Transverse instabilities: max abs(vy) / max abs(vx) of the planar runs at their end (above "
                   f"{A.TRANSVERSE:g} counts)", A.transverse(trans), None))
     for title, side, fig in items:
         lines += [f"### {title}", "", f"Effect present: {_yes(side.holds).replace('holds', 'yes').replace('does not hold', 'no')}.", ""]
