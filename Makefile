@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export MPLBACKEND := Agg
 
-.PHONY: venv test test-fast sweep smoke figures convergence bench golden clean standard sweep2d
+.PHONY: venv test test-fast sweep smoke figures convergence bench golden clean standard sweep2d figures2d
 
 venv: $(STAMP)
 
@@ -57,6 +57,16 @@ figures: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/convergence.yaml
 	$(PY) -m pipeline aggregate results/convergence
 	$(PY) -m pipeline figures
+
+## the 2D answer: studies/figures2d.yaml (96 small 2D runs) and its 1D counterparts at the same
+## spacing (studies/match1d.yaml, 72 runs), skipping finished runs, then the 2D figures and
+## results/figures/2d/README.md. From scratch about 20 min on 2 shared cores (Noh at refine 2 and
+## test2's equal-mass lattice of ~11,000 particles dominate); a second call only redraws (~1 min)
+FIGURES2D_STUDIES := figures2d match1d
+figures2d: $(STAMP) $(CACHE_STAMP)
+	for s in $(FIGURES2D_STUDIES); do $(PY) -m pipeline sweep studies/$$s.yaml || exit $$?; done
+	for s in $(FIGURES2D_STUDIES); do $(PY) -m pipeline aggregate results/$$s || exit $$?; done
+	$(PY) -m pipeline figures --2d
 
 convergence: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/convergence.yaml
