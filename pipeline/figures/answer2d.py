@@ -202,6 +202,7 @@ def traditional(s: xr.Dataset, problem: str = TEST1_PAPER) -> Side:
     best = min(others) if others else math.nan
     f0, n0 = _failed(s, find_problem(s, "test2") or SHOCK_TUBE, scheme="traditional", alpha_p=0.0)
     nums = {"momentum drift": drift, "L1_P traditional": l1t, "L1_P best of m, n, v": best,
+            "L1_P traditional / best of m, n, v": l1t / best if _both(l1t, best) and best > 0 else math.nan,
             "test2 failures at alpha_p 0": float(f0), "of": float(n0)}
     if not (math.isfinite(drift) and _both(l1t, best)):
         return Side(None, nums)

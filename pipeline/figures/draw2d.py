@@ -141,6 +141,9 @@ def draw_2d(inp: Inputs, out: Path | str) -> tuple[dict[str, T.Figure2D], str]:
     for name, f in figs.items():
         save(f.fig, out / name)
     planar = T.RunIndex.scan(inp.planar) if Path(inp.planar, "runs").is_dir() else T.RunIndex([])
+    if s2 is not None and "run_id" in s2:  # only the runs of the study (not files left from an older one)
+        ids = set(np.asarray(s2["run_id"].values).astype(str).ravel().tolist())
+        planar = T.RunIndex([r for r in planar.rows if Path(r["path"]).stem in ids])
     text = readme(s1, s2, simp, snoh, transverse_ratios(planar), figs, inp)
     pio.write_text(text, out / "README.md")
     return figs, text
@@ -170,6 +173,8 @@ def why(v: A.Verdict, most: int = 3) -> str:
     diffs = []
     for k, a in v.one.numbers.items():
         b = v.two.numbers.get(k, math.nan)
+        if k.startswith("of") or (_both_pos(a, b) and max(a, b) < 1e3 * A.ROUND_OFF):
+            continue  # a count's denominator, or two round-off values: not a reason
         if _both_pos(a, b):
             diffs.append((abs(math.log(b / a)), k, a, b))
     diffs.sort(reverse=True)
