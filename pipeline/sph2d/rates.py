@@ -37,6 +37,7 @@ import numpy as np
 from numba import njit, prange
 
 from pipeline.sph.eos import pressure, sound_speed2
+from pipeline.sph.schemes import scheme_weights  # the same (d_i, s_i) weights as in 1D
 
 from .kernel import INV_PI
 from .neighbours import list_valid, min_image, rebuild, refresh_ghosts, smoothing_length
@@ -48,16 +49,6 @@ from .state import (QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C
 @njit(cache=True)
 def _finite(a):
     return a - a == 0.0
-
-
-@njit(cache=True)
-def scheme_weights(scheme, m_i, rho_i):
-    """``(d_i, s_i)`` of the module docstring."""
-    if scheme == SCHEME_N:
-        return m_i, 1.0
-    elif scheme == SCHEME_V:
-        return rho_i, m_i / rho_i
-    return 1.0, m_i
 
 
 @njit(cache=True)

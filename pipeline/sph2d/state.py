@@ -44,14 +44,10 @@ Ctl2 = namedtuple("Ctl2", "fs iv dts diag_t diag")
 QX, QY, QVX, QVY, QSW, QIH, QRHO, QP, QC, QE, QM, QPC, QH = range(13)
 Q_WIDTH = 16
 
-# scheme and gradient-average codes: those of pipeline.config (SCHEME_CODE, GRADIENT_AVERAGE_CODE)
-SCHEME_M = 0
-SCHEME_N = 1
-SCHEME_V = 2
-SCHEME_TRADITIONAL = 3
-GRAD_MEAN = 0
-GRAD_HBAR = 1
-GRAD_OWN = 2
+# scheme and gradient-average codes: the 1D layer's (one home: pipeline.sph.schemes, which a test
+# checks against pipeline.config's SCHEME_CODE and GRADIENT_AVERAGE_CODE)
+from pipeline.sph.schemes import (GRAD_HBAR, GRAD_MEAN, GRAD_OWN, SCHEME_M,  # noqa: E402,F401
+                                  SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V)
 
 # side codes of Box2 (pipeline.twod.particles.BOUNDARY_KINDS order)
 FREE = 0
