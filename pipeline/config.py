@@ -284,8 +284,45 @@ class Region:
         return r
 
 
+class CaseQueries:
+    """What every case class (1D :class:`Case`, 2D ``pipeline.twod.config.Case2D``) answers
+    about its materials and end time; each needs ``name``, ``materials``, ``mach_material``,
+    ``t_end`` and ``t_end_by_mach`` fields."""
+
+    def _number_materials(self) -> None:
+        """Canonical material numbering: by name, as the canonical JSON (and so the run_id and
+        every worker's copy of the case) orders them; a case written with its materials in
+        another order is the same run with the same material indices."""
+        object.__setattr__(self, "materials", tuple(sorted(self.materials, key=lambda m: m.name)))
+
+    def material(self, name: str) -> Material:
+        for m in self.materials:
+            if m.name == name:
+                return m
+        raise KeyError(name)
+
+    def material_index(self, name: str) -> int:
+        return [m.name for m in self.materials].index(name)
+
+    def default_t_end(self, mach_ratio: float | None) -> float:
+        if mach_ratio is not None:
+            for ratio, t in self.t_end_by_mach:
+                if math.isclose(ratio, mach_ratio, rel_tol=1e-12):
+                    return t
+        return self.t_end
+
+    def with_mach_ratio(self, mach_ratio: float | None):
+        """The case with ``mach_material``'s ``Ma`` set to ``mach_ratio`` (no-op for ``None``)."""
+        if mach_ratio is None:
+            return self
+        if self.mach_material is None:
+            raise ConfigError(f"mach_ratio: case {self.name!r} has no material with a Mach number; leave mach_ratio unset")
+        mats = tuple(m.with_param("Ma", mach_ratio) if m.name == self.mach_material else m for m in self.materials)
+        return dataclasses.replace(self, materials=mats)
+
+
 @dataclass(frozen=True)
-class Case:
+class Case(CaseQueries):
     """A test problem as data: materials, contiguous regions, end time and how it is scored.
 
     - ``regions`` tile ``[regions[0].x0, regions[-1].x1]`` without gaps; both ends are free
@@ -334,10 +371,7 @@ class Case:
 
     def __post_init__(self) -> None:
         ctx = f"cases.{self.name}"
-        # canonical material numbering: by name, as the canonical JSON (and so the run_id and
-        # every worker's copy of the case) orders them; a case written with its materials in
-        # another order is the same run with the same material indices
-        object.__setattr__(self, "materials", tuple(sorted(self.materials, key=lambda m: m.name)))
+        self._number_materials()
         as_choice(self.units, f"{ctx}.units", UNIT_SYSTEMS)
         if not self.regions:
             raise ConfigError(f"{ctx}.regions: a case needs at least one region")
@@ -368,15 +402,6 @@ class Case:
 
     # --- queries -------------------------------------------------------------------------
 
-    def material(self, name: str) -> Material:
-        for m in self.materials:
-            if m.name == name:
-                return m
-        raise KeyError(name)
-
-    def material_index(self, name: str) -> int:
-        return [m.name for m in self.materials].index(name)
-
     @property
     def domain(self) -> tuple[float, float]:
         return (self.regions[0].x0, self.regions[-1].x1)
@@ -385,22 +410,6 @@ class Case:
     def interfaces(self) -> tuple[float, ...]:
         """Initial positions of the boundaries between regions."""
         return tuple(r.x0 for r in self.regions[1:])
-
-    def default_t_end(self, mach_ratio: float | None) -> float:
-        if mach_ratio is not None:
-            for ratio, t in self.t_end_by_mach:
-                if math.isclose(ratio, mach_ratio, rel_tol=1e-12):
-                    return t
-        return self.t_end
-
-    def with_mach_ratio(self, mach_ratio: float | None) -> "Case":
-        """The case with ``mach_material``'s ``Ma`` set to ``mach_ratio`` (no-op for ``None``)."""
-        if mach_ratio is None:
-            return self
-        if self.mach_material is None:
-            raise ConfigError(f"mach_ratio: case {self.name!r} has no material with a Mach number; leave mach_ratio unset")
-        mats = tuple(m.with_param("Ma", mach_ratio) if m.name == self.mach_material else m for m in self.materials)
-        return dataclasses.replace(self, materials=mats)
 
     # --- (de)serialisation ---------------------------------------------------------------
 

@@ -46,7 +46,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..config import (LAYOUTS, ConfigError, Material, _where, as_choice, as_float, as_str,
+from ..config import (LAYOUTS, CaseQueries, ConfigError, Material, _where, as_choice, as_float, as_str,
                       check_keys)
 from .particles import BOUNDARY_KINDS, SIDES, Box
 
@@ -238,7 +238,7 @@ def _check_state(case: "Case2D", i: int, r: Region2D) -> None:
 
 
 @dataclass(frozen=True)
-class Case2D:
+class Case2D(CaseQueries):
     """A 2D test problem as data (the module docstring gives the format).
 
     - ``regions``: rectangles and discs; a later region is cut out of every earlier one.
@@ -275,10 +275,7 @@ class Case2D:
 
     def __post_init__(self) -> None:
         ctx = f"cases.{self.name}"
-        # canonical material numbering: by name, as the canonical JSON (and so the run_id and
-        # every worker's copy of the case) orders them; a case written with its materials in
-        # another order is the same run with the same material indices
-        object.__setattr__(self, "materials", tuple(sorted(self.materials, key=lambda m: m.name)))
+        self._number_materials()
         if not self.regions:
             raise ConfigError(f"{ctx}.regions: a case needs at least one region")
         for i, r in enumerate(self.regions):
@@ -330,31 +327,6 @@ class Case2D:
         return (box.xmin, box.xmax)
 
     # --- queries (as pipeline.config.Case) -----------------------------------------------------
-
-    def material(self, name: str) -> Material:
-        for m in self.materials:
-            if m.name == name:
-                return m
-        raise KeyError(name)
-
-    def material_index(self, name: str) -> int:
-        return [m.name for m in self.materials].index(name)
-
-    def default_t_end(self, mach_ratio: float | None) -> float:
-        if mach_ratio is not None:
-            for ratio, t in self.t_end_by_mach:
-                if math.isclose(ratio, mach_ratio, rel_tol=1e-12):
-                    return t
-        return self.t_end
-
-    def with_mach_ratio(self, mach_ratio: float | None) -> "Case2D":
-        """The case with ``mach_material``'s ``Ma`` set to ``mach_ratio`` (no-op for ``None``)."""
-        if mach_ratio is None:
-            return self
-        if self.mach_material is None:
-            raise ConfigError(f"mach_ratio: case {self.name!r} has no material with a Mach number; leave mach_ratio unset")
-        mats = tuple(m.with_param("Ma", mach_ratio) if m.name == self.mach_material else m for m in self.materials)
-        return dataclasses.replace(self, materials=mats)
 
     # --- (de)serialisation -------------------------------------------------------------------
 
