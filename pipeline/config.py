@@ -43,6 +43,17 @@ EOS_PARAMS = {
 #: parameter list: Tillotson's ten)
 EOS_TABLE_WIDTH = 10
 
+#: strength models (docs/equations.md, strength): code 0 is "no strength" (a fluid); the
+#: parameters of each, in the order packed into the strength table (pipeline.sph.strength)
+STRENGTH_MODELS = ("none", "von-mises", "steinberg-guinan")
+STRENGTH_CODE = {name: i for i, name in enumerate(STRENGTH_MODELS)}
+STRENGTH_PARAMS = {
+    "none": (),
+    "von-mises": ("G", "Y0"),
+    "steinberg-guinan": ("G", "Y0", "beta", "n", "Y_max", "A"),
+}
+STRENGTH_TABLE_WIDTH = 6
+
 LAYOUTS = ("equal-mass", "equal-spacing", "cvt-equal-volume", "cvt-equal-mass")
 #: the layouts of 1D cases; the ``cvt-*`` layouts (centroidal Voronoi, for curved shapes) are
 #: 2D only (docs/equations.md, 2D layouts). A case class may list its own in ``LAYOUTS``.
@@ -152,17 +163,22 @@ def as_str(value: Any, ctx: str) -> str:
 @dataclass(frozen=True)
 class Material:
     """One material: an EOS kind and its parameters (docs/equations.md, equations of
-    state, and its equations of state for impacts).
+    state, and its equations of state for impacts), and optionally its strength.
 
     ``params`` holds exactly the names of ``EOS_PARAMS[eos]``, each within its range
     (:data:`_EOS_BOUNDS`); ``table_row()`` packs them into the fixed-width float64 row the
     Numba EOS functions read. :meth:`from_dict` also accepts ``{preset: NAME, <overrides>}``
-    (:mod:`pipeline.materials`), resolved to the plain form.
+    (:mod:`pipeline.materials`), resolved to the plain form. ``strength_model`` is one of
+    :data:`STRENGTH_MODELS` (``none``: a fluid) with ``strength`` its parameters
+    (``STRENGTH_PARAMS`` order; docs/equations.md, strength), from the material's
+    ``strength:`` entry (a mapping, or a strength preset's name).
     """
 
     name: str
     eos: str
     params: tuple[tuple[str, float], ...]
+    strength_model: str = "none"
+    strength: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
         ctx = f"materials.{self.name}"
@@ -176,38 +192,66 @@ class Material:
         for k, v in p.items():
             as_float(v, f"{ctx}.{k}")
         _check_eos_params(self.eos, p, ctx)
+        as_choice(self.strength_model, f"{ctx}.strength.model", STRENGTH_MODELS)
+        if tuple(k for k, _ in self.strength) != STRENGTH_PARAMS[self.strength_model]:
+            raise ConfigError(f"{ctx}.strength: model {self.strength_model!r} takes "
+                              f"{', '.join(STRENGTH_PARAMS[self.strength_model]) or 'no parameters'}")
+        for k, v in self.strength:
+            # G, Y0, Y_max > 0; the hardening beta, n and the pressure coefficient A >= 0
+            as_float(v, f"{ctx}.strength.{k}", minimum=0.0, exclusive=k in ("G", "Y0", "Y_max"))
+
+    @property
+    def has_strength(self) -> bool:
+        return self.strength_model != "none"
 
     def param(self, key: str) -> float:
         return dict(self.params)[key]
+
+    def strength_param(self, key: str) -> float:
+        return dict(self.strength)[key]
 
     def table_row(self) -> list[float]:
         row = [float(v) for _, v in self.params]
         return row + [0.0] * (EOS_TABLE_WIDTH - len(row))
 
+    def strength_row(self) -> list[float]:
+        row = [float(v) for _, v in self.strength]
+        return row + [0.0] * (STRENGTH_TABLE_WIDTH - len(row))
+
     def with_param(self, key: str, value: float) -> "Material":
-        return Material(self.name, self.eos, tuple((k, value if k == key else v) for k, v in self.params))
+        return Material(self.name, self.eos, tuple((k, value if k == key else v) for k, v in self.params),
+                        self.strength_model, self.strength)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"eos": self.eos, **{k: v for k, v in self.params}}
+        d: dict[str, Any] = {"eos": self.eos, **{k: v for k, v in self.params}}
+        if self.has_strength:  # a later key: written only when set (run_ids unchanged)
+            d["strength"] = {"model": self.strength_model, **dict(self.strength)}
+        return d
 
     @classmethod
     def from_dict(cls, name: str, data: Mapping[str, Any]) -> "Material":
-        """A material from ``{eos: KIND, <its parameters>}``, or from ``{preset: NAME, ...}``:
-        a named material of :mod:`pipeline.materials` with single parameters overridden
-        (resolved here, so the canonical case dict holds the resolved parameters)."""
+        """A material from ``{eos: KIND, <its parameters>[, strength: ...]}``, or from
+        ``{preset: NAME, ...}``: a named material of :mod:`pipeline.materials` with single
+        parameters overridden (resolved here, so the canonical case dict holds the resolved
+        parameters). ``strength`` is ``{model: M, <its parameters>}`` (``model`` defaults to
+        ``von-mises``), or ``{preset: NAME, <overrides>}``, or a strength preset's name."""
         ctx = f"materials.{name}"
-        if isinstance(data, Mapping) and "preset" in data:
-            from .materials import resolve
+        from .materials import resolve, resolve_strength
 
+        if isinstance(data, Mapping) and "preset" in data:
             data = resolve(data, ctx)
         if not isinstance(data, Mapping) or "eos" not in data:
             raise ConfigError(f"{ctx}: expected a mapping with key 'eos' (one of {', '.join(EOS_KINDS)}) or 'preset'")
         eos = as_choice(data["eos"], f"{ctx}.eos", EOS_KINDS)
-        check_keys(data, ("eos",) + EOS_PARAMS[eos], ctx)
+        check_keys(data, ("eos", "strength") + EOS_PARAMS[eos], ctx)
         missing = [k for k in EOS_PARAMS[eos] if k not in data]
         if missing:
             raise ConfigError(f"{ctx}: EOS {eos!r} needs parameters {', '.join(EOS_PARAMS[eos])}; missing {', '.join(missing)}")
-        return cls(name, eos, tuple((k, as_float(data[k], f"{ctx}.{k}")) for k in EOS_PARAMS[eos]))
+        model, strength = "none", ()
+        if data.get("strength") is not None:
+            model, strength = resolve_strength(data["strength"], f"{ctx}.strength")
+        return cls(name, eos, tuple((k, as_float(data[k], f"{ctx}.{k}")) for k in EOS_PARAMS[eos]),
+                   model, strength)
 
 
 #: the admissible range of each EOS parameter (docs/equations.md): name -> (bound, exclusive);
@@ -709,3 +753,15 @@ def material_table(materials: "tuple[Material, ...] | list[Material]"):
     for i, m in enumerate(materials):
         par[i, :] = m.table_row()
     return kinds, par
+
+
+def strength_table(materials: "tuple[Material, ...] | list[Material]"):
+    """``(model int64[M], par float64[M, STRENGTH_TABLE_WIDTH])`` for the strength kernels
+    (pipeline.sph.strength; model 0: no strength)."""
+    import numpy as np
+
+    models = np.array([STRENGTH_CODE[m.strength_model] for m in materials], dtype=np.int64)
+    par = np.zeros((len(materials), STRENGTH_TABLE_WIDTH), dtype=np.float64)
+    for i, m in enumerate(materials):
+        par[i, :] = m.strength_row()
+    return models, par

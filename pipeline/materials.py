@@ -18,7 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from .config import EOS_PARAMS, ConfigError, check_keys
+from .config import (EOS_PARAMS, STRENGTH_MODELS, STRENGTH_PARAMS, ConfigError, as_choice,
+                     as_float, check_keys)
 
 
 @dataclass(frozen=True)
@@ -86,7 +87,66 @@ def resolve(data: Mapping[str, Any], ctx: str) -> dict[str, Any]:
     their values are checked with the material itself.
     """
     preset = get(data["preset"], f"{ctx}.preset")
-    check_keys(data, ("preset",) + EOS_PARAMS[preset.eos], ctx)
+    check_keys(data, ("preset", "strength") + EOS_PARAMS[preset.eos], ctx)
     out = preset.as_dict()
     out.update({k: v for k, v in data.items() if k != "preset"})
     return out
+
+
+@dataclass(frozen=True)
+class StrengthPreset:
+    """A named strength: model, parameters (``STRENGTH_PARAMS[model]`` order), source. Any
+    material of any EOS may take it (``strength: NAME`` in its entry)."""
+
+    model: str
+    params: tuple[tuple[str, float], ...]
+    source: str
+
+
+def _strength(model: str, source: str, **params: float) -> StrengthPreset:
+    return StrengthPreset(model, tuple((k, float(params[k])) for k in STRENGTH_PARAMS[model]), source)
+
+
+_STEINBERG = "Steinberg (1996), LLNL UCRL-MA-106439, strength table"
+
+#: named strengths (Mbar; ``beta``, ``n`` dimensionless, ``A`` = G'_P/G0 in 1/Mbar). The
+#: elastic-perfectly plastic ``von-mises`` sets take Steinberg's shear modulus ``G0`` and
+#: initial yield ``Y0``; the ``-sg`` sets add his work hardening ``beta, n``, the cap
+#: ``Y_max`` and the pressure hardening ``A`` (thermal softening left out: no temperature)
+STRENGTH_PRESETS: dict[str, StrengthPreset] = {
+    "al-6061": _strength("von-mises", _STEINBERG + ", aluminium 6061-T6", G=0.276, Y0=0.0029),
+    "cu": _strength("von-mises", _STEINBERG + ", copper (OFHC)", G=0.477, Y0=0.0012),
+    "steel-4340": _strength("von-mises", _STEINBERG + ", 4340 steel", G=0.818, Y0=0.0079),
+    "al-6061-sg": _strength("steinberg-guinan", _STEINBERG + ", aluminium 6061-T6", G=0.276,
+                            Y0=0.0029, beta=125.0, n=0.1, Y_max=0.0068, A=6.52),
+    "cu-sg": _strength("steinberg-guinan", _STEINBERG + ", copper (OFHC)", G=0.477, Y0=0.0012,
+                       beta=36.0, n=0.45, Y_max=0.0064, A=2.83),
+}
+
+
+def resolve_strength(data: Any, ctx: str) -> tuple[str, tuple[tuple[str, float], ...]]:
+    """A material's ``strength:`` entry -> ``(model, parameters)``: a preset name, ``{preset:
+    NAME, <overrides>}``, or ``{model: M, <parameters>}`` (``model`` defaults to von-mises)."""
+    if isinstance(data, str):
+        data = {"preset": data}
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{ctx}: expected a strength preset ({', '.join(STRENGTH_PRESETS)}) or a "
+                          f"mapping {{model, <parameters>}}; got {data!r}")
+    if "preset" in data:
+        name = data["preset"]
+        if not isinstance(name, str) or name not in STRENGTH_PRESETS:
+            raise ConfigError(f"{ctx}.preset: got {name!r}; allowed: {', '.join(STRENGTH_PRESETS)}")
+        pre = STRENGTH_PRESETS[name]
+        check_keys(data, ("preset",) + STRENGTH_PARAMS[pre.model], ctx)
+        merged = dict(pre.params)
+        merged.update({k: v for k, v in data.items() if k != "preset"})
+        model = pre.model
+    else:
+        model = as_choice(data.get("model", "von-mises"), f"{ctx}.model", STRENGTH_MODELS[1:])
+        check_keys(data, ("model",) + STRENGTH_PARAMS[model], ctx)
+        missing = [k for k in STRENGTH_PARAMS[model] if k not in data]
+        if missing:
+            raise ConfigError(f"{ctx}: model {model!r} needs {', '.join(STRENGTH_PARAMS[model])}; "
+                              f"missing {', '.join(missing)}")
+        merged = dict(data)
+    return model, tuple((k, as_float(merged[k], f"{ctx}.{k}")) for k in STRENGTH_PARAMS[model])

@@ -22,9 +22,10 @@ import xarray as xr
 
 from . import sph
 from .config import (BOUNDARY_KINDS, ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE,
-                     EOS_CODE, TIMESTEPS, RunConfig, material_table)
+                     EOS_CODE, TIMESTEPS, RunConfig, material_table, strength_table)
 from .sph import eos as _eos
 from .sph.integrate import diagnostics as _diagnostics
+from .sph.strength import yield_ratio as _yield_ratio
 from .provenance import version
 from .variables import CONVENTIONS, annotate
 
@@ -32,6 +33,9 @@ from .variables import CONVENTIONS, annotate
 _EST_COST = 3e-7
 #: a chunk is cut into slices of about this many particle-steps when a progress bar is shown
 _PROGRESS_SLICE = 2_000_000
+
+#: the Run dataset's per-particle strength variables (only when a material has strength)
+STRENGTH_FIELDS = ("sxx", "eps_p", "yield_ratio")
 
 _DIAG_NAMES = ("momentum", "abs_momentum", "kinetic_energy", "internal_energy", "abs_energy")
 
@@ -49,7 +53,9 @@ class SolverFailure(ValueError):
 class Particles:
     """Particle state, sorted by ``x``, and the material table the Numba EOS reads.
 
-    ``material[i]`` indexes ``mat_kind``/``mat_par`` rows and ``material_names``.
+    ``material[i]`` indexes ``mat_kind``/``mat_par`` rows and ``material_names``, and the
+    strength table ``str_model``/``str_par`` rows (default: no material has strength); ``sxx``
+    and ``eps_p`` are the deviatoric stress and equivalent plastic strain (default zero).
     """
 
     x: np.ndarray
@@ -62,6 +68,10 @@ class Particles:
     mat_kind: np.ndarray
     mat_par: np.ndarray
     material_names: tuple[str, ...] = field(default_factory=tuple)
+    str_model: np.ndarray | None = None
+    str_par: np.ndarray | None = None
+    sxx: np.ndarray | None = None
+    eps_p: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         for name in ("x", "v", "rho", "e", "h", "m"):
@@ -84,6 +94,35 @@ class Particles:
             raise ValueError("Particles.material: index outside the material table")
         if not self.material_names:
             self.material_names = tuple(f"material{k}" for k in range(self.mat_kind.shape[0]))
+        nm = self.mat_kind.shape[0]
+        if self.str_model is None:
+            self.str_model, self.str_par = np.zeros(nm, dtype=np.int64), np.zeros((nm, 1))
+        self.str_model = np.ascontiguousarray(self.str_model, dtype=np.int64)
+        self.str_par = np.ascontiguousarray(np.atleast_2d(self.str_par), dtype=np.float64)
+        if self.str_model.shape[0] != nm or self.str_par.shape[0] != nm:
+            raise ValueError("Particles: the strength table needs one row per material")
+        for name in ("sxx", "eps_p"):
+            a = getattr(self, name)
+            setattr(self, name, np.zeros(n) if a is None else np.ascontiguousarray(a, dtype=np.float64))
+            if getattr(self, name).shape != (n,):
+                raise ValueError(f"Particles.{name}: shape {getattr(self, name).shape}, expected ({n},)")
+
+    @property
+    def has_strength(self) -> bool:
+        """Whether any material has strength (the strength phases then run)."""
+        return bool(np.any(self.str_model != 0))
+
+    def strength(self) -> sph.Strength:
+        """The kernels' :data:`pipeline.sph.Strength` (``sxx, eps_p`` advanced in place)."""
+        if not self.has_strength:
+            return sph.no_strength()
+        return sph.new_strength(self.str_model, self.str_par, self.sxx, self.eps_p)
+
+    def yield_ratio(self, P: np.ndarray) -> np.ndarray:
+        """``sqrt(3 J2)/Y = 3|S_xx|/(2Y)`` per particle (0 without strength; 1 on yield)."""
+        out = np.zeros(self.n)
+        _yield_ratio(self.material, self.str_model, self.str_par, P, self.sxx, self.eps_p, out)
+        return out
 
     @property
     def n(self) -> int:
@@ -91,7 +130,8 @@ class Particles:
 
     def copy(self) -> "Particles":
         return replace(self, **{k: getattr(self, k).copy() for k in
-                                ("x", "v", "rho", "e", "h", "m", "material", "mat_kind", "mat_par")})
+                                ("x", "v", "rho", "e", "h", "m", "material", "mat_kind", "mat_par",
+                                 "str_model", "str_par", "sxx", "eps_p")})
 
 
 def region_counts(config: RunConfig) -> list[int]:
@@ -116,6 +156,7 @@ def initial_particles(config: RunConfig) -> Particles:
     """
     case, num = config.case, config.numerics
     kinds, par = material_table(case.materials)
+    s_model, s_par = strength_table(case.materials)
     xs, vs, rhos, es, ms, mats = [], [], [], [], [], []
     for r, count in zip(case.regions, region_counts(config)):
         k = case.material_index(r.material)
@@ -138,7 +179,8 @@ def initial_particles(config: RunConfig) -> Particles:
     return Particles(x=x, v=np.concatenate(vs), rho=rho, e=np.concatenate(es),
                      h=num.eta * m / rho, m=m, material=np.concatenate(mats),
                      mat_kind=kinds, mat_par=par,
-                     material_names=tuple(mm.name for mm in case.materials))
+                     material_names=tuple(mm.name for mm in case.materials),
+                     str_model=s_model, str_par=s_par)
 
 
 # --------------------------------------------------------------------------------------------
@@ -230,19 +272,23 @@ def evaluate_rates(config: RunConfig, p: Particles) -> dict[str, np.ndarray]:
     Keys ``drho, dv, de, dh`` (totals, dissipation included; ``dh`` is zero except for the
     traditional scheme), ``P, c, omega``, the non-dissipative parts ``drho_scheme``,
     ``de_scheme``, ``vsig`` (each particle's largest signal velocity ``max(c_i, max_j
-    vsig_ij)``) and ``h``. For m, n, v the rates use ``h = eta m / rho`` whatever ``p.h``
+    vsig_ij)``) and ``h``; with strength also ``dsxx`` (``dS_xx/dt``; ``de`` and
+    ``de_scheme`` then hold the stress work, ``c`` the longitudinal speed). For m, n, v the rates use ``h = eta m / rho`` whatever ``p.h``
     holds; the traditional scheme uses ``p.h``. Raises :class:`SolverFailure` on an invalid state.
     """
     n = p.n
     rates = sph.new_rates(n)
     state = sph.State(p.x.copy(), p.v.copy(), p.rho.copy(), p.e.copy(), p.h.copy())
     mats = sph.Materials(p.material.copy(), p.mat_kind, p.mat_par)
+    stren = p.copy().strength()
     st, i1, _ = sph.compute_rates(_params(config), state, p.m.copy(), mats, rates,
-                                  sph.new_work(n), sph.new_pairs(n))
+                                  sph.new_work(n), sph.new_pairs(n), stren, stren.sxx)
     if st != sph.OK:
         raise SolverFailure(_reason(int(st), int(i1), -1, p, p.x, p.rho))
     out = {key: getattr(rates, name) for key, name in _RATE_KEYS}
     out["h"] = state.h
+    if stren.on:
+        out["dsxx"] = stren.dsxx
     return out
 
 
@@ -312,6 +358,7 @@ class _Loop:
     rates: sph.Rates
     pairs: sph.Pairs
     diag: sph.Diag
+    stren: sph.Strength = None
     ndiag: int = 1
     have_rates: bool = False
     snaps: list = field(default_factory=list)
@@ -327,15 +374,18 @@ class _Loop:
                         np.zeros(0 if num.timestep == "fixed" else 256))
         _diagnostics(p.m, p.v, p.e, diag.values, 0)
         loop = cls(p, _params(config), nsteps, float(num.dt), float(config.t_end),
-                   sph.new_rates(p.n), sph.new_pairs(p.n), diag)
+                   sph.new_rates(p.n), sph.new_pairs(p.n), diag, p.strength())
         loop.snapshot(0.0)
         return loop
 
     def snapshot(self, t: float) -> None:
         p = self.p
         P, c = _eos_state(p, p.rho, p.e)
-        self.snaps.append({"x": p.x.copy(), "v": p.v.copy(), "rho": p.rho.copy(), "P": P,
-                           "e": p.e.copy(), "h": p.h.copy(), "c": c})
+        snap = {"x": p.x.copy(), "v": p.v.copy(), "rho": p.rho.copy(), "P": P,
+                "e": p.e.copy(), "h": p.h.copy(), "c": c}
+        if self.stren.on:
+            snap.update(sxx=p.sxx.copy(), eps_p=p.eps_p.copy(), yield_ratio=p.yield_ratio(P))
+        self.snaps.append(snap)
         self.times.append(t)
 
     def call(self, chunk: sph.Chunk) -> str:
@@ -343,7 +393,7 @@ class _Loop:
         state at failure is then added as a snapshot when it is finite)."""
         st, fail_step, fail_at, i1, i2, ndiag, self.pairs, t, rho_f, e_f = sph.advance(
             self.params, _state(self.p), self.p.m, _materials(self.p), self.rates, self.pairs,
-            self.diag, int(self.ndiag), chunk)
+            self.diag, int(self.ndiag), chunk, self.stren)
         self.ndiag = int(ndiag)
         self.have_rates = True
         self.steps = int(fail_at)
@@ -519,7 +569,8 @@ def _dataset(config: RunConfig, p: Particles, snaps, times, diags, dts, status, 
     ``step``, attributes ``n_steps``, ``dt_smallest``, ``dt_largest``: NaN without a step)."""
     diag_t, diag = diags
     dims = ("time", "particle")
-    data_vars = {k: (dims, np.stack([s[k] for s in snaps])) for k in ("x", "v", "rho", "P", "e", "h", "c")}
+    fields = ("x", "v", "rho", "P", "e", "h", "c") + (STRENGTH_FIELDS if "sxx" in snaps[0] else ())
+    data_vars = {k: (dims, np.stack([s[k] for s in snaps])) for k in fields}
     data_vars["m"] = (("particle",), p.m.copy())
     data_vars["material"] = (("particle",), p.material.copy())
     for k, name in enumerate(_DIAG_NAMES):

@@ -93,6 +93,14 @@ _L1P = "particle-averaged L1 error of {q}: (1/N_w) sum_i |q_i - q_exact(x_i)| ov
 _ORDER = ("convergence order p of L1_{q} ~ N^-p: minus the least-squares slope of log L1_{q} "
           "on log n_particles over refine")
 _QUANTITY = {"rho": "density", "v": "velocity", "P": "pressure", "e": "specific_energy"}
+#: the scores of the strength cases (pipeline.strength_cases): L1 over the plateaus, fronts
+_EP_SCORES = (
+    ("L1_sigma_plateau", "1", "L1 error of sigma_xx over the plastic plateau, relative to |sigma_xx| there"),
+    ("L1_v_plateau", "1", "L1 error of v over the plastic plateau, relative to the jump in v across it"),
+    ("L1_sigma_yield", "1", "L1 error of sigma_xx over the elastic (yield-state) plateau, relative to the HEL"),
+    ("elastic_front_error", "1", "|elastic front position - exact| in units of the initial h"),
+    ("plastic_front_error", "1", "|plastic front position - exact| in units of the initial h"),
+)
 
 #: every variable of the three dataset kinds, by name
 VARIABLES: dict[str, Variable] = _declare(
@@ -111,6 +119,11 @@ VARIABLES: dict[str, Variable] = _declare(
     ("c", "velocity", "sound speed"),
     ("m", "mass", "particle mass"),
     ("material", "1", "material index into the `materials` attribute (-1: no material)"),
+    # elastic-plastic strength (Run dataset of a run with strength; Exact dataset of ep cases)
+    ("sxx", "pressure", "deviatoric stress S_xx (uniaxial strain: S_yy = S_zz = -S_xx/2)"),
+    ("sigma_xx", "pressure", "normal stress sigma_xx = -P + S_xx"),
+    ("eps_p", "1", "equivalent plastic strain"),
+    ("yield_ratio", "1", "yield state sqrt(3 J2)/Y = 3|S_xx|/(2 Y): 1 on the yield surface"),
     # conservation series (Run dataset)
     ("momentum", "momentum", "total momentum J = sum m_i v_i"),
     ("abs_momentum", "momentum", "sum m_i |v_i| (scale of the momentum drift)"),
@@ -133,6 +146,7 @@ VARIABLES: dict[str, Variable] = _declare(
     *((f"L1p_{q}", k, _L1P.format(q=q)) for q, k in _QUANTITY.items()),
     *((f"order_L1_{q}", "1", _ORDER.format(q=q)) for q in _QUANTITY),
     ("blip_P", "1", "interface pressure blip: max |P_i - P_exact(x_i)| / |P_exact at the interface| within 0.05 of it"),
+    *_EP_SCORES,
     ("momentum_drift", "1", "max_t |J(t) - J(0)| / max_t sum m_i |v_i|"),
     ("energy_drift", "1", "max_t |E(t) - E(0)| / max_t sum m_i (v_i^2/2 + |e_i|)"),
     # scores of 2D runs only (pipeline.twod.metrics)

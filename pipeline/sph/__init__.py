@@ -48,14 +48,15 @@ Modules: :mod:`.state` (the namedtuples, status codes), :mod:`.kernel`, :mod:`.e
 :mod:`.neighbours`, :mod:`.boundaries` (ghosts of walls and periodic ends), :mod:`.timestep`
 (the cfl step), :mod:`.schemes` (the schemes as weights and force coefficients, with the
 scheme as an integer code), :mod:`.dissipation`, :mod:`.rates` (the one pair loop for all four
-schemes), :mod:`.integrate` (whole chunks of steps per call).
+schemes), :mod:`.strength` (elastic-plastic deviatoric stress, 1D), :mod:`.integrate` (whole
+chunks of steps per call).
 """
 
 from .kernel import kernel_dwdh, kernel_dwdx, kernel_w
 from .state import (BC_FREE, BC_PERIODIC, BC_WALL, C2_NONPOSITIVE, DT_COLLAPSED, H_NONPOSITIVE,
                     NONFINITE, OK, ORDER_SWAP, PERIOD_SHORT, RHO_NONPOSITIVE, TIMESTEP_CFL,
-                    TIMESTEP_FIXED, WALL_CROSSED, Chunk, Diag, Materials, Pairs, Params, Rates, State, Work, new_pairs, new_rates,
-                    new_work)
+                    TIMESTEP_FIXED, WALL_CROSSED, Chunk, Diag, Materials, Pairs, Params, Rates, State, Strength,
+                    Work, new_pairs, new_rates, new_strength, new_work, no_strength)
 from .schemes import (GRAD_HBAR, GRAD_MEAN, GRAD_OWN, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL,
                       SCHEME_V, density_estimate, omega)
 from .rates import compute_rates
@@ -64,7 +65,7 @@ from .integrate import KDK, PAPER, advance, diagnostics
 __all__ = [
     "kernel_w", "kernel_dwdx", "kernel_dwdh", "density_estimate", "omega", "compute_rates",
     "advance", "diagnostics", "State", "Params", "Materials", "Rates", "Work", "Pairs", "Diag",
-    "Chunk", "new_rates", "new_pairs", "new_work", "SCHEME_M", "SCHEME_N", "SCHEME_V",
+    "Chunk", "Strength", "new_rates", "new_pairs", "new_work", "new_strength", "no_strength", "SCHEME_M", "SCHEME_N", "SCHEME_V",
     "SCHEME_TRADITIONAL", "GRAD_MEAN", "GRAD_HBAR", "GRAD_OWN", "KDK", "PAPER", "OK", "NONFINITE",
     "RHO_NONPOSITIVE", "C2_NONPOSITIVE", "ORDER_SWAP", "H_NONPOSITIVE", "WALL_CROSSED",
     "PERIOD_SHORT", "DT_COLLAPSED", "TIMESTEP_FIXED", "TIMESTEP_CFL", "BC_FREE", "BC_WALL",

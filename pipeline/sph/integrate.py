@@ -39,6 +39,7 @@ from numba import njit
 
 from .neighbours import check_order
 from .rates import compute_rates
+from .strength import kick_stress
 from .schemes import SCHEME_TRADITIONAL
 from .boundaries import check_ends, has_ghosts
 from .state import (DT_COLLAPSED, NONFINITE, OK, ORDER_SWAP, RHO_NONPOSITIVE, TIMESTEP_CFL, State,
@@ -142,7 +143,7 @@ def failed(st, step, at, i1, i2, ndiag, pairs, t, state):
 
 
 @njit(cache=True)
-def advance(params, state, m, mats, rates, pairs, diag, ndiag, chunk):
+def advance(params, state, m, mats, rates, pairs, diag, ndiag, chunk, stren):
     """Advance ``state`` in place by ``chunk.nsteps`` steps of ``chunk.dt`` (``fixed``), or by
     cfl steps (:mod:`.timestep`) until ``chunk.t_stop`` but at most ``chunk.nsteps`` steps.
 
@@ -176,7 +177,8 @@ def advance(params, state, m, mats, rates, pairs, diag, ndiag, chunk):
         step = chunk.step0 + k
         if params.integrator == PAPER or (k == 0 and not chunk.have_rates):
             # eq. (28): rates at step k (paper: every step; kdk: only when not carried over)
-            st, i1, pairs = compute_rates(params, state, m, mats, rates, work, pairs)
+            st, i1, pairs = compute_rates(params, state, m, mats, rates, work, pairs, stren,
+                                          stren.sxx)
             if st != OK:
                 return failed(st, step, step, i1, -1, ndiag, pairs, t, state)
         last = k == nsteps - 1
@@ -189,6 +191,8 @@ def advance(params, state, m, mats, rates, pairs, diag, ndiag, chunk):
         else:
             t_new = chunk.t_stop if last else (step + 1) * dt
         bad_x = kick_drift(params, state, rates, pred, dt)
+        if stren.on:
+            kick_stress(stren, mats.material, rates.P, dt, params.integrator == KDK)
         if bad_x >= 0:
             return failed(NONFINITE, step, step + 1, bad_x, -1, ndiag, pairs, t_new, state)
         bad = check_order(state.x)
@@ -199,10 +203,13 @@ def advance(params, state, m, mats, rates, pairs, diag, ndiag, chunk):
             if st != OK:
                 return failed(st, step, step + 1, i1, i2, ndiag, pairs, t_new, state)
         if params.integrator == KDK:
-            st, i1, pairs = compute_rates(params, pred, m, mats, rates, work, pairs)
+            st, i1, pairs = compute_rates(params, pred, m, mats, rates, work, pairs, stren,
+                                          stren.sxx_p)
             if st != OK:
                 return failed(st, step, step + 1, i1, -1, ndiag, pairs, t_new, pred)
         st, i1 = kick(params, state, m, rates, dt)
+        if stren.on:
+            kick_stress(stren, mats.material, rates.P, dt, False)
         if st != OK:
             return failed(st, step, step + 1, i1, -1, ndiag, pairs, t_new, state)
         t = t_new

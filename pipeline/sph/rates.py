@@ -30,6 +30,7 @@ from .dissipation import pair_dissipation
 from .eos import eval_material
 from .kernel import INV_SQRT_PI, kernel_wq
 from .neighbours import build_pairs
+from .strength import longitudinal_speed, stress_coefficients, stress_rates
 from .schemes import GRAD_HBAR, GRAD_OWN, SCHEME_TRADITIONAL, force_coefficient, scheme_weights
 from .boundaries import (check_period, copy_ghost_coefficients, gather, ghost_counts, ghost_layout,
                          has_ghosts, scatter_real)
@@ -47,8 +48,9 @@ def gradient_modes(params):
 
 
 @njit(cache=True)
-def compute_rates(params, state, m, mats, rates, work, pairs):
-    """Rates of change of ``(rho, v, e, h)`` at ``state`` (``x`` strictly increasing).
+def compute_rates(params, state, m, mats, rates, work, pairs, stren, sxx):
+    """Rates of change of ``(rho, v, e, h)`` at ``state`` (``x`` strictly increasing); with
+    ``stren.on`` also ``stren.dsxx``, at the deviatoric stress ``sxx`` (:mod:`.strength`).
 
     For m, n, v ``state.h`` is overwritten with ``eta m/rho`` (docs/equations.md); for
     traditional it is read. Fills every field of ``rates``; ``work`` is scratch. Returns
@@ -58,29 +60,38 @@ def compute_rates(params, state, m, mats, rates, work, pairs):
     periodic ends the phases run on the particles and their ghosts (:func:`ghost_rates`).
     """
     if has_ghosts(params):
-        return ghost_rates(params, state, m, mats, rates, work, pairs)
-    return free_rates(params, state, m, mats, rates, work, pairs)
+        return ghost_rates(params, state, m, mats, rates, work, pairs, stren, sxx)
+    return free_rates(params, state, m, mats, rates, work, pairs, stren, sxx)
 
 
 @njit(cache=True)
-def free_rates(params, state, m, mats, rates, work, pairs):
-    """:func:`compute_rates` without ghosts: the seven phases on ``state``."""
+def free_rates(params, state, m, mats, rates, work, pairs, stren, sxx):
+    """:func:`compute_rates` without ghosts: the seven phases on ``state`` (and the strength
+    phases of :mod:`.strength` when ``stren.on``)."""
     st, i = prepare(params, state, m, rates, work)
     if st != OK:
         return st, i, pairs
     st, i = equation_of_state(state, mats, rates)
     if st != OK:
         return st, i, pairs
+    if stren.on:
+        longitudinal_speed(state.rho, mats.material, stren.model, stren.par, rates.P, rates.c,
+                           rates.vsig)
     pairs = pair_list(params, state, work, pairs)
     pair_pass(params, state, m, rates, work, pairs)
     force_coefficients(params, state, m, rates, work)
+    if stren.on:
+        stress_coefficients(params.scheme, state.rho, m, rates.P, rates.om, sxx, work.pc)
     force_pass(params, rates, work, pairs)
     st, i = totals(params, state, m, rates)
+    if stren.on:
+        stress_rates(state.rho, mats.material, stren.model, stren.par, rates.P, rates.drho_s,
+                     rates.de_s, rates.de, sxx, stren.dsxx)
     return st, i, pairs
 
 
 @njit(cache=True)
-def ghost_rates(params, state, m, mats, rates, work, pairs):
+def ghost_rates(params, state, m, mats, rates, work, pairs, stren, sxx):
     """:func:`compute_rates` with walls or periodic ends (:mod:`.boundaries`): the checks and
     ``h`` on the real particles, then the phases on the extended array (ghosts around the
     real particles; a ghost's Omega and force coefficient copied from its source), and the
@@ -116,14 +127,37 @@ def ghost_rates(params, state, m, mats, rates, work, pairs):
         st, i = equation_of_state(ext, mats_e, rates_e)
     if st != OK:
         return st, src[i], pairs
+    sxx_e, dsxx_e = ghost_stress(stren, sxx, src, ne)
+    if stren.on:
+        longitudinal_speed(ext.rho, mats_e.material, stren.model, stren.par, rates_e.P,
+                           rates_e.c, rates_e.vsig)
     pairs = pair_list(params, ext, work_e, pairs)
     pair_pass(params, ext, me, rates_e, work_e, pairs)
     force_coefficients(params, ext, me, rates_e, work_e)
+    if stren.on:
+        stress_coefficients(params.scheme, ext.rho, me, rates_e.P, rates_e.om, sxx_e, work_e.pc)
     copy_ghost_coefficients(nl, n, src, rates_e.om, work_e.pc)
     force_pass(params, rates_e, work_e, pairs)
     st, i = totals(params, ext, me, rates_e)
+    if stren.on:
+        stress_rates(ext.rho, mats_e.material, stren.model, stren.par, rates_e.P, rates_e.drho_s,
+                     rates_e.de_s, rates_e.de, sxx_e, dsxx_e)
+        stren.dsxx[:] = dsxx_e[nl:nl + n]
     scatter_real(rates_e, nl, rates)
     return st, (src[i] if i >= 0 else -1), pairs
+
+
+@njit(cache=True)
+def ghost_stress(stren, sxx, src, ne):
+    """``(sxx_e, dsxx_e)``: the deviatoric stress of the extended array (a ghost's copied from
+    its source: ``S_xx`` is even under the wall's mirror and unchanged by a period) and room
+    for its rate; empty when strength is off."""
+    if not stren.on:
+        return sxx[:0], sxx[:0]
+    sxx_e = np.empty(ne)
+    for k in range(ne):
+        sxx_e[k] = sxx[src[k]]
+    return sxx_e, np.empty(ne)
 
 
 @njit(cache=True)

@@ -28,6 +28,8 @@ type            fields
                 grown inside the kernels when too small, so kernels return the (new) ``Pairs``
 :data:`Diag`    diagnostics: ``t`` (float64[K]), ``values`` (float64[K, 5]), ``every`` (int),
                 ``dts`` (float64[S]: the step of each global step, written with ``cfl`` only)
+:data:`Strength` elastic-plastic strength: ``on``, the strength table ``model, par``, and
+                ``sxx, eps_p, sxx_p, dsxx`` (float64[N]; empty when off), :mod:`.strength`
 :data:`Chunk`   one call of :func:`.integrate.advance`: ``step0, nsteps`` (int), ``dt, t_stop``
                 (float), ``diag_last, have_rates`` (bool), ``t0`` (float: the time at
                 ``step0``, read with ``cfl``)
@@ -55,6 +57,11 @@ Rates = namedtuple("Rates", ("drho", "dv", "de", "dh", "drho_s", "de_s", "P", "c
 Work = namedtuple("Work", ("inv_h", "sw", "dw", "pc", "fwd", "reach", "start", "ext_f", "ext_i"))
 Pairs = namedtuple("Pairs", ("pj", "gi", "gj", "gb"))
 Diag = namedtuple("Diag", ("t", "values", "every", "dts"))
+#: elastic-plastic strength (:mod:`.strength`): ``on`` (bool: any material has strength; off,
+#: the arrays are empty and never read), the per-material ``model`` (int64[M]) and ``par``
+#: (float64[M, W]) table, per particle the deviatoric stress ``sxx``, the equivalent plastic
+#: strain ``eps_p``, the kdk prediction ``sxx_p`` and the rate ``dsxx`` (float64[N])
+Strength = namedtuple("Strength", ("on", "model", "par", "sxx", "eps_p", "sxx_p", "dsxx"))
 Chunk = namedtuple("Chunk", ("step0", "nsteps", "dt", "t_stop", "diag_last", "have_rates", "t0"))
 
 # status codes returned by the kernels; pipeline.solver formats the one-line reason
@@ -104,6 +111,19 @@ def new_work(n, ghosts=0):
     return Work(np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n, dtype=np.int64),
                 np.empty(n, dtype=np.int64), np.empty(n + 1, dtype=np.int64),
                 np.empty((EXT_F_ROWS, cap)), np.empty((EXT_I_ROWS, cap + 1), dtype=np.int64))
+
+
+def no_strength():
+    """The :data:`Strength` of a run without strength (empty arrays, fixed types)."""
+    return Strength(False, np.zeros(1, dtype=np.int64), np.zeros((1, 1)), np.zeros(0), np.zeros(0),
+                    np.zeros(0), np.zeros(0))
+
+
+def new_strength(model, par, sxx, eps_p):
+    """The :data:`Strength` of ``n = len(sxx)`` particles (``sxx, eps_p`` used in place)."""
+    n = sxx.shape[0]
+    return Strength(True, np.ascontiguousarray(model, dtype=np.int64),
+                    np.ascontiguousarray(par, dtype=np.float64), sxx, eps_p, np.zeros(n), np.zeros(n))
 
 
 def new_rates(n: int):
