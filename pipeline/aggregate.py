@@ -49,7 +49,7 @@ FLOAT_VARS = metrics.SCORES + ("wall_time_s", "n_particles")
 #: scores only some solvers give (the 2D ones, ``pipeline.twod.metrics.EXTRA_SCORES``): in the
 #: summary and CSV after :data:`FLOAT_VARS` when any record of the study has them
 EXTRA_FLOAT_VARS = ("momentum_y_drift", "angular_momentum_drift", "noh_central_density",
-                    "noh_central_density_error")
+                    "noh_central_density_error") + metrics.STRENGTH_SCORES
 #: string variables of the summary
 STRING_VARS = ("status", "run_id", "failure", "note")
 #: fewer stale runs than this are scored in-process: starting a cluster would cost more

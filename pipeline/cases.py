@@ -95,11 +95,13 @@ BUILTIN: dict[str, dict[str, Any]] = {
 
 def _builtin() -> dict[str, Mapping[str, Any]]:
     """Every built-in case: the 1D ones above, the standard problems of
-    :mod:`pipeline.standard_cases` and the 2D ones of :mod:`pipeline.twod.cases`."""
+    :mod:`pipeline.standard_cases`, the strength cases of :mod:`pipeline.strength_cases` and
+    the 2D ones of :mod:`pipeline.twod.cases`."""
     from .standard_cases import BUILTIN as STANDARD
+    from .strength_cases import BUILTIN as STRENGTH
     from .twod.cases import BUILTIN as BUILTIN_2D
 
-    return {**BUILTIN, **STANDARD, **BUILTIN_2D}
+    return {**BUILTIN, **STANDARD, **STRENGTH, **BUILTIN_2D}
 
 
 def names() -> tuple[str, ...]:

@@ -22,6 +22,14 @@ the run's own (resolved) case at that ``t``:
 - convergence order: :func:`convergence_order`, ``p`` in ``L1 ~ N^-p`` (minus the slope of
   ``log L1`` against ``log N`` over refine levels).
 
+A case with strength scored by the elastic-plastic solution (docs/exact.md) also gets
+:data:`STRENGTH_SCORES` (:func:`strength_scores`): ``L1_sigma_plateau``, ``L1_v_plateau`` and
+``L1_sigma_yield`` (volume-weighted L1 over the central half of each plateau of the exact
+solution, relative to ``|sigma_xx|`` of the plastic plateau, to the piston speed ``V/2`` and to
+the Hugoniot elastic limit), and ``plastic_front_error``, ``elastic_front_error`` (the largest
+distance over both plates between a front's equal-area position and the exact one, in units
+of the initial smoothing length).
+
 Particles where the exact solution has no material (a particle that left the exact material
 extent, e.g. beyond a free surface) are left out of the sums and counted in ``n_outside``.
 
@@ -49,6 +57,9 @@ SCORES = (
     + tuple(f"L1p_{q}" for q in QUANTITIES)
     + ("blip_P", "momentum_drift", "energy_drift")
 )
+#: the scores of a strength case (pipeline.exact.elastic_plastic), after SCORES
+STRENGTH_SCORES = ("L1_sigma_plateau", "L1_v_plateau", "L1_sigma_yield", "plastic_front_error",
+                   "elastic_front_error")
 #: bump when a score's definition changes: cached per-run metrics are then recomputed
 METRICS_VERSION = 1
 
@@ -222,7 +233,74 @@ def run_metrics(ds: xr.Dataset, exact: Any = None) -> dict[str, Any]:
         p_i = float(np.asarray(exact.sample(np.array([x_i]))["P"], dtype=float)[0])
         rec["blip_P"] = interface_blip(x, values["P"], ex["P"], x_i, p_i)
         rec["x_interface"] = x_i
+    if hasattr(exact, "plateaus") and "sxx" in final:
+        h0 = float(np.median(np.asarray(ds["h"].isel(time=0), dtype=float)))
+        sigma = np.asarray(final["sxx"], dtype=float) - values["P"]
+        rec.update(strength_scores(x, m / rho, sigma, values["v"], exact, h0))
     return rec
+
+
+def _central(interval: tuple[float, float]) -> tuple[float, float]:
+    a, b = interval
+    return a + 0.25 * (b - a), b - 0.25 * (b - a)
+
+
+def _plateau_l1(x, vol, q, q_exact, intervals, scale) -> float:
+    """Volume-weighted L1 of ``q`` over the central halves of ``intervals``, over ``scale``."""
+    mask = np.zeros(x.shape, dtype=bool)
+    for iv in intervals:
+        a, b = _central(iv)
+        mask |= (x >= a) & (x <= b)
+    if not mask.any():
+        return math.nan
+    return float(np.sum(vol[mask] * np.abs(q[mask] - q_exact[mask])) / np.sum(vol[mask]) / abs(scale))
+
+
+def equal_area_front(x, q, a: float, b: float, q_behind: float, q_ahead: float) -> float:
+    """The position of a front between ``a`` (behind it, level ``q_behind``) and ``b`` (ahead,
+    ``q_ahead``), ``a < b``: ``a + int_a^b (q - q_ahead)/(q_behind - q_ahead) dx`` over the
+    particles (trapezoids), the step of the same integral."""
+    m = (x >= a) & (x <= b)
+    order = np.argsort(x[m], kind="stable")
+    xs, frac = x[m][order], (q[m][order] - q_ahead) / (q_behind - q_ahead)
+    if xs.size < 2:
+        return math.nan
+    # the ends up to a and b at the nearest particle's level
+    return float(xs[0] + np.trapezoid(frac, xs) + (b - xs[-1]) * frac[-1] - (xs[0] - a) * (1.0 - frac[0]))
+
+
+def strength_scores(x, vol, sigma, v, exact, h0: float) -> dict[str, float]:
+    """:data:`STRENGTH_SCORES` of particles at ``x`` (volumes ``vol``, normal stress ``sigma``,
+    velocity ``v``) against a :class:`pipeline.exact.elastic_plastic.StrengthSolution`."""
+    out = {k: math.nan for k in STRENGTH_SCORES}
+    ex = exact.sample(x)
+    pl = exact.plateaus()
+    pis = exact.impact.piston
+    up = pis.u_p
+    c = exact.impact.contact(exact.t)
+    fr = exact.fronts()
+    states = [pis.plateau, pis.initial] if "plastic" not in fr else [pis.plateau, pis.yield_state, pis.initial]
+    if "plastic" in pl:
+        out["L1_sigma_plateau"] = _plateau_l1(x, vol, sigma, ex["sigma_xx"], pl["plastic"], pis.plateau.sigma)
+        out["L1_v_plateau"] = _plateau_l1(x, vol, v, ex["v"], pl["plastic"], up)
+        out["L1_sigma_yield"] = _plateau_l1(x, vol, sigma, ex["sigma_xx"], pl["yield"], pis.yield_state.sigma)
+    else:
+        out["L1_sigma_plateau"] = _plateau_l1(x, vol, sigma, ex["sigma_xx"], pl["elastic"], pis.plateau.sigma)
+        out["L1_v_plateau"] = _plateau_l1(x, vol, v, ex["v"], pl["elastic"], up)
+    # fronts, each plate in the contact's frame (the left plate mirrored)
+    names = list(fr)
+    for sign in (1.0, -1.0):
+        d = sign * (x - c)
+        ends = [0.0] + [sign * (fr[n][1 if sign > 0 else 0] - c) for n in names]
+        limit = float(np.max(d))
+        for k, n in enumerate(names):
+            a = 0.5 * (ends[k] + ends[k + 1])
+            b = 0.5 * (ends[k + 1] + ends[k + 2]) if k + 2 < len(ends) else limit
+            pos = equal_area_front(d, sigma, a, b, states[k].sigma, states[k + 1].sigma)
+            err = abs(pos - ends[k + 1]) / h0
+            key = f"{n}_front_error"
+            out[key] = err if not math.isfinite(out[key]) else max(out[key], err)
+    return out
 
 
 def _drifts(ds: xr.Dataset) -> dict[str, float]:

@@ -96,10 +96,10 @@ _QUANTITY = {"rho": "density", "v": "velocity", "P": "pressure", "e": "specific_
 #: the scores of the strength cases (pipeline.strength_cases): L1 over the plateaus, fronts
 _EP_SCORES = (
     ("L1_sigma_plateau", "1", "L1 error of sigma_xx over the plastic plateau, relative to |sigma_xx| there"),
-    ("L1_v_plateau", "1", "L1 error of v over the plastic plateau, relative to the jump in v across it"),
+    ("L1_v_plateau", "1", "L1 error of v over the plastic plateau, relative to the piston speed V/2"),
     ("L1_sigma_yield", "1", "L1 error of sigma_xx over the elastic (yield-state) plateau, relative to the HEL"),
-    ("elastic_front_error", "1", "|elastic front position - exact| in units of the initial h"),
-    ("plastic_front_error", "1", "|plastic front position - exact| in units of the initial h"),
+    ("elastic_front_error", "1", "|elastic front position - exact| in units of the initial h (largest over both plates, equal-area position)"),
+    ("plastic_front_error", "1", "|plastic front position - exact| in units of the initial h (largest over both plates, equal-area position)"),
 )
 
 #: every variable of the three dataset kinds, by name

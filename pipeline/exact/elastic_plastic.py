@@ -209,30 +209,172 @@ class ElasticPlasticPiston:
 
 
 class SymmetricImpact:
-    """Two plates of one solid closing at ``V`` (left plate ``[x0, xc]`` at ``+V/2``, right
-    ``[xc, x1]`` at ``-V/2``): the piston solution with ``u_p = V/2`` mirrored about the contact
-    plane ``xc``, which stays at rest; valid until the precursor reaches a free end."""
+    """Two plates of one solid closing at ``V`` (left plate ``[x0, xc]`` at ``v_c + V/2``,
+    right ``[xc, x1]`` at ``v_c - V/2``): the piston solution with ``u_p = V/2`` mirrored about
+    the contact plane, which moves at ``v_c``; valid until the precursor reaches a free end."""
 
-    def __init__(self, material: Material, G: float, Y: float, V: float, x0: float, xc: float,
-                 x1: float, law: str = "hypo", rho0: float | None = None, e0: float = 0.0) -> None:
+    def __init__(self, material, G: float, Y: float, V: float, x0: float, xc: float,
+                 x1: float, law: str = "hypo", rho0: float | None = None, e0: float = 0.0,
+                 v_c: float = 0.0) -> None:
         self.piston = ElasticPlasticPiston(material, G, Y, 0.5 * V, law, rho0, e0)
-        self.V, self.x0, self.xc, self.x1 = float(V), float(x0), float(xc), float(x1)
-        # the precursor's lab speed is D_e - V/2 (the solid ahead moves at -V/2 towards xc)
-        c_lab = self.piston.D_e - 0.5 * self.V
-        self.valid_until = min(xc - x0, x1 - xc) / c_lab
+        self.V, self.x0, self.xc, self.x1, self.v_c = float(V), float(x0), float(xc), float(x1), float(v_c)
+        # the precursor's speed relative to the contact is D_e - V/2 (the solid ahead moves at
+        # -V/2 relative to it)
+        c_rel = self.piston.D_e - 0.5 * self.V
+        self.valid_until = min(xc - x0, x1 - xc) / c_rel
+
+    def contact(self, t: float) -> float:
+        return self.xc + self.v_c * t
 
     def wave_positions(self, t: float) -> tuple[float, ...]:
-        """Right plate's fronts in the lab at ``t`` (plastic first); the left plate's mirror them."""
-        return tuple(self.xc + (d - 0.5 * self.V) * t for d in self.piston.fronts)
+        """Right plate's fronts in the lab at ``t`` (plastic first); the left plate's mirror
+        them about :meth:`contact`."""
+        return tuple(self.contact(t) + (d - 0.5 * self.V) * t for d in self.piston.fronts)
 
     def sample(self, x, t: float) -> dict[str, np.ndarray]:
-        """The lab-frame fields at ``x`` and ``t > 0`` (up to :attr:`valid_until`)."""
+        """The lab-frame fields at ``x`` and ``0 < t <= valid_until`` (inside the plates)."""
         x = np.asarray(x, dtype=np.float64)
         half = 0.5 * self.V
-        dist = np.abs(x - self.xc)
+        dist = np.abs(x - self.contact(t))
         # in the right plate's rest frame the contact moves at +V/2: x' = dist + V/2 t
         out = self.piston.sample(dist / t + half)
-        side = np.where(x >= self.xc, 1.0, -1.0)
-        # right plate: v_lab = u - V/2; left plate mirrored: v_lab = -(u - V/2)
-        out["v"] = side * (out["v"] - half)
+        side = np.where(x >= self.contact(t), 1.0, -1.0)
+        # right plate: v_lab = v_c + u - V/2; left plate mirrored
+        out["v"] = self.v_c + side * (out["v"] - half)
         return out
+
+
+# ==========================================================================================
+# A case's exact solution (the interface of pipeline.exact.ExactSolution)
+# ==========================================================================================
+
+
+def has_strength(case) -> bool:
+    return any(getattr(m, "has_strength", False) for m in case.materials)
+
+
+def impact_of(case) -> SymmetricImpact:
+    """The :class:`SymmetricImpact` a case describes: two regions of one von Mises material at
+    the same density and energy, the left one faster; else :class:`ExactError` saying what
+    the exact solver covers."""
+    what = ("the elastic-plastic exact solution covers two plates of one von-mises material at "
+            "one density and energy closing on each other")
+    regs = case.regions
+    if len(regs) != 2 or regs[0].material != regs[1].material:
+        raise ExactError(f"case {case.name!r}: {what}; this case has {len(regs)} regions of "
+                         f"{', '.join(sorted({r.material for r in regs}))}")
+    mat = case.material(regs[0].material)
+    if mat.strength_model != "von-mises":
+        raise ExactError(f"case {case.name!r}: {what}; material {mat.name!r} is {mat.strength_model}")
+    eos = MaterialEOS(mat)
+    e = []
+    for r in regs:
+        e.append(float(r.e) if r.e is not None else (eos.energy(r.rho, r.P) if r.P is not None else 0.0))
+    if not (math.isclose(regs[0].rho, regs[1].rho, rel_tol=1e-12)
+            and math.isclose(e[0], e[1], rel_tol=1e-12, abs_tol=1e-300)):
+        raise ExactError(f"case {case.name!r}: {what}; the regions' densities or energies differ")
+    V = regs[0].v - regs[1].v
+    if not V > 0.0:
+        raise ExactError(f"case {case.name!r}: {what}; the plates do not close (v_left - v_right = {V:g})")
+    return SymmetricImpact(mat, mat.strength_param("G"), mat.strength_param("Y0"), V, regs[0].x0,
+                           regs[0].x1, regs[1].x1, "hypo", regs[0].rho, e[0],
+                           0.5 * (regs[0].v + regs[1].v))
+
+
+class StrengthSolution:
+    """The exact solution of a strength case at ``t`` (:func:`impact_of`), with the interface
+    of :class:`pipeline.exact.ExactSolution`: ``sample`` also gives ``sxx, sigma_xx, eps_p,
+    yield_ratio``; ``plateaus`` the intervals of uniform state the strength scores use."""
+
+    def __init__(self, case, t: float) -> None:
+        self.case, self.t = case, float(t)
+        self.impact = impact_of(case)
+        if self.t > self.impact.valid_until * (1.0 + 1e-12):
+            raise ExactError(f"t = {t:g} is beyond valid_until = {self.impact.valid_until:.9g} of case "
+                             f"{case.name!r}: the elastic precursor has reached a free end")
+        self.names = tuple(m.name for m in case.materials)
+        self.material_index = case.material_index(case.regions[0].material)
+
+    @property
+    def valid_until(self) -> float:
+        return self.impact.valid_until
+
+    @property
+    def events(self) -> list:
+        return []
+
+    @property
+    def domain(self) -> tuple[float, float]:
+        r = self.case.regions
+        return (r[0].x0 + r[0].v * self.t, r[-1].x1 + r[-1].v * self.t)
+
+    def interface_position(self, x0: float) -> float:
+        """The contact plane (for ``x0`` the initial contact), else the material line by the
+        plate's uniform motion ahead of the precursor (not tracked through the waves)."""
+        if math.isclose(x0, self.impact.xc, rel_tol=0.0, abs_tol=1e-12):
+            return self.impact.contact(self.t)
+        raise ExactError("only the contact plane is tracked by the elastic-plastic solution")
+
+    def fronts(self) -> dict[str, tuple[float, float]]:
+        """Lab positions of the fronts at ``t``: ``plastic`` and ``elastic`` as (left, right)."""
+        t, c = self.t, self.impact.contact(self.t)
+        pos = self.impact.wave_positions(t)
+        names = ("elastic",) if len(pos) == 1 else ("plastic", "elastic")
+        return {n: (2.0 * c - p, p) for n, p in zip(names, pos)}
+
+    def plateaus(self) -> dict[str, list[tuple[float, float]]]:
+        """The intervals of each uniform state at ``t``: ``plastic`` (behind the plastic shocks,
+        around the contact; absent when the impact stays elastic) and ``yield`` (between the
+        plastic and elastic fronts, on both sides)."""
+        f = self.fronts()
+        c = self.impact.contact(self.t)
+        if "plastic" not in f:
+            return {"elastic": [(f["elastic"][0], f["elastic"][1])]}
+        (pl, pr), (el, er) = f["plastic"], f["elastic"]
+        return {"plastic": [(pl, pr)], "yield": [(el, pl), (pr, er)]}
+
+    def sample(self, x) -> dict[str, np.ndarray]:
+        x = np.asarray(x, dtype=np.float64)
+        out = self.impact.sample(x, max(self.t, 1e-300))
+        a, b = self.domain
+        inside = (x >= a) & (x <= b)
+        for k in out:
+            out[k] = np.where(inside, out[k], np.nan)
+        Y = self.impact.piston.Y
+        out["yield_ratio"] = 1.5 * np.abs(out["sxx"]) / Y
+        out["material"] = np.where(inside, self.material_index, -1).astype(np.int64)
+        return out
+
+    @property
+    def waves(self) -> list[dict]:
+        out = []
+        for name, (l, r) in self.fronts().items():
+            for side, pos in (("left", l), ("right", r)):
+                out.append({"kind": f"{name} shock", "family": side, "position": float(pos)})
+        out.append({"kind": "contact", "position": float(self.impact.contact(self.t))})
+        return sorted(out, key=lambda w: w["position"])
+
+    def to_dataset(self, points: int = 5601):
+        """The Exact dataset with the strength fields (docs/datasets.md)."""
+        import json
+
+        import xarray as xr
+
+        from ..variables import annotate
+
+        if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
+            raise ExactError(f"points: got {points!r}; allowed: an integer >= 2")
+        x = np.linspace(*self.domain, int(points))
+        q = self.sample(x)
+        keys = ("rho", "v", "P", "e", "sxx", "sigma_xx", "eps_p", "yield_ratio", "material")
+        ds = xr.Dataset({k: ("x", q[k]) for k in keys}, coords={"x": ("x", x)})
+        ds.attrs.update({
+            "case": self.case.name, "t": self.t, "waves": json.dumps(self.waves), "events": "[]",
+            "valid_until": self.valid_until, "domain": list(self.domain),
+            "materials": json.dumps(list(self.names)),
+            "case_def": json.dumps(self.case.to_dict(), sort_keys=True),
+            "description": "exact solution: elastic-plastic symmetric impact (docs/exact.md)",
+            "title": f"Exact dataset: the exact solution of case {self.case.name} at t = {self.t:g}",
+            "units": self.case.units,
+        })
+        return annotate(ds, self.case.units)

@@ -211,6 +211,10 @@ def solve_case(case: Case, t: float, cached: bool = True) -> ExactSolution:
     t = float(t)
     if not (math.isfinite(t) and t >= 0.0):
         raise ExactError(f"t: got {t!r}; allowed: a finite time >= 0")
+    from .elastic_plastic import StrengthSolution, has_strength
+
+    if has_strength(case):  # a solid with strength: the elastic-plastic solution
+        return StrengthSolution(case, t)
     if not cached:
         return ExactSolution(case, t, Tracker(case))
     return _cached_solution(case, t)

@@ -633,12 +633,22 @@ def tracker(case: Case, cached: bool = True) -> Tracker:
 
 def valid_until(case: Case) -> float:
     """The latest time up to which the exact solution of ``case`` holds (``math.inf`` if no
-    interaction without a closed form ever happens)."""
+    interaction without a closed form ever happens). A case with strength: the elastic-plastic
+    solution's (:mod:`.elastic_plastic`)."""
+    from .elastic_plastic import has_strength, impact_of
+
+    if has_strength(case):
+        return impact_of(case).valid_until
     return tracker(case).valid_until()
 
 
 def events(case: Case, t_max: float = math.inf) -> list[dict[str, Any]]:
-    """Every event up to ``t_max`` (or up to and including the first unsolved one)."""
+    """Every event up to ``t_max`` (or up to and including the first unsolved one); none for a
+    case with strength (its solution holds until the first wave reaches an end)."""
+    from .elastic_plastic import has_strength
+
+    if has_strength(case):
+        return []
     tr = tracker(case)
     tr.advance(t_max)
     return [dict(e) for e in tr.events if e["time"] <= t_max]
