@@ -39,6 +39,8 @@ from ..config import ConfigError, RunConfig
 from .common import LABEL
 
 QUANTITIES = ("rho", "v", "P", "e")
+#: the extra profiles of a run with strength (docs/datasets.md)
+STRENGTH_PANELS = ("sxx", "eps_p")
 #: conservation series and the scale of each drift (docs/datasets.md), drawn where present
 DRIFTS = (
     ("momentum", "abs_momentum", "momentum"),
@@ -160,23 +162,25 @@ def _draw_dt(ax, ds: xr.Dataset, out: dict[str, Any]) -> None:
 
 
 def _draw_1d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, exact: xr.Dataset | None, out: dict[str, Any]) -> list:
-    """The four profiles (particles and exact line) on the top two rows of a 3 x 2 grid."""
-    axs = fig.subplots(3, 2).ravel()
+    """The four profiles (particles and exact line) on the top two rows of a 3 x 2 grid; a run
+    with strength adds ``sxx`` and ``eps_p`` (a 4 x 2 grid)."""
+    quantities = QUANTITIES + (STRENGTH_PANELS if "sxx" in snap.variables else ())
+    axs = fig.subplots(len(quantities) // 2 + 1, 2).ravel()
     x = np.asarray(snap["x"], dtype=float)
     if exact is not None:  # the exact line over the particles' extent (not a free end's fan into vacuum)
         finite = x[np.isfinite(x)]
         pad = 0.03 * (finite.max() - finite.min()) if finite.size else 0.0
         xe = np.asarray(exact["x"], dtype=float)
         keep = (xe >= finite.min() - pad) & (xe <= finite.max() + pad) if finite.size else np.ones(xe.size, bool)
-    for ax, q in zip(axs[:4], QUANTITIES):
+    for ax, q in zip(axs[:len(quantities)], quantities):
         out[q], = ax.plot(x, np.asarray(snap[q], dtype=float), label="SPH", **_PARTICLES)
-        if exact is not None:
+        if exact is not None and q in exact.variables:
             out[f"{q}_exact"], = ax.plot(xe[keep], np.asarray(exact[q], dtype=float)[keep],
                                          "k-", lw=0.9, label="exact", zorder=3)
         ax.set_xlabel(_label(ds, "x"))
         ax.set_ylabel(_label(ds, q))
     axs[0].legend(fontsize=7)
-    return list(axs[4:])
+    return list(axs[len(quantities):])
 
 
 def _profile_2d(snap: xr.Dataset, config: RunConfig) -> tuple[np.ndarray, np.ndarray, str, str]:

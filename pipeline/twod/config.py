@@ -370,9 +370,14 @@ class Case2D(CaseQueries):
         if not isinstance(tbm, (list, tuple)) or any(not isinstance(p, (list, tuple)) or len(p) != 2 for p in tbm):
             raise ConfigError(f"{ctx}.t_end_by_mach: expected a list of [mach_ratio, t_end] pairs, got {tbm!r}")
         window = data.get("window")
+        materials = tuple(Material.from_dict(str(k), v) for k, v in mats.items())
+        for mm in materials:
+            if mm.has_strength:
+                raise ConfigError(f"{ctx}.materials.{mm.name}.strength: strength is 1D only for now "
+                                  "(docs/equations.md, strength); allowed in a 2D case: no strength")
         return cls(
             name=name,
-            materials=tuple(Material.from_dict(str(k), v) for k, v in mats.items()),
+            materials=materials,
             regions=tuple(Region2D.from_dict(r, f"{ctx}.regions[{i}]", width) for i, r in enumerate(regions)),
             t_end=as_float(data["t_end"], f"{ctx}.t_end", minimum=0.0, exclusive=True),
             spacing=as_float(data["spacing"], f"{ctx}.spacing", minimum=0.0, exclusive=True),
