@@ -61,32 +61,48 @@ def compute_rates(params, state, m, mats, rates, work, pairs, stren, sxx):
     """
     if has_ghosts(params):
         return ghost_rates(params, state, m, mats, rates, work, pairs, stren, sxx)
-    return free_rates(params, state, m, mats, rates, work, pairs, stren, sxx)
+    if stren.on:
+        return free_rates_strength(params, state, m, mats, rates, work, pairs, stren, sxx)
+    return free_rates(params, state, m, mats, rates, work, pairs)
 
 
 @njit(cache=True)
-def free_rates(params, state, m, mats, rates, work, pairs, stren, sxx):
-    """:func:`compute_rates` without ghosts: the seven phases on ``state`` (and the strength
-    phases of :mod:`.strength` when ``stren.on``)."""
+def free_rates(params, state, m, mats, rates, work, pairs):
+    """:func:`compute_rates` without ghosts: the seven phases on ``state``."""
     st, i = prepare(params, state, m, rates, work)
     if st != OK:
         return st, i, pairs
     st, i = equation_of_state(state, mats, rates)
     if st != OK:
         return st, i, pairs
-    if stren.on:
-        longitudinal_speed(state.rho, mats.material, stren.model, stren.par, rates.P, rates.c,
-                           rates.vsig)
     pairs = pair_list(params, state, work, pairs)
     pair_pass(params, state, m, rates, work, pairs)
     force_coefficients(params, state, m, rates, work)
-    if stren.on:
-        stress_coefficients(params.scheme, state.rho, m, rates.P, rates.om, sxx, work.pc)
     force_pass(params, rates, work, pairs)
     st, i = totals(params, state, m, rates)
-    if stren.on:
-        stress_rates(state.rho, mats.material, stren.model, stren.par, rates.P, rates.drho_s,
-                     rates.de_s, rates.de, sxx, stren.dsxx)
+    return st, i, pairs
+
+
+@njit(cache=True)
+def free_rates_strength(params, state, m, mats, rates, work, pairs, stren, sxx):
+    """:func:`free_rates` with the strength phases of :mod:`.strength` (a separate function,
+    so that the fluid path compiles to exactly the code it had before: with the strength
+    calls in the same function, even untaken, it ran three times slower)."""
+    st, i = prepare(params, state, m, rates, work)
+    if st != OK:
+        return st, i, pairs
+    st, i = equation_of_state(state, mats, rates)
+    if st != OK:
+        return st, i, pairs
+    longitudinal_speed(state.rho, mats.material, stren.model, stren.par, rates.P, rates.c, rates.vsig)
+    pairs = pair_list(params, state, work, pairs)
+    pair_pass(params, state, m, rates, work, pairs)
+    force_coefficients(params, state, m, rates, work)
+    stress_coefficients(params.scheme, state.rho, m, rates.P, rates.om, sxx, work.pc)
+    force_pass(params, rates, work, pairs)
+    st, i = totals(params, state, m, rates)
+    stress_rates(state.rho, mats.material, stren.model, stren.par, rates.P, rates.drho_s,
+                 rates.de_s, rates.de, sxx, stren.dsxx)
     return st, i, pairs
 
 
