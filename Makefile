@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export MPLBACKEND := Agg
 
-.PHONY: venv test test-fast sweep smoke figures convergence bench golden clean standard sweep2d figures2d
+.PHONY: venv test test-fast sweep smoke figures convergence bench golden clean standard sweep2d figures2d strength
 
 venv: $(STAMP)
 
@@ -79,7 +79,12 @@ standard: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/standard.yaml
 	$(PY) -m pipeline aggregate results/standard
 
-## speed: ns per particle-step, exact-solution time, sweep throughput
+## elastic-plastic strength (1D): schemes x alpha_p x alpha_v x refine on ep-piston and flyer-cu
+strength: $(STAMP) $(CACHE_STAMP)
+	$(PY) -m pipeline sweep studies/strength.yaml
+	$(PY) -m pipeline aggregate results/strength
+
+## speed: ns per particle-step, exact-solution time, sweep throughput, strength's cost
 bench: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline bench
 

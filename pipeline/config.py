@@ -601,6 +601,9 @@ class Numerics:
     cfl: float = _option(0.3, "Courant number of the cfl time step (0, 1]")
     cfl_force: float = _option(0.25, "force factor of the cfl time step (0, 1]")
     dt_max: float | None = _option(None, "largest cfl time step", unset="no limit", quantity="time")
+    artificial_stress: float = _option(0.0, "Monaghan's artificial stress epsilon (Gray et al. 2001; "
+                                       "strength only; 0: off, usual 0.3)")
+    artificial_stress_n: float = _option(4.0, "exponent n of the artificial stress's f_ij^n")
 
     #: fields of version 0.1: always written to the canonical JSON
     V01_FIELDS = ("scheme", "layout", "alpha_p", "alpha_v", "beta_v", "alpha_e", "mach_ratio",
@@ -633,6 +636,9 @@ class Numerics:
         put("cfl_force", as_float(self.cfl_force, "cfl_force", minimum=0.0, exclusive=True, maximum=1.0))
         if self.dt_max is not None:
             put("dt_max", as_float(self.dt_max, "dt_max", minimum=0.0, exclusive=True))
+        put("artificial_stress", as_float(self.artificial_stress, "artificial_stress", minimum=0.0))
+        put("artificial_stress_n", as_float(self.artificial_stress_n, "artificial_stress_n", minimum=0.0,
+                                            exclusive=True))
 
     @property
     def dt(self) -> float:

@@ -199,7 +199,8 @@ def _params(config: RunConfig) -> sph.Params:
         cfl_force=float(num.cfl_force), dt_max=math.inf if num.dt_max is None else float(num.dt_max),
         bc_left=int(BOUNDARY_KINDS.index(case.boundaries[0])),
         bc_right=int(BOUNDARY_KINDS.index(case.boundaries[1])),
-        x_left=float(case.regions[0].x0), x_right=float(case.regions[-1].x1))
+        x_left=float(case.regions[0].x0), x_right=float(case.regions[-1].x1),
+        art_eps=float(num.artificial_stress), art_n=float(num.artificial_stress_n))
 
 
 def _state(p: Particles) -> sph.State:

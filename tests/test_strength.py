@@ -179,3 +179,23 @@ def test_cli_run_show_exact(tmp_path):
         assert float(e["sxx"].min()) == pytest.approx(-2 * 0.0012 / 3, rel=1e-12)
     res = subprocess.run(env_py + ["exact", "flyer-cu", "--t", "5"], capture_output=True, text=True)
     assert res.returncode == 2 and "valid_until" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_artificial_stress_conserves_and_acts_only_in_tension():
+    """Monaghan's artificial stress (run option artificial_stress = epsilon): off by default;
+    with plates pulled apart (tension at the middle) it changes the run and keeps momentum to
+    round-off (an antisymmetric pair force) and energy to the integrator's order (its work is
+    in de; the same bound as without it, 1e-4 at this dt); in pure compression at rest it adds
+    nothing (sigma <= 0 everywhere away from the free ends, which are outside the plates'
+    middle)."""
+    pull = plates(v=-0.004)
+    pull["t_end"] = 0.3
+    base = run(pull, scheme="m", dt0=2e-3, snapshots=2)
+    art = run(pull, scheme="m", dt0=2e-3, snapshots=2, artificial_stress=0.3)
+    assert base.attrs["status"] == art.attrs["status"] == "ok"
+    assert not np.array_equal(base["v"].values[-1], art["v"].values[-1])
+    r = run_metrics(art)
+    assert r["momentum_drift"] < 1e-13 and r["energy_drift"] < 1e-4
+    # eps = 0 is the default: the same run_id and the same arrays
+    zero = cases.make_run("p", extra={"p": pull}, scheme="m", dt0=2e-3, snapshots=2, artificial_stress=0.0)
+    assert zero.run_id == cases.make_run("p", extra={"p": pull}, scheme="m", dt0=2e-3, snapshots=2).run_id

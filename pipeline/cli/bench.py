@@ -1,4 +1,6 @@
-"""``pipeline bench [--only solver,exact,sweep] [--repeats N]``: the speed benchmarks.
+"""``pipeline bench [--only solver,exact,sweep,solver2d,strength] [--repeats N]``: the speed
+benchmarks (``strength``: :func:`pipeline.benchmarks.strength.bench_strength`, the cost of the
+strength terms per particle-step).
 
 Runs :func:`pipeline.benchmarks.solver.bench_solver`, :func:`pipeline.benchmarks.exact.bench_exact`
 and :func:`pipeline.benchmarks.sweep.bench_sweep` (those that take ``repeats`` get it). Timings
@@ -18,6 +20,7 @@ BENCHES = {
     "exact": ("pipeline.benchmarks.exact", "bench_exact"),
     "sweep": ("pipeline.benchmarks.sweep", "bench_sweep"),
     "solver2d": ("pipeline.benchmarks.solver2d", "bench_solver2d"),
+    "strength": ("pipeline.benchmarks.strength", "bench_strength"),
 }
 
 

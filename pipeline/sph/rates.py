@@ -30,7 +30,7 @@ from .dissipation import pair_dissipation
 from .eos import eval_material
 from .kernel import INV_SQRT_PI, kernel_wq
 from .neighbours import build_pairs
-from .strength import longitudinal_speed, stress_coefficients, stress_rates
+from .strength import artificial_stress, longitudinal_speed, stress_coefficients, stress_rates
 from .schemes import GRAD_HBAR, GRAD_OWN, SCHEME_TRADITIONAL, force_coefficient, scheme_weights
 from .boundaries import (check_period, copy_ghost_coefficients, gather, ghost_counts, ghost_layout,
                          has_ghosts, scatter_real)
@@ -100,6 +100,9 @@ def free_rates_strength(params, state, m, mats, rates, work, pairs, stren, sxx):
     force_coefficients(params, state, m, rates, work)
     stress_coefficients(params.scheme, state.rho, m, rates.P, rates.om, sxx, work.pc)
     force_pass(params, rates, work, pairs)
+    if params.art_eps > 0.0:
+        artificial_stress(params, state.x, state.v, state.rho, state.h, m, rates.P, sxx, work.start,
+                          pairs.pj, pairs.gi, pairs.gj, rates.dv, rates.de)
     st, i = totals(params, state, m, rates)
     stress_rates(state.rho, mats.material, stren.model, stren.par, rates.P, rates.drho_s,
                  rates.de_s, rates.de, sxx, stren.dsxx)
@@ -154,6 +157,9 @@ def ghost_rates(params, state, m, mats, rates, work, pairs, stren, sxx):
         stress_coefficients(params.scheme, ext.rho, me, rates_e.P, rates_e.om, sxx_e, work_e.pc)
     copy_ghost_coefficients(nl, n, src, rates_e.om, work_e.pc)
     force_pass(params, rates_e, work_e, pairs)
+    if stren.on and params.art_eps > 0.0:
+        artificial_stress(params, ext.x, ext.v, ext.rho, ext.h, me, rates_e.P, sxx_e, work_e.start,
+                          pairs.pj, pairs.gi, pairs.gj, rates_e.dv, rates_e.de)
     st, i = totals(params, ext, me, rates_e)
     if stren.on:
         stress_rates(ext.rho, mats_e.material, stren.model, stren.par, rates_e.P, rates_e.drho_s,

@@ -14,7 +14,8 @@ type            fields
 :data:`Params`  plain scalars of a run: ``scheme, grad_avg, integrator`` (integer codes),
                 ``eta, q_max, alpha_p, alpha_v, beta_v, alpha_e``; the time step
                 ``timestep`` (code), ``cfl, cfl_force, dt_max`` (``inf``: no limit); the ends
-                ``bc_left, bc_right`` (codes) at ``x_left, x_right`` (walls, the period)
+                ``bc_left, bc_right`` (codes) at ``x_left, x_right`` (walls, the period);
+                the artificial stress ``art_eps, art_n`` (strength only, :mod:`.strength`)
 :data:`Materials` ``material`` (int64[N], a row of the table), ``kind`` (int64[M]), ``par``
                 (float64[M, W]): the EOS table of :mod:`.eos`
 :data:`Rates`   outputs of a rate evaluation (float64[N]): totals ``drho, dv, de, dh``, the
@@ -51,7 +52,7 @@ State = namedtuple("State", ("x", "v", "rho", "e", "h"))
 Params = namedtuple("Params", ("scheme", "grad_avg", "integrator", "eta", "q_max",
                                "alpha_p", "alpha_v", "beta_v", "alpha_e",
                                "timestep", "cfl", "cfl_force", "dt_max",
-                               "bc_left", "bc_right", "x_left", "x_right"))
+                               "bc_left", "bc_right", "x_left", "x_right", "art_eps", "art_n"))
 Materials = namedtuple("Materials", ("material", "kind", "par"))
 Rates = namedtuple("Rates", ("drho", "dv", "de", "dh", "drho_s", "de_s", "P", "c", "om", "vsig"))
 Work = namedtuple("Work", ("inv_h", "sw", "dw", "pc", "fwd", "reach", "start", "ext_f", "ext_i"))

@@ -14,6 +14,16 @@ two phases, and nothing else changes:
   exactly as ``P`` does), and Hooke's law ``dS_i/dt = (4/3) G_i dv/dx|_i`` with the scheme's
   own velocity gradient ``dv/dx|_i = -drho_i|scheme / rho_i``.
 
+- :func:`artificial_stress` (with the run option ``artificial_stress`` = ``epsilon > 0``, after
+  the force pass): Monaghan's artificial stress (Monaghan 2000; Gray, Monaghan & Swift 2001)
+  against the tensile instability, ``R_i = epsilon sigma_i/rho_i^2`` where the normal stress
+  ``sigma_i = S_i - P_i`` is tensile (``> 0``), else 0, added to the pair force as
+  ``m_i dv_i -= sum_j m_i m_j f_ij^n (R_i + R_j) Gbar_ij`` (``Gbar`` the mean of the two
+  gradients, ``f_ij = W(r_ij)/W(dx) = exp(1/eta^2 - (r_ij/hbar)^2)`` with ``hbar`` the mean
+  ``h``: the Gaussian at the mean spacing ``dx = h/eta``), in the same form for every scheme,
+  with the matching work ``de_i += (1/2) sum_j m_j f_ij^n (R_i + R_j) v_ij Gbar_ij`` so that
+  momentum and energy stay conserved.
+
 The integrator (:mod:`.integrate`) kicks ``S`` with the other state and applies the von Mises
 radial return after each kick: ``|S| <= 2Y/3`` (``sqrt(3 J2) = 3|S|/2 <= Y``); the returned part
 ``dS`` adds ``|dS|/(2G)`` to ``eps_p``. With strength off the phases are not called: the fluid
@@ -28,6 +38,7 @@ softening, and the compression factor ``eta^(-1/3)`` of Steinberg's form left ou
 
 import math
 
+import numpy as np
 from numba import njit
 
 from .schemes import force_coefficient
@@ -126,3 +137,35 @@ def yield_ratio(material, model, spar, P, sxx, eps_p, out):
             out[i] = 0.0
         else:
             out[i] = 1.5 * abs(sxx[i]) / yield_stress(model[k], spar[k], P[i], eps_p[i])
+
+
+@njit(cache=True)
+def artificial_stress(params, x, v, rho, h, m, P, sxx, start, pj, gi, gj, dv, de):
+    """Monaghan's artificial stress on ``m dv`` (before the division by ``m``) and ``de``:
+    the module docstring's pair sums over the CSR pair list ``start, pj``."""
+    eps, n_exp, inv_eta2 = params.art_eps, params.art_n, 1.0 / (params.eta * params.eta)
+    nn = x.shape[0]
+    R = np.empty(nn)
+    for i in range(nn):
+        sig = sxx[i] - P[i]
+        R[i] = eps * sig / (rho[i] * rho[i]) if sig > 0.0 else 0.0
+    for i in range(nn):
+        acc_v = 0.0
+        acc_e = 0.0
+        for k in range(start[i], start[i + 1]):
+            j = pj[k]
+            rr = R[i] + R[j]
+            if rr == 0.0:
+                continue
+            hb = 0.5 * (h[i] + h[j])
+            q = (x[j] - x[i]) / hb
+            f = math.exp(n_exp * (inv_eta2 - q * q))  # f_ij^n
+            g = 0.5 * (gi[k] + gj[k])
+            t = m[i] * m[j] * f * rr * g
+            acc_v -= t
+            dv[j] += t
+            w = 0.5 * f * rr * (v[i] - v[j]) * g
+            acc_e += m[j] * w
+            de[j] += m[i] * w
+        dv[i] += acc_v
+        de[i] += acc_e
