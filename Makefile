@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export MPLBACKEND := Agg
 
-.PHONY: venv test test-fast sweep smoke figures convergence bench golden clean standard sweep2d figures2d
+.PHONY: venv test test-fast sweep smoke figures convergence bench golden golden2d clean standard sweep2d figures2d
 
 venv: $(STAMP)
 
@@ -86,6 +86,10 @@ bench: $(STAMP) $(CACHE_STAMP)
 ## regenerate tests/golden/golden_1d.npz: deliberately, only when a change of results is intended
 golden: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m tests.golden.make_golden
+
+## regenerate tests/golden/golden_2d.npz (the 2D runs): deliberately, as `make golden`
+golden2d: $(STAMP) $(CACHE_STAMP)
+	$(PY) -m tests.golden.make_golden2d
 
 clean:
 	rm -rf $(NUMBA_CACHE_DIR) .pytest_cache
