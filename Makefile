@@ -79,9 +79,10 @@ standard: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/standard.yaml
 	$(PY) -m pipeline aggregate results/standard
 
-## speed: ns per particle-step, exact-solution time, sweep throughput
+## speed: ns per particle-step, exact-solution time, sweep throughput; `make bench AB=REV`: the
+## working tree against git revision REV instead, side by side (CPU-time ratios, 1D and 2D)
 bench: $(STAMP) $(CACHE_STAMP)
-	$(PY) -m pipeline bench
+	$(PY) -m pipeline bench $(if $(AB),--ab $(AB))
 
 ## regenerate tests/golden/golden_1d.npz: deliberately, only when a change of results is intended
 golden: $(STAMP) $(CACHE_STAMP)

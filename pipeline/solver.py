@@ -24,6 +24,8 @@ from . import sph
 from .config import (BOUNDARY_KINDS, ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE,
                      EOS_CODE, TIMESTEPS, RunConfig, material_table)
 from .sph import eos as _eos
+from .sph.dimension import h_from_density_array
+from .sph.kernel import NDIM
 from .sph.integrate import diagnostics as _diagnostics
 from .provenance import version
 from .variables import CONVENTIONS, annotate
@@ -136,7 +138,7 @@ def initial_particles(config: RunConfig) -> Particles:
     m = np.concatenate(ms)
     rho = np.concatenate(rhos)
     return Particles(x=x, v=np.concatenate(vs), rho=rho, e=np.concatenate(es),
-                     h=num.eta * m / rho, m=m, material=np.concatenate(mats),
+                     h=h_from_density_array(NDIM, num.eta, m, rho), m=m, material=np.concatenate(mats),
                      mat_kind=kinds, mat_par=par,
                      material_names=tuple(mm.name for mm in case.materials))
 
@@ -446,7 +448,7 @@ def run_case(config: RunConfig, particles: Particles | None = None,
     num = config.numerics
     p = (initial_particles(config) if particles is None else particles).copy()
     if SCHEME_CODE[num.scheme] != sph.SCHEME_TRADITIONAL:
-        p.h[:] = num.eta * p.m / p.rho
+        p.h[:] = h_from_density_array(NDIM, num.eta, p.m, p.rho)
     _check_period(config, p)
     cfl = num.timestep == "cfl"
     plan = step_plan(float(config.t_end), float(num.dt), num.snapshots)

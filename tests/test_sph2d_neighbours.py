@@ -36,7 +36,7 @@ def _check(mach, box):
     nb, n = mach.nb, mach.n
     x, y = mach.wk.Q[:n, 0].copy(), mach.wk.Q[:n, 1].copy()
     h = mach.nb.href
-    q = mach.prm.q_max
+    q = mach.params.q_max
     order = mach.cst.order
     ng = int(nb.info[0])
     ghosts = {(int(order[s]), int(f)): g for g, (s, f) in enumerate(zip(nb.gsrc[:ng], nb.gflip[:ng]))}
@@ -97,11 +97,13 @@ def test_list_follows_moving_particles():
     p.vx[:] *= 3
     mach = Machine(p, Numerics(dt0=5e-4))
     c = mach.ctl
-    c.iv[6], c.fs[2], c.fs[4], c.iv[1], c.iv[5] = 40, 5e-4, 0.02, 40, 1
+    from pipeline.sph2d import state as S
+    c.iv[S.IV_NSTEPS], c.fs[S.FS_DT_LAST], c.fs[S.FS_T_END] = 40, 5e-4, 0.02
+    c.iv[S.IV_TARGET_STEP], c.iv[S.IV_REBUILD] = 40, 1
     mach.advance(40)
-    assert c.iv[7] == 0 and mach.nb.info[2] >= 2  # rebuilt along the way
+    assert c.iv[S.IV_STATUS] == S.OK and mach.nb.info[S.INFO_REBUILDS] >= 2  # rebuilt along the way
     from pipeline.sph2d.neighbours import list_valid
-    assert list_valid(mach.prm, mach.st, mach.cst, mach.nb)
+    assert list_valid(mach.params, mach.st, mach.cst, mach.nb)
     mach.evaluate()
     _check(mach, box)
 

@@ -160,22 +160,3 @@ def test_walls_are_mirrors(scheme):
     for k in ("drho", "dvx", "dvy", "de", "omega"):
         assert _rel(a[k], b[k][:p.n]) < 1e-12, k
 
-
-def test_pair_terms_are_the_1d_dissipation():
-    """The branch-free 2D pair terms equal pipeline.sph.dissipation.pair_dissipation (the one
-    statement of eqs. 25-27) on random pairs, approaching and receding: mass flux, heating,
-    conduction, and the viscous force q_v w (1D) = k_v |r_ij| (2D); 1e-14 relative (one division
-    arranged differently)."""
-    from pipeline.sph.dissipation import pair_dissipation
-    from pipeline.sph2d.rates import pair_terms
-    rng = np.random.default_rng(5)
-    for _ in range(200):
-        aij, r, rbar, cbar = rng.uniform(0.1, 2.0, 4)
-        w = rng.normal()
-        dP, de_ij = rng.normal(size=2)
-        coef = (0.3, 1.0, 2.0, 0.5)
-        t_rho, q_v, t_heat, t_cond = pair_dissipation(*coef, -aij * r, 0.0, w, rbar, cbar, dP, de_ij)
-        u_rho, k_v, u_heat, u_cond, vsig = pair_terms(*coef, aij, r * r, w * r, rbar, cbar, dP, de_ij)
-        for a, b in ((t_rho, u_rho), (t_heat, u_heat), (t_cond, u_cond), (q_v * w, k_v * r)):
-            assert b == pytest.approx(a, rel=1e-14, abs=1e-300)
-        assert vsig == pytest.approx(cbar - 2.0 * min(w, 0.0) / 2, rel=1e-15)

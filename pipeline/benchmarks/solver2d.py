@@ -69,6 +69,7 @@ def _current_rss() -> int:
 
 def time_steps(n_side: int, steps: int, threads: int, repeats: int) -> tuple[float, dict]:
     """Median seconds per step of the time loop, and the neighbour-list facts."""
+    from ..sph2d import state as S
     from ..twod import solver
     p = lattice(n_side)
     num = _numerics(n_side)
@@ -76,16 +77,16 @@ def time_steps(n_side: int, steps: int, threads: int, repeats: int) -> tuple[flo
     with solver._threads(threads):
         for _ in range(repeats):
             mach = solver.Machine(p, num)
-            mach.ctl.iv[6] = 10**9
-            mach.ctl.iv[1] = 1
-            mach.ctl.iv[5] = 1
+            mach.ctl.iv[S.IV_NSTEPS] = 10**9
+            mach.ctl.iv[S.IV_TARGET_STEP] = 1
+            mach.ctl.iv[S.IV_REBUILD] = 1
             mach.advance(1)  # first evaluation, first rebuild, buffer growth
-            mach.ctl.iv[1] = 1 + steps
+            mach.ctl.iv[S.IV_TARGET_STEP] = 1 + steps
             t0, c0 = time.perf_counter(), time.process_time()
             mach.advance(steps)
             times.append((time.perf_counter() - t0) / steps)
             cpu.append((time.process_time() - c0) / steps)
-            assert mach.ctl.iv[7] == 0 and mach.ctl.iv[0] == 1 + steps
+            assert mach.ctl.iv[S.IV_STATUS] == S.OK and mach.ctl.iv[S.IV_STEP] == 1 + steps
     info = {"rebuilds": int(mach.nb.info[2]), "pairs_per_particle": mach.nb.info[1] / p.n,
             "ghosts": int(mach.nb.info[0]), "cpu_s_per_step": statistics.median(cpu)}
     return statistics.median(times), info

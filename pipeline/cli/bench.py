@@ -3,6 +3,10 @@
 Runs :func:`pipeline.benchmarks.solver.bench_solver`, :func:`pipeline.benchmarks.exact.bench_exact`
 and :func:`pipeline.benchmarks.sweep.bench_sweep` (those that take ``repeats`` get it). Timings
 are noisy on a shared machine.
+
+``pipeline bench --ab REV [--workloads 1d-m,2d-m] [--repeats N]``: instead, the working tree
+against the git revision ``REV``, side by side in alternation
+(:mod:`pipeline.benchmarks.ab`): the ratio of CPU times, 1D and 2D.
 """
 
 from __future__ import annotations
@@ -24,17 +28,31 @@ BENCHES = {
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--only", default=",".join(BENCHES),
                    help=f"comma-separated subset of {', '.join(BENCHES)} (default all)")
-    p.add_argument("--repeats", type=int, default=5, help="repeats per measurement, median reported (default 5)")
+    p.add_argument("--repeats", type=int, default=None,
+                   help="repeats per measurement, median reported (default 5; 15 with --ab)")
+    p.add_argument("--ab", metavar="REV", default=None,
+                   help="A/B mode: time the working tree against git revision REV, alternating")
+    p.add_argument("--workloads", default=None,
+                   help="with --ab: comma-separated subset of the A/B workloads (default all)")
 
 
 def main(args: argparse.Namespace) -> int:
+    if args.ab is not None:
+        from ..benchmarks import ab
+
+        names = tuple(s.strip() for s in (args.workloads or ",".join(ab.WORKLOADS)).split(",") if s.strip())
+        repeats = as_int(args.repeats if args.repeats is not None else 15, "--repeats", minimum=1)
+        ab.bench_ab(str(args.ab), repeats=repeats, names=names)
+        return 0
+    if args.workloads is not None:
+        raise ConfigError("--workloads: only with --ab REV")
     names = [s.strip() for s in str(args.only).split(",") if s.strip()]
     if not names:
         raise ConfigError(f"--only: got {args.only!r}; allowed: a comma-separated subset of {', '.join(BENCHES)}")
     for name in names:
         if name not in BENCHES:
             raise ConfigError(f"--only: got {name!r}; allowed: {', '.join(BENCHES)}")
-    repeats = as_int(args.repeats, "--repeats", minimum=1)
+    repeats = as_int(args.repeats if args.repeats is not None else 5, "--repeats", minimum=1)
     for name in names:
         module_name, func_name = BENCHES[name]
         func = getattr(importlib.import_module(module_name), func_name)

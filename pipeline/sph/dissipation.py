@@ -1,13 +1,15 @@
 """Artificial dissipation of one pair (docs/equations.md, artificial dissipation; paper eqs.
-24-27).
+24-27), written once for every dimension: the 1D pair pass (:mod:`.rates`) and the 2D force
+pass (:mod:`pipeline.sph2d.rates`) both call :func:`pair_dissipation`.
 
-Pair quantities (for the pair ``(i, j)``): ``xhat = sign(x_i - x_j)``,
-``F = xhat (G_ij(h_i) + G_ij(h_j)) / 2 <= 0``, ``rhobar``, ``cbar`` the arithmetic means,
-``w = v_ij xhat``. The terms, per unit ``m_j`` of the partner:
+Pair quantities (for the pair ``(i, j)``, computed by each dimension's loop from its
+geometry): ``rhat`` the unit vector from ``j`` to ``i`` (1D: ``xhat = sign(x_i - x_j)``),
+``F = rhat . (G_ij(h_i) + G_ij(h_j)) / 2 <= 0``, ``rhobar``, ``cbar`` the arithmetic means,
+``w = v_ij . rhat``. The terms, per unit ``m_j`` of the partner:
 
 - mass flux (eq. 25): ``drho_i += m_j alpha_p (P_i - P_j) / (rhobar cbar) F``; not in ``de/dt``;
 - viscosity (eq. 26), approaching pairs only (``w < 0``), ``vsig = cbar - beta_v w / 2``:
-  ``dv_i += m_j alpha_v vsig v_ij / rhobar F``;
+  ``dv_i += m_j alpha_v vsig (w rhat) / rhobar F`` (in 1D ``w rhat = v_ij``);
 - heating (eq. 27, first term), approaching pairs only:
   ``de_i += -m_j alpha_v vsig w^2 / (2 rhobar) F``;
 - conduction (eq. 27, second term, all pairs): ``de_i += m_j alpha_e cbar (e_i - e_j) / rhobar F``.
@@ -22,27 +24,28 @@ from numba import njit
 
 
 @njit(cache=True)
-def pair_dissipation(alpha_p, alpha_v, beta_v, alpha_e, F, vij, w, rbar, cbar, dP, de_ij):
-    """Per-unit-partner-mass pair terms ``(t_rho, q_v, t_heat, t_cond)``.
+def signal_velocity(cbar, beta_v, w):
+    """``vsig_ij = cbar - beta_v min(w, 0) / 2`` (``cbar`` for a receding pair)."""
+    return cbar - 0.5 * beta_v * min(w, 0.0)
 
-    With them, for the pair ``(i, j)``:
-    ``drho_i += m_j t_rho``, ``drho_j -= m_i t_rho``;
-    ``dv_i += m_j q_v v_ij``, ``dv_j -= m_i q_v v_ij``;
-    ``de_i += m_j (t_heat + t_cond)``, ``de_j += m_i (t_heat - t_cond)``.
-    ``dP = P_i - P_j``, ``de_ij = e_i - e_j``.
+
+@njit(cache=True)
+def pair_dissipation(alpha_p, alpha_v, beta_v, alpha_e, F, w, cbar, inv_rc, dP, de_ij):
+    """Per-unit-partner-mass pair terms ``(t_rho, q_v, t_heat, t_cond, vsig_ij)``.
+
+    ``inv_rc = 1 / (rhobar cbar)`` (computed by the caller, which may fold other inverses of
+    the pair into the same division), ``dP = P_i - P_j``, ``de_ij = e_i - e_j``. With them, for
+    the pair ``(i, j)``: ``drho_i += m_j t_rho``, ``drho_j -= m_i t_rho``;
+    ``dv_i += m_j q_v w rhat``, ``dv_j -= m_i q_v w rhat`` (``q_v = 0`` for a receding pair);
+    ``de_i += m_j (t_heat + t_cond)``, ``de_j += m_i (t_heat - t_cond)``; the signal velocity
+    :func:`signal_velocity`. Branch-free apart from the receding pair's ``q_v``: a term whose
+    coefficient is zero is a signed zero, which adds nothing to a sum.
     """
-    inv_rc = 1.0 / (rbar * cbar)  # the one division of the pair
-    inv_r = inv_rc * cbar           # 1 / rbar
-    t_rho = 0.0
-    if alpha_p != 0.0:
-        t_rho = alpha_p * dP * inv_rc * F
-    q_v = 0.0
-    t_heat = 0.0
-    if w < 0.0 and alpha_v != 0.0:
-        vsig = cbar - 0.5 * beta_v * w
-        q_v = alpha_v * vsig * inv_r * F
-        t_heat = -0.5 * q_v * w * w
-    t_cond = 0.0
-    if alpha_e != 0.0:
-        t_cond = alpha_e * cbar * de_ij * inv_r * F
-    return t_rho, q_v, t_heat, t_cond
+    inv_rbar = inv_rc * cbar  # 1 / rhobar
+    wneg = min(w, 0.0)
+    vsig = signal_velocity(cbar, beta_v, w)
+    t_rho = alpha_p * dP * inv_rc * F
+    q_v = alpha_v * vsig * inv_rbar * F if w < 0.0 else 0.0
+    t_heat = -0.5 * q_v * wneg * wneg
+    t_cond = alpha_e * cbar * de_ij * inv_rbar * F
+    return t_rho, q_v, t_heat, t_cond, vsig

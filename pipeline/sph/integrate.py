@@ -37,6 +37,8 @@ a multiple of ``diag_every`` and, when asked, at the chunk's last step.
 import numpy as np
 from numba import njit
 
+from .dimension import h_from_density
+from .kernel import NDIM
 from .neighbours import check_order
 from .rates import compute_rates
 from .schemes import SCHEME_TRADITIONAL
@@ -122,7 +124,7 @@ def kick(params, state, m, rates, dt):
         if trad:
             h[i] += half * dh[i]
         elif rho[i] > 0.0:
-            h[i] = eta * m[i] / rho[i]
+            h[i] = h_from_density(NDIM, eta, m[i], rho[i])
         if bad_s == OK:
             if not (isfinite(v[i]) and isfinite(rho[i]) and isfinite(e[i]) and isfinite(h[i])):
                 bad_s = NONFINITE

@@ -15,6 +15,9 @@ from numba import njit
 
 #: 1 / sqrt(pi), the 1-D Gaussian normalisation
 INV_SQRT_PI = 1.0 / math.sqrt(math.pi)
+#: number of dimensions, ``n`` in ``dW/dh``, ``Omega``, ``h = eta (m/rho)^(1/n)`` and
+#: ``dh/drho = -h/(n rho)`` (:mod:`.dimension`)
+NDIM = 1
 
 
 @njit(cache=True)

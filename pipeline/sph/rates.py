@@ -26,11 +26,13 @@ import math
 import numpy as np
 from numba import njit
 
+from .dimension import h_from_density, h_rate, omega_from_sum
 from .dissipation import pair_dissipation
 from .eos import eval_material
-from .kernel import INV_SQRT_PI, kernel_wq
+from .kernel import INV_SQRT_PI, NDIM, kernel_wq
 from .neighbours import build_pairs
-from .schemes import GRAD_HBAR, GRAD_OWN, SCHEME_TRADITIONAL, force_coefficient, scheme_weights
+from .schemes import (GRAD_HBAR, GRAD_OWN, SCHEME_TRADITIONAL, force_coefficient, scheme_density_rate,
+                      scheme_energy_rate, scheme_weights)
 from .boundaries import (check_period, copy_ghost_coefficients, gather, ghost_counts, ghost_layout,
                          has_ghosts, scatter_real)
 from .state import (C2_NONPOSITIVE, EXT_F_ROWS, EXT_I_ROWS, H_NONPOSITIVE, NONFINITE, OK,
@@ -141,7 +143,7 @@ def prepare(params, state, m, rates, work):
         if not rho[i] > 0.0:
             return RHO_NONPOSITIVE, i
         if not trad:
-            h[i] = eta * m[i] / rho[i]
+            h[i] = h_from_density(NDIM, eta, m[i], rho[i])
         elif not isfinite(h[i]):
             return NONFINITE, i
         elif not h[i] > 0.0:
@@ -254,12 +256,13 @@ def pair_pass(params, state, m, rates, work, pairs):
                 acc_rho += sj * vij * g_i
                 drho_s[j] += si * vij * g_j
             # dissipation (docs/equations.md): xhat_ij = -1, F = -(G_i + G_j)/2, w_ij = -v_ij
+            # (so w_ij xhat_ij = v_ij)
             F = -0.5 * (g_i + g_j)
-            w = -vij
             cbar = 0.5 * (ci + c[j])
-            t_rho, q_v, t_heat, t_cond = pair_dissipation(
-                params.alpha_p, params.alpha_v, beta_v, params.alpha_e, F, vij, w,
-                0.5 * (ri + rho[j]), cbar, pi - P[j], ei - e[j])
+            inv_rc = 1.0 / (0.5 * (ri + rho[j]) * cbar)
+            t_rho, q_v, t_heat, t_cond, vs = pair_dissipation(
+                params.alpha_p, params.alpha_v, beta_v, params.alpha_e, F, -vij, cbar, inv_rc,
+                pi - P[j], ei - e[j])
             acc_flux += mj * t_rho
             drho[j] -= mi * t_rho
             fv = mi * mj * q_v * vij
@@ -267,7 +270,6 @@ def pair_pass(params, state, m, rates, work, pairs):
             dv[j] -= fv
             acc_de += mj * (t_heat + t_cond)
             de[j] += mi * (t_heat - t_cond)
-            vs = cbar - 0.5 * beta_v * w if w < 0.0 else cbar
             acc_vs = max(acc_vs, vs)
             vsig[j] = max(vsig[j], vs)
         om[i] += acc_om
@@ -290,8 +292,8 @@ def force_coefficients(params, state, m, rates, work):
         if trad:
             om[i] = 1.0
         else:
-            om[i] = 1.0 + h[i] / rho[i] * dw[i] * om[i]
-            drho_s[i] = dw[i] / om[i] * drho_s[i]
+            om[i] = omega_from_sum(NDIM, h[i], rho[i], dw[i], om[i])
+            drho_s[i] = scheme_density_rate(dw[i], om[i], drho_s[i])
         pc[i] = force_coefficient(scheme, P[i], rho[i], om[i], m[i])
 
 
@@ -341,13 +343,11 @@ def totals(params, state, m, rates):
     trad = params.scheme == SCHEME_TRADITIONAL
     for i in range(rho.shape[0]):
         dv[i] = dv[i] / m[i]
-        de_s[i] = P[i] / (rho[i] * rho[i]) * drho_s[i]
+        de_s[i] = scheme_energy_rate(P[i], rho[i], drho_s[i])
         de[i] += de_s[i]
         drho[i] += drho_s[i]
         if trad:
-            # dh/dt = -h/(n rho) drho/dt (docs/equations.md), with the total drho so that
-            # h rho stays eta m as for the other schemes
-            dh[i] = -h[i] / rho[i] * drho[i]
+            dh[i] = h_rate(NDIM, h[i], rho[i], drho[i])
         else:
             dh[i] = 0.0
         if not (isfinite(dv[i]) and isfinite(drho[i]) and isfinite(de[i]) and isfinite(om[i])):

@@ -85,6 +85,20 @@ def force_coefficient(scheme, P_i, rho_i, om_i, m_i):
     return P_i / om_i
 
 
+@njit(cache=True)
+def scheme_density_rate(d_i, om_i, s):
+    """``drho_i/dt|scheme = d_i / Omega_i * s`` with ``s = sum_j s_j v_ij . G_ij(h_i)``; a
+    constant factor of the gradient may be passed in ``s`` or multiplied after (2D passes
+    ``-2/h_i^2`` here and multiplies by ``sum_j s_j W_ij v_ij . r_ij``)."""
+    return d_i / om_i * s
+
+
+@njit(cache=True)
+def scheme_energy_rate(P_i, rho_i, drho_s):
+    """``de_i/dt|scheme = P_i / rho_i^2 drho_i/dt|scheme``."""
+    return P_i / (rho_i * rho_i) * drho_s
+
+
 # --------------------------------------------------------------------------------------------
 # Reference forms (tests, diagnostics): brute-force sums over sorted particles
 # --------------------------------------------------------------------------------------------

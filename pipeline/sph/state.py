@@ -57,19 +57,10 @@ Pairs = namedtuple("Pairs", ("pj", "gi", "gj", "gb"))
 Diag = namedtuple("Diag", ("t", "values", "every", "dts"))
 Chunk = namedtuple("Chunk", ("step0", "nsteps", "dt", "t_stop", "diag_last", "have_rates", "t0"))
 
-# status codes returned by the kernels; pipeline.solver formats the one-line reason
-OK = 0
-NONFINITE = 1
-RHO_NONPOSITIVE = 2
-C2_NONPOSITIVE = 3
-ORDER_SWAP = 4
-H_NONPOSITIVE = 5
-#: a particle reached or crossed a wall (``i1`` the particle)
-WALL_CROSSED = 6
-#: a periodic period no longer exceeds ``2 q_max h`` (``i1`` the particle with the largest h)
-PERIOD_SHORT = 7
-#: the cfl time step collapsed (below ``DT_FLOOR`` times the time to the next stop)
-DT_COLLAPSED = 8
+# status codes returned by the kernels (one table for every dimension: .failures);
+# pipeline.solver formats the one-line reason
+from .failures import (C2_NONPOSITIVE, DT_COLLAPSED, H_NONPOSITIVE, NONFINITE, OK,  # noqa: E402,F401
+                       ORDER_SWAP, PERIOD_SHORT, RHO_NONPOSITIVE, WALL_CROSSED)
 
 #: time-step rules (``Params.timestep``; ``pipeline.config.TIMESTEPS`` order)
 TIMESTEP_FIXED = 0

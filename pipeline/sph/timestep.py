@@ -28,12 +28,18 @@ def cfl_step(params, h, rates):
     c_cfl, c_force = params.cfl, params.cfl_force
     dt = params.dt_max
     for i in range(h.shape[0]):
-        d = c_cfl * h[i] / vsig[i]
-        a = abs(dv[i])
-        if a > 0.0:
-            d = min(d, c_force * math.sqrt(h[i] / a))
-        dt = min(dt, d)
+        dt = min(dt, particle_step(c_cfl, c_force, h[i], vsig[i], abs(dv[i])))
     return dt
+
+
+@njit(cache=True)
+def particle_step(c_cfl, c_force, h, vsig, acc):
+    """One particle's cfl step ``min(C_cfl h / vsig, C_force sqrt(h / |a|))`` (the second
+    only where ``|a| > 0``); ``acc = |a|`` (every dimension: 2D passes the vector's norm)."""
+    d = c_cfl * h / vsig
+    if acc > 0.0:
+        d = min(d, c_force * math.sqrt(h / acc))
+    return d
 
 
 @njit(cache=True)

@@ -10,7 +10,7 @@ Notation
 symbol (code)       meaning
 ==================  =========================================================================
 ``x, y, vx, vy``    position and velocity of a real particle (a slot; slots are re-sorted by
-                    cell at every neighbour rebuild, ``Const2.order`` maps slot -> particle)
+                    cell at every neighbour rebuild, ``Const.order`` maps slot -> particle)
 ``rho, e, P, c``    density, specific internal energy, pressure, sound speed (EOS per material)
 ``m, V = m/rho``    particle mass (per unit depth), volume
 ``h``               ``eta (m/rho)^(1/2)`` (m, n, v); evolved for traditional
@@ -31,8 +31,8 @@ evaluation), :mod:`.reference` (brute-force density and Omega for tests), :mod:`
 (kdk, paper, fixed and CFL steps).
 """
 
-from .state import (CFL, FIXED, FREE, KDK, PAPER, PERIODIC, WALL, Box2, Const2, Ctl2, Nbr2,
-                    Params2, Pred2, Rates2, State2, Step2, Work2)
+from .state import (CFL, FIXED, FREE, KDK, PAPER, PERIODIC, WALL, Box, Const, Ctl, Nbr,
+                    Params, Pred, Rates, State, Step, Work)
 
-__all__ = ["Box2", "Const2", "Ctl2", "Nbr2", "Params2", "Pred2", "Rates2", "State2", "Step2",
-           "Work2", "FREE", "PERIODIC", "WALL", "KDK", "PAPER", "FIXED", "CFL"]
+__all__ = ["Box", "Const", "Ctl", "Nbr", "Params", "Pred", "Rates", "State", "Step",
+           "Work", "FREE", "PERIODIC", "WALL", "KDK", "PAPER", "FIXED", "CFL"]

@@ -12,19 +12,22 @@ Time step: ``fixed`` (``dt``; the run's last step ``dt_last`` ends exactly at ``
 chosen before the first kick from the rates at the current state, shortened to land on the
 target time exactly (and halved when a full step would leave less than itself).
 
-``Ctl2.iv`` slots: 0 step (global), 1 target step (fixed), 2 have rates, 3 diagnostics rows,
-4 steps allowed in this call, 5 rebuild at the next evaluation, 6 steps of the run (fixed),
-7 status, 8 failing slot, 9 step of the failure. ``Ctl2.fs``: 0 t, 1 target time (cfl),
-2 dt_last (fixed), 3 time of the failing state, 4 t_end.
+The step control (``Ctl.iv``, ``Ctl.fs``) is indexed by the named slots of :mod:`.state`
+(``IV_STEP``, ``IV_STATUS``, ``FS_T``, ...).
 """
 
 import math
 
 from numba import njit, prange
 
+from pipeline.sph.dimension import h_from_density
+
+from .kernel import NDIM
 from .rates import _finite, evaluate, first_failure
-from .state import (CFL, DT_INVALID, FIXED, KDK, NONFINITE, OK, RHO_NONPOSITIVE,
-                    SCHEME_TRADITIONAL, State2)
+from .state import (CFL, DT_INVALID, FIXED, FS_DT_LAST, FS_T, FS_T_END, FS_T_FAIL, FS_T_TARGET,
+                    IV_DIAG_ROWS, IV_FAIL_SLOT, IV_FAIL_STEP, IV_HAVE_RATES, IV_MAX_STEPS,
+                    IV_NSTEPS, IV_REBUILD, IV_STATUS, IV_STEP, IV_TARGET_STEP, KDK, NONFINITE, OK,
+                    RHO_NONPOSITIVE, SCHEME_TRADITIONAL, State)
 
 
 @njit(cache=True)
@@ -119,7 +122,7 @@ def _kick(st, m, rt, half, trad, eta, stat):
         if trad:
             h[i] += half * dh[i]
         elif rho[i] > 0.0:
-            h[i] = eta * math.sqrt(m[i] / rho[i])
+            h[i] = h_from_density(NDIM, eta, m[i], rho[i])
         s = OK
         if not (_finite(vx[i]) and _finite(vy[i]) and _finite(rho[i]) and _finite(e[i])
                 and _finite(h[i])):
@@ -135,19 +138,19 @@ def choose_dt(stp, rt, ctl, step, t):
     fs = ctl.fs
     iv = ctl.iv
     if stp.timestep == FIXED:
-        if step + 1 == iv[6]:
-            return fs[2], fs[4]
+        if step + 1 == iv[IV_NSTEPS]:
+            return fs[FS_DT_LAST], fs[FS_T_END]
         return stp.dt, (step + 1) * stp.dt
     dt = math.inf
     for i in range(rt.dtc.shape[0]):
         dt = min(dt, rt.dtc[i])
     if stp.dt_max > 0.0:
         dt = min(dt, stp.dt_max)
-    rem = fs[1] - t
+    rem = fs[FS_T_TARGET] - t
     if not (dt > 0.0 and _finite(dt)):
         return -1.0, t
     if dt >= rem:
-        return rem, fs[1]
+        return rem, fs[FS_T_TARGET]
     if 2.0 * dt > rem:
         dt = 0.5 * rem
     return dt, t + dt
@@ -155,36 +158,38 @@ def choose_dt(stp, rt, ctl, step, t):
 
 @njit(cache=True)
 def _fail(ctl, status, slot, step, t):
-    ctl.iv[7] = status
-    ctl.iv[8] = slot
-    ctl.iv[9] = step
-    ctl.fs[3] = t
+    ctl.iv[IV_STATUS] = status
+    ctl.iv[IV_FAIL_SLOT] = slot
+    ctl.iv[IV_FAIL_STEP] = step
+    ctl.fs[FS_T_FAIL] = t
 
 
 @njit(cache=True)
-def advance(prm, stp, box, st, pred, cst, rt, nb, wk, ctl):
-    """Advance until the target (step or time) or ``iv[4]`` steps; returns ``(nb, wk)`` (grown
-    buffers). A failure stops with ``iv[7] != OK``; the arrays then hold the state at failure."""
+def advance(params, stp, box, st, pred, cst, rt, nb, wk, ctl):
+    """Advance until the target (step or time) or ``iv[IV_MAX_STEPS]`` steps; returns
+    ``(nb, wk)`` (grown buffers). A failure stops with ``iv[IV_STATUS] != OK``; the arrays then
+    hold the state at failure."""
     fs = ctl.fs
     iv = ctl.iv
     n = st.x.shape[0]
-    trad = prm.scheme == SCHEME_TRADITIONAL
+    trad = params.scheme == SCHEME_TRADITIONAL
     kdk = stp.integrator == KDK
-    iv[7] = OK
+    iv[IV_STATUS] = OK
     done = 0
-    while done < iv[4]:
-        step = iv[0]
-        t = fs[0]
-        if (stp.timestep == FIXED and step >= iv[1]) or (stp.timestep == CFL and not t < fs[1]):
+    while done < iv[IV_MAX_STEPS]:
+        step = iv[IV_STEP]
+        t = fs[FS_T]
+        if ((stp.timestep == FIXED and step >= iv[IV_TARGET_STEP])
+                or (stp.timestep == CFL and not t < fs[FS_T_TARGET])):
             break
-        if not kdk or iv[2] == 0:
-            status, i1, rb, nb, wk = evaluate(prm, stp, box, st, st, pred, cst, rt, nb, wk, iv[5] != 0)
+        if not kdk or iv[IV_HAVE_RATES] == 0:
+            status, i1, rb, nb, wk = evaluate(params, stp, box, st, st, pred, cst, rt, nb, wk, iv[IV_REBUILD] != 0)
             if rb:
-                iv[5] = 0
+                iv[IV_REBUILD] = 0
             if status != OK:
                 _fail(ctl, status, i1, step, t)
                 break
-            iv[2] = 1
+            iv[IV_HAVE_RATES] = 1
         dt, t_new = choose_dt(stp, rt, ctl, step, t)
         if not dt > 0.0:
             _fail(ctl, DT_INVALID, -1, step, t)
@@ -193,22 +198,22 @@ def advance(prm, stp, box, st, pred, cst, rt, nb, wk, ctl):
         _kick_drift(st, pred, rt, half, dt, trad, kdk, wk.stat)
         status, i1 = first_failure(wk.stat, n)
         if status == OK and kdk:
-            ev = State2(st.x, st.y, pred.vx, pred.vy, pred.rho, pred.e, pred.h)
-            status, i1, rb, nb, wk = evaluate(prm, stp, box, ev, st, pred, cst, rt, nb, wk, iv[5] != 0)
+            ev = State(st.x, st.y, pred.vx, pred.vy, pred.rho, pred.e, pred.h)
+            status, i1, rb, nb, wk = evaluate(params, stp, box, ev, st, pred, cst, rt, nb, wk, iv[IV_REBUILD] != 0)
             if rb:
-                iv[5] = 0
+                iv[IV_REBUILD] = 0
         if status == OK:
-            _kick(st, cst.m, rt, half, trad, prm.eta, wk.stat)
+            _kick(st, cst.m, rt, half, trad, params.eta, wk.stat)
             status, i1 = first_failure(wk.stat, n)
         if status != OK:
             _fail(ctl, status, i1, step, t_new)
             break
         ctl.dts[step] = dt
-        iv[0] = step + 1
-        fs[0] = t_new
+        iv[IV_STEP] = step + 1
+        fs[FS_T] = t_new
         done += 1
         if (step + 1) % stp.diag_every == 0:
-            ctl.diag_t[iv[3]] = t_new
-            diagnostics(st, cst, ctl.diag, iv[3])
-            iv[3] += 1
+            ctl.diag_t[iv[IV_DIAG_ROWS]] = t_new
+            diagnostics(st, cst, ctl.diag, iv[IV_DIAG_ROWS])
+            iv[IV_DIAG_ROWS] += 1
     return nb, wk

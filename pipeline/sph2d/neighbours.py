@@ -30,17 +30,12 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from pipeline.sph.dimension import smoothing_length  # h = eta (m/rho)^(1/2): the rule of every dimension
+
+from .kernel import NDIM
 from .state import (FREE, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS, INFO_REBUILDS, OK, PERIODIC,
                     PERIOD_TOO_SMALL, Q_WIDTH, QC, QE, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY,
                     SCHEME_TRADITIONAL, WALL, Nbr2, Work2)
-
-
-@njit(cache=True)
-def smoothing_length(scheme, eta, m, rho, h):
-    """``eta (m/rho)^(1/2)`` for m, n, v; the evolved ``h`` for traditional."""
-    if scheme == SCHEME_TRADITIONAL:
-        return h
-    return eta * math.sqrt(m / rho)
 
 
 @njit(cache=True)
@@ -143,7 +138,7 @@ def _wrap_and_h(prm, box, ev, cst, href):
             ev.x[i] = _wrap(ev.x[i], box.xmin, Lx)
         if box.bottom == PERIODIC:
             ev.y[i] = _wrap(ev.y[i], box.ymin, Ly)
-        h = smoothing_length(prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i])
+        h = smoothing_length(NDIM, prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i])
         href[i] = h
         hmax = max(hmax, h)
     return hmax
@@ -402,7 +397,7 @@ def list_valid(prm, ev, cst, nb):
     q_max = prm.q_max
     lim = 0.5 * q_max * prm.skin
     for i in range(ev.x.shape[0]):
-        h = smoothing_length(prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i])
+        h = smoothing_length(NDIM, prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i])
         dx = ev.x[i] - nb.xref[i]
         dy = ev.y[i] - nb.yref[i]
         d = math.sqrt(dx * dx + dy * dy) + q_max * max(0.0, h - nb.href[i])

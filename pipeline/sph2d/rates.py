@@ -24,7 +24,7 @@ contributions to ``i`` and ``j`` are exact negatives, so both momentum component
 angular momentum are conserved to round-off.
 
 Passes: :func:`prepare` (h, EOS, weights, checks), :func:`pass_density` (the kernel values
-``W_ij(h_i)`` of every row stored in ``Nbr2.w``; Omega, the scheme's density rate, ``p_i``),
+``W_ij(h_i)`` of every row stored in ``Nbr.w``; Omega, the scheme's density rate, ``p_i``),
 :func:`pass_force` (forces, dissipation, signal velocity and the CFL step; ``W_ij(h_j)`` is
 read from ``j``'s row through ``rev``: one ``exp`` per ordered pair in all). Each is a
 ``prange`` over particles, each particle summing over its row in the row's fixed order, so the
@@ -36,11 +36,16 @@ import math
 import numpy as np
 from numba import njit, prange
 
+# the pair physics of every dimension (pipeline.sph: dimension, schemes, dissipation, timestep)
+from pipeline.sph.dimension import h_rate, omega_from_sum, smoothing_length
+from pipeline.sph.dissipation import pair_dissipation
 from pipeline.sph.eos import pressure, sound_speed2
-from pipeline.sph.schemes import scheme_weights  # the same (d_i, s_i) weights as in 1D
+from pipeline.sph.schemes import (force_coefficient, scheme_density_rate, scheme_energy_rate,
+                                  scheme_weights)
+from pipeline.sph.timestep import particle_step
 
-from .kernel import INV_PI
-from .neighbours import list_valid, min_image, rebuild, refresh_ghosts, smoothing_length
+from .kernel import INV_PI, NDIM
+from .neighbours import list_valid, min_image, rebuild, refresh_ghosts
 from .state import (QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
                     PERIODIC, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V,
                     WALL, WALL_CROSSED)
@@ -59,7 +64,7 @@ def _outside(box, x, y):
 
 
 @njit(parallel=True, cache=True)
-def prepare(prm, box, ev, cst, wk):
+def prepare(params, box, ev, cst, wk):
     """Copy the evaluation state into the work arrays; ``h``, ``1/h``, weights, ``P`` and ``c``.
 
     Per-particle checks go to ``wk.stat`` (``OK`` or the failure code)."""
@@ -77,8 +82,8 @@ def prepare(prm, box, ev, cst, wk):
     Q = wk.Q
     DW = wk.DW
     stat = wk.stat
-    scheme = prm.scheme
-    eta = prm.eta
+    scheme = params.scheme
+    eta = params.eta
     n = x.shape[0]
     for i in prange(n):
         s = OK
@@ -89,7 +94,7 @@ def prepare(prm, box, ev, cst, wk):
             s = RHO_NONPOSITIVE
         elif _outside(box, x[i], y[i]):
             s = WALL_CROSSED
-        h = smoothing_length(scheme, eta, m[i], rho[i], hs[i]) if s == OK else 1.0
+        h = smoothing_length(NDIM, scheme, eta, m[i], rho[i], hs[i]) if s == OK else 1.0
         if s == OK and not h > 0.0:
             s = H_NONPOSITIVE
         stat[i] = s
@@ -121,7 +126,7 @@ def prepare(prm, box, ev, cst, wk):
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
-def pass_density(prm, box, nb, wk, rt, n):
+def pass_density(params, box, nb, wk, rt, n):
     """Store ``W_ij(h_i)`` for every row entry; Omega, ``drho|scheme`` (not traditional), ``p_i``."""
     Q = wk.Q
     DW = wk.DW
@@ -130,8 +135,8 @@ def pass_density(prm, box, nb, wk, rt, n):
     w = nb.w
     om = rt.om
     drho_s = rt.drho_s
-    scheme = prm.scheme
-    q2max = prm.q_max * prm.q_max
+    scheme = params.scheme
+    q2max = params.q_max * params.q_max
     Lx = box.xmax - box.xmin
     Ly = box.ymax - box.ymin
     px = box.left == PERIODIC
@@ -159,52 +164,27 @@ def pass_density(prm, box, nb, wk, rt, n):
             acc_rho += sw * ((vxi - Q[j, QVX]) * dx + (vyi - Q[j, QVY]) * dy)
         r = Q[i, QRHO]
         if scheme == SCHEME_TRADITIONAL:
-            om[i] = 1.0
+            o = 1.0
             drho_s[i] = 0.0
-            Q[i, QPC] = Q[i, QP] / (r * r)
         else:
             # sum_j s_j dW_ij(h_i)/dh with the self term s_i W(0, h_i) (0 - 2) / h_i
             dsum = (acc_om - 2.0 * Q[i, QSW] * INV_PI * ihi2) * ihi
-            o = 1.0 + Q[i, QH] / (2.0 * r) * DW[i] * dsum
-            om[i] = o
-            # G_ij(h_i) = -2 W_ij(h_i)/h_i^2 (r_i - r_j)
-            drho_s[i] = DW[i] / o * (-2.0 * ihi2) * acc_rho
-            if scheme == SCHEME_M:
-                Q[i, QPC] = Q[i, QP] / (o * r * r)
-            elif scheme == SCHEME_N:
-                vol = DW[i] / r  # V_i = m_i / rho_i (d_i = m_i)
-                Q[i, QPC] = Q[i, QP] * vol * vol / o
-            else:
-                Q[i, QPC] = Q[i, QP] / o
+            o = omega_from_sum(NDIM, Q[i, QH], r, DW[i], dsum)
+            # G_ij(h_i) = -2 W_ij(h_i)/h_i^2 (r_i - r_j): the factor -2/h_i^2 with d_i/Omega_i
+            drho_s[i] = scheme_density_rate(DW[i], o, -2.0 * ihi2) * acc_rho
+        om[i] = o
+        Q[i, QPC] = force_coefficient(scheme, Q[i, QP], r, o, Q[i, QM])
 
 
 @njit(cache=True)
-def pair_terms(alpha_p, alpha_v, beta_v, alpha_e, aij, r2, vdx, rbar, cbar, dP, de_ij):
-    """The dissipation of one pair in vector form, without branches (11 arguments).
-
-    The terms of :func:`pipeline.sph.dissipation.pair_dissipation` (a test checks that they
-    agree) with ``F = -aij r``, ``aij = a_ij(h_i) + a_ij(h_j)``, ``w = v_ij . r_ij / r``,
-    ``vdx = v_ij . r_ij``: written with ``w- = min(w, 0)`` so that receding pairs give zero
-    viscosity and heating without a branch, and one division for ``1/r``, ``1/rbar`` and
-    ``1/(rbar cbar)``. Returns ``(t_rho, k_v, t_heat, t_cond, vsig_ij)``: per unit partner mass
-    ``drho_i += m_j t_rho``, ``de_i += m_j (t_heat + t_cond)``; the viscous force
-    ``m_i dv_i += m_i m_j k_v (r_i - r_j)`` (``k_v = q_v w- / r``); the signal velocity
-    ``cbar - beta_v w- / 2``. Symmetric in ``i, j`` except the odd ``t_rho``, ``t_cond``, so the
-    pair's contributions cancel exactly."""
+def pair_inverses(r2, rbar, cbar):
+    """``(r, 1/r, 1/(rhobar cbar))`` of a pair with one division (``1/r = 0`` at ``r = 0``):
+    the geometry the shared pair terms (:func:`pipeline.sph.dissipation.pair_dissipation`)
+    take their ``inv_rc`` from."""
     r = math.sqrt(r2)
     rc = rbar * cbar
     inv = 1.0 / (r * rc) if r > 0.0 else 0.0
-    inv_r = inv * rc
-    inv_rc = inv * r
-    inv_rbar = inv_rc * cbar
-    F = -aij * r
-    wneg = min(vdx, 0.0) * inv_r
-    vsig = cbar - 0.5 * beta_v * wneg
-    q_v = alpha_v * vsig * inv_rbar * F
-    t_rho = alpha_p * dP * inv_rc * F
-    t_heat = -0.5 * q_v * wneg * wneg
-    t_cond = alpha_e * cbar * de_ij * inv_rbar * F
-    return t_rho, q_v * wneg * inv_r, t_heat, t_cond, vsig
+    return r, inv * rc, inv * r
 
 
 @njit(cache=True)
@@ -228,12 +208,12 @@ def _pressure_pair(scheme, grad_avg, ss, pci, pcj, ai, aj, r2, hi, hj, q2max):
 
 
 @njit(cache=True, error_model="numpy")
-def _force_row(i, Q, start, nbr, rev, w, n, prm, geo):
+def _force_row(i, Q, start, nbr, rev, w, n, params, geo):
     """Particle ``i``'s sums over its row: ``(m_i a_x, m_i a_y, mass flux, dissipative de,
     traditional density sum, vsig_i)``. ``geo = (Lx, Ly, periodic x, periodic y)``."""
     Lx, Ly, px, py = geo
-    scheme = prm.scheme
-    q2max = prm.q_max * prm.q_max
+    scheme = params.scheme
+    q2max = params.q_max * params.q_max
     xi = Q[i, QX]
     yi = Q[i, QY]
     vxi = Q[i, QVX]
@@ -265,16 +245,21 @@ def _force_row(i, Q, start, nbr, rev, w, n, prm, geo):
             continue  # in the skin, outside both supports
         ai = wi * ihi2
         aj = wj * ihj2
-        kp, g = _pressure_pair(scheme, prm.grad_avg, si * Q[j, QSW], pci, Q[j, QPC], ai, aj, r2,
+        kp, g = _pressure_pair(scheme, params.grad_avg, si * Q[j, QSW], pci, Q[j, QPC], ai, aj, r2,
                                hi, Q[j, QH], q2max)
         vdx = (vxi - Q[j, QVX]) * dx + (vyi - Q[j, QVY]) * dy
         mj = Q[j, QM]
         trho += mj * g * vdx
-        t_rho, kvis, t_heat, t_cond, vs_ij = pair_terms(
-            prm.alpha_p, prm.alpha_v, prm.beta_v, prm.alpha_e, ai + aj, r2, vdx,
-            0.5 * (ri + Q[j, QRHO]), 0.5 * (ci + Q[j, QC]), pi - Q[j, QP], ei - Q[j, QE])
+        # dissipation: rhat = r_ij / r, F = rhat . (G_ij(h_i) + G_ij(h_j))/2 = -(a_i + a_j) r,
+        # w = v_ij . rhat; the viscous force q_v w rhat = (q_v w / r) r_ij
+        cbar = 0.5 * (ci + Q[j, QC])
+        r, inv_r, inv_rc = pair_inverses(r2, 0.5 * (ri + Q[j, QRHO]), cbar)
+        w_ij = vdx * inv_r
+        t_rho, q_v, t_heat, t_cond, vs_ij = pair_dissipation(
+            params.alpha_p, params.alpha_v, params.beta_v, params.alpha_e, -(ai + aj) * r, w_ij, cbar, inv_rc,
+            pi - Q[j, QP], ei - Q[j, QE])
         flux += mj * t_rho
-        kt = kp + (mi * mj) * kvis
+        kt = kp + (mi * mj) * (q_v * min(w_ij, 0.0) * inv_r)
         kx += kt * dx
         ky += kt * dy
         dde += mj * (t_heat + t_cond)
@@ -283,7 +268,7 @@ def _force_row(i, Q, start, nbr, rev, w, n, prm, geo):
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
-def pass_force(prm, stp, box, nb, wk, rt, n):
+def pass_force(params, stp, box, nb, wk, rt, n):
     """Forces, dissipation, totals, signal velocity and the CFL step of every real particle."""
     Q = wk.Q
     stat = wk.stat
@@ -305,10 +290,10 @@ def pass_force(prm, stp, box, nb, wk, rt, n):
     cout = rt.c
     cfl = stp.cfl
     cfl_force = stp.cfl_force
-    trad = prm.scheme == SCHEME_TRADITIONAL
+    trad = params.scheme == SCHEME_TRADITIONAL
     geo = (box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC)
     for i in prange(n):
-        kx, ky, flux, dde, trho, vs = _force_row(i, Q, start, nbr, rev, w, n, prm, geo)
+        kx, ky, flux, dde, trho, vs = _force_row(i, Q, start, nbr, rev, w, n, params, geo)
         ri = Q[i, QRHO]
         hi = Q[i, QH]
         ax = kx / Q[i, QM]
@@ -317,19 +302,14 @@ def pass_force(prm, stp, box, nb, wk, rt, n):
         dvy[i] = ay
         ds = -trho if trad else drho_s[i]
         drho_s[i] = ds
-        de_s[i] = Q[i, QP] / (ri * ri) * ds
+        de_s[i] = scheme_energy_rate(Q[i, QP], ri, ds)
         drho[i] = ds + flux
         de[i] = de_s[i] + dde
-        # dh/dt = -h/(n rho) drho/dt (traditional; n = 2), with the total drho
-        dh[i] = -hi / (2.0 * ri) * drho[i] if trad else 0.0
+        dh[i] = h_rate(NDIM, hi, ri, drho[i]) if trad else 0.0
         vsig[i] = vs
         Pout[i] = Q[i, QP]
         cout[i] = Q[i, QC]
-        acc = math.sqrt(ax * ax + ay * ay)
-        dt_i = cfl * hi / vs
-        if acc > 0.0:
-            dt_i = min(dt_i, cfl_force * math.sqrt(hi / acc))
-        dtc[i] = dt_i
+        dtc[i] = particle_step(cfl, cfl_force, hi, vs, math.sqrt(ax * ax + ay * ay))
         if stat[i] == OK and not (_finite(ax) and _finite(ay) and _finite(drho[i])
                                   and _finite(de[i]) and _finite(om[i])):
             stat[i] = NONFINITE
@@ -353,26 +333,26 @@ def copy_ghost_pc(nb, wk, n):
 
 
 @njit(cache=True)
-def evaluate(prm, stp, box, ev, st, pred, cst, rt, nb, wk, force):
+def evaluate(params, stp, box, ev, st, pred, cst, rt, nb, wk, force):
     """Rates at the state ``ev`` (positions of ``st``; the rest ``st`` or ``pred``).
 
     Rebuilds the neighbour list first when ``force`` or when it is no longer valid (which
     re-sorts ``st``, ``pred`` and ``cst`` in place). Returns ``(status, particle, rebuilt,
     nb, wk)``; ``rt`` then holds the rates, ``wk`` the EOS state (``P``, ``c``, ``h``)."""
     n = st.x.shape[0]
-    prepare(prm, box, ev, cst, wk)
+    prepare(params, box, ev, cst, wk)
     status, i1 = first_failure(wk.stat, n)
     if status != OK:
         return status, i1, False, nb, wk
-    rebuilt = force or not list_valid(prm, ev, cst, nb)
+    rebuilt = force or not list_valid(params, ev, cst, nb)
     if rebuilt:
-        status, nb, wk = rebuild(prm, box, ev, st, pred, cst, nb, wk)
+        status, nb, wk = rebuild(params, box, ev, st, pred, cst, nb, wk)
         if status != OK:
             return status, -1, True, nb, wk
-        prepare(prm, box, ev, cst, wk)
+        prepare(params, box, ev, cst, wk)
     refresh_ghosts(box, nb, wk, n)
-    pass_density(prm, box, nb, wk, rt, n)
+    pass_density(params, box, nb, wk, rt, n)
     copy_ghost_pc(nb, wk, n)
-    pass_force(prm, stp, box, nb, wk, rt, n)
+    pass_force(params, stp, box, nb, wk, rt, n)
     status, i1 = first_failure(wk.stat, n)
     return status, i1, rebuilt, nb, wk

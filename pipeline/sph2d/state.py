@@ -7,39 +7,68 @@ loop (with Numba 0.61-0.62 a ``prange`` body that indexes ``tup.field[i]`` can l
 ==========  ==================================================================================
 tuple       fields
 ==========  ==================================================================================
-State2      ``x y vx vy rho e h`` (float64[N]): the integrated state of the real particles
-Pred2       ``vx vy rho e h``: the state ``kdk`` predicts to the next step
-Const2      ``m material order mat_kind mat_par``: masses, material index, original particle
+State       ``x y vx vy rho e h`` (float64[N]): the integrated state of the real particles
+Pred        ``vx vy rho e h``: the state ``kdk`` predicts to the next step
+Const       ``m material order mat_kind mat_par``: masses, material index, original particle
             index of each slot (particles are re-sorted by cell), the material table
-Rates2      ``drho dvx dvy de dh drho_s de_s om P c vsig dtc``: rates (totals, then the schemes'
+Rates       ``drho dvx dvy de dh drho_s de_s om P c vsig dtc``: rates (totals, then the schemes'
             non-dissipative parts), Omega, EOS, signal velocity, CFL step of each particle
-Params2     ``scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e skin`` (scalars)
-Box2        ``xmin xmax ymin ymax left right bottom top`` (side codes ``FREE PERIODIC WALL``)
-Step2       ``integrator timestep dt cfl cfl_force dt_max diag_every`` (``dt_max <= 0``: none)
-Nbr2        neighbour list (:mod:`.neighbours`): ``start nbr rev w gsrc gflip xref yref href
+Params      ``scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e skin`` (scalars)
+Box         ``xmin xmax ymin ymax left right bottom top`` (side codes ``FREE PERIODIC WALL``)
+Step        ``integrator timestep dt cfl cfl_force dt_max diag_every`` (``dt_max <= 0``: none)
+Nbr         neighbour list (:mod:`.neighbours`): ``start nbr rev w gsrc gflip xref yref href
             info``
-Work2       per-slot data over real particles then ghosts (``N + ghost capacity`` rows):
+Work        per-slot data over real particles then ghosts (``N + ghost capacity`` rows):
             ``Q[slot, column]`` (columns ``QX ...``, one 128-byte row per slot so that a
             partner's data is one or two cache lines), ``DW``, ``stat`` (int64), ``tmp``, ``itmp``
-Ctl2        step control: ``fs`` (float64: t, t_target, dt_last), ``iv`` (int64, see
-            :mod:`.integrate`), ``dts`` (dt of every step), ``diag_t``, ``diag``
+Ctl         step control, kept across calls of :func:`.integrate.advance` (and in a
+            checkpoint): ``iv`` (int64) and ``fs`` (float64) indexed by the named slots
+            ``IV_*`` and ``FS_*`` below, ``dts`` (dt of every step), ``diag_t``, ``diag``
 ==========  ==================================================================================
+
+The names are the 1D layer's (:mod:`pipeline.sph.state`) wherever the quantity is the same
+(``State``, ``Params``, ``Rates`` and their fields, the status codes of
+:mod:`pipeline.sph.failures`).
 """
 
 from collections import namedtuple
 
-State2 = namedtuple("State2", "x y vx vy rho e h")
-Pred2 = namedtuple("Pred2", "vx vy rho e h")
-Const2 = namedtuple("Const2", "m material order mat_kind mat_par")
-Rates2 = namedtuple("Rates2", "drho dvx dvy de dh drho_s de_s om P c vsig dtc")
-Params2 = namedtuple("Params2", "scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e skin")
-Box2 = namedtuple("Box2", "xmin xmax ymin ymax left right bottom top")
-Step2 = namedtuple("Step2", "integrator timestep dt cfl cfl_force dt_max diag_every")
-Nbr2 = namedtuple("Nbr2", "start nbr rev w gsrc gflip xref yref href info")
-Work2 = namedtuple("Work2", "Q DW stat tmp itmp")
-Ctl2 = namedtuple("Ctl2", "fs iv dts diag_t diag")
+State = namedtuple("State", "x y vx vy rho e h")
+Pred = namedtuple("Pred", "vx vy rho e h")
+Const = namedtuple("Const", "m material order mat_kind mat_par")
+Rates = namedtuple("Rates", "drho dvx dvy de dh drho_s de_s om P c vsig dtc")
+Params = namedtuple("Params", "scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e skin")
+Box = namedtuple("Box", "xmin xmax ymin ymax left right bottom top")
+Step = namedtuple("Step", "integrator timestep dt cfl cfl_force dt_max diag_every")
+Nbr = namedtuple("Nbr", "start nbr rev w gsrc gflip xref yref href info")
+Work = namedtuple("Work", "Q DW stat tmp itmp")
+Ctl = namedtuple("Ctl", "fs iv dts diag_t diag")
+#: the names pipeline/sph2d/neighbours.py still imports (it is being rewritten elsewhere):
+#: the same types
+Nbr2 = Nbr
+Work2 = Work
 
-# columns of Work2.Q: position, velocity, s_j, 1/h (the density pass reads 0-5), then density,
+#: ``Ctl.iv`` slots (int64)
+IV_STEP = 0          # global step count
+IV_TARGET_STEP = 1   # the step to stop at (fixed steps)
+IV_HAVE_RATES = 2    # 1 when ``Rates`` hold the rates of the current state (kdk)
+IV_DIAG_ROWS = 3     # rows of ``Ctl.diag`` written
+IV_MAX_STEPS = 4     # steps allowed in this call
+IV_REBUILD = 5       # 1: rebuild the neighbour list at the next evaluation
+IV_NSTEPS = 6        # steps of the whole run (fixed steps: its last step is ``FS_DT_LAST``)
+IV_STATUS = 7        # ``OK`` or the failure code
+IV_FAIL_SLOT = 8     # the failing particle's slot (-1: none)
+IV_FAIL_STEP = 9     # the step at which it failed
+IV_LEN = 16
+#: ``Ctl.fs`` slots (float64)
+FS_T = 0             # time
+FS_T_TARGET = 1      # the time to stop at (cfl steps)
+FS_DT_LAST = 2       # the run's last (shortened) fixed step
+FS_T_FAIL = 3        # the time of the failing state
+FS_T_END = 4         # the run's end time
+FS_LEN = 8
+
+# columns of Work.Q: position, velocity, s_j, 1/h (the density pass reads 0-5), then density,
 # pressure, sound speed, energy, mass, force coefficient p, h
 QX, QY, QVX, QVY, QSW, QIH, QRHO, QP, QC, QE, QM, QPC, QH = range(13)
 Q_WIDTH = 16
@@ -49,7 +78,7 @@ Q_WIDTH = 16
 from pipeline.sph.schemes import (GRAD_HBAR, GRAD_MEAN, GRAD_OWN, SCHEME_M,  # noqa: E402,F401
                                   SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V)
 
-# side codes of Box2 (pipeline.twod.particles.BOUNDARY_KINDS order)
+# side codes of Box (pipeline.twod.particles.BOUNDARY_KINDS order)
 FREE = 0
 PERIODIC = 1
 WALL = 2
@@ -60,23 +89,20 @@ PAPER = 1
 FIXED = 0
 CFL = 1
 
-# status codes of the kernels; pipeline.twod.solver formats the one-line reason
-OK = 0
-NONFINITE = 1
-RHO_NONPOSITIVE = 2
-C2_NONPOSITIVE = 3
-H_NONPOSITIVE = 5
-PERIOD_TOO_SMALL = 6
-WALL_CROSSED = 7
-DT_INVALID = 8
+# status codes of the kernels: the one table of every dimension (pipeline.sph.failures);
+# pipeline.twod.solver formats the one-line reason
+from pipeline.sph.failures import (C2_NONPOSITIVE, DT_INVALID, H_NONPOSITIVE,  # noqa: E402,F401
+                                   NONFINITE, OK, PERIOD_SHORT, RHO_NONPOSITIVE, WALL_CROSSED)
+#: the name pipeline/sph2d/neighbours.py still imports
+PERIOD_TOO_SMALL = PERIOD_SHORT
 
-#: Nbr2.info slots
+#: Nbr.info slots
 INFO_NGHOST = 0
 INFO_NPAIRS = 1
 INFO_REBUILDS = 2
 INFO_FAIL_AXIS = 3
 INFO_LEN = 8
 
-#: columns of the diagnostics rows (Ctl2.diag)
+#: columns of the diagnostics rows (Ctl.diag)
 DIAG_NAMES = ("momentum_x", "momentum_y", "angular_momentum", "kinetic_energy", "internal_energy",
               "abs_momentum", "abs_angular_momentum", "abs_energy")

@@ -38,6 +38,8 @@ import numpy as np
 
 from ..config import ConfigError, RunConfig, material_table
 from ..sph import eos as _eos
+from ..sph.dimension import h_from_density_array
+from ..sph2d.kernel import NDIM
 from . import cvt
 from .config import Case2D, Region2D
 from .particles import Particles2D
@@ -128,6 +130,6 @@ def initial_particles(config: RunConfig) -> Particles2D:
         parts["m"].append(region.rho * area)
         parts["material"].append(np.full(x.size, case.material_index(region.material), dtype=np.int64))
     arr = {k: np.concatenate(v) for k, v in parts.items()}
-    h = num.eta * np.sqrt(arr["m"] / arr["rho"])
+    h = h_from_density_array(NDIM, num.eta, arr["m"], arr["rho"])
     return Particles2D(h=h, mat_kind=kinds, mat_par=par, box=case.box,
                        material_names=tuple(m.name for m in case.materials), **arr)

@@ -26,6 +26,9 @@ import xarray as xr
 from ..config import (ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE, TIMESTEPS,
                       Numerics)
 from ..sph import eos as _eos
+from ..sph import failures
+from ..sph.dimension import h_from_density_array
+from ..sph2d.kernel import NDIM
 from ..sph2d import state as S
 from ..sph2d.integrate import advance, diagnostics
 from ..sph2d.neighbours import new_nbr, new_work
@@ -57,19 +60,19 @@ class SolverFailure(ValueError):
 # --------------------------------------------------------------------------------------------
 
 
-def _params(num: Numerics) -> tuple[S.Params2, S.Step2]:
-    prm = S.Params2(int(SCHEME_CODE[num.scheme]), int(GRADIENT_AVERAGE_CODE[num.gradient_average]),
+def _params(num: Numerics) -> tuple[S.Params, S.Step]:
+    params = S.Params(int(SCHEME_CODE[num.scheme]), int(GRADIENT_AVERAGE_CODE[num.gradient_average]),
                     float(num.eta), float(num.q_max), float(num.alpha_p), float(num.alpha_v),
                     float(num.beta_v), float(num.alpha_e), float(SKIN))
-    stp = S.Step2(int(INTEGRATORS.index(num.integrator)), int(TIMESTEPS.index(num.timestep)),
+    stp = S.Step(int(INTEGRATORS.index(num.integrator)), int(TIMESTEPS.index(num.timestep)),
                   float(num.dt), float(num.cfl), float(num.cfl_force),
                   float(num.dt_max) if num.dt_max is not None else -1.0, int(num.diag_every))
-    return prm, stp
+    return params, stp
 
 
-def box_codes(p: Particles2D) -> S.Box2:
+def box_codes(p: Particles2D) -> S.Box:
     b = p.box
-    return S.Box2(float(b.xmin), float(b.xmax), float(b.ymin), float(b.ymax),
+    return S.Box(float(b.xmin), float(b.xmax), float(b.ymin), float(b.ymax),
                   *(int(_SIDE_CODE[getattr(b, s)]) for s in SIDES))
 
 
@@ -79,21 +82,21 @@ class Machine:
     def __init__(self, p: Particles2D, num: Numerics) -> None:
         n = p.n
         self.p = p
-        self.prm, self.stp = _params(num)
+        self.params, self.stp = _params(num)
         self.box = box_codes(p)
-        h = p.h.copy() if num.scheme == "traditional" else num.eta * np.sqrt(p.m / p.rho)
-        self.st = S.State2(p.x.copy(), p.y.copy(), p.vx.copy(), p.vy.copy(), p.rho.copy(),
+        h = p.h.copy() if num.scheme == "traditional" else h_from_density_array(NDIM, num.eta, p.m, p.rho)
+        self.st = S.State(p.x.copy(), p.y.copy(), p.vx.copy(), p.vy.copy(), p.rho.copy(),
                            p.e.copy(), h)
-        self.pred = S.Pred2(*(np.zeros(n) for _ in S.Pred2._fields))
-        self.cst = S.Const2(p.m.copy(), p.material.copy(), np.arange(n, dtype=np.int64),
+        self.pred = S.Pred(*(np.zeros(n) for _ in S.Pred._fields))
+        self.cst = S.Const(p.m.copy(), p.material.copy(), np.arange(n, dtype=np.int64),
                             p.mat_kind, p.mat_par)
-        self.rt = S.Rates2(*(np.zeros(n) for _ in S.Rates2._fields))
+        self.rt = S.Rates(*(np.zeros(n) for _ in S.Rates._fields))
         walls = sum(getattr(p.box, s) == "wall" for s in SIDES)
         gcap = 16 + walls * 8 * int(math.sqrt(n) + 1)
         self.nb = new_nbr(n, 0, gcap)
         self.wk = new_work(n, gcap)
-        self.ctl = S.Ctl2(np.zeros(8), np.zeros(16, dtype=np.int64), np.zeros(16), np.zeros(16),
-                          np.zeros((16, len(S.DIAG_NAMES))))
+        self.ctl = S.Ctl(np.zeros(S.FS_LEN), np.zeros(S.IV_LEN, dtype=np.int64), np.zeros(16),
+                         np.zeros(16), np.zeros((16, len(S.DIAG_NAMES))))
 
     @property
     def n(self) -> int:
@@ -102,8 +105,8 @@ class Machine:
     def ensure(self, steps: int) -> None:
         """Room in the step and diagnostics buffers for ``steps`` more steps."""
         c = self.ctl
-        need_t = int(c.iv[0]) + steps + 1
-        need_d = int(c.iv[3]) + steps // self.stp.diag_every + 4
+        need_t = int(c.iv[S.IV_STEP]) + steps + 1
+        need_d = int(c.iv[S.IV_DIAG_ROWS]) + steps // self.stp.diag_every + 4
         if c.dts.shape[0] < need_t or c.diag.shape[0] < need_d:
             dts = np.zeros(max(need_t, 2 * c.dts.shape[0]))
             dts[:c.dts.shape[0]] = c.dts
@@ -111,28 +114,28 @@ class Machine:
             diag[:c.diag.shape[0]] = c.diag
             diag_t = np.zeros(diag.shape[0])
             diag_t[:c.diag_t.shape[0]] = c.diag_t
-            self.ctl = S.Ctl2(c.fs, c.iv, dts, diag_t, diag)
+            self.ctl = S.Ctl(c.fs, c.iv, dts, diag_t, diag)
 
     def record_diag(self, t: float) -> None:
         c = self.ctl
-        row = int(c.iv[3])
+        row = int(c.iv[S.IV_DIAG_ROWS])
         if row > 0 and c.diag_t[row - 1] == t:
             return
         self.ensure(0)
         c = self.ctl
         c.diag_t[row] = t
         diagnostics(self.st, self.cst, c.diag, row)
-        c.iv[3] = row + 1
+        c.iv[S.IV_DIAG_ROWS] = row + 1
 
     def advance(self, max_steps: int) -> None:
         self.ensure(max_steps)
-        self.ctl.iv[4] = max_steps
-        self.nb, self.wk = advance(self.prm, self.stp, self.box, self.st, self.pred, self.cst,
+        self.ctl.iv[S.IV_MAX_STEPS] = max_steps
+        self.nb, self.wk = advance(self.params, self.stp, self.box, self.st, self.pred, self.cst,
                                    self.rt, self.nb, self.wk, self.ctl)
 
     def evaluate(self) -> tuple[int, int]:
         """Rates at the current state (a fresh neighbour list); ``(status, slot)``."""
-        st, i1, _, self.nb, self.wk = evaluate(self.prm, self.stp, self.box, self.st, self.st,
+        st, i1, _, self.nb, self.wk = evaluate(self.params, self.stp, self.box, self.st, self.st,
                                                self.pred, self.cst, self.rt, self.nb, self.wk, True)
         return int(st), int(i1)
 
@@ -169,18 +172,18 @@ class Machine:
     # --- checkpoints ------------------------------------------------------------------------
 
     def arrays(self) -> dict[str, np.ndarray]:
-        out = {f"st_{k}": getattr(self.st, k) for k in S.State2._fields}
-        out.update({f"rt_{k}": getattr(self.rt, k) for k in S.Rates2._fields})
+        out = {f"st_{k}": getattr(self.st, k) for k in S.State._fields}
+        out.update({f"rt_{k}": getattr(self.rt, k) for k in S.Rates._fields})
         out.update(m=self.cst.m, material=self.cst.material, order=self.cst.order,
                    fs=self.ctl.fs, iv=self.ctl.iv)
-        row, step = int(self.ctl.iv[3]), int(self.ctl.iv[0])
+        row, step = int(self.ctl.iv[S.IV_DIAG_ROWS]), int(self.ctl.iv[S.IV_STEP])
         out.update(dts=self.ctl.dts[:step], diag_t=self.ctl.diag_t[:row], diag=self.ctl.diag[:row])
         return out
 
     def restore(self, a: dict[str, np.ndarray]) -> None:
-        for k in S.State2._fields:
+        for k in S.State._fields:
             getattr(self.st, k)[:] = a[f"st_{k}"]
-        for k in S.Rates2._fields:
+        for k in S.Rates._fields:
             getattr(self.rt, k)[:] = a[f"rt_{k}"]
         self.cst.m[:] = a["m"]
         self.cst.material[:] = a["material"]
@@ -198,21 +201,16 @@ class Machine:
 # Failure reasons, rates for tests
 # --------------------------------------------------------------------------------------------
 
-_WHAT = {S.NONFINITE: "non-finite value (NaN or inf)", S.RHO_NONPOSITIVE: "density rho <= 0",
-         S.C2_NONPOSITIVE: "squared sound speed c^2 <= 0", S.H_NONPOSITIVE: "smoothing length h <= 0",
-         S.WALL_CROSSED: "particle crossed a wall", S.DT_INVALID: "CFL time step not positive and finite"}
-
-
 def _reason(mach: Machine, status: int, slot: int) -> str:
     """One-line description of a kernel failure (without the time)."""
-    if status == S.PERIOD_TOO_SMALL:
+    if status == S.PERIOD_SHORT:
         axis = "xy"[int(mach.nb.info[S.INFO_FAIL_AXIS])]
         b = mach.p.box
         period = b.xmax - b.xmin if axis == "x" else b.ymax - b.ymin
         hmax = float(np.max(mach.nb.href)) if mach.nb.href.size else float("nan")
         return (f"periodic {axis} period {period:.6g} does not exceed 2 q_max h = "
-                f"{2 * mach.prm.q_max * hmax:.6g} (largest h {hmax:.6g})")
-    what = _WHAT.get(status, f"kernel status {status}")
+                f"{2 * mach.params.q_max * hmax:.6g} (largest h {hmax:.6g})")
+    what = failures.what(status)
     if slot < 0:
         return what
     st, i = mach.st, int(slot)
@@ -234,7 +232,7 @@ def evaluate_rates(particles: Particles2D, numerics: Numerics, threads: int | No
     if status != S.OK:
         raise SolverFailure(_reason(mach, status, slot))
     names = {"drho_s": "drho_scheme", "de_s": "de_scheme", "om": "omega", "dtc": "dt_cfl"}
-    out = {names.get(k, k): mach.in_particle_order(getattr(mach.rt, k)) for k in S.Rates2._fields}
+    out = {names.get(k, k): mach.in_particle_order(getattr(mach.rt, k)) for k in S.Rates._fields}
     out["h"] = mach.in_particle_order(mach.wk.Q[:mach.n, S.QH].copy())
     return out
 
@@ -337,28 +335,30 @@ class _Run:
         mach = self.mach
         step_target, t_target = self.targets[index]
         iv, fs = mach.ctl.iv, mach.ctl.fs
-        iv[1] = step_target
-        fs[1] = t_target
-        iv[5] = 1  # every chunk starts with a rebuild (so that a resumed run is bit-identical)
+        iv[S.IV_TARGET_STEP] = step_target
+        fs[S.FS_T_TARGET] = t_target
+        # every chunk starts with a rebuild (so that a resumed run is bit-identical)
+        iv[S.IV_REBUILD] = 1
         per_call = max(1, SLICE // mach.n)
-        while (iv[0] < iv[1]) if step_target >= 0 else (fs[0] < fs[1]):
+        while ((iv[S.IV_STEP] < iv[S.IV_TARGET_STEP]) if step_target >= 0
+               else (fs[S.FS_T] < fs[S.FS_T_TARGET])):
             mach.advance(per_call)
             iv, fs = mach.ctl.iv, mach.ctl.fs
-            if iv[7] != S.OK:
+            if iv[S.IV_STATUS] != S.OK:
                 self.fail()
                 return False
-        mach.record_diag(float(fs[0]))
-        self.take(float(fs[0]))
+        mach.record_diag(float(fs[S.FS_T]))
+        self.take(float(fs[S.FS_T]))
         return True
 
     def fail(self) -> None:
         mach = self.mach
         iv, fs = mach.ctl.iv, mach.ctl.fs
-        t_fail = float(fs[3])
+        t_fail = float(fs[S.FS_T_FAIL])
         self.status = "failed"
-        self.failure = (f"{_reason(mach, int(iv[7]), int(iv[8]))} at t={t_fail:.6g} "
-                        f"(step {int(iv[9])})")
-        finite = all(np.all(np.isfinite(getattr(mach.st, k))) for k in S.State2._fields)
+        self.failure = (f"{_reason(mach, int(iv[S.IV_STATUS]), int(iv[S.IV_FAIL_SLOT]))} "
+                        f"at t={t_fail:.6g} (step {int(iv[S.IV_FAIL_STEP])})")
+        finite = all(np.all(np.isfinite(getattr(mach.st, k))) for k in S.State._fields)
         if finite and t_fail > self.times[-1]:
             self.take(t_fail)
 
@@ -405,7 +405,9 @@ def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
     ck_path = ckpt.checkpoint_path(checkpoint_dir, key) if checkpoint_dir is not None else None
     with _threads(threads) as nthreads:
         mach = Machine(particles, numerics)
-        mach.ctl.iv[6], mach.ctl.fs[2], mach.ctl.fs[4] = nsteps, dt_last, t_end
+        mach.ctl.iv[S.IV_NSTEPS] = nsteps
+        mach.ctl.fs[S.FS_DT_LAST] = dt_last
+        mach.ctl.fs[S.FS_T_END] = t_end
         run = _Run(mach, targets, ck_path, key, ck_path is not None and _want_checkpoints(checkpoint, est))
         run.start()
         bar = _bar(progress, len(targets) - 1, est, f"2D {numerics.scheme}")
@@ -418,7 +420,7 @@ def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
                 if bar is not None:
                     bar.update(1)
                 if callable(progress):
-                    progress(float(mach.ctl.fs[0]), t_end)
+                    progress(float(mach.ctl.fs[S.FS_T]), t_end)
         finally:
             if bar is not None:
                 bar.close()
@@ -446,7 +448,7 @@ def build_dataset(mach: Machine, run: _Run, wall: float, units: str, extra: dict
     data["m"] = (("particle",), mach.in_particle_order(mach.cst.m))
     data["material"] = (("particle",), mach.in_particle_order(mach.cst.material))
     c = mach.ctl
-    rows, steps = int(c.iv[3]), int(c.iv[0])
+    rows, steps = int(c.iv[S.IV_DIAG_ROWS]), int(c.iv[S.IV_STEP])
     diag = c.diag[:rows]
     for k, name in enumerate(S.DIAG_NAMES):
         data[name] = (("diag_time",), diag[:, k].copy())
