@@ -41,7 +41,7 @@ from . import metrics, registry
 from .config import WORKERS, ConfigError, RunConfig
 from .provenance import version
 from .report import report_markdown
-from .study import problem_label, same_value
+from .study import case_view, problem_label, same_value  # noqa: F401  (case_view: re-exported)
 from .variables import MIXED, Variable, annotate, axis_variable, summary_unit_system
 
 #: float variables of the summary, in order
@@ -223,18 +223,6 @@ def problem_axes(axes: Mapping[str, Sequence[Any]], expected: Sequence["Expected
         coords.update({k: v for k, v in e.coords.items() if k not in PROBLEM_AXES})
         runs.append(Expected(e.run_id, coords, e.config))
     return out, runs, pairs
-
-
-def case_view(summary: xr.Dataset, case: str) -> xr.Dataset:
-    """The problems of ``case``, with ``mach_ratio`` as their dimension when the case has Mach
-    ratios (``case_view(s, "test1").sel(mach_ratio=0.5)``), without it otherwise."""
-    idx = np.flatnonzero(summary["case"].values == case)
-    if idx.size == 0:
-        raise KeyError(f"case {case!r} is not in the summary; it has {sorted(set(summary['case'].values.tolist()))}")
-    sub = summary.isel(problem=idx)
-    if "mach_ratio" in sub.coords and np.all(np.isfinite(sub["mach_ratio"].values)):
-        return sub.swap_dims(problem="mach_ratio").drop_vars("problem")
-    return sub.isel(problem=0)
 
 
 def open_summary(path: str | os.PathLike) -> xr.Dataset:

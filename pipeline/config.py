@@ -17,6 +17,11 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Mapping
 
+# the strict-loading helpers and the EOS tables live below this module (it imports them, they
+# import nothing of it), re-exported here where every caller finds them
+from .checks import ConfigError, _where, as_choice, as_float, as_int, as_str, check_keys  # noqa: F401
+from .materials import EOS_CODE, EOS_KINDS, EOS_PARAMS, EOS_TABLE_WIDTH  # noqa: F401
+
 # --------------------------------------------------------------------------------------------
 # Allowed choices (names used in files and on the command line). The integer codes are the
 # values passed into the Numba layer (pipeline.sph); they are defined here once.
@@ -24,24 +29,6 @@ from typing import Any, ClassVar, Mapping
 
 SCHEMES = ("m", "n", "v", "traditional")
 SCHEME_CODE = {name: i for i, name in enumerate(SCHEMES)}
-
-#: EOS kinds (docs/equations.md); the impact EOS were appended after the paper's three, so
-#: every earlier code is unchanged
-EOS_KINDS = ("barotropic", "ideal", "polynomial", "stiffened", "mie-gruneisen", "tillotson")
-EOS_CODE = {name: i for i, name in enumerate(EOS_KINDS)}
-
-#: parameters each EOS kind takes, in the order they are packed into the float64 table
-EOS_PARAMS = {
-    "barotropic": ("rho0", "Ma"),
-    "ideal": ("gamma",),
-    "polynomial": ("rho0", "K1", "K2", "K3", "B0", "B1"),
-    "stiffened": ("gamma", "P_inf"),
-    "mie-gruneisen": ("rho0", "C0", "S", "Gamma0"),
-    "tillotson": ("rho0", "A", "B", "a", "b", "alpha", "beta", "e0", "e_iv", "e_cv"),
-}
-#: width of the per-material float64 parameter table passed to the Numba layer (the longest
-#: parameter list: Tillotson's ten)
-EOS_TABLE_WIDTH = 10
 
 LAYOUTS = ("equal-mass", "equal-spacing", "cvt-equal-volume", "cvt-equal-mass")
 #: the layouts of 1D cases; the ``cvt-*`` layouts (centroidal Voronoi, for curved shapes) are
@@ -81,67 +68,6 @@ T_END_CAP = 0.4
 #: variable's units in each): ``dimensionless`` (test1, test2) and ``cm-g-us`` (cm, g, us, Mbar;
 #: test3)
 UNIT_SYSTEMS = ("dimensionless", "cm-g-us")
-
-
-class ConfigError(ValueError):
-    """Invalid configuration. ``str(err)`` is a one-line message for the user."""
-
-
-# --------------------------------------------------------------------------------------------
-# Strict field checking helpers
-# --------------------------------------------------------------------------------------------
-
-
-def _where(ctx: str, key: str) -> str:
-    return f"{ctx}.{key}" if ctx else key
-
-
-def check_keys(data: Mapping[str, Any], allowed: tuple[str, ...] | list[str], ctx: str) -> None:
-    """Reject keys not in ``allowed``, naming the first unknown one and the allowed set."""
-    if not isinstance(data, Mapping):
-        raise ConfigError(f"{ctx or 'configuration'}: expected a mapping, got {type(data).__name__} {data!r}")
-    for key in data:
-        if key not in allowed:
-            raise ConfigError(
-                f"{_where(ctx, str(key))}: unknown key; allowed keys are {', '.join(sorted(allowed))}"
-            )
-
-
-def as_float(value: Any, ctx: str, *, minimum: float | None = None, exclusive: bool = False,
-             maximum: float | None = None) -> float:
-    """A finite float (ints accepted, bools and strings rejected) within the given bounds."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"{ctx}: expected a number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ConfigError(f"{ctx}: expected a finite number, got {value!r}")
-    if minimum is not None and (v < minimum or (exclusive and v == minimum)):
-        op = ">" if exclusive else ">="
-        raise ConfigError(f"{ctx}: got {value!r}; allowed: a number {op} {minimum:g}")
-    if maximum is not None and v > maximum:
-        raise ConfigError(f"{ctx}: got {value!r}; allowed: a number <= {maximum:g}")
-    return v
-
-
-def as_int(value: Any, ctx: str, *, minimum: int | None = None) -> int:
-    """An integer (floats with integral value rejected, to catch 1.5 vs 1 typos)."""
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ConfigError(f"{ctx}: expected an integer, got {value!r}")
-    if minimum is not None and value < minimum:
-        raise ConfigError(f"{ctx}: got {value!r}; allowed: an integer >= {minimum}")
-    return int(value)
-
-
-def as_choice(value: Any, ctx: str, choices: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in choices:
-        raise ConfigError(f"{ctx}: got {value!r}; allowed: {', '.join(choices)}")
-    return value
-
-
-def as_str(value: Any, ctx: str) -> str:
-    if not isinstance(value, str) or not value:
-        raise ConfigError(f"{ctx}: expected a non-empty string, got {value!r}")
-    return value
 
 
 # --------------------------------------------------------------------------------------------

@@ -18,7 +18,25 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from .config import EOS_PARAMS, ConfigError, check_keys
+from .checks import ConfigError, check_keys
+
+#: EOS kinds (docs/equations.md); the impact EOS were appended after the paper's three, so
+#: every earlier code is unchanged
+EOS_KINDS = ("barotropic", "ideal", "polynomial", "stiffened", "mie-gruneisen", "tillotson")
+EOS_CODE = {name: i for i, name in enumerate(EOS_KINDS)}
+
+#: parameters each EOS kind takes, in the order they are packed into the float64 table
+EOS_PARAMS = {
+    "barotropic": ("rho0", "Ma"),
+    "ideal": ("gamma",),
+    "polynomial": ("rho0", "K1", "K2", "K3", "B0", "B1"),
+    "stiffened": ("gamma", "P_inf"),
+    "mie-gruneisen": ("rho0", "C0", "S", "Gamma0"),
+    "tillotson": ("rho0", "A", "B", "a", "b", "alpha", "beta", "e0", "e_iv", "e_cv"),
+}
+#: width of the per-material float64 parameter table passed to the Numba layer (the longest
+#: parameter list: Tillotson's ten)
+EOS_TABLE_WIDTH = 10
 
 
 @dataclass(frozen=True)

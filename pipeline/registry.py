@@ -17,7 +17,7 @@ import importlib
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
-from .config import ConfigError
+from .checks import ConfigError
 
 
 @dataclass(frozen=True)

@@ -783,3 +783,19 @@ def load_cases(path: str | os.PathLike) -> dict[str, dict[str, Any]]:
 def default_out(study: Study) -> Path:
     """``results/<study name>``: the study directory when ``--out`` is not given."""
     return Path("results") / study.name
+
+
+def case_view(summary: "xr.Dataset", case: str) -> "xr.Dataset":
+    """The problems of ``case`` in a summary (``pipeline.aggregate``), with ``mach_ratio`` as
+    their dimension when the case has Mach ratios (``case_view(s, "test1").sel(mach_ratio=0.5)``),
+    without it otherwise. Here beside :func:`problem_label`, which names the summary's
+    problems, so that the figures read a summary without importing the aggregation."""
+    import numpy as np
+
+    idx = np.flatnonzero(summary["case"].values == case)
+    if idx.size == 0:
+        raise KeyError(f"case {case!r} is not in the summary; it has {sorted(set(summary['case'].values.tolist()))}")
+    sub = summary.isel(problem=idx)
+    if "mach_ratio" in sub.coords and np.all(np.isfinite(sub["mach_ratio"].values)):
+        return sub.swap_dims(problem="mach_ratio").drop_vars("problem")
+    return sub.isel(problem=0)

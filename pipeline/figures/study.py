@@ -24,8 +24,7 @@ from matplotlib.figure import Figure
 
 from .. import metrics
 from ..config import SCHEMES
-from ..aggregate import case_view
-from ..study import heatmap_stem
+from ..study import case_view, heatmap_stem
 from .common import save
 
 
