@@ -112,6 +112,23 @@ def solve_case(case, t: float):
     return exact_solve(case, t)
 
 
+def reference_run(case) -> RunConfig | None:
+    """The 1D ``reference_run`` entry of the registry: the reference run that scores ``case``,
+    or ``None`` when its exact solution does."""
+    return reference_config(case) if getattr(case, "reference", None) is not None else None
+
+
+def valid_until(case) -> float:
+    """The 1D ``valid_until`` entry of the registry: ``math.inf`` for a case scored by its
+    reference run (a converged run holds at any time), else the exact solution's
+    (:func:`pipeline.exact.valid_until`)."""
+    if getattr(case, "reference", None) is not None:
+        return math.inf
+    from .exact import valid_until as exact_valid_until
+
+    return float(exact_valid_until(case))
+
+
 def level_difference(fine, coarse) -> dict[str, float]:
     """Volume-weighted L1 difference of each quantity between the final snapshots of two runs
     of one case, over the finer run's particles (docs/equations.md, metrics)."""

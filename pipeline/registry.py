@@ -29,6 +29,13 @@ class Solver:
     - ``metrics``: ``(ds: xr.Dataset, exact=None) -> dict`` (the scores of one Run dataset)
     - ``warmup``: ``() -> None`` (compile every kernel; once per process or Dask worker)
     - ``case_from_dict``: ``(name: str, data: Mapping) -> case``
+    - ``valid_until``: ``(case) -> float``, the time up to which what scores the case's runs
+      holds (``math.inf``: no limit, e.g. a reference run scores it); raises
+      :class:`~pipeline.exact.ExactError` for a case nothing scores (the sweep's note on runs
+      past it, :func:`valid_until`)
+    - ``reference_run``: ``(case) -> RunConfig | None``, the reference run that scores the case
+      in place of an exact solution (docs/exact.md, reference runs), ``None`` when its exact
+      solution does
     - ``execution``: the keyword arguments of ``run`` beyond ``progress`` that say how to run,
       never what is computed (so they are not part of the run_id): ``threads`` (a result is
       bit-identical for any thread count), ``checkpoint_dir`` (restart from a checkpoint)
@@ -40,6 +47,8 @@ class Solver:
     metrics: str
     warmup: str
     case_from_dict: str
+    valid_until: str
+    reference_run: str
     execution: tuple[str, ...] = ()
 
 
@@ -52,6 +61,8 @@ SOLVERS: dict[int, Solver] = {
         metrics="pipeline.metrics:run_metrics",
         warmup="pipeline.solver:warmup",
         case_from_dict="pipeline.config:case_from_dict",
+        valid_until="pipeline.reference:valid_until",
+        reference_run="pipeline.reference:reference_run",
     ),
     2: Solver(
         dimension=2,
@@ -60,6 +71,8 @@ SOLVERS: dict[int, Solver] = {
         metrics="pipeline.twod.metrics:run_metrics",
         warmup="pipeline.twod.solver:warmup",
         case_from_dict="pipeline.twod.config:case_from_dict",
+        valid_until="pipeline.twod.exact:valid_until",
+        reference_run="pipeline.twod.exact:reference_run",
         execution=("threads", "checkpoint_dir"),
     ),
 }
@@ -105,6 +118,16 @@ def case_from_dict(name: str, data: Mapping[str, Any]):
 def exact_solution(case, t: float):
     """The exact solution of ``case`` at ``t`` from the solver of the case's dimension."""
     return load(solver_for(case.dimension).exact)(case, t)
+
+
+def valid_until(case) -> float:
+    """Until when the solution that scores ``case`` holds (:attr:`Solver.valid_until`)."""
+    return float(load(solver_for(case.dimension).valid_until)(case))
+
+
+def reference_run(case):
+    """The reference run that scores ``case``, or ``None`` (:attr:`Solver.reference_run`)."""
+    return load(solver_for(case.dimension).reference_run)(case)
 
 
 def run(config, progress=None, strict: bool = True, **execution):

@@ -22,7 +22,8 @@ from pathlib import Path
 from ..cluster import connect, dashboard_line, disconnect
 from ..config import WORKERS, ConfigError
 from ..io import check_writable
-from ..study import default_out, load_study, valid_until
+from .. import registry
+from ..study import default_out, load_study
 from ..sweep import (CostModel, finished_samples, format_duration, particle_steps, plan, remove_temporaries,
                      run_sweep)
 
@@ -70,8 +71,8 @@ def main(args: argparse.Namespace) -> int:
     print(f"study {study.name} ({study.path}): {p.counts()}{flag}; results in {out}")
     beyond = [s for s in p.runs if s.config.t_end > valid_until_or_inf(s) * (1 + 1e-12)]
     if beyond:
-        print(f"note: {len(beyond)} runs end after the time their exact solution holds "
-              f"(pipeline.exact.valid_until); aggregation cannot score them against it")
+        print(f"note: {len(beyond)} runs end after the time the solution that scores them holds "
+              f"(valid_until of the case's solver); their final state is not scored against it")
 
     if args.dry_run:
         for case in cases:
@@ -107,11 +108,10 @@ def main(args: argparse.Namespace) -> int:
 
 
 def valid_until_or_inf(spec) -> float:
-    """For the note on runs past the exact solution's validity only: never stops a sweep. A case
+    """For the note on runs past the validity of what scores them only: never stops a sweep.
+    Asked of the case's solver (:func:`pipeline.registry.valid_until`, any dimension): a case
     scored by its reference run (docs/exact.md, reference runs) has no such limit."""
-    if spec.config.case.reference is not None:
-        return math.inf
     try:
-        return valid_until(spec.config.case)
-    except Exception:  # an exact solver that cannot handle a user case: no note
+        return registry.valid_until(spec.config.case)
+    except Exception:  # nothing scores the case, or its exact solver cannot handle it: no note
         return math.inf

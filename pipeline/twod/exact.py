@@ -454,3 +454,9 @@ def valid_until(case: Case2D) -> float:
     if case.window.kind == "axis":
         return min(release(case)["time"], exact_1d.valid_until(counterpart_1d(case)))
     return exact_1d.valid_until(counterpart_1d(case))
+
+
+def reference_run(case: Case2D) -> None:
+    """The 2D ``reference_run`` entry of the registry: no 2D case is scored by a reference run
+    (each window has its exact solution), so ``None``."""
+    return None

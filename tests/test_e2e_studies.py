@@ -1,0 +1,167 @@
+"""End to end through the command line, as a user types it: ``pipeline sweep`` + ``pipeline
+aggregate`` + ``pipeline show`` on a 1D study, a planar 2D study, a Noh study, an impact study and
+a study mixing 1D and 2D cases, each small enough for CI (tens to a few hundred particles, short
+end times, one worker).
+
+Every call is a subprocess ``python -m pipeline ...`` from the repository root, so a question
+the sweep asks only of one dimension's case (issue 16: ``Case2D`` has no ``reference``) fails
+here, before it reaches a user.
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import xarray as xr
+
+ROOT = Path(__file__).resolve().parents[1]
+
+pytestmark = pytest.mark.slow
+
+#: a test2-like shock tube extruded in y: 40 x 12 particles at spacing 0.05 (the y-period must
+#: exceed 2 q_max h at all times: 7.2 spacings at the start, and h grows where the gas expands)
+PLANAR_CASE = """
+  tube-2d:
+    dimension: 2
+    materials: {gas: {eos: ideal, gamma: 1.6666666666666667}}
+    regions:
+      - {shape: rect, x0: -0.5, x1: 0.5, material: gas, rho: 1.0, P: 1.0}
+      - {shape: rect, x0: 0.5, x1: 1.5, material: gas, rho: 0.1, P: 0.1}
+    width: 0.6
+    boundaries: {left: free, right: free, bottom: periodic, top: periodic}
+    t_end: 0.05
+    spacing: 0.05
+    mass: 0.00025
+    window: {kind: planar, x: [0.0, 1.0]}
+    blip_interface: 0.5
+"""
+
+STUDIES = {
+    "oned": """
+name: oned
+case: test1
+t_end: 0.02
+fixed: {layout: equal-spacing}
+axes: {scheme: [m, n]}
+""",
+    "planar": """
+name: planar
+t_end: auto
+fixed: {timestep: cfl, layout: equal-spacing}
+cases:""" + PLANAR_CASE + """
+case: tube-2d
+axes: {scheme: [m, v]}
+""",
+    # Noh's implosion on a disc of radius 0.5 at spacing 0.05 (about 300 particles)
+    "noh": """
+name: noh
+t_end: 0.1
+fixed: {timestep: cfl, layout: equal-spacing}
+cases:
+  noh-small:
+    dimension: 2
+    materials: {gas: {eos: ideal, gamma: 1.6666666666666667}}
+    regions:
+      - {shape: disc, cx: 0.0, cy: 0.0, r: 0.5, material: gas, rho: 1.0, P: 1.0e-6, v_radial: -1.0}
+    t_end: 0.1
+    spacing: 0.05
+    mass: 0.0025
+    window: {kind: noh, r_max: 0.2}
+case: noh-small
+axes: {scheme: [m, traditional]}
+""",
+    # impact-2d scaled down: a 0.3 x 0.3 projectile into a three-layer plate (about 130 particles)
+    "impact": """
+name: impact
+t_end: 0.05
+fixed: {timestep: cfl, layout: equal-spacing, snapshots: 3}
+cases:
+  impact-small:
+    dimension: 2
+    materials:
+      aluminium: {eos: polynomial, rho0: 2.785, K1: 0.791, K2: 1.325, K3: 0.8058, B0: 2.03, B1: 2.03}
+      light: {eos: polynomial, rho0: 0.696, K1: 2.0, K2: 3.0, K3: 1.6, B0: 4.0, B1: 4.0}
+    regions:
+      - {shape: rect, x0: 0.0, x1: 0.3, y0: -0.15, y1: 0.15, material: aluminium, rho: 2.785, vx: 0.5328, P: 0.0}
+      - {shape: rect, x0: 0.3, x1: 0.4, y0: -0.3, y1: 0.3, material: aluminium, rho: 2.785, P: 0.0}
+      - {shape: rect, x0: 0.4, x1: 0.6, y0: -0.3, y1: 0.3, material: light, rho: 0.696, P: 0.0}
+      - {shape: rect, x0: 0.6, x1: 0.7, y0: -0.3, y1: 0.3, material: aluminium, rho: 2.785, P: 0.0}
+    t_end: 0.05
+    spacing: 0.05
+    mass: 0.0069625
+    window: {kind: axis, band: 0.05}
+    units: cm-g-us
+case: impact-small
+axes: {scheme: [m, n]}
+""",
+    "mixed": """
+name: mixed
+cases:""" + PLANAR_CASE + """
+groups:
+  - {case: test2, t_end: 0.02, fixed: {layout: equal-spacing}, axes: {scheme: [m, n]}}
+  - {case: tube-2d, t_end: auto, fixed: {timestep: cfl, layout: equal-spacing}, axes: {scheme: [m, n]}}
+""",
+}
+
+#: runs of each study (its axes' product)
+RUNS = {"oned": 2, "planar": 2, "noh": 2, "impact": 2, "mixed": 4}
+
+
+def cli(*args, env, timeout: float = 240) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "pipeline", *map(str, args)], capture_output=True,
+                          text=True, env=env, cwd=ROOT, timeout=timeout)
+
+
+def sweep_study(name: str, tmp: Path, env) -> Path:
+    """Write the study, sweep it on one worker; the study directory."""
+    study = tmp / f"{name}.yaml"
+    study.write_text(STUDIES[name])
+    out = tmp / name
+    dry = cli("sweep", study, "--out", out, "--dry-run", env=env)
+    assert dry.returncode == 0, dry.stderr
+    assert not (out / "runs").exists() or not any((out / "runs").iterdir()), "--dry-run wrote run files"
+    r = cli("sweep", study, "--out", out, "--workers", 1, env=env)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert f"{RUNS[name]}/{RUNS[name]} runs ok" in r.stdout, r.stdout
+    return out
+
+
+@pytest.fixture(scope="module")
+def swept(tmp_path_factory, cli_env):
+    """Each study swept once (lazily, on first use) and shared by the tests of this module."""
+    tmp = tmp_path_factory.mktemp("e2e")
+    done: dict[str, Path] = {}
+
+    def get(name: str) -> Path:
+        if name not in done:
+            done[name] = sweep_study(name, tmp, cli_env)
+        return done[name]
+
+    return get
+
+
+@pytest.mark.parametrize("name", list(STUDIES))
+def test_sweep_aggregate_show(name, swept, cli_env):
+    """The three commands a user runs on a study, in order, each exiting 0 and writing what it
+    says: every run ok, a summary with a finite pressure error for every run, a figure."""
+    out = swept(name)
+    agg = cli("aggregate", out, "--workers", 0, env=cli_env)
+    assert agg.returncode == 0, agg.stdout + agg.stderr
+    assert (out / "report.md").is_file() and (out / "summary.csv").is_file()
+    with xr.open_dataset(out / "summary.nc") as s:
+        # every run is scored: an L1 pressure error per run, finite and (these runs are short,
+        # every solution starts at the exact initial state) well below the pressure scale of 1
+        # in the cases' own units; loose on purpose, it guards against unscored (NaN) runs
+        l1 = s["L1_P"].values.ravel()
+        l1 = l1[~(l1 != l1)]
+        assert l1.size == RUNS[name], s
+        assert all(math.isfinite(v) and 0.0 <= v < 1.0 for v in l1), l1
+    run = sorted((out / "runs").glob("*.nc"))[0]
+    png = out / "show.png"
+    shown = cli("show", run, "--out", png, env=cli_env)
+    assert shown.returncode == 0, shown.stderr
+    assert png.is_file() and png.stat().st_size > 1000
