@@ -21,9 +21,9 @@ REFINE, STEPS, DT0 = 4, 300, 5e-4
 
 
 def _configs(scheme: str):
-    from ..cases import _builtin, make_run
+    from ..cases import builtin, make_run
 
-    solid = copy.deepcopy(_builtin()["ep-piston"])
+    solid = copy.deepcopy(builtin()["ep-piston"])
     fluid = copy.deepcopy(solid)
     for mat in fluid["materials"].values():
         mat.pop("strength", None)
