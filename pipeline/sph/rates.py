@@ -102,8 +102,7 @@ def free_rates_strength(params, state, m, mats, rates, work, pairs, stren, sxx):
     stress_coefficients(params.scheme, state.rho, m, rates.P, rates.om, sxx, work.pc)
     force_pass(params, rates, work, pairs)
     if params.art_eps > 0.0:
-        artificial_stress(params, state.x, state.v, state.rho, state.h, m, rates.P, sxx, work.start,
-                          pairs.pj, pairs.gi, pairs.gj, rates.dv, rates.de)
+        artificial_stress(params, state, m, rates, work, pairs, sxx)
     st, i = totals(params, state, m, rates)
     stress_rates(state.rho, mats.material, stren.model, stren.par, rates.P, rates.drho_s,
                  rates.de_s, rates.de, sxx, stren.dsxx)
@@ -159,8 +158,7 @@ def ghost_rates(params, state, m, mats, rates, work, pairs, stren, sxx):
     copy_ghost_coefficients(nl, n, src, rates_e.om, work_e.pc)
     force_pass(params, rates_e, work_e, pairs)
     if stren.on and params.art_eps > 0.0:
-        artificial_stress(params, ext.x, ext.v, ext.rho, ext.h, me, rates_e.P, sxx_e, work_e.start,
-                          pairs.pj, pairs.gi, pairs.gj, rates_e.dv, rates_e.de)
+        artificial_stress(params, ext, me, rates_e, work_e, pairs, sxx_e)
     st, i = totals(params, ext, me, rates_e)
     if stren.on:
         stress_rates(ext.rho, mats_e.material, stren.model, stren.par, rates_e.P, rates_e.drho_s,

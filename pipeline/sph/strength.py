@@ -140,9 +140,13 @@ def yield_ratio(material, model, spar, P, sxx, eps_p, out):
 
 
 @njit(cache=True)
-def artificial_stress(params, x, v, rho, h, m, P, sxx, start, pj, gi, gj, dv, de):
-    """Monaghan's artificial stress on ``m dv`` (before the division by ``m``) and ``de``:
-    the module docstring's pair sums over the CSR pair list ``start, pj``."""
+def artificial_stress(params, state, m, rates, work, pairs, sxx):
+    """Monaghan's artificial stress on ``rates.dv`` (``m dv``, before the division by ``m``)
+    and ``rates.de``: the module docstring's pair sums over the CSR pair list
+    (``work.start``, ``pairs.pj`` and the gradient buffers ``pairs.gi, gj``)."""
+    x, v, rho, h = state.x, state.v, state.rho, state.h
+    P, dv, de = rates.P, rates.dv, rates.de
+    start, pj, gi, gj = work.start, pairs.pj, pairs.gi, pairs.gj
     eps, n_exp, inv_eta2 = params.art_eps, params.art_n, 1.0 / (params.eta * params.eta)
     nn = x.shape[0]
     R = np.empty(nn)
