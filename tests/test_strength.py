@@ -199,3 +199,26 @@ def test_artificial_stress_conserves_and_acts_only_in_tension():
     # eps = 0 is the default: the same run_id and the same arrays
     zero = cases.make_run("p", extra={"p": pull}, scheme="m", dt0=2e-3, snapshots=2, artificial_stress=0.0)
     assert zero.run_id == cases.make_run("p", extra={"p": pull}, scheme="m", dt0=2e-3, snapshots=2).run_id
+
+
+def test_steinberg_guinan_reduces_to_von_mises_and_hardens_with_pressure():
+    """Steinberg-Guinan without hardening (beta = A = 0, Y_max >= Y0) is von Mises to the bit;
+    with pressure hardening A the plastic plateau sits on |S| = (2/3) Y0 (1 + A P) (radial
+    return at the pressure of the last rate evaluation)."""
+    vm = plates()
+    sg = copy.deepcopy(vm)
+    sg["materials"]["solid"]["strength"] = {"model": "steinberg-guinan", "G": G, "Y0": Y, "beta": 0.0,
+                                            "n": 0.5, "Y_max": 1.0, "A": 0.0}
+    a = run(vm, scheme="m", dt0=2e-3, snapshots=2)
+    b = run(sg, scheme="m", dt0=2e-3, snapshots=2)
+    assert np.array_equal(a["sxx"].values, b["sxx"].values) and np.array_equal(a["v"].values, b["v"].values)
+    sg["materials"]["solid"]["strength"]["A"] = 20.0
+    c = run(sg, scheme="m", dt0=2e-3, snapshots=2).isel(time=-1)
+    yielded = (c["eps_p"] > 0).values & (np.abs(c["x"].values) < 0.1)
+    s_max = 2.0 / 3.0 * Y * (1.0 + 20.0 * c["P"].values[yielded])
+    # the return used the pressure of the last rate evaluation, half a step old: P changes by
+    # < 1e-3 relative per step on the plateau, so |S| stays within 1e-3 of the current bound;
+    # most plateau particles sit on it (those at the contact plane unloaded a little: below)
+    ratio = np.abs(c["sxx"].values[yielded]) / s_max
+    assert ratio.max() <= 1.0 + 1e-3 and np.median(ratio) > 1.0 - 1e-3
+    assert np.abs(c["sxx"].values[yielded]).min() > 2.0 / 3.0 * Y * 1.1
