@@ -80,15 +80,20 @@ def main(args: argparse.Namespace) -> int:
     if args.points < 2:
         raise ConfigError(f"--points: got {args.points!r}; allowed: an integer >= 2")
     try:
-        vu = exact.valid_until(case)
+        # a 2D solution says its own valid_until (no wave tracker, no events)
+        vu = exact.valid_until(case) if case.dimension == 1 else float(registry.exact_solution(case, t).valid_until)
     except ConfigError:
         raise
     except Exception as err:  # the exact solver failed on a user's case: one line, nothing written
         raise ConfigError(f"the exact solution of case {case.name!r} failed ({type(err).__name__}: "
                           f"{' '.join(str(err).split())[:200]})") from None
     if args.events:
+        if case.dimension != 1:
+            raise ConfigError(f"--events: case {case.name!r} is {case.dimension}D; allowed: a 1D case (a wave tracker)")
         print(format_events(exact.events(case), vu, run.t_end))
         return 0
+    if t > vu * (1.0 + 1e-12) and case.dimension != 1:
+        raise exact.ExactError(f"t = {t:g} is beyond valid_until = {vu:.9g} of case {case.name!r}")
     if t > vu * (1.0 + 1e-12):
         tr = exact.tracking.tracker(case)
         what = tr.failure["description"] if tr.failure else "an interaction without a closed form"

@@ -13,6 +13,20 @@
   light layer ``[0.8, 1.2)`` and aluminium ``[1.2, 1.4)``, free everywhere, spacing 1/200,
   ``t_end 0.3``; scored on the axis band ``|y| <= 0.05`` up to the release time.
 
+- ``sedov-2d``: the cylindrical Sedov-Taylor blast: ideal gas 1.4, ``rho 1``, ``P 1e-6`` in the
+  periodic box ``[-1, 1]^2``, the energy ``E = 0.311357`` (Kamm and Timmes': ``R(1) = 0.75``)
+  added as internal energy to the central square ``|x|, |y| < 0.02`` (2 spacings each side:
+  16 particles; a square of lattice cells, so the deposited energy is exactly ``E`` for every
+  layout and refinement), spacing 0.01 (40,000 particles), ``t_end 1``; scored on
+  ``r <= 1.1 R(t)``.
+- ``gresho-2d``: the Gresho-Chan vortex (:mod:`pipeline.twod.vortex`) in the periodic box
+  ``[-0.5, 0.5]^2``, ideal gas 5/3, ``rho 1``, central pressure 5, spacing 0.01, ``t_end 1``
+  (0.8 turns of the vortex's fastest ring, ``v_phi = 1`` at ``r = 0.2``); scored on ``r <= 0.5``.
+- ``square-2d``: Saitoh and Makino's square: ideal gas 5/3, density 4 in ``|x|, |y| < 1/4``
+  and 1 around in the periodic box ``[-0.5, 0.5]^2``, pressure 2.5 everywhere, at rest,
+  spacing 1/64, ``t_end 2`` (4 sound crossings of the square); its exact solution is the
+  initial state (advected with the regions' common velocity when they move).
+
 Particle masses (``equal-mass``), which the paper does not give in 2D: the first region of each
 extruded case keeps its 1D equal-mass spacing ``m_1D / rho_1``, on a square lattice, so
 ``m_2D = rho_1 (m_1D / rho_1)^2`` (test1: 4e-6, test2: 1e-6, test3 and the impact:
@@ -109,12 +123,79 @@ def _noh() -> dict[str, Any]:
     }
 
 
+#: Kamm and Timmes' cylindrical blast energy: R(1) = 0.75 for gamma 1.4, rho0 1 (alpha 0.98407)
+SEDOV_ENERGY = 0.311357
+
+
+def sedov(spacing: float = 0.01, half: float = 1.0, t_end: float = 1.0, energy: float = SEDOV_ENERGY,
+          gamma: float = 1.4, hot_cells: int = 2) -> dict[str, Any]:
+    """The cylindrical Sedov-Taylor blast (module docstring); ``hot_cells`` spacings each side
+    of the centre hold the energy."""
+    a = hot_cells * spacing
+    e_amb = 1e-6 / ((gamma - 1.0) * 1.0)
+    return {
+        "dimension": 2,
+        "description": f"Sedov-Taylor blast, cylindrical: ideal gas {gamma:g} at rest, energy {energy:g} "
+                       f"in the central square |x|, |y| < {a:g}",
+        "materials": {"gas": {"eos": "ideal", "gamma": gamma}},
+        "regions": [
+            {"shape": "rect", "x0": -half, "x1": half, "y0": -half, "y1": half, "material": "gas", "rho": 1.0, "e": e_amb},
+            {"shape": "rect", "x0": -a, "x1": a, "y0": -a, "y1": a, "material": "gas", "rho": 1.0,
+             "e": e_amb + energy / (1.0 * (2.0 * a) ** 2)},
+        ],
+        "t_end": t_end,
+        "spacing": spacing,
+        "mass": 1.0 * spacing ** 2,
+        "boundaries": {"left": "periodic", "right": "periodic", "bottom": "periodic", "top": "periodic"},
+        "window": {"kind": "sedov", "r_factor": 1.1},
+    }
+
+
+def gresho(spacing: float = 0.01, t_end: float = 1.0) -> dict[str, Any]:
+    """The Gresho-Chan vortex in the periodic unit box about the origin (module docstring)."""
+    return {
+        "dimension": 2,
+        "description": "Gresho-Chan vortex: a steady rotation held by its pressure gradient, ideal gas 5/3, periodic box",
+        "materials": {"gas": {"eos": "ideal", "gamma": 5.0 / 3.0}},
+        "regions": [{"shape": "rect", "x0": -0.5, "x1": 0.5, "y0": -0.5, "y1": 0.5, "material": "gas",
+                     "rho": 1.0, "P": 5.0, "profile": "gresho"}],
+        "t_end": t_end,
+        "spacing": spacing,
+        "mass": 1.0 * spacing ** 2,
+        "boundaries": {"left": "periodic", "right": "periodic", "bottom": "periodic", "top": "periodic"},
+        "window": {"kind": "gresho", "r_max": 0.5},
+    }
+
+
+def square(spacing: float = 1.0 / 64.0, t_end: float = 2.0, vx: float = 0.0, vy: float = 0.0) -> dict[str, Any]:
+    """Saitoh and Makino's square: density 4 in ``|x|, |y| < 1/4``, 1 around, ``P = 2.5``."""
+    def rect(h, rho):
+        return {"shape": "rect", "x0": -h, "x1": h, "y0": -h, "y1": h, "material": "gas", "rho": rho,
+                "P": 2.5, "vx": vx, "vy": vy}
+
+    return {
+        "dimension": 2,
+        "description": "Saitoh-Makino square: density 4 in |x|, |y| < 1/4, 1 around, pressure 2.5 everywhere, "
+                       "ideal gas 5/3, periodic box",
+        "materials": {"gas": {"eos": "ideal", "gamma": 5.0 / 3.0}},
+        "regions": [rect(0.5, 1.0), rect(0.25, 4.0)],
+        "t_end": t_end,
+        "spacing": spacing,
+        "mass": 1.0 * spacing ** 2,
+        "boundaries": {"left": "periodic", "right": "periodic", "bottom": "periodic", "top": "periodic"},
+        "window": {"kind": "square", "band": 0.05},
+    }
+
+
 BUILTIN: dict[str, dict[str, Any]] = {
     "test1-2d": extrude("test1"),
     "test2-2d": extrude("test2"),
     "test3-2d": extrude("test3"),
     "noh-2d": _noh(),
     "impact-2d": _impact(),
+    "sedov-2d": sedov(),
+    "gresho-2d": gresho(),
+    "square-2d": square(),
 }
 # test3's unit system: the 1D dict has no units key yet, so the extruded test3 sets it here
 BUILTIN["test3-2d"].setdefault("units", "cm-g-us")

@@ -35,6 +35,17 @@ The window says how a run of the case is scored and which exact solution it is s
   closed form.
 - ``axis``: particles with ``|y| <= band``, against the 1D solution along ``y = 0``, up to the
   time the first release wave from the nearest region edge reaches the band.
+- ``sedov``: particles with ``r <= r_factor R(t)`` from the centre of the last region (the hot
+  one), against the Sedov-Taylor similarity solution of the energy it holds above the first.
+- ``gresho``: particles with ``r <= r_max`` from the centre of the region with the ``gresho``
+  profile, against that (steady) profile.
+- ``square``: the dense last rectangle of a periodic box, against the initial state advected
+  with the regions' common velocity; ``band``: the distance from the square's edges within which
+  the pressure blip is taken.
+
+A region may carry ``profile: gresho`` (an ideal gas with ``P`` its central pressure): the
+Gresho-Chan vortex about the region's centre, ``v_phi(r)`` added to ``(vx, vy)`` and
+``P(r) = P + p_gresho(r)`` (:mod:`pipeline.twod.vortex`).
 """
 
 from __future__ import annotations
@@ -51,7 +62,9 @@ from ..config import (LAYOUTS, CaseQueries, ConfigError, Material, _where, as_ch
 from .particles import BOUNDARY_KINDS, SIDES, Box
 
 SHAPES = ("rect", "disc")
-WINDOW_KINDS = ("planar", "noh", "axis")
+WINDOW_KINDS = ("planar", "noh", "axis", "sedov", "gresho", "square")
+#: closed-form initial profiles a region may carry about its centre (pipeline.twod.vortex)
+PROFILES = ("gresho",)
 #: unit systems: dimensionless, or test3's cm, g, microsecond, Mbar
 UNIT_SYSTEMS = ("dimensionless", "cm-g-us")
 
@@ -86,9 +99,10 @@ class Region2D:
     v_radial: float = 0.0
     P: float | None = None
     e: float | None = None
+    profile: str | None = None
 
     GEOMETRY = {"rect": ("x0", "x1", "y0", "y1"), "disc": ("cx", "cy", "r")}
-    STATE = ("material", "rho", "vx", "vy", "P", "e")
+    STATE = ("material", "rho", "vx", "vy", "P", "e", "profile")
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
@@ -102,6 +116,13 @@ class Region2D:
         if self.shape == "rect":
             return (self.x1 - self.x0) * (self.y1 - self.y0)
         return math.pi * self.r * self.r
+
+    @property
+    def centre(self) -> tuple[float, float]:
+        """The rectangle's or the disc's centre (the centre of a ``profile``)."""
+        if self.shape == "rect":
+            return (0.5 * (self.x0 + self.x1), 0.5 * (self.y0 + self.y1))
+        return (self.cx, self.cy)
 
     def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Whether each point ``(x, y)`` lies in the region (rectangles half-open)."""
@@ -128,7 +149,7 @@ class Region2D:
         d.update({"material": self.material, "rho": self.rho, "vx": self.vx, "vy": self.vy})
         if self.shape == "disc":
             d["v_radial"] = self.v_radial
-        for k in ("P", "e"):
+        for k in ("P", "e", "profile"):
             if getattr(self, k) is not None:
                 d[k] = getattr(self, k)
         return d
@@ -159,6 +180,7 @@ class Region2D:
             vy=as_float(data.get("vy", 0.0), _where(ctx, "vy")),
             v_radial=as_float(data.get("v_radial", 0.0), _where(ctx, "v_radial")),
             P=_opt_float(data, "P", ctx), e=_opt_float(data, "e", ctx),
+            profile=None if data.get("profile") is None else as_choice(data["profile"], _where(ctx, "profile"), PROFILES),
         )
         r = cls(shape=shape, **kw)
         if shape == "rect" and not (r.x1 > r.x0 and r.y1 > r.y0):
@@ -182,17 +204,18 @@ class Window2D:
     x: tuple[float, float] | None = None
     r_max: float | None = None
     band: float | None = None
+    r_factor: float | None = None
 
-    PARAMS = {"planar": ("x",), "noh": ("r_max",), "axis": ("band",)}
+    PARAMS = {"planar": ("x",), "noh": ("r_max",), "axis": ("band",), "sedov": ("r_factor",),
+              "gresho": ("r_max",), "square": ("band",)}
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"kind": self.kind}
         if self.kind == "planar":
             d["x"] = None if self.x is None else list(self.x)
-        elif self.kind == "noh":
-            d["r_max"] = self.r_max
         else:
-            d["band"] = self.band
+            for k in self.PARAMS[self.kind]:
+                d[k] = getattr(self, k)
         return d
 
     @classmethod
@@ -235,6 +258,8 @@ def _check_state(case: "Case2D", i: int, r: Region2D) -> None:
             raise ConfigError(f"{ctx}.P: barotropic pressure follows from rho ({p:g}); got {r.P:g}")
     elif mat.eos != "barotropic" and r.P is None and r.e is None:
         raise ConfigError(f"{ctx}: give P or e for the {mat.eos} material {r.material!r}")
+    if r.profile is not None and (r.P is None or mat.eos != "ideal"):
+        raise ConfigError(f"{ctx}.profile: a {r.profile} profile needs an ideal-gas region with P (its central pressure)")
 
 
 @dataclass(frozen=True)

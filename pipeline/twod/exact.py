@@ -231,7 +231,7 @@ def _finish(ds, case: Case2D, t: float, valid: float, coord: str):
             ds[name].attrs["units"] = units["x"]
         elif name in ("rho", "P", "e"):
             ds[name].attrs["units"] = units[name]
-        elif name in ("v", "vr"):
+        elif name in ("v", "vr", "vphi"):
             ds[name].attrs["units"] = units["v"]
         else:
             ds[name].attrs["units"] = "1"
@@ -422,18 +422,258 @@ def noh_valid_until(case: Case2D) -> float:
 
 
 # --------------------------------------------------------------------------------------------
+# The standard problems: Sedov's blast, Gresho's vortex, Saitoh and Makino's square
+# --------------------------------------------------------------------------------------------
+
+
+def _radial_dataset(sol, names: dict[str, str], n: int, attrs: dict[str, Any], what: str):
+    """The Exact dataset of a radial solution on ``n`` radii over ``sol.domain``."""
+    import xarray as xr
+
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+        raise exact_1d.ExactError(f"n: got {n!r}; allowed: an integer >= 2")
+    r = np.linspace(sol.domain[0], sol.domain[1], int(n))
+    q = sol.sample(r)
+    ds = xr.Dataset({k: ("r", np.asarray(q[k], dtype=float), {"long_name": names[k]}) for k in names},
+                    coords={"r": ("r", r, {"long_name": "distance from the centre"})})
+    ds.attrs.update({"domain": [float(sol.domain[0]), float(sol.domain[1])], "centre": list(sol.centre),
+                     "waves": json.dumps(sol.waves, allow_nan=False),
+                     "materials": json.dumps([m.name for m in sol.case.materials]),
+                     "description": what, **attrs})
+    return _finish(ds, sol.case, sol.t, sol.valid_until, "r")
+
+
+def _box_half(case: Case2D, centre: tuple[float, float]) -> float:
+    """The distance from ``centre`` to the nearest side of the box."""
+    b = case.box
+    return min(centre[0] - b.xmin, b.xmax - centre[0], centre[1] - b.ymin, b.ymax - centre[1])
+
+
+@functools.lru_cache(maxsize=64)
+def sedov_parameters(case: Case2D) -> dict[str, Any]:
+    """``gamma, rho0, P0, E, centre`` of a Sedov case: the first region the ambient gas, the
+    last one (a rectangle or disc of the same ideal gas and density, at rest) the hot one;
+    ``E = rho (e_hot - e_ambient) area`` (what the particles hold, the layouts' masses sum to
+    ``rho area`` on a rectangle)."""
+    if len(case.regions) < 2:
+        raise _error(case, "a sedov window needs two regions: the ambient gas first, the hot one last")
+    amb, hot = case.regions[0], case.regions[-1]
+    mat = case.material(amb.material)
+    if mat.eos != "ideal" or hot.material != amb.material:
+        raise _error(case, "a sedov window needs one ideal gas in the ambient and the hot region")
+    if hot.rho != amb.rho or any(v != 0.0 for v in (amb.vx, amb.vy, hot.vx, hot.vy, amb.v_radial, hot.v_radial)):
+        raise _error(case, "a sedov window needs the hot region at the ambient density, everything at rest")
+    g = mat.param("gamma")
+
+    def energy(r):
+        return r.e if r.e is not None else r.P / ((g - 1.0) * r.rho)
+
+    e_amb = energy(amb)
+    E = (energy(hot) - e_amb) * hot.rho * hot.area
+    if not E > 0.0:
+        raise _error(case, "a sedov window needs the last region hotter than the first")
+    return {"gamma": g, "rho0": amb.rho, "P0": (g - 1.0) * amb.rho * e_amb, "E": E, "centre": hot.centre,
+            "material": amb.material}
+
+
+class SedovExact:
+    """The cylindrical Sedov-Taylor blast of the case's deposited energy
+    (:mod:`pipeline.twod.sedov`), sampled at radii ``r`` from the hot region's centre; outside
+    the shock the ambient gas. Exact (as a point blast) until ``r_factor R(t)`` reaches the
+    nearest side of the box."""
+
+    coord = "r"
+
+    def __init__(self, case: Case2D, t: float) -> None:
+        from .sedov import SedovBlast
+
+        self.case, self.t = case, float(t)
+        p = sedov_parameters(case)
+        self.centre, self.p0, self.material = p["centre"], p["P0"], p["material"]
+        self.blast = SedovBlast(p["gamma"], p["rho0"], p["E"], self.t, j=2)
+
+    @property
+    def shock_radius(self) -> float:
+        return self.blast.shock_radius
+
+    @property
+    def valid_until(self) -> float:
+        reach = _box_half(self.case, self.centre) / self.case.window.r_factor
+        b = self.blast
+        return math.sqrt(reach ** 4 * b.alpha * b.rho0 / b.energy)
+
+    @property
+    def domain(self) -> tuple[float, float]:
+        return (0.0, max(self.case.window.r_factor * self.shock_radius, 1e-12))
+
+    def sample(self, r) -> dict[str, np.ndarray]:
+        return self.blast.sample(r, p_ambient=self.p0)
+
+    @property
+    def waves(self) -> list[dict[str, Any]]:
+        post = self.blast.post_shock() if self.t > 0 else {"rho": math.nan, "v": math.nan, "P": math.nan}
+        g = self.blast.gamma
+        left = {"material": self.material, **post, "e": post["P"] / ((g - 1.0) * post["rho"])}
+        right = {"material": self.material, "rho": self.blast.rho0, "v": 0.0, "P": self.p0,
+                 "e": self.p0 / ((g - 1.0) * self.blast.rho0)}
+        return [{"kind": "shock", "family": "right", "position": self.shock_radius,
+                 "speed": self.blast.shock_speed if self.t > 0 else 0.0, "left": left, "right": right,
+                 "coordinate": "r"}] if self.t > 0 else []
+
+    def to_dataset(self, n: int = 5601):
+        names = {"rho": "exact density", "vr": "exact radial velocity", "P": "exact pressure",
+                 "e": "exact specific internal energy"}
+        attrs = {"shock_radius": self.shock_radius, "energy": self.blast.energy, "alpha": self.blast.alpha}
+        return _radial_dataset(self, names, n, attrs, "Sedov-Taylor similarity solution, cylindrical (docs/equations.md)")
+
+
+class GreshoExact:
+    """The Gresho-Chan vortex (:mod:`pipeline.twod.vortex`): steady, so at every ``t`` the
+    initial profile about the profiled region's centre."""
+
+    coord = "r"
+    valid_until = math.inf
+
+    def __init__(self, case: Case2D, t: float) -> None:
+        self.case, self.t = case, float(t)
+        regs = [r for r in case.regions if r.profile == "gresho"]
+        if len(regs) != 1 or len(case.regions) != 1:
+            raise _error(case, "a gresho window needs exactly one region, with profile: gresho")
+        self.region = regs[0]
+        if self.region.vx != 0.0 or self.region.vy != 0.0:
+            raise _error(case, "a gresho window needs the vortex at rest (vx = vy = 0)")
+        self.centre = self.region.centre
+        self.gamma = case.material(self.region.material).param("gamma")
+        self.waves: list[dict[str, Any]] = []
+
+    @property
+    def domain(self) -> tuple[float, float]:
+        return (0.0, float(self.case.window.r_max))
+
+    def sample(self, r) -> dict[str, np.ndarray]:
+        """``rho, vphi, P, e`` at radii ``r``."""
+        from .vortex import gresho
+
+        r = np.asarray(r, dtype=np.float64)
+        vphi, dp = gresho(r)
+        rho = np.full(r.shape, self.region.rho)
+        P = self.region.P + rho * dp
+        return {"rho": rho, "vphi": vphi, "P": P, "e": P / ((self.gamma - 1.0) * rho)}
+
+    def to_dataset(self, n: int = 5601):
+        names = {"rho": "exact density", "vphi": "exact azimuthal velocity", "P": "exact pressure",
+                 "e": "exact specific internal energy"}
+        return _radial_dataset(self, names, n, {}, "Gresho-Chan vortex, steady (docs/equations.md)")
+
+
+class SquareExact:
+    """Saitoh and Makino's square: the initial state (the dense last rectangle in the ambient
+    first one, one pressure) advected with the regions' common velocity in the periodic box."""
+
+    coord = "x"
+    valid_until = math.inf
+
+    def __init__(self, case: Case2D, t: float) -> None:
+        self.case, self.t = case, float(t)
+        if len(case.regions) != 2 or any(r.shape != "rect" for r in case.regions):
+            raise _error(case, "a square window needs two rectangles: the ambient box, then the square")
+        self.ambient, self.square = case.regions
+        b = case.box
+        if not (b.periodic_x and b.periodic_y):
+            raise _error(case, "a square window needs a box periodic in x and y")
+        p = [r.P if r.P is not None else None for r in case.regions]
+        if p[0] is None or p[0] != p[1] or (self.ambient.vx, self.ambient.vy) != (self.square.vx, self.square.vy):
+            raise _error(case, "a square window needs one pressure P and one velocity in both regions")
+        self.pressure = float(p[0])
+        self.velocity = (self.ambient.vx, self.ambient.vy)
+        self.gamma = case.material(self.ambient.material).param("gamma")
+        self.material = self.ambient.material
+        self.waves: list[dict[str, Any]] = []
+
+    @property
+    def centre(self) -> tuple[float, float]:
+        """The square's centre at ``t`` (wrapped into the box)."""
+        b, (cx, cy) = self.case.box, self.square.centre
+        x = b.xmin + (cx + self.velocity[0] * self.t - b.xmin) % (b.xmax - b.xmin)
+        y = b.ymin + (cy + self.velocity[1] * self.t - b.ymin) % (b.ymax - b.ymin)
+        return (x, y)
+
+    @property
+    def half(self) -> tuple[float, float]:
+        s = self.square
+        return (0.5 * (s.x1 - s.x0), 0.5 * (s.y1 - s.y0))
+
+    @property
+    def domain(self) -> tuple[float, float]:
+        return (self.case.box.xmin, self.case.box.xmax)
+
+    def offsets(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """``(dx, dy)`` of points from the square's centre, nearest periodic image."""
+        b, (cx, cy) = self.case.box, self.centre
+        lx, ly = b.xmax - b.xmin, b.ymax - b.ymin
+        dx = np.asarray(x, float) - cx
+        dy = np.asarray(y, float) - cy
+        return dx - lx * np.round(dx / lx), dy - ly * np.round(dy / ly)
+
+    def inside(self, x, y) -> np.ndarray:
+        dx, dy = self.offsets(x, y)
+        hx, hy = self.half
+        return (np.abs(dx) < hx) & (np.abs(dy) < hy)
+
+    def edge_distance(self, x, y) -> np.ndarray:
+        """Distance of each point from the square's boundary (nearest image)."""
+        dx, dy = self.offsets(x, y)
+        hx, hy = self.half
+        ox, oy = np.abs(dx) - hx, np.abs(dy) - hy
+        outside = np.hypot(np.maximum(ox, 0.0), np.maximum(oy, 0.0))
+        return np.where((ox < 0.0) & (oy < 0.0), np.minimum(-ox, -oy), outside)
+
+    def sample_xy(self, x, y) -> dict[str, np.ndarray]:
+        """``rho, vx, vy, P, e`` at the points ``(x, y)``."""
+        rho = np.where(self.inside(x, y), self.square.rho, self.ambient.rho)
+        P = np.full(rho.shape, self.pressure)
+        return {"rho": rho, "vx": np.full(rho.shape, self.velocity[0]), "vy": np.full(rho.shape, self.velocity[1]),
+                "P": P, "e": P / ((self.gamma - 1.0) * rho)}
+
+    def sample(self, x) -> dict[str, np.ndarray]:
+        """The profile along the line through the square's centre parallel to ``x``; ``v`` is ``vx``."""
+        x = np.asarray(x, dtype=np.float64)
+        q = self.sample_xy(x, np.full(x.shape, self.centre[1]))
+        return {"rho": q["rho"], "v": q["vx"], "P": q["P"], "e": q["e"]}
+
+    def to_dataset(self, n: int = 5601):
+        import xarray as xr
+
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+            raise exact_1d.ExactError(f"n: got {n!r}; allowed: an integer >= 2")
+        x = np.linspace(*self.domain, int(n))
+        q = self.sample(x)
+        names = {"rho": "exact density", "v": "exact velocity x", "P": "exact pressure",
+                 "e": "exact specific internal energy"}
+        ds = xr.Dataset({k: ("x", q[k], {"long_name": names[k]}) for k in names},
+                        coords={"x": ("x", x, {"long_name": "position along the square's centre line"})})
+        ds.attrs.update({"domain": list(self.domain), "centre": list(self.centre), "half": list(self.half),
+                         "waves": "[]", "materials": json.dumps([m.name for m in self.case.materials]),
+                         "description": "Saitoh-Makino square: the initial state advected, along y = centre "
+                                        "(docs/equations.md)"})
+        return _finish(ds, self.case, self.t, self.valid_until, "x")
+
+
+# --------------------------------------------------------------------------------------------
 # Entry points
 # --------------------------------------------------------------------------------------------
 
 #: the exact solution of each window kind
-SOLUTIONS: dict[str, Callable[[Case2D, float], Any]] = {"planar": PlanarExact, "noh": NohExact, "axis": AxisExact}
+SOLUTIONS: dict[str, Callable[[Case2D, float], Any]] = {"planar": PlanarExact, "noh": NohExact, "axis": AxisExact,
+                                                         "sedov": SedovExact, "gresho": GreshoExact,
+                                                         "square": SquareExact}
 
 
 def _checked(case: Case2D) -> Case2D:
     if not isinstance(case, Case2D):
         raise exact_1d.ExactError(f"case {getattr(case, 'name', case)!r}: not a 2D case")
     if case.window is None:
-        raise _error(case, "has no window, so no exact solution; allowed windows: planar, noh, axis")
+        raise _error(case, f"has no window, so no exact solution; allowed windows: {', '.join(SOLUTIONS)}")
     return case
 
 
@@ -453,4 +693,6 @@ def valid_until(case: Case2D) -> float:
         return noh_valid_until(case)
     if case.window.kind == "axis":
         return min(release(case)["time"], exact_1d.valid_until(counterpart_1d(case)))
+    if case.window.kind in ("sedov", "gresho", "square"):
+        return float(SOLUTIONS[case.window.kind](case, 0.0).valid_until)
     return exact_1d.valid_until(counterpart_1d(case))

@@ -25,7 +25,8 @@
 A later region is cut out of every earlier one (its particles replace theirs). Particles are
 ordered by region, then by lattice column and row (``x`` major; CVT sites in ring order), so
 the same configuration always gives the same arrays. ``e`` comes from ``e``, or from ``P``
-through :func:`pipeline.sph.eos.energy_from_pressure`, or is 0 (barotropic); the initial
+through :func:`pipeline.sph.eos.energy_from_pressure`, or is 0 (barotropic); a region with a
+``profile`` (the Gresho vortex) takes its velocity and pressure at each particle; the initial
 smoothing length is ``h = eta (m / rho)^(1/2)``.
 """
 
@@ -101,6 +102,17 @@ def _energy(case: Case2D, region: Region2D, kinds, par) -> float:
     return float(_eos.energy_from_pressure(kinds[k], par[k], region.rho, region.P))
 
 
+def _profiled(case: Case2D, region: Region2D, kinds, par, x, y, vx, vy):
+    """``(vx, vy, e)`` of a region with a ``profile`` (:mod:`pipeline.twod.vortex`): the
+    profile's velocity added to the region's, ``e`` from the profile's pressure."""
+    from .vortex import gresho_state
+
+    dvx, dvy, pressure = gresho_state(x, y, region.centre, region.rho, region.P)
+    k = case.material_index(region.material)
+    e = np.array([_eos.energy_from_pressure(kinds[k], par[k], region.rho, p) for p in pressure])
+    return vx + dvx, vy + dvy, e
+
+
 def initial_particles(config: RunConfig) -> Particles2D:
     """The particles of a 2D run at ``t = 0`` (module docstring)."""
     case, num = config.case, config.numerics
@@ -119,12 +131,15 @@ def initial_particles(config: RunConfig) -> Particles2D:
             raise ConfigError(f"cases.{case.name}.regions[{i}]: no particle left at spacing {delta:g} "
                               f"(layout {num.layout}); allowed: a larger region or a finer spacing")
         vx, vy = region.velocity(x, y)
+        e = np.full(x.size, _energy(case, region, kinds, par))
+        if region.profile is not None:
+            vx, vy, e = _profiled(case, region, kinds, par, x, y, vx, vy)
         parts["x"].append(x)
         parts["y"].append(y)
         parts["vx"].append(vx)
         parts["vy"].append(vy)
         parts["rho"].append(np.full(x.size, region.rho))
-        parts["e"].append(np.full(x.size, _energy(case, region, kinds, par)))
+        parts["e"].append(e)
         parts["m"].append(region.rho * area)
         parts["material"].append(np.full(x.size, case.material_index(region.material), dtype=np.int64))
     arr = {k: np.concatenate(v) for k, v in parts.items()}

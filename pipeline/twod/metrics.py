@@ -45,7 +45,8 @@ from ..config import RunConfig
 
 #: the 2D scores beyond the 1D ones (:data:`pipeline.metrics.SCORES`)
 EXTRA_SCORES = ("momentum_y_drift", "angular_momentum_drift", "noh_central_density",
-                "noh_central_density_error")
+                "noh_central_density_error", "sedov_shock_radius", "sedov_shock_radius_error",
+                "sedov_shock_offset_h", "L1_vphi", "gresho_angular_momentum_drift", "square_shape_error")
 #: every float score of a 2D run
 SCORES = m1.SCORES + EXTRA_SCORES
 #: relative slack of "a snapshot time not after valid_until" (times are sums of steps)
@@ -145,8 +146,132 @@ def run_metrics(ds: xr.Dataset, exact: Any = None) -> dict[str, Any]:
         rec["note"] = f"no exact solution: {err}"
         return rec
     rec["t"], rec["snapshot"] = t, k
-    rec.update(_errors(ds.isel(time=k), np.asarray(ds["m"], dtype=float), case, exact, t))
+    m = np.asarray(ds["m"], dtype=float)
+    snap = ds.isel(time=k)
+    if case.window.kind in STANDARD_SCORERS:
+        rec.update(STANDARD_SCORERS[case.window.kind](snap, m, config, exact, ds))
+    else:
+        rec.update(_errors(snap, m, case, exact, t))
     return rec
+
+
+def _fields(snap: xr.Dataset) -> dict[str, np.ndarray]:
+    return {k: np.asarray(snap[k], dtype=float) for k in ("x", "y", "vx", "vy", "rho", "P", "e", "h")}
+
+
+def _scored(m, g, values, ex, mask) -> dict[str, Any]:
+    inside = np.isfinite(np.asarray(ex["P"], dtype=float))
+    out: dict[str, Any] = {"n_scored": int(np.sum(mask & inside)), "n_outside": int(np.sum(mask & ~inside))}
+    out.update(m1.l1_errors(m, g["rho"], values, ex, mask))
+    return out
+
+
+def shock_radius(r: np.ndarray, rho: np.ndarray, width: float) -> float:
+    """The radius of the azimuthally averaged density's peak: the mean density in rings of
+    ``width``, the peak ring refined by the parabola through it and its neighbours."""
+    if r.size == 0:
+        return math.nan
+    edges = np.arange(0.0, float(r.max()) + 2.0 * width, width)
+    k = np.clip(np.digitize(r, edges) - 1, 0, edges.size - 2)
+    count = np.bincount(k, minlength=edges.size - 1)
+    total = np.bincount(k, weights=rho, minlength=edges.size - 1)
+    mean = np.where(count > 0, total / np.maximum(count, 1), -np.inf)
+    i = int(np.argmax(mean))
+    centre = 0.5 * (edges[i] + edges[i + 1])
+    if 0 < i < mean.size - 1 and np.all(np.isfinite(mean[i - 1:i + 2])):
+        a, b, c = mean[i - 1], mean[i], mean[i + 1]
+        curv = a - 2.0 * b + c
+        if curv < 0.0:
+            return float(centre + 0.5 * width * (a - c) / curv)
+    return float(centre)
+
+
+def _sedov(snap, m, config, exact, ds) -> dict[str, Any]:
+    """L1 of ``rho``, ``v_r``, ``P``, ``e`` on ``r <= r_factor R(t)`` and the shock radius
+    (module docstring)."""
+    g = _fields(snap)
+    r, vr = radial(g["x"], g["y"], g["vx"], g["vy"], exact.centre)
+    R = exact.shock_radius
+    mask = r <= config.case.window.r_factor * R
+    ex = dict(exact.sample(r))
+    ex["v"] = ex.pop("vr")
+    # e is not scored: the exact e = P / ((gamma - 1) rho) diverges at the centre (rho -> 0)
+    out = _scored(m, g, {"rho": g["rho"], "v": vr, "P": g["P"]}, ex, mask)
+    width = config.case.spacing / config.numerics.refine
+    r_sph = shock_radius(r[mask], g["rho"][mask], width)
+    near = mask & (np.abs(r - r_sph) <= width)
+    h = float(np.median(g["h"][near])) if near.any() else math.nan
+    out.update(sedov_shock_radius=r_sph, sedov_shock_radius_error=(r_sph - R) / R if R > 0 else math.nan,
+               sedov_shock_offset_h=(r_sph - R) / h)
+    return out
+
+
+def angular_momentum_series(ds: xr.Dataset, centre: tuple[float, float]) -> np.ndarray:
+    """``sum m (dx vy - dy vx)`` about ``centre`` at every snapshot, positions taken as the
+    nearest periodic image of the centre (the vortex is isolated: ``v = 0`` at ``r >= 0.4``)."""
+    config = RunConfig.from_json(ds.attrs["config"])
+    b = config.case.box
+    lx, ly = b.xmax - b.xmin, b.ymax - b.ymin
+    m = np.asarray(ds["m"], dtype=float)
+    out = np.empty(ds.sizes["time"])
+    for k in range(ds.sizes["time"]):
+        s = ds.isel(time=k)
+        dx = np.asarray(s["x"], float) - centre[0]
+        dy = np.asarray(s["y"], float) - centre[1]
+        dx -= lx * np.round(dx / lx) if b.periodic_x else 0.0
+        dy -= ly * np.round(dy / ly) if b.periodic_y else 0.0
+        out[k] = float(np.sum(m * (dx * np.asarray(s["vy"], float) - dy * np.asarray(s["vx"], float))))
+    return out
+
+
+def _gresho(snap, m, config, exact, ds) -> dict[str, Any]:
+    """L1 of ``rho``, ``v_phi`` (also as ``L1_v``), ``P``, ``e`` on ``r <= r_max`` and the
+    drift of the angular momentum about the vortex's centre over the snapshots."""
+    g = _fields(snap)
+    c = exact.centre
+    dx, dy = g["x"] - c[0], g["y"] - c[1]
+    r = np.hypot(dx, dy)
+    safe = np.where(r > 0.0, r, 1.0)
+    vphi = np.where(r > 0.0, (dx * g["vy"] - dy * g["vx"]) / safe, 0.0)
+    mask = r <= config.case.window.r_max
+    ex = dict(exact.sample(r))
+    ex["v"] = ex.pop("vphi")
+    out = _scored(m, g, {"rho": g["rho"], "v": vphi, "P": g["P"], "e": g["e"]}, ex, mask)
+    out["L1_vphi"] = out["L1_v"]
+    L = angular_momentum_series(ds, c)
+    out["gresho_angular_momentum_drift"] = float(np.max(np.abs(L - L[0])) / abs(L[0])) if L[0] != 0 else math.nan
+    return out
+
+
+def square_scores(x, y, m, rho, P, exact, band: float) -> dict[str, float]:
+    """``blip_P``: ``max |P_i - P0| / P0`` over the particles within ``band`` of the square's
+    edges; ``square_shape_error``: the area ``sum V_i`` of the particles on the wrong side
+    (density above ``sqrt(rho_in rho_out)`` outside the exact square, or below it inside),
+    over the square's area."""
+    p0 = exact.pressure
+    near = exact.edge_distance(x, y) <= band
+    blip = float(np.max(np.abs(P[near] - p0)) / abs(p0)) if near.any() and p0 != 0 else math.nan
+    threshold = math.sqrt(exact.square.rho * exact.ambient.rho)
+    dense = rho > threshold
+    wrong = dense != exact.inside(x, y)
+    area = 4.0 * exact.half[0] * exact.half[1]
+    return {"blip_P": blip, "square_shape_error": float(np.sum((m / rho)[wrong]) / area)}
+
+
+def _square(snap, m, config, exact, ds) -> dict[str, Any]:
+    """L1 of ``rho``, ``v_x``, ``P``, ``e`` over every particle against the advected initial
+    state, the edge blip and the shape error (:func:`square_scores`)."""
+    g = _fields(snap)
+    mask = np.ones(g["x"].shape, dtype=bool)
+    ex = exact.sample_xy(g["x"], g["y"])
+    ex["v"] = ex.pop("vx")
+    out = _scored(m, g, {"rho": g["rho"], "v": g["vx"], "P": g["P"], "e": g["e"]}, ex, mask)
+    out.update(square_scores(g["x"], g["y"], m, g["rho"], g["P"], exact, config.case.window.band))
+    return out
+
+
+#: the scorers of the standard problems' windows (the others: :func:`_errors`)
+STANDARD_SCORERS = {"sedov": _sedov, "gresho": _gresho, "square": _square}
 
 
 def _errors(snap: xr.Dataset, m: np.ndarray, case, exact: Any, t: float) -> dict[str, Any]:
