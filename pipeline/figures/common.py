@@ -13,7 +13,7 @@ from .. import io as pio
 
 FORMATS = ("png", "pdf")
 #: axis labels of the quantities
-LABEL = {"rho": r"$\rho$", "P": r"$P$", "v": r"$v$", "e": r"$e$"}
+LABEL = {"rho": r"$\rho$", "P": r"$P$", "v": r"$v$", "e": r"$e$", "vphi": r"$v_\phi$"}
 
 
 def save(fig: Figure, stem: Path | str, formats: Sequence[str] = FORMATS) -> list[Path]:

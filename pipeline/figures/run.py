@@ -189,11 +189,33 @@ def _profile_2d(snap: xr.Dataset, config: RunConfig) -> tuple[np.ndarray, np.nda
     if kind == "noh":
         disc = case.regions[0]
         return np.hypot(x - disc.cx, y - disc.cy), np.asarray(snap["rho"], dtype=float), "r", "rho"
+    if kind in ("sedov", "gresho", "square"):
+        return _profile_standard(snap, config, x, y)
     P = np.asarray(snap["P"], dtype=float)
     if kind == "axis":
         band = np.abs(y) <= window.band
         return x[band], P[band], "x", "P"
     return x, P, "x", "P"
+
+
+def _profile_standard(snap: xr.Dataset, config: RunConfig, x: np.ndarray, y: np.ndarray):
+    """Sedov: density against radius; Gresho: azimuthal velocity against radius; the square:
+    density against ``x`` within its band of the centre line (the exact dataset's line)."""
+    from ..registry import exact_solution
+
+    sol = exact_solution(config.case, float(snap["time"]))
+    kind = config.case.window.kind
+    if kind == "square":
+        dx, dy = sol.offsets(x, y)
+        near = np.abs(dy) <= config.case.window.band
+        return x[near], np.asarray(snap["rho"], dtype=float)[near], "x", "rho"
+    dx, dy = x - sol.centre[0], y - sol.centre[1]
+    r = np.hypot(dx, dy)
+    if kind == "sedov":
+        return r, np.asarray(snap["rho"], dtype=float), "r", "rho"
+    vx, vy = np.asarray(snap["vx"], dtype=float), np.asarray(snap["vy"], dtype=float)
+    vphi = np.where(r > 0.0, (dx * vy - dy * vx) / np.where(r > 0.0, r, 1.0), 0.0)
+    return r, vphi, "r", "vphi"
 
 
 def _draw_2d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, exact: xr.Dataset | None,
@@ -218,7 +240,7 @@ def _draw_2d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, e
         out["profile_exact"], = ax.plot(np.asarray(exact[cname], dtype=float), np.asarray(exact[q], dtype=float),
                                         "k-", lw=0.9, label="exact", zorder=3)
     window = getattr(config.case, "window", None)
-    if getattr(window, "kind", None) == "noh":
+    if getattr(window, "kind", None) in ("noh", "gresho"):
         ax.axvline(window.r_max, color="0.6", ls="--", lw=0.8, label="metrics window")
     ax.set_xlabel(_label(ds, "x", cname) if cname == "r" else _label(ds, "x"))
     ax.set_ylabel(_label(ds, q))
