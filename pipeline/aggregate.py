@@ -49,7 +49,8 @@ FLOAT_VARS = metrics.SCORES + ("wall_time_s", "n_particles")
 #: scores only some solvers give (the 2D ones, ``pipeline.twod.metrics.EXTRA_SCORES``): in the
 #: summary and CSV after :data:`FLOAT_VARS` when any record of the study has them
 EXTRA_FLOAT_VARS = ("momentum_y_drift", "angular_momentum_drift", "noh_central_density",
-                    "noh_central_density_error")
+                    "noh_central_density_error", "sedov_shock_radius", "sedov_shock_radius_error",
+                    "sedov_shock_offset_h", "L1_vphi", "gresho_angular_momentum_drift", "square_shape_error")
 #: string variables of the summary
 STRING_VARS = ("status", "run_id", "failure", "note")
 #: fewer stale runs than this are scored in-process: starting a cluster would cost more
@@ -111,7 +112,7 @@ def _to_json(rec: Mapping[str, Any]) -> dict[str, Any]:
 
 def _from_json(rec: Mapping[str, Any]) -> dict[str, Any]:
     out = dict(rec)
-    for k in metrics.SCORES + ("wall_time_s", "t"):
+    for k in metrics.SCORES + EXTRA_FLOAT_VARS + ("wall_time_s", "t"):
         if k in out and out[k] is None:
             out[k] = math.nan
     return out

@@ -1,8 +1,10 @@
 """The study report (``DIR/report.md``) from a Summary dataset and its per-run rows.
 
 :func:`report_markdown` joins one section per function: the header; the answer first (per
-problem, the best setting by ``L1_P`` and by ``blip_P`` with the problem's heat maps embedded);
-the failures in one short table, each with its ``pipeline show`` command; then the long tables
+problem, the best setting by ``L1_P`` and by ``blip_P`` with the problem's heat maps embedded;
+where the mass flux wins or loses against ``alpha_p = 0``; the best setting by each standard
+problem's own score); the failures in one short table, each with its ``pipeline show`` command;
+then the long tables
 (best settings per scheme and layout, the tables against the dissipation axes, the conservation
 drifts, the convergence orders), the missing runs and the list of figures.
 """
@@ -133,6 +135,87 @@ def _answer(st: _Study, figures: Sequence[str]) -> list[str]:
         body.append(line + [" ".join(maps) or "—"])
     return out + [_table(keys + ["best by L1_P", "L1_P", "blip_P there", "best by blip_P", "blip_P", "L1_P there",
                                  "heat maps"], body), ""]
+
+
+#: the scores of the standard problems the report names a best setting for (smallest |value|)
+PROBLEM_SCORES = ("sedov_shock_offset_h", "L1_vphi", "gresho_angular_momentum_drift", "square_shape_error",
+                  "noh_central_density_error")
+#: a ratio of L1_P (mass flux on over off) below 1 - TIE is a win, above 1 + TIE a loss
+TIE = 0.05
+
+
+def flux_outcomes(st: _Study) -> list[list[Any]]:
+    """Per problem, ``alpha_p > 0`` value and (when swept) limiter setting: how the runs with the
+    mass flux compare with the same setting at ``alpha_p = 0``: pairs, wins / ties / losses by
+    ``L1_P`` (:data:`TIE`), ``breaks`` (fails where ``alpha_p = 0`` completed), ``rescues`` (the
+    reverse), the median ``L1_P`` and ``blip_P`` ratios of the completed pairs."""
+    df = st.df
+    if not len(df) or "alpha_p" not in df.columns or not any(same_value(v, 0.0) for v in df["alpha_p"]):
+        return []
+    split = [a for a in st.axes if "limit" in a and st.summary.sizes[a] > 1]
+    match = [a for a in st.axes if a not in ("alpha_p", *split)]
+    zero = df[[same_value(v, 0.0) for v in df["alpha_p"]]]
+    base = {tuple(str(r[a]) for a in match): r for _, r in zero.iterrows()}
+    rows = []
+    on = df[[not same_value(v, 0.0) for v in df["alpha_p"]]]
+    for key, sub in on.groupby(["problem", "alpha_p", *split], sort=True):
+        count = {"pairs": 0, "wins": 0, "ties": 0, "losses": 0, "breaks": 0, "rescues": 0}
+        ratios: dict[str, list[float]] = {"L1_P": [], "blip_P": []}
+        for _, r in sub.iterrows():
+            b = base.get(tuple(str(r[a]) for a in match))
+            if b is None or "missing" in (r["status"], b["status"]):
+                continue
+            count["pairs"] += 1
+            if r["status"] != "ok" or b["status"] != "ok":
+                count["breaks" if b["status"] == "ok" else "rescues"] += r["status"] != b["status"]
+                continue
+            for m in ratios:
+                x, y = float(r[m]), float(b[m])
+                if math.isfinite(x) and math.isfinite(y) and y > 0:
+                    ratios[m].append(x / y)
+            q = float(r["L1_P"]) / float(b["L1_P"]) if float(b["L1_P"]) > 0 else math.nan
+            count["wins" if q < 1 - TIE else "losses" if q > 1 + TIE else "ties"] += math.isfinite(q)
+        med = [float(np.median(v)) if v else math.nan for v in ratios.values()]
+        rows.append(list(key) + list(count.values()) + med)
+    return rows
+
+
+def _mass_flux(st: _Study) -> list[str]:
+    """Where the mass flux wins or loses against none (:func:`flux_outcomes`)."""
+    rows = flux_outcomes(st)
+    if not rows:
+        return []
+    split = [a for a in st.axes if "limit" in a and st.summary.sizes[a] > 1]
+    out = ["## The mass flux against none", "",
+           f"Each run with `alpha_p > 0` against the run of the same setting at `alpha_p = 0`: a win when its "
+           f"`L1_P` is below {1 - TIE:g} of it, a loss above {1 + TIE:g}; a break: it failed where `alpha_p = 0` "
+           "completed (a rescue: the reverse); median ratios over the pairs that both completed.", ""]
+    return out + [_table(["problem", "alpha_p", *split, "pairs", "wins", "ties", "losses", "breaks", "rescues",
+                          "median L1_P ratio", "median blip_P ratio"], rows), ""]
+
+
+def _problem_scores(st: _Study) -> list[str]:
+    """The best setting of each standard problem by its own scores (:data:`PROBLEM_SCORES`)."""
+    ok = st.ok
+    scores = [m for m in PROBLEM_SCORES if len(ok) and m in ok.columns]
+    keys = [g for g in st.group if g in ("problem", "refine")]
+    settings = [a for a in st.axes if a not in keys and st.summary.sizes[a] > 1]
+    body = []
+    for key, sub in (ok.groupby(keys, sort=False) if scores else []):
+        key = key if isinstance(key, tuple) else (key,)
+        for m in scores:
+            v = sub[m].astype(float).abs()
+            v = v[np.isfinite(v)]
+            if not len(v):
+                continue
+            best = sub.loc[v.idxmin()]
+            here = [a for a in settings if sub[a].astype(str).nunique() > 1]
+            body.append(list(key) + [f"`{m}`", _settings(best, here), float(best[m]), float(v.median())])
+    if not body:
+        return []
+    return ["## Best setting by each problem's own score", "",
+            "Smallest `|score|` of the completed runs (docs/datasets.md: the 2D scores).", "",
+            _table(keys + ["score", "best setting", "value", "median |value|"], body), ""]
 
 
 def _failures_short(st: _Study) -> list[str]:
@@ -282,7 +365,7 @@ def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, n
     """The study report (Markdown) from the summary and the per-run rows."""
     st = _Study.of(summary, rows)
     out = _header(st, name, description, version, extra_files, errors)
-    out += _answer(st, figures) + _failures_short(st)
+    out += _answer(st, figures) + _mass_flux(st) + _problem_scores(st) + _failures_short(st)
     for section in (_best_settings, _axis_tables, _conservation, _convergence, _noted, _missing):
         out += section(st)
     return "\n".join(out + _figures(figures))

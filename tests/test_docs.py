@@ -22,7 +22,7 @@ import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = ROOT / "docs" / "datasets.md"
-SECTIONS = ("Run dataset", "2D Run dataset", "Exact dataset", "Summary dataset")
+SECTIONS = ("Run dataset", "2D Run dataset", "Exact dataset", "Summary dataset", "2D Summary dataset")
 COLUMNS = ["name", "kind", "dims", "type", "units", "meaning"]
 
 # the study behind the Summary file: it sweeps refine over two values, so that the convergence
@@ -57,6 +57,17 @@ cases:
     window: {kind: planar, x: [0.0, 1.0]}
 """
 
+
+# the 2D Summary: two 2D runs of the tube above (10 steps each), aggregated
+STUDY_2D = CASES_2D + """
+name: docs-contract-2d
+case: tube-2d
+t_end: 0.001
+fixed:
+  layout: equal-spacing
+axes:
+  scheme: [m, n]
+"""
 
 # --------------------------------------------------------------------------------------------
 # The page
@@ -124,6 +135,7 @@ def test_page_parses_into_well_formed_rows(page):
 def files(tmp_path_factory):
     from pipeline import io as pio
     from pipeline.cli import main
+    from pipeline.registry import load, solver_for
     from pipeline.solver import run_case
     from pipeline.study import loads_study
     from pipeline.sweep import prepare_directory
@@ -146,7 +158,14 @@ def files(tmp_path_factory):
     for spec in specs[:-1]:  # the last cell stays missing
         pio.write_dataset(run_case(spec.config, progress=False), d / "runs" / f"{spec.run_id}.nc")
     assert main(["aggregate", str(d), "--workers", "0", "--no-figures"]) == 0
+    study_2d = loads_study(STUDY_2D, "docs-contract-2d.yaml")
+    d2 = tmp / "study2d"
+    prepare_directory(study_2d, d2)
+    for spec in study_2d.runs():
+        pio.write_dataset(load(solver_for(2).run)(spec.config, progress=False), d2 / "runs" / f"{spec.run_id}.nc")
+    assert main(["aggregate", str(d2), "--workers", "0", "--no-figures"]) == 0
     return {"Run dataset": run, "2D Run dataset": run_2d, "Exact dataset": exact, "Summary dataset": d / "summary.nc",
+            "2D Summary dataset": d2 / "summary.nc", "axes_2d": ("problem", "scheme"),
             # the summary's dimensions: case and mach_ratio are one problem dimension
             "axes": ("problem",) + tuple(a for a in study.axes if a not in ("case", "mach_ratio"))}
 
@@ -202,7 +221,7 @@ def _check_array(ds: xr.Dataset, name: str, row: dict, dims: tuple[str, ...], wh
 
 @pytest.mark.parametrize("section", SECTIONS)
 def test_every_listed_name_is_in_a_real_file_as_listed(page, files, section):
-    axes = files["axes"] if section == "Summary dataset" else ()
+    axes = {"Summary dataset": files["axes"], "2D Summary dataset": files["axes_2d"]}.get(section, ())
     listed: set[str] = set()
     with xr.open_dataset(files[section]) as ds:
         for row in page[section]:

@@ -109,7 +109,7 @@ def main(args: argparse.Namespace) -> int:
 def valid_until_or_inf(spec) -> float:
     """For the note on runs past the exact solution's validity only: never stops a sweep. A case
     scored by its reference run (docs/exact.md, reference runs) has no such limit."""
-    if spec.config.case.reference is not None:
+    if getattr(spec.config.case, "reference", None) is not None:  # 2D cases have no reference run
         return math.inf
     try:
         return valid_until(spec.config.case)
