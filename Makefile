@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export MPLBACKEND := Agg
 
-.PHONY: venv test test-fast sweep smoke figures convergence bench golden clean standard sweep2d figures2d
+.PHONY: venv test test-fast sweep smoke figures convergence bench golden clean standard sweep2d figures2d standard2d
 
 venv: $(STAMP)
 
@@ -45,6 +45,12 @@ STUDIES_2D := planar2d impact2d noh2d
 sweep2d: $(STAMP) $(CACHE_STAMP)
 	for s in $(STUDIES_2D); do $(PY) -m pipeline sweep studies/$$s.yaml || exit $$?; done
 	for s in $(STUDIES_2D); do $(PY) -m pipeline aggregate results/$$s || exit $$?; done
+
+## the 2D standard problems with exact solutions (Sedov-Taylor, Gresho-Chan, Saitoh-Makino's
+## square, Noh): studies/standard2d.yaml and its aggregation (report: results/standard2d/report.md)
+standard2d: $(STAMP) $(CACHE_STAMP)
+	$(PY) -m pipeline sweep studies/standard2d.yaml
+	$(PY) -m pipeline aggregate results/standard2d
 
 ## a study of a few seconds, for a first look
 smoke: $(STAMP) $(CACHE_STAMP)
