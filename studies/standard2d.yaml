@@ -6,18 +6,19 @@
 # particles, so they run in one layout. The cases: pipeline/twod/cases.py; their exact solutions
 # and scores: docs/equations.md (2D standard problems), docs/datasets.md. Format: docs/sweep.md.
 #
-# Cost (docs/sweep.md, 2D studies): 120 runs, about 3.5e8 particle-steps, 15 minutes or less on
-# 2 quiet cores at 2-3 us per particle-step.
+# Cost: 120 runs, about 1.5e8 particle-steps. Sedov's hot centre costs more per particle-step
+# than the others (its particles' h grows 3x as the centre empties: 10x the neighbours, and the
+# neighbour list is rebuilt every second step), so it runs at spacing 0.04.
 name: standard2d
 description: Schemes x layouts x alpha_p {0, 0.3, 1} x alpha_e {0, 1} with timestep cfl on the 2D standard
   problems.
 fixed:
   timestep: cfl
 cases:
-  sedov-2d-40:
+  sedov-2d-25:
     dimension: 2
-    description: sedov-2d at spacing 0.025 (6,400 particles; the built-in's 0.01 is 2.5x finer), the energy
-      in |x|, |y| < 0.05
+    description: sedov-2d at spacing 0.04 (2,500 particles; the built-in's 0.01 is 4x finer), the energy
+      in |x|, |y| < 0.08
     materials:
       gas:
         eos: ideal
@@ -32,16 +33,16 @@ cases:
       rho: 1.0
       e: 2.5000000000000006e-06
     - shape: rect
-      x0: -0.05
-      x1: 0.05
-      y0: -0.05
-      y1: 0.05
+      x0: -0.08
+      x1: 0.08
+      y0: -0.08
+      y1: 0.08
       material: gas
       rho: 1.0
-      e: 31.135702499999994
+      e: 12.1623853125
     t_end: 1.0
-    spacing: 0.025
-    mass: 0.0006250000000000001
+    spacing: 0.04
+    mass: 0.0016
     boundaries:
       left: periodic
       right: periodic
@@ -147,7 +148,7 @@ cases:
       r_max: 0.35
 groups:
 - name: Sedov-Taylor blast
-  case: sedov-2d-40
+  case: sedov-2d-25
   t_end: auto
   fixed:
     layout: equal-spacing

@@ -138,3 +138,72 @@ def test_transverse():
     side = A.transverse({"a": 0.01, "b": 0.2})
     assert side.holds is True and side.numbers["runs above 0.05"] == 1
     assert A.transverse({}).holds is None
+
+
+# --------------------------------------------------------------------------------------------
+# The 2D standard problems (studies/standard2d.yaml)
+# --------------------------------------------------------------------------------------------
+
+STD = ["gresho-2d-50", "noh-2d-40", "sedov-2d-25", "square-2d-48"]
+
+
+def standard_summary() -> xr.Dataset:
+    """The standard study's shape: every blast safe with the flux (L1_P equal, shock at 0.5 h),
+    the square's blip halved by the flux and the n-scheme's the lowest."""
+    s = summary(STD, blip=0.2, l1=0.01)
+    dims = tuple(s["L1_P"].dims)
+    s["sedov_shock_offset_h"] = (dims, np.full(s["L1_P"].shape, 0.5))
+    s["sedov_shock_offset_h"].loc[dict(problem=["gresho-2d-50", "noh-2d-40", "square-2d-48"])] = np.nan
+    s["square_shape_error"] = (dims, np.full(s["L1_P"].shape, 0.1))
+    sq = dict(problem="square-2d-48")
+    s["blip_P"].loc[dict(**sq, alpha_p=[0.3, 1.0])] = 0.05
+    s["blip_P"].loc[dict(**sq, scheme="n")] = 0.02
+    # Sedov and Noh ran in one layout: the other is a missing cell
+    for p in ("sedov-2d-25", "noh-2d-40"):
+        s["status"].loc[dict(problem=p, layout="equal-mass")] = "missing"
+        for v in ("L1_P", "blip_P", "sedov_shock_offset_h"):
+            s[v].loc[dict(problem=p, layout="equal-mass")] = np.nan
+    return s
+
+
+def test_standard_findings_hold_on_a_summary_built_to_hold():
+    got = {k: side for k, _, side in A.standard_answer(standard_summary())}
+    assert set(got) == set(A.STANDARD_FINDINGS)
+    assert got["sedov-flux"].holds is True and got["noh-flux"].holds is True
+    assert got["sedov-flux"].numbers["settings"] == 4.0  # one layout ran, four schemes
+    assert got["square-flux"].holds is True  # 0.05 < 0.5 x 0.2 at an equal L1_P
+    assert got["square-n"].holds is True
+    assert got["square-n"].numbers["n's lowest blip / the others' lowest"] == pytest.approx(0.02 / 0.05)
+
+
+def test_blast_flux_fails_on_breaks_cost_or_a_shock_out_of_place():
+    s = standard_summary()
+    sed = dict(problem="sedov-2d-25", layout="equal-spacing", alpha_p=0.3, alpha_e=0.0)
+    # three of four schemes broken three ways: a failure, 20% more L1_P, the shock 3 h ahead
+    s["status"].loc[dict(sed, scheme="m")] = "failed"
+    s["L1_P"].loc[dict(sed, scheme="n")] = 0.012
+    s["sedov_shock_offset_h"].loc[dict(sed, scheme="v")] = 3.0
+    side = A.blast_flux_worth(s, "sedov-2d-25")
+    assert side.holds is False
+    assert side.numbers["settings where it holds"] == 1.0 and side.numbers["failed at alpha_p 0.3: m"] == 1.0
+    assert side.numbers["L1_P ratio n"] == pytest.approx(1.2)
+    # a failure at alpha_p 0 takes the setting out (no baseline to compare with)
+    s["status"].loc[dict(sed, scheme="traditional", alpha_p=0.0)] = "failed"
+    assert A.blast_flux_worth(s, "sedov-2d-25").numbers["settings"] == 3.0
+
+
+def test_square_n_advantage_lost_when_another_scheme_is_lower():
+    s = standard_summary()
+    s["blip_P"].loc[dict(problem="square-2d-48", scheme="v", layout="equal-mass", alpha_p=1.0, alpha_e=0.0)] = 0.01
+    side = A.square_n_advantage(s, "square-2d-48")
+    assert side.holds is False and side.numbers["lowest blip v"] == 0.01
+    assert side.numbers["n's lowest blip / the others' lowest"] == pytest.approx(2.0)
+    assert A.square_n_advantage(s.sel(scheme=["n"]), "square-2d-48").holds is None  # nobody to beat
+
+
+def test_standard_section_of_the_readme_formats_the_verdicts(tmp_path):
+    from pipeline.figures.draw2d import standard_lines
+
+    text = "\n".join(standard_lines(standard_summary(), "results/standard2d"))
+    assert text.count("### S") == len(A.STANDARD_FINDINGS) and "**Holds.**" in text
+    assert "Not available" in "\n".join(standard_lines(None, tmp_path))

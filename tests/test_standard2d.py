@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +19,8 @@ from pipeline.registry import case_from_dict, exact_solution
 from pipeline.twod import cases as builtin
 from pipeline.twod import metrics as M
 from pipeline.twod.vortex import gresho
+
+ROOT = Path(__file__).resolve().parents[1]
 
 # --------------------------------------------------------------------------------------------
 # Exact solutions
@@ -263,3 +266,71 @@ def test_exact_cli_past_valid_until_is_a_one_line_error(tmp_path):
     assert not (tmp_path / "x.nc").exists()
     res = _pipeline("exact", "sedov-2d", "--events", cwd=tmp_path)
     assert res.returncode == 2 and "1D case" in res.stderr
+
+
+# --------------------------------------------------------------------------------------------
+# The study and its report
+# --------------------------------------------------------------------------------------------
+
+
+def _report_inputs():
+    """A 2-problem, 2-scheme, 3-alpha_p study: on `blast` the flux halves L1_P for m and fails
+    for n at alpha_p 1; on `sq` it doubles L1_P at 0.3 and ties at 1."""
+    problems, schemes, aps = ["blast", "sq"], ["m", "n"], [0.0, 0.3, 1.0]
+    l1 = {("blast", 0.3): 0.5, ("blast", 1.0): 0.5, ("sq", 0.3): 2.0, ("sq", 1.0): 1.01}
+    rows = []
+    for p in problems:
+        for sc in schemes:
+            for ap in aps:
+                failed = p == "blast" and sc == "n" and ap == 1.0
+                rows.append({"problem": p, "scheme": sc, "alpha_p": ap, "run_id": f"{p}-{sc}-{ap:g}",
+                             "status": "failed" if failed else "ok", "failure": "rho <= 0" if failed else "",
+                             "note": "", "L1_P": math.nan if failed else 0.1 * l1.get((p, ap), 1.0),
+                             "blip_P": 0.2, "square_shape_error": 0.1 if sc == "n" else 0.3,
+                             "momentum_drift": 0.0, "energy_drift": 0.0})
+    summary = xr.Dataset(coords={"problem": problems, "scheme": schemes, "alpha_p": aps})
+    return summary, rows
+
+
+def test_report_says_where_the_mass_flux_wins_or_loses_and_each_problem_score():
+    from pipeline.report import _Study, flux_outcomes, report_markdown
+
+    summary, rows = _report_inputs()
+    out = {(r[0], r[1]): r[2:] for r in flux_outcomes(_Study.of(summary, rows))}
+    # pairs, wins, ties, losses, breaks, rescues, median L1_P ratio, median blip_P ratio
+    assert out[("blast", 0.3)][:6] == [2, 2, 0, 0, 0, 0] and out[("blast", 0.3)][6] == pytest.approx(0.5)
+    assert out[("blast", 1.0)][:6] == [2, 1, 0, 0, 1, 0]
+    assert out[("sq", 0.3)][:6] == [2, 0, 0, 2, 0, 0] and out[("sq", 0.3)][6] == pytest.approx(2.0)
+    assert out[("sq", 1.0)][:6] == [2, 0, 2, 0, 0, 0]  # 1% is a tie (TIE = 5%)
+    text = report_markdown(summary, rows, name="t")
+    first = text.index("## Best setting per problem")
+    assert first < text.index("## The mass flux against none") < text.index("## Failures (1)")
+    own = text[text.index("## Best setting by each problem's own score"):text.index("## Failures (1)")]
+    assert "`square_shape_error` | scheme=n" in own
+    assert "`pipeline show runs/blast-n-1.nc`" in text
+
+
+def test_standard2d_study_expands_to_every_scheme_and_dissipation():
+    from pipeline.study import load_study
+
+    study = load_study(ROOT / "studies" / "standard2d.yaml")
+    runs = study.runs()
+    by_case: dict = {}
+    for r in runs:
+        by_case.setdefault(r.config.case.name, []).append(r)
+    # 4 schemes x 3 alpha_p x 2 alpha_e, and the square in both lattice layouts
+    assert {k: len(v) for k, v in by_case.items()} == {"sedov-2d-25": 24, "gresho-2d-50": 24, "square-2d-48": 48,
+                                                       "noh-2d-40": 24}
+    assert {r.config.numerics.timestep for r in runs} == {"cfl"}
+    assert {r.config.case.window.kind for r in runs} == {"sedov", "gresho", "square", "noh"}
+    assert study.axes["alpha_p"] == [0.0, 0.3, 1.0] and study.axes["alpha_e"] == [0.0, 1.0]
+    # the study's Sedov deposits Kamm and Timmes' energy (so R = 0.75 at its t_end 1)
+    sed = by_case["sedov-2d-25"][0].config
+    assert exact_solution(sed.case, sed.t_end).blast.energy == pytest.approx(builtin.SEDOV_ENERGY, rel=1e-12)
+
+
+def test_make_standard2d_runs_the_study_and_aggregates_it():
+    res = subprocess.run(["make", "-n", "standard2d"], cwd=ROOT, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert "pipeline sweep studies/standard2d.yaml" in res.stdout
+    assert "pipeline aggregate results/standard2d" in res.stdout

@@ -6,7 +6,7 @@ Draws the paper's Figs. 1-6 and the figures beyond the paper (PNG and PDF) from 
 and what this reproduction shows, with the numbers. A figure whose runs are missing is skipped
 with a one-line reason (exit status 1); the others are still drawn.
 
-``pipeline figures --2d [--planar-dir DIR] [--impact-dir DIR] [--noh-dir DIR] [--match-dir DIR]
+``pipeline figures --2d [--planar-dir DIR] [--impact-dir DIR] [--noh-dir DIR] [--match-dir DIR] [--standard-dir DIR]
 [--out results/figures/2d]`` draws the 2D figures instead (:mod:`pipeline.figures.draw2d`) from
 the 2D studies and the matched 1D study, and ``OUT/README.md``: each finding of the paper and of
 the 1D studies judged in 1D and in 2D, with the numbers side by side.
@@ -40,6 +40,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--noh-dir", default="results/figures2d", metavar="DIR",
                         help="with --2d: the study directory of the noh runs (default results/figures2d, "
                              "studies/figures2d.yaml's; the full study: results/noh2d)")
+    parser.add_argument("--standard-dir", default="results/standard2d", metavar="DIR",
+                        help="with --2d: the study directory of the 2D standard problems (default results/standard2d, "
+                             "studies/standard2d.yaml's)")
     parser.add_argument("--match-dir", default="results/match1d", metavar="DIR",
                         help="with --2d: the 1D runs at the 2D spacing (default results/match1d, studies/match1d.yaml's)")
 
@@ -49,7 +52,8 @@ def main_2d(args) -> int:
     from ..config import ConfigError
     from ..figures.draw2d import Inputs, draw_2d
 
-    inp = Inputs(Path(args.planar_dir), Path(args.impact_dir), Path(args.noh_dir), Path(args.match_dir))
+    inp = Inputs(Path(args.planar_dir), Path(args.impact_dir), Path(args.noh_dir), Path(args.match_dir),
+                 Path(args.standard_dir))
     if not any((Path(d) / "runs").is_dir() for d in (inp.planar, inp.impact, inp.noh)):
         raise ConfigError(f"--2d: none of {inp.planar}, {inp.impact}, {inp.noh} has a runs/ directory "
                           "(run `make figures2d` first)")

@@ -321,3 +321,119 @@ def transverse(ratios: Mapping[str, float]) -> Side:
     return Side(ok[worst] > TRANSVERSE, {"largest max abs(vy) / max abs(vx)": ok[worst], "runs": float(len(ok)),
                                           f"runs above {TRANSVERSE:g}": float(sum(v > TRANSVERSE for v in ok.values())),
                                           "worst: " + worst: ok[worst]})
+
+
+# --------------------------------------------------------------------------------------------
+# The 2D standard problems (studies/standard2d.yaml): 2D-only findings on one summary
+# --------------------------------------------------------------------------------------------
+
+#: "the shock where it should be": a blast's shock radius within this many smoothing lengths
+SHOCK_H = 2.0
+
+
+def _status(s: xr.Dataset, problem: str, **sel: Any) -> str:
+    """``ok``, ``failed`` or ``missing`` of one cell (the axes not named as :func:`cell` takes them)."""
+    if "status" not in s or problem not in s["problem"].values:
+        return "missing"
+    da = s["status"].sel(problem=problem)
+    for dim in list(da.dims):
+        if dim in sel:
+            if sel[dim] not in da[dim].values:
+                return "missing"
+            da = da.sel({dim: sel[dim]})
+        elif dim == "alpha_e" and 0.0 in da[dim].values:
+            da = da.sel(alpha_e=0.0)
+        else:  # another axis: the value of the cell that ran, if any
+            vals = np.asarray(da.values).astype(str)
+            ran = np.isin(vals, ("ok", "failed")).any(axis=tuple(i for i, d in enumerate(da.dims) if d != dim))
+            da = da.isel({dim: int(np.argmax(ran))})
+    return str(da.values.item())
+
+
+def _layouts(s: xr.Dataset, problem: str | None = None) -> list[str | None]:
+    """The layouts of ``s`` (``[None]`` without a layout axis); with ``problem``, those it ran in."""
+    lays = _values(s, "layout")
+    if not lays:
+        return [None]
+    if problem is None or "status" not in s or problem not in s["problem"].values:
+        return lays
+    st = s["status"].sel(problem=problem)
+    ran = [lay for lay in lays if np.isin(np.asarray(st.sel(layout=lay).values).astype(str), ("ok", "failed")).any()]
+    return ran or lays
+
+
+def blast_flux_worth(s: xr.Dataset, problem: str) -> Side:
+    """The mass flux is safe on a blast (Sedov, Noh): per scheme and layout with a completed run
+    at ``alpha_p = 0``, the run at ``FLUX`` completes, its ``L1_P`` is at most
+    :data:`LITTLE_COST` times that at 0, and (where scored) its shock lies within :data:`SHOCK_H`
+    smoothing lengths of the exact radius; holds when it does in most settings."""
+    nums: dict[str, float] = {}
+    hits = total = 0
+    layouts = _layouts(s, problem)
+    for sc in _values(s, "scheme"):
+        for lay in layouts:
+            at = {"scheme": sc, **({"layout": lay} if lay else {})}
+            if _status(s, problem, alpha_p=0.0, **at) != "ok":
+                continue
+            total += 1
+            tag = f"{sc} {lay}" if lay and len(layouts) > 1 else sc
+            if _status(s, problem, alpha_p=FLUX, **at) != "ok":
+                nums[f"failed at alpha_p {FLUX:g}: {tag}"] = 1.0
+                continue
+            l0, l1 = (cell(s, "L1_P", problem, alpha_p=a, **at) for a in (0.0, FLUX))
+            off = cell(s, "sedov_shock_offset_h", problem, alpha_p=FLUX, **at)
+            nums[f"L1_P ratio {tag}"] = l1 / l0 if _both(l0, l1) and l0 > 0 else math.nan
+            if math.isfinite(off):
+                nums[f"shock offset / h {tag} (alpha_p {FLUX:g})"] = off
+                nums[f"shock offset / h {tag} (alpha_p 0)"] = cell(s, "sedov_shock_offset_h", problem, alpha_p=0.0, **at)
+            shock_ok = not math.isfinite(off) or abs(off) <= SHOCK_H
+            hits += bool(_both(l0, l1) and l1 <= LITTLE_COST * l0 and shock_ok)
+    nums.update({"settings": float(total), "settings where it holds": float(hits)})
+    return Side(None if total == 0 else hits > total / 2, nums)
+
+
+def square_n_advantage(s: xr.Dataset, problem: str) -> Side:
+    """The n-scheme's interface advantage on the square: its lowest edge blip (over layouts and
+    ``alpha_p``, ``alpha_e = 0``) is the lowest of every scheme's; the numbers add each scheme's
+    best blip and its ``square_shape_error`` at that setting."""
+    nums: dict[str, float] = {}
+    best: dict[str, float] = {}
+    for sc in _values(s, "scheme"):
+        low, shape = math.inf, math.nan
+        for lay in _layouts(s):
+            for ap in _values(s, "alpha_p"):
+                at = {"scheme": sc, "alpha_p": ap, **({"layout": lay} if lay else {})}
+                b = cell(s, "blip_P", problem, **at)
+                if math.isfinite(b) and b < low:
+                    low, shape = b, cell(s, "square_shape_error", problem, **at)
+        if math.isfinite(low):
+            best[sc] = low
+            nums.update({f"lowest blip {sc}": low, f"shape error there {sc}": shape})
+    if "n" not in best or len(best) < 2:
+        return Side(None, nums)
+    nums["n's lowest blip / the others' lowest"] = best["n"] / min(v for k, v in best.items() if k != "n")
+    return Side(best["n"] <= min(best.values()), nums)
+
+
+#: the 2D-only findings of the standard problems: (claim, function, the problem's base case)
+STANDARD_FINDINGS: dict[str, tuple[str, Callable[..., Side], str]] = {
+    "sedov-flux": (f"the mass flux (alpha_p {FLUX:g}) is still worth it in a 2D blast: on the Sedov-Taylor blast "
+                   f"every scheme completes with L1_P within {LITTLE_COST:g}x of alpha_p 0 and its shock within "
+                   f"{SHOCK_H:g} h", blast_flux_worth, "sedov"),
+    "noh-flux": (f"the same on Noh's implosion (completes, L1_P within {LITTLE_COST:g}x of alpha_p 0)",
+                 blast_flux_worth, "noh"),
+    "square-flux": (f"the mass flux (alpha_p {FLUX:g}) removes the square's edge blip at little L1 cost",
+                    mass_flux_blip, "square"),
+    "square-n": ("the n-scheme's interface advantage is still there on the square (the lowest edge blip)",
+                 square_n_advantage, "square"),
+}
+
+
+def standard_answer(s: xr.Dataset) -> list[tuple[str, str, Side]]:
+    """``(key, claim, side)`` of every :data:`STANDARD_FINDINGS` entry on a summary of the
+    standard problems (a problem not in it: ``Side(None)``)."""
+    out = []
+    for key, (claim, fn, base) in STANDARD_FINDINGS.items():
+        p = find_problem(s, base)
+        out.append((key, claim, fn(s, p) if p else Side(None)))
+    return out
