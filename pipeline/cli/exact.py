@@ -81,7 +81,7 @@ def main(args: argparse.Namespace) -> int:
         raise ConfigError(f"--points: got {args.points!r}; allowed: an integer >= 2")
     try:
         # a 2D solution says its own valid_until (no wave tracker, no events)
-        vu = exact.valid_until(case) if case.dimension == 1 else float(registry.exact_solution(case, t).valid_until)
+        vu = exact.valid_until(case) if case.dimension == 1 else registry.valid_until(case)
     except ConfigError:
         raise
     except Exception as err:  # the exact solver failed on a user's case: one line, nothing written
