@@ -127,7 +127,8 @@ def test_energy_of_the_sampled_profile_is_e_to_1e8():
         return (0.5 * s["rho"][0] * s["vr"][0] ** 2 + s["P"][0] / (GAMMA - 1.0)) * 2 * math.pi * r
 
     energy = quad(density, 0.0, b.shock_radius, epsabs=0, epsrel=1e-12, limit=400)[0]
-    assert energy == pytest.approx(0.311357, rel=1e-8)  # the brief's target for the profile
+    # the quadrature's epsrel 1e-12 and the profile's ~1e-10: the 1e-8 the profile is built to
+    assert energy == pytest.approx(0.311357, rel=1e-8)
 
 
 def test_self_similar_and_centre_asymptotes():
