@@ -1,4 +1,5 @@
-"""Exact solutions of the 2D cases: the 1D solution in ``x``, Noh's closed form, the impact axis.
+"""Exact solutions of the 2D cases: the 1D solution in ``x``, Noh's closed form, the impact axis,
+and the standard problems (Sedov-Taylor, Gresho-Chan, Saitoh-Makino's square).
 
 Public API (the 2D entry of the solver registry points here):
 
@@ -46,6 +47,12 @@ Which solution a case has follows from its window (:class:`pipeline.twod.config.
     3.0162) would give the shorter, more conservative ``0.55 / 3.0162 = 0.1824``. Both are
     bounds, not estimates: the release waves from the corners travel through aluminium, slower
     than the light layer's signals that set ``s``.
+
+``sedov``, ``gresho``, ``square``
+    :class:`SedovExact` (the similarity solution of :mod:`pipeline.twod.sedov` for the energy the
+    hot last region holds above the ambient first one), :class:`GreshoExact` (the steady vortex of
+    :mod:`pipeline.twod.vortex`), :class:`SquareExact` (the initial state advected in the
+    periodic box); docs/equations.md, 2D exact solutions.
 """
 
 from __future__ import annotations
