@@ -207,3 +207,17 @@ def test_standard_section_of_the_readme_formats_the_verdicts(tmp_path):
     text = "\n".join(standard_lines(standard_summary(), "results/standard2d"))
     assert text.count("### S") == len(A.STANDARD_FINDINGS) and "**Holds.**" in text
     assert "Not available" in "\n".join(standard_lines(None, tmp_path))
+
+
+def test_round_off_blips_are_ties_and_not_blips_to_remove():
+    s = standard_summary()
+    sq = dict(problem="square-2d-48", layout="equal-spacing")
+    # n and v in equal spacing keep the square exactly: blips at round-off, v's slightly lower
+    s["blip_P"].loc[dict(sq, scheme="n")] = 2.2e-14
+    s["blip_P"].loc[dict(sq, scheme="v")] = 2.0e-14
+    side = A.square_n_advantage(s, "square-2d-48")
+    assert side.holds is True and side.numbers["lowest blip v"] == 2.0e-14
+    flux = A.mass_flux_blip(s, "square-2d-48")
+    # 8 settings, 2 without a blip to remove: judged on the other 6 (all remove it: 0.05 < 0.1)
+    assert flux.numbers["settings"] == 6.0 and flux.numbers["settings without a blip (round-off)"] == 2.0
+    assert flux.holds is True

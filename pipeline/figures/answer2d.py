@@ -110,8 +110,9 @@ def _both(a: float, b: float) -> bool:
 
 def mass_flux_blip(s: xr.Dataset, problem: str = TEST1_PAPER) -> Side:
     """The mass flux removes the interface blip at little L1 cost: for every scheme and layout
-    with both runs, ``blip(alpha_p=FLUX) < BLIP_REMOVED * blip(0)`` and
-    ``L1_P(FLUX) <= LITTLE_COST * L1_P(0)``; holds when it does in most settings."""
+    with both runs and a blip at ``alpha_p = 0`` above round-off, ``blip(alpha_p=FLUX) <
+    BLIP_REMOVED * blip(0)`` and ``L1_P(FLUX) <= LITTLE_COST * L1_P(0)``; holds when it does
+    in most settings."""
     nums: dict[str, float] = {}
     hits = total = 0
     for sc in _values(s, "scheme"):
@@ -119,6 +120,9 @@ def mass_flux_blip(s: xr.Dataset, problem: str = TEST1_PAPER) -> Side:
             b0, b1 = (cell(s, "blip_P", problem, scheme=sc, layout=lay, alpha_p=a) for a in (0.0, FLUX))
             l0, l1 = (cell(s, "L1_P", problem, scheme=sc, layout=lay, alpha_p=a) for a in (0.0, FLUX))
             if not (_both(b0, b1) and _both(l0, l1)):
+                continue
+            if b0 < ROUND_OFF:  # no blip to remove (the square in equal spacing with n or v)
+                nums["settings without a blip (round-off)"] = nums.get("settings without a blip (round-off)", 0.0) + 1
                 continue
             total += 1
             hits += bool(b1 < BLIP_REMOVED * b0 and l1 <= LITTLE_COST * l0)
@@ -394,8 +398,9 @@ def blast_flux_worth(s: xr.Dataset, problem: str) -> Side:
 
 def square_n_advantage(s: xr.Dataset, problem: str) -> Side:
     """The n-scheme's interface advantage on the square: its lowest edge blip (over layouts and
-    ``alpha_p``, ``alpha_e = 0``) is the lowest of every scheme's; the numbers add each scheme's
-    best blip and its ``square_shape_error`` at that setting."""
+    ``alpha_p``, ``alpha_e = 0``) is the lowest of every scheme's, or at round-off (below
+    :data:`ROUND_OFF`: a tie with any other scheme there); the numbers add each scheme's best
+    blip and its ``square_shape_error`` at that setting."""
     nums: dict[str, float] = {}
     best: dict[str, float] = {}
     for sc in _values(s, "scheme"):
@@ -412,7 +417,7 @@ def square_n_advantage(s: xr.Dataset, problem: str) -> Side:
     if "n" not in best or len(best) < 2:
         return Side(None, nums)
     nums["n's lowest blip / the others' lowest"] = best["n"] / min(v for k, v in best.items() if k != "n")
-    return Side(best["n"] <= min(best.values()), nums)
+    return Side(best["n"] <= min(best.values()) or best["n"] < ROUND_OFF, nums)
 
 
 #: the 2D-only findings of the standard problems: (claim, function, the problem's base case)
