@@ -69,7 +69,8 @@ def scoring_code_hash() -> str:
     nobody has to remember to bump ``METRICS_VERSION``."""
     root = Path(__file__).resolve().parent
     files = [root / "metrics.py", root / "sph" / "eos.py", *sorted((root / "exact").glob("*.py")),
-             root / "twod" / "metrics.py", root / "twod" / "exact.py"]
+             root / "twod" / "metrics.py", root / "twod" / "exact.py", root / "twod" / "sedov.py",
+             root / "twod" / "vortex.py"]
     digest = hashlib.sha256()
     for f in files:
         digest.update(f.name.encode())

@@ -198,8 +198,11 @@ def _sedov(snap, m, config, exact, ds) -> dict[str, Any]:
     # e is not scored: the exact e = P / ((gamma - 1) rho) diverges at the centre (rho -> 0)
     out = _scored(m, g, {"rho": g["rho"], "v": vr, "P": g["P"]}, ex, mask)
     width = config.case.spacing / config.numerics.refine
-    r_sph = shock_radius(r[mask], g["rho"][mask], width)
-    near = mask & (np.abs(r - r_sph) <= width)
+    # the peak is looked for out to 2 R (not only in the window): a shock running ahead of
+    # r_factor R is still found; beyond the shock the gas is at rest at rho0, below the peak
+    search = r <= 2.0 * R
+    r_sph = shock_radius(r[search], g["rho"][search], width)
+    near = search & (np.abs(r - r_sph) <= width)
     h = float(np.median(g["h"][near])) if near.any() else math.nan
     out.update(sedov_shock_radius=r_sph, sedov_shock_radius_error=(r_sph - R) / R if R > 0 else math.nan,
                sedov_shock_offset_h=(r_sph - R) / h)
