@@ -54,8 +54,8 @@ def main_2d(args) -> int:
 
     inp = Inputs(Path(args.planar_dir), Path(args.impact_dir), Path(args.noh_dir), Path(args.match_dir),
                  Path(args.standard_dir))
-    if not any((Path(d) / "runs").is_dir() for d in (inp.planar, inp.impact, inp.noh)):
-        raise ConfigError(f"--2d: none of {inp.planar}, {inp.impact}, {inp.noh} has a runs/ directory "
+    if not any((Path(d) / "runs").is_dir() for d in (inp.planar, inp.impact, inp.noh, inp.standard)):
+        raise ConfigError(f"--2d: none of {inp.planar}, {inp.impact}, {inp.noh}, {inp.standard} has a runs/ directory "
                           "(run `make figures2d` first)")
     out = Path(args.out or "results/figures/2d")
     pio.check_writable(out / "README.md", create_parents=True)
