@@ -62,6 +62,11 @@ TIMESTEPS = ("fixed", "cfl")
 #: test the paper's claim that traditional schemes' momentum fluctuates at 0.2 %
 #: (docs/aggregate.md, beyond (a)).
 GRADIENT_AVERAGES = ("mean", "hbar", "own")
+#: the dissipative mass flux (paper eq. 25; docs/equations.md, artificial dissipation):
+#: ``limited`` (the default) bounds the pair's pressure jump by a share of the smaller bulk
+#: modulus, so that the flux cannot drain a particle at a strong jump; ``paper`` is the
+#: unlimited flux of the paper (the runs of version 0.1, before the option existed)
+MASS_FLUXES = ("limited", "paper")
 #: what an end of a 1D domain can be (docs/equations.md, boundaries): ``free`` (a free surface
 #: at zero pressure), ``wall`` (reflecting) or ``periodic`` (both ends, period = the domain)
 BOUNDARY_KINDS = ("free", "wall", "periodic")
@@ -557,6 +562,12 @@ class Numerics:
     cfl: float = _option(0.3, "Courant number of the cfl time step (0, 1]")
     cfl_force: float = _option(0.25, "force factor of the cfl time step (0, 1]")
     dt_max: float | None = _option(None, "largest cfl time step", unset="no limit", quantity="time")
+    # ``legacy``: the value that reproduces the runs made before the option existed; it is the
+    # value left out of the canonical JSON (so those runs keep their ids) and the value a
+    # stored configuration without the key means (RunConfig.from_dict)
+    mass_flux: str = _option("limited", "dissipative mass flux (paper eq. 25): limited at strong "
+                             "pressure jumps, or the paper's unlimited flux", choices=MASS_FLUXES,
+                             legacy="paper")
 
     #: fields of version 0.1: always written to the canonical JSON
     V01_FIELDS = ("scheme", "layout", "alpha_p", "alpha_v", "beta_v", "alpha_e", "mach_ratio",
@@ -569,6 +580,7 @@ class Numerics:
         as_choice(self.layout, "layout", LAYOUTS)
         as_choice(self.integrator, "integrator", INTEGRATORS)
         as_choice(self.gradient_average, "gradient_average", GRADIENT_AVERAGES)
+        as_choice(self.mass_flux, "mass_flux", MASS_FLUXES)
         # floats are stored as float so that 1 and 1.0 give the same run_id
         def put(name: str, value: Any) -> None:
             object.__setattr__(self, name, value)
@@ -614,6 +626,13 @@ class Numerics:
         return {f.name: f.default for f in dataclasses.fields(cls)}
 
     @classmethod
+    def legacy_values(cls) -> dict[str, Any]:
+        """Each later field's value before it existed (its ``legacy`` metadata, else its
+        default): what a canonical JSON without the field means."""
+        return {f.name: f.metadata.get("legacy", f.default) for f in dataclasses.fields(cls)
+                if f.name not in cls.V01_FIELDS}
+
+    @classmethod
     def from_dict(cls, data: Mapping[str, Any], ctx: str = "") -> "Numerics":
         check_keys(data, cls.field_names(), ctx)
         kwargs = dict(data)
@@ -623,11 +642,12 @@ class Numerics:
             raise ConfigError(f"{ctx}.{err}" if ctx else str(err)) from None
 
     def to_dict(self) -> dict[str, Any]:
-        """Every field of version 0.1, and each later field only where it is not its default
-        (so that adding an option never changes an earlier run's ``run_id``)."""
+        """Every field of version 0.1, and each later field only where it is not its legacy
+        value (:meth:`legacy_values`: so that adding an option never changes an earlier run's
+        ``run_id``)."""
         d = dataclasses.asdict(self)
-        defaults = self.defaults()
-        return {k: v for k, v in d.items() if k in self.V01_FIELDS or v != defaults[k]}
+        legacy = self.legacy_values()
+        return {k: v for k, v in d.items() if k in self.V01_FIELDS or v != legacy[k]}
 
 
 # --------------------------------------------------------------------------------------------
@@ -678,7 +698,10 @@ class RunConfig:
 
         check_keys(data, ("case", "case_def", "numerics"), "config")
         case = _case_from_dict(as_str(data["case"], "config.case"), data["case_def"])
-        return cls(case=case, numerics=Numerics.from_dict(data.get("numerics", {}), "numerics"))
+        # a later option missing from a stored configuration has its legacy value (the run was
+        # made before the option existed, or at that value: Numerics.to_dict leaves it out)
+        numerics = {**Numerics.legacy_values(), **data.get("numerics", {})}
+        return cls(case=case, numerics=Numerics.from_dict(numerics, "numerics"))
 
     @classmethod
     def from_json(cls, text: str) -> "RunConfig":

@@ -24,6 +24,7 @@ from . import sph
 from .config import (BOUNDARY_KINDS, ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE,
                      EOS_CODE, TIMESTEPS, RunConfig, material_table)
 from .sph import eos as _eos
+from .sph.dissipation import flux_limit
 from .sph.integrate import diagnostics as _diagnostics
 from .provenance import version
 from .variables import CONVENTIONS, annotate
@@ -153,7 +154,7 @@ def _params(config: RunConfig) -> sph.Params:
         scheme=int(SCHEME_CODE[num.scheme]), grad_avg=int(GRADIENT_AVERAGE_CODE[num.gradient_average]),
         integrator=int(INTEGRATORS.index(num.integrator)), eta=float(num.eta), q_max=float(num.q_max),
         alpha_p=float(num.alpha_p), alpha_v=float(num.alpha_v), beta_v=float(num.beta_v),
-        alpha_e=float(num.alpha_e), timestep=int(TIMESTEPS.index(num.timestep)), cfl=float(num.cfl),
+        alpha_e=float(num.alpha_e), flux_limit=flux_limit(num.mass_flux), timestep=int(TIMESTEPS.index(num.timestep)), cfl=float(num.cfl),
         cfl_force=float(num.cfl_force), dt_max=math.inf if num.dt_max is None else float(num.dt_max),
         bc_left=int(BOUNDARY_KINDS.index(case.boundaries[0])),
         bc_right=int(BOUNDARY_KINDS.index(case.boundaries[1])),

@@ -22,6 +22,7 @@ description: >-
   traditional with equal mass, n and v with equal spacing; alpha_p 0.3; alpha_e 0 / 0.5 / 4).
 t_end: auto
 fixed:
+  mass_flux: paper           # the paper's unlimited mass flux (docs/equations.md, the mass-flux limiter)
   integrator: kdk
   alpha_p: 0.3
 groups:

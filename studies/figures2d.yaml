@@ -10,6 +10,7 @@ name: figures2d
 description: 'The 2D answer''s own small study: test1 and test2 in 2D, the impact
   and Noh, coarse.'
 fixed:
+  mass_flux: paper           # the paper's unlimited mass flux (docs/equations.md, the mass-flux limiter)
   timestep: cfl
 cases:
   test1-2d-100:

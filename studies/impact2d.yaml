@@ -10,6 +10,7 @@ name: impact2d
 description: Schemes x layouts x alpha_p x alpha_e on the 2D impact, timestep cfl.
 t_end: 0.3
 fixed:
+  mass_flux: paper           # the paper's unlimited mass flux (docs/equations.md, the mass-flux limiter)
   timestep: cfl
   snapshots: 7
 cases:

@@ -4,6 +4,8 @@
 # (test1-100 -> test1-2d-100) is its 2D counterpart (pipeline/figures/answer2d.py).
 name: match1d
 description: The 1D counterparts of studies/figures2d.yaml at its spacing (fixed dt0).
+fixed:
+  mass_flux: paper           # the paper's unlimited mass flux (docs/equations.md, the mass-flux limiter)
 t_end: auto
 cases:
   test1-100:

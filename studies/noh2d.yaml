@@ -9,6 +9,7 @@ name: noh2d
 description: Schemes x alpha_p x alpha_e x refine on Noh's 2D implosion, timestep cfl.
 t_end: auto
 fixed:
+  mass_flux: paper           # the paper's unlimited mass flux (docs/equations.md, the mass-flux limiter)
   timestep: cfl
   layout: equal-spacing
 cases:

@@ -17,6 +17,7 @@ description: >-
   beyond the paper: traditional vs m-scheme momentum (and the non-conservative own-h variant of
   the traditional scheme), paper vs kdk integrator energy drift.
 fixed:
+  mass_flux: paper           # the paper's unlimited mass flux (docs/equations.md, the mass-flux limiter)
   integrator: paper
 groups:
   # Fig. 1: test1 m-scheme, equal mass (top) and equal spacing (bottom); insets alpha_p 0

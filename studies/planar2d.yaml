@@ -14,6 +14,7 @@ description: Schemes x layouts x alpha_p on the planar 2D tests (test1-2d at Mac
   and test3-2d with alpha_e), timestep cfl.
 t_end: auto
 fixed:
+  mass_flux: paper           # the paper's unlimited mass flux (docs/equations.md, the mass-flux limiter)
   timestep: cfl
 cases:
   test1-2d-100:

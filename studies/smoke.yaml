@@ -6,6 +6,7 @@ case: test1
 t_end: 0.02
 fixed:
   layout: equal-spacing
+  mass_flux: paper           # the paper's unlimited flux (the golden fixture holds this study)
 axes:
   scheme: [m, n]
   alpha_p: [0.0, 0.3]

@@ -9,6 +9,8 @@ name: sweep
 description: >-
   Schemes x layouts x alpha_p on the paper's three tests, with mach_ratio (test1) and
   alpha_e (test2, test3).
+fixed:
+  mass_flux: paper           # the paper's unlimited mass flux (docs/equations.md, the mass-flux limiter)
 t_end: auto
 t_end_cap: 0.4
 groups:

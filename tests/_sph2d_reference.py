@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.sph import eos as _eos
+from pipeline.sph.dissipation import FLUX_LIMIT  # the limiter's constant (its formula is below)
 
 SCHEMES = {"m": 0, "n": 1, "v": 2, "traditional": 3}
 
@@ -22,8 +23,12 @@ def _eos_state(p):
 
 
 def rates(p, scheme="m", alpha_p=0.3, alpha_v=1.0, beta_v=2.0, alpha_e=0.0, eta=1.2, q_max=3.0,
-          grad="mean"):
-    """``dict(drho, dvx, dvy, de, omega, h)`` at the state of ``p`` (a Particles2D)."""
+          grad="mean", mass_flux="limited"):
+    """``dict(drho, dvx, dvy, de, omega, h)`` at the state of ``p`` (a Particles2D);
+    ``mass_flux`` ``limited`` clips each pair's pressure jump to ``FLUX_LIMIT`` times the
+    smaller ``rho c^2`` of the pair and scales it by ``(rho_min/rho_max)^2`` where it carries
+    density from the less dense particle to the denser one (docs/equations.md, the mass-flux
+    limiter); ``paper`` uses the jump as it is."""
     x, y, vx, vy, rho, e, m = p.x, p.y, p.vx, p.vy, p.rho, p.e, p.m
     trad = scheme == "traditional"
     h = p.h.copy() if trad else eta * np.sqrt(m / rho)
@@ -79,7 +84,15 @@ def rates(p, scheme="m", alpha_p=0.3, alpha_v=1.0, beta_v=2.0, alpha_e=0.0, eta=
     vsig = cbar - 0.5 * beta_v * w
     appr = w < 0
     mj = m[None, :]
-    flux = (mj * alpha_p * (P[:, None] - P[None, :]) / (rbar * cbar) * F).sum(1)
+    dP = P[:, None] - P[None, :]
+    if mass_flux == "limited":
+        bulk = rho * c ** 2
+        bound = FLUX_LIMIT * np.minimum(bulk[:, None], bulk[None, :])
+        dP = np.clip(dP, -bound, bound)
+        ratio = np.minimum(rho[:, None], rho[None, :]) / np.maximum(rho[:, None], rho[None, :])
+        sharpening = dP * (rho[:, None] - rho[None, :]) < 0
+        dP = np.where(sharpening, dP * ratio ** 2, dP)
+    flux = (mj * alpha_p * dP / (rbar * cbar) * F).sum(1)
     qv = np.where(appr, alpha_v * vsig / rbar * F, 0.0)
     Kv = m[:, None] * mj * qv * w * rhat_over_r        # m_i dv_i += Kv (r_i - r_j)
     heat = (mj * (-0.5 * qv * w * w)).sum(1)

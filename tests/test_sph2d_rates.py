@@ -28,17 +28,21 @@ def _rel(a, b):
     return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
 
 
-@pytest.mark.parametrize("scheme,grad", [("m", "mean"), ("n", "mean"), ("v", "mean"),
-                                         ("traditional", "mean"), ("traditional", "hbar"),
-                                         ("traditional", "own")])
-def test_rates_match_dense_reference(scheme, grad):
+@pytest.mark.parametrize("scheme,grad,flux", [("m", "mean", "limited"), ("m", "mean", "paper"),
+                                              ("n", "mean", "limited"), ("v", "mean", "limited"),
+                                              ("traditional", "mean", "limited"),
+                                              ("traditional", "hbar", "paper"),
+                                              ("traditional", "own", "limited")])
+def test_rates_match_dense_reference(scheme, grad, flux):
     """Every rate of the neighbour-list code equals the dense all-pairs implementation written
-    from the equations; two materials (ideal gas and a polynomial solid). Tolerance 1e-12
-    relative to the largest value: the two differ only in summation order (round-off ~1e-15
-    times the number of terms)."""
+    from the equations; two materials (ideal gas and a polynomial solid), on which the limited
+    and the paper's mass flux differ (checked). Tolerance 1e-12 relative to the largest value:
+    the two differ only in summation order (round-off ~1e-15 times the number of terms)."""
     p = random_set(160, seed=3, two_materials=True)
-    got = evaluate_rates(p, Numerics(scheme=scheme, gradient_average=grad, **ALL_ON))
-    want = ref.rates(p, scheme, grad=grad, **ALL_ON)
+    got = evaluate_rates(p, Numerics(scheme=scheme, gradient_average=grad, mass_flux=flux, **ALL_ON))
+    want = ref.rates(p, scheme, grad=grad, mass_flux=flux, **ALL_ON)
+    other = ref.rates(p, scheme, grad=grad, mass_flux="paper" if flux == "limited" else "limited", **ALL_ON)
+    assert _rel(other["drho"], want["drho"]) > 1e-3  # the limiter acts on this set
     for k in KEYS:
         if k == "omega" and scheme == "traditional":
             assert np.all(got[k] == 1.0)

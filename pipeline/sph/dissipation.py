@@ -5,7 +5,11 @@ Pair quantities (for the pair ``(i, j)``): ``xhat = sign(x_i - x_j)``,
 ``F = xhat (G_ij(h_i) + G_ij(h_j)) / 2 <= 0``, ``rhobar``, ``cbar`` the arithmetic means,
 ``w = v_ij xhat``. The terms, per unit ``m_j`` of the partner:
 
-- mass flux (eq. 25): ``drho_i += m_j alpha_p (P_i - P_j) / (rhobar cbar) F``; not in ``de/dt``;
+- mass flux (eq. 25): ``drho_i += m_j alpha_p dP / (rhobar cbar) F``; not in ``de/dt``. ``dP``
+  is the pressure jump ``P_i - P_j`` as the paper has it (run option ``mass_flux: paper``) or,
+  by default (``limited``), :func:`limited_jump`'s: clipped to a share of the pair's smaller
+  bulk modulus, and reduced where it would move density from the less dense particle to the
+  denser one;
 - viscosity (eq. 26), approaching pairs only (``w < 0``), ``vsig = cbar - beta_v w / 2``:
   ``dv_i += m_j alpha_v vsig v_ij / rhobar F``;
 - heating (eq. 27, first term), approaching pairs only:
@@ -15,10 +19,45 @@ Pair quantities (for the pair ``(i, j)``): ``xhat = sign(x_i - x_j)``,
   anti-diffusive; it is made diffusive here (``F <= 0`` so heat flows from hot to cold).
 
 Each term is antisymmetric (mass flux, viscous force, conduction) or symmetric with the
-matching kinetic-energy loss (heating), so ``J`` and ``E`` are conserved pairwise.
+matching kinetic-energy loss (heating), so ``J`` and ``E`` are conserved pairwise; the
+limited jump is odd under the exchange of ``i`` and ``j``, so the limited flux is antisymmetric
+too.
 """
 
 from numba import njit
+
+#: the limited mass flux's share of the pair's smaller bulk modulus ``rho c^2``: the largest
+#: pressure jump the flux acts on (docs/equations.md, the mass-flux limiter; chosen by
+#: measurement: at 0.6 the flux drains the last hot particles of the blast, at 0.1 it keeps
+#: only a third of test3's blip reduction)
+FLUX_LIMIT = 0.3
+
+
+def flux_limit(mass_flux: str) -> float:
+    """The kernels' ``flux_limit`` (``Params``, ``Params2``) of the run option ``mass_flux``:
+    :data:`FLUX_LIMIT` for ``limited``, 0 (no limiter) for ``paper``."""
+    return float(FLUX_LIMIT) if mass_flux == "limited" else 0.0
+
+
+@njit(cache=True)
+def limited_jump(dP, flux_limit, rho_i, c_i, rho_j, c_j):
+    """The pressure jump ``dP = P_i - P_j`` the mass flux of the pair acts on.
+
+    ``flux_limit`` 0: ``dP`` itself, bit for bit (the paper's flux). Otherwise ``dP`` is
+    clipped to ``+-flux_limit min(rho_i c_i^2, rho_j c_j^2)`` (the flux's speed
+    ``alpha_p |dP| / (rhobar cbar)`` stays below ``2 alpha_p flux_limit`` times the smaller sound
+    speed), and where the flux would carry density from the less dense particle to the denser
+    one (a sharpening, anti-diffusive flux) it is scaled by ``(rho_min / rho_max)^2``.
+    Odd under the exchange of ``i`` and ``j``, as the flux must be.
+    """
+    if flux_limit == 0.0:
+        return dP
+    bound = flux_limit * min(rho_i * c_i * c_i, rho_j * c_j * c_j)
+    d = max(-bound, min(bound, dP))
+    if d * (rho_i - rho_j) < 0.0:
+        q = min(rho_i, rho_j) / max(rho_i, rho_j)
+        d = d * q * q
+    return d
 
 
 @njit(cache=True)

@@ -26,7 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .dissipation import pair_dissipation
+from .dissipation import limited_jump, pair_dissipation
 from .eos import eval_material
 from .kernel import INV_SQRT_PI, kernel_wq
 from .neighbours import build_pairs
@@ -259,7 +259,8 @@ def pair_pass(params, state, m, rates, work, pairs):
             cbar = 0.5 * (ci + c[j])
             t_rho, q_v, t_heat, t_cond = pair_dissipation(
                 params.alpha_p, params.alpha_v, beta_v, params.alpha_e, F, vij, w,
-                0.5 * (ri + rho[j]), cbar, pi - P[j], ei - e[j])
+                0.5 * (ri + rho[j]), cbar,
+                limited_jump(pi - P[j], params.flux_limit, ri, ci, rho[j], c[j]), ei - e[j])
             acc_flux += mj * t_rho
             drho[j] -= mi * t_rho
             fv = mi * mj * q_v * vij

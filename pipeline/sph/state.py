@@ -12,7 +12,8 @@ type            fields
 :data:`State`   ``x, v, rho, e, h`` (float64[N]): the evolved state, particles sorted by ``x``;
                 the kdk predicted state is a second ``State`` sharing ``x``
 :data:`Params`  plain scalars of a run: ``scheme, grad_avg, integrator`` (integer codes),
-                ``eta, q_max, alpha_p, alpha_v, beta_v, alpha_e``; the time step
+                ``eta, q_max, alpha_p, alpha_v, beta_v, alpha_e``, ``flux_limit`` (the
+                mass-flux limiter's share of the bulk modulus; 0: the paper's flux); the time step
                 ``timestep`` (code), ``cfl, cfl_force, dt_max`` (``inf``: no limit); the ends
                 ``bc_left, bc_right`` (codes) at ``x_left, x_right`` (walls, the period)
 :data:`Materials` ``material`` (int64[N], a row of the table), ``kind`` (int64[M]), ``par``
@@ -47,7 +48,7 @@ from numba import njit
 
 State = namedtuple("State", ("x", "v", "rho", "e", "h"))
 Params = namedtuple("Params", ("scheme", "grad_avg", "integrator", "eta", "q_max",
-                               "alpha_p", "alpha_v", "beta_v", "alpha_e",
+                               "alpha_p", "alpha_v", "beta_v", "alpha_e", "flux_limit",
                                "timestep", "cfl", "cfl_force", "dt_max",
                                "bc_left", "bc_right", "x_left", "x_right"))
 Materials = namedtuple("Materials", ("material", "kind", "par"))

@@ -36,6 +36,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from pipeline.sph.dissipation import limited_jump
 from pipeline.sph.eos import pressure, sound_speed2
 from pipeline.sph.schemes import scheme_weights  # the same (d_i, s_i) weights as in 1D
 
@@ -272,7 +273,8 @@ def _force_row(i, Q, start, nbr, rev, w, n, prm, geo):
         trho += mj * g * vdx
         t_rho, kvis, t_heat, t_cond, vs_ij = pair_terms(
             prm.alpha_p, prm.alpha_v, prm.beta_v, prm.alpha_e, ai + aj, r2, vdx,
-            0.5 * (ri + Q[j, QRHO]), 0.5 * (ci + Q[j, QC]), pi - Q[j, QP], ei - Q[j, QE])
+            0.5 * (ri + Q[j, QRHO]), 0.5 * (ci + Q[j, QC]),
+            limited_jump(pi - Q[j, QP], prm.flux_limit, ri, ci, Q[j, QRHO], Q[j, QC]), ei - Q[j, QE])
         flux += mj * t_rho
         kt = kp + (mi * mj) * kvis
         kx += kt * dx

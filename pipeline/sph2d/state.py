@@ -13,7 +13,7 @@ Const2      ``m material order mat_kind mat_par``: masses, material index, origi
             index of each slot (particles are re-sorted by cell), the material table
 Rates2      ``drho dvx dvy de dh drho_s de_s om P c vsig dtc``: rates (totals, then the schemes'
             non-dissipative parts), Omega, EOS, signal velocity, CFL step of each particle
-Params2     ``scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e skin`` (scalars)
+Params2     ``scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e flux_limit skin`` (scalars)
 Box2        ``xmin xmax ymin ymax left right bottom top`` (side codes ``FREE PERIODIC WALL``)
 Step2       ``integrator timestep dt cfl cfl_force dt_max diag_every`` (``dt_max <= 0``: none)
 Nbr2        neighbour list (:mod:`.neighbours`): ``start nbr rev w gsrc gflip xref yref href
@@ -32,7 +32,7 @@ State2 = namedtuple("State2", "x y vx vy rho e h")
 Pred2 = namedtuple("Pred2", "vx vy rho e h")
 Const2 = namedtuple("Const2", "m material order mat_kind mat_par")
 Rates2 = namedtuple("Rates2", "drho dvx dvy de dh drho_s de_s om P c vsig dtc")
-Params2 = namedtuple("Params2", "scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e skin")
+Params2 = namedtuple("Params2", "scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e flux_limit skin")
 Box2 = namedtuple("Box2", "xmin xmax ymin ymax left right bottom top")
 Step2 = namedtuple("Step2", "integrator timestep dt cfl cfl_force dt_max diag_every")
 Nbr2 = namedtuple("Nbr2", "start nbr rev w gsrc gflip xref yref href info")

@@ -25,6 +25,7 @@ import xarray as xr
 
 from ..config import (ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE, TIMESTEPS,
                       Numerics)
+from ..sph.dissipation import flux_limit
 from ..sph import eos as _eos
 from ..sph2d import state as S
 from ..sph2d.integrate import advance, diagnostics
@@ -60,7 +61,7 @@ class SolverFailure(ValueError):
 def _params(num: Numerics) -> tuple[S.Params2, S.Step2]:
     prm = S.Params2(int(SCHEME_CODE[num.scheme]), int(GRADIENT_AVERAGE_CODE[num.gradient_average]),
                     float(num.eta), float(num.q_max), float(num.alpha_p), float(num.alpha_v),
-                    float(num.beta_v), float(num.alpha_e), float(SKIN))
+                    float(num.beta_v), float(num.alpha_e), flux_limit(num.mass_flux), float(SKIN))
     stp = S.Step2(int(INTEGRATORS.index(num.integrator)), int(TIMESTEPS.index(num.timestep)),
                   float(num.dt), float(num.cfl), float(num.cfl_force),
                   float(num.dt_max) if num.dt_max is not None else -1.0, int(num.diag_every))

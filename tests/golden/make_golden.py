@@ -126,6 +126,9 @@ def _rates() -> dict[str, tuple[str, dict[str, Any]]]:
 
 RUNS = _runs()
 RATES = _rates()
+#: the fixture's runs use the paper's unlimited mass flux (the default before the run option
+#: ``mass_flux`` existed, so their run_ids and arrays are those of the fixture as made then)
+PAPER_FLUX = {"mass_flux": "paper"}
 SMOKE = ROOT / "studies" / "smoke.yaml"
 
 
@@ -134,7 +137,7 @@ def run_arrays(case, options: dict[str, Any]) -> dict[str, np.ndarray]:
     from pipeline.cases import make_run
     from pipeline.solver import run_case
 
-    ds = run_case(make_run(case, **options), progress=False)
+    ds = run_case(make_run(case, **{**PAPER_FLUX, **options}), progress=False)
     out = {k: ds[k].values[-1] for k in FIELDS}
     out["time"] = ds["time"].values
     out["diag_time"] = ds["diag_time"].values
@@ -150,7 +153,7 @@ def rate_arrays(case: str, options: dict[str, Any]) -> dict[str, np.ndarray]:
     from pipeline.cases import make_run
     from pipeline.solver import evaluate_rates, initial_particles
 
-    cfg = make_run(case, **options)
+    cfg = make_run(case, **{**PAPER_FLUX, **options})
     rates = evaluate_rates(cfg, initial_particles(cfg))
     return {k: rates[k] for k in RATE_KEYS}
 
