@@ -25,6 +25,8 @@ from .config import (BOUNDARY_KINDS, ConfigError, GRADIENT_AVERAGE_CODE, INTEGRA
                      EOS_CODE, TIMESTEPS, RunConfig, material_table)
 from .sph import eos as _eos
 from .sph.dissipation import flux_limit
+from .sph.dimension import h_from_density_array
+from .sph.kernel import NDIM
 from .sph.integrate import diagnostics as _diagnostics
 from .provenance import version
 from .variables import CONVENTIONS, annotate
@@ -137,7 +139,7 @@ def initial_particles(config: RunConfig) -> Particles:
     m = np.concatenate(ms)
     rho = np.concatenate(rhos)
     return Particles(x=x, v=np.concatenate(vs), rho=rho, e=np.concatenate(es),
-                     h=num.eta * m / rho, m=m, material=np.concatenate(mats),
+                     h=h_from_density_array(NDIM, num.eta, m, rho), m=m, material=np.concatenate(mats),
                      mat_kind=kinds, mat_par=par,
                      material_names=tuple(mm.name for mm in case.materials))
 
@@ -154,7 +156,8 @@ def _params(config: RunConfig) -> sph.Params:
         scheme=int(SCHEME_CODE[num.scheme]), grad_avg=int(GRADIENT_AVERAGE_CODE[num.gradient_average]),
         integrator=int(INTEGRATORS.index(num.integrator)), eta=float(num.eta), q_max=float(num.q_max),
         alpha_p=float(num.alpha_p), alpha_v=float(num.alpha_v), beta_v=float(num.beta_v),
-        alpha_e=float(num.alpha_e), flux_limit=flux_limit(num.mass_flux), timestep=int(TIMESTEPS.index(num.timestep)), cfl=float(num.cfl),
+        alpha_e=float(num.alpha_e), flux_limit=flux_limit(num.mass_flux),
+        timestep=int(TIMESTEPS.index(num.timestep)), cfl=float(num.cfl),
         cfl_force=float(num.cfl_force), dt_max=math.inf if num.dt_max is None else float(num.dt_max),
         bc_left=int(BOUNDARY_KINDS.index(case.boundaries[0])),
         bc_right=int(BOUNDARY_KINDS.index(case.boundaries[1])),
@@ -447,7 +450,7 @@ def run_case(config: RunConfig, particles: Particles | None = None,
     num = config.numerics
     p = (initial_particles(config) if particles is None else particles).copy()
     if SCHEME_CODE[num.scheme] != sph.SCHEME_TRADITIONAL:
-        p.h[:] = num.eta * p.m / p.rho
+        p.h[:] = h_from_density_array(NDIM, num.eta, p.m, p.rho)
     _check_period(config, p)
     cfl = num.timestep == "cfl"
     plan = step_plan(float(config.t_end), float(num.dt), num.snapshots)
