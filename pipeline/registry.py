@@ -36,9 +36,20 @@ class Solver:
     - ``reference_run``: ``(case) -> RunConfig | None``, the reference run that scores the case
       in place of an exact solution (docs/exact.md, reference runs), ``None`` when its exact
       solution does
+    - ``particle_count``: ``(config) -> int``, the run's particles, from the case alone (no
+      particles built: the sweep's cost model and the memory guard ask it of every run)
+    - ``step_count``: ``(config) -> float``, the run's steps: counted for a ``fixed`` step,
+      estimated from the case's sound speeds, velocities and spacing for ``cfl``
+    - ``memory_bytes``: ``(config) -> float``, the run's peak memory, from the solver's measured
+      bytes per particle (the memory guard of ``pipeline run`` and ``pipeline sweep``)
+    - ``cost_class``: ``(config) -> str``, the runs sharing one cost per particle-step (solver
+      and time-step mode, e.g. ``"2d-cfl"``), calibrated separately by the sweep's cost model
+    - ``s_per_particle_step``: ``(config) -> float``, the solver's measured seconds per
+      particle-step for the run's cost class, before finished runs calibrate it
     - ``execution``: the keyword arguments of ``run`` beyond ``progress`` that say how to run,
       never what is computed (so they are not part of the run_id): ``threads`` (a result is
-      bit-identical for any thread count), ``checkpoint_dir`` (restart from a checkpoint)
+      bit-identical for any thread count), ``checkpoint_dir`` (restart from a checkpoint),
+      ``checkpoint`` (``True``: write one at every snapshot; ``None``: when the run is long)
     """
 
     dimension: int
@@ -49,6 +60,11 @@ class Solver:
     case_from_dict: str
     valid_until: str
     reference_run: str
+    particle_count: str
+    step_count: str
+    memory_bytes: str
+    cost_class: str
+    s_per_particle_step: str
     execution: tuple[str, ...] = ()
 
 
@@ -63,6 +79,11 @@ SOLVERS: dict[int, Solver] = {
         case_from_dict="pipeline.config:case_from_dict",
         valid_until="pipeline.reference:valid_until",
         reference_run="pipeline.reference:reference_run",
+        particle_count="pipeline.cost:particle_count",
+        step_count="pipeline.cost:step_count",
+        memory_bytes="pipeline.cost:memory_bytes",
+        cost_class="pipeline.cost:cost_class",
+        s_per_particle_step="pipeline.cost:s_per_particle_step",
     ),
     2: Solver(
         dimension=2,
@@ -73,7 +94,12 @@ SOLVERS: dict[int, Solver] = {
         case_from_dict="pipeline.twod.config:case_from_dict",
         valid_until="pipeline.twod.exact:valid_until",
         reference_run="pipeline.twod.exact:reference_run",
-        execution=("threads", "checkpoint_dir"),
+        particle_count="pipeline.twod.cost:particle_count",
+        step_count="pipeline.twod.cost:step_count",
+        memory_bytes="pipeline.twod.cost:memory_bytes",
+        cost_class="pipeline.twod.cost:cost_class",
+        s_per_particle_step="pipeline.twod.cost:s_per_particle_step",
+        execution=("threads", "checkpoint_dir", "checkpoint"),
     ),
 }
 
@@ -130,6 +156,35 @@ def reference_run(case):
     return load(solver_for(case.dimension).reference_run)(case)
 
 
+def _ask(question: str, config) -> Any:
+    return load(getattr(solver_for(config.case.dimension), question))(config)
+
+
+def particle_count(config) -> int:
+    """The run's particles (:attr:`Solver.particle_count`)."""
+    return int(_ask("particle_count", config))
+
+
+def step_count(config) -> float:
+    """The run's steps, counted or estimated (:attr:`Solver.step_count`)."""
+    return float(_ask("step_count", config))
+
+
+def memory_bytes(config) -> float:
+    """The run's peak memory in bytes (:attr:`Solver.memory_bytes`)."""
+    return float(_ask("memory_bytes", config))
+
+
+def cost_class(config) -> str:
+    """The run's cost class (:attr:`Solver.cost_class`)."""
+    return str(_ask("cost_class", config))
+
+
+def s_per_particle_step(config) -> float:
+    """The solver's uncalibrated seconds per particle-step (:attr:`Solver.s_per_particle_step`)."""
+    return float(_ask("s_per_particle_step", config))
+
+
 def run(config, progress=None, strict: bool = True, **execution):
     """Run ``config`` with the solver of its case's dimension: the Run dataset.
 
@@ -139,7 +194,7 @@ def run(config, progress=None, strict: bool = True, **execution):
     thread and a checkpoint directory; a solver without them ignores the request)."""
     solver = solver_for(config.case.dimension)
     given = {k: v for k, v in execution.items() if v is not None}
-    unknown = sorted(set(given) - set(solver.execution))
+    unknown = [k for k in given if k not in solver.execution]  # in the order given
     if unknown and strict:
         allowed = ", ".join(solver.execution) or "none"
         raise ConfigError(f"{unknown[0]}: not an option of the {solver.dimension}D solver; allowed: {allowed}")

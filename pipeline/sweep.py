@@ -14,8 +14,10 @@
   retry fails too, the run is recorded as failed: a Run dataset holding only the attributes
   (status failed, the exception as the reason) and the traceback in ``DIR/failures.log``.
   Ctrl-C cancels what is queued; finished runs are kept and a rerun completes the study.
-- :class:`CostModel` estimates run times from particles x steps, calibrated by the
-  ``wall_time_s`` of finished runs when there are any (``pipeline sweep --dry-run``).
+- :class:`CostModel` estimates run times from particles x steps (each run's solver answers
+  both, :mod:`pipeline.registry`), at a cost per particle-step per solver and time-step mode,
+  calibrated by the ``wall_time_s`` and ``n_steps`` of finished runs when there are any
+  (``pipeline sweep --dry-run``).
 """
 
 from __future__ import annotations
@@ -47,16 +49,8 @@ from .study import RunSpec, Study
 
 
 def particle_count(config: RunConfig) -> int:
-    """Particles of the run's initial layout (docs/equations.md, cases, layouts and particle counts; :func:`pipeline.solver.region_counts`)."""
-    case = config.case
-    if getattr(case, "dimension", 1) != 1:  # a 2D case: area / spacing^2 per region (no CVT run)
-        num = config.numerics
-        lattice = num.layout in ("equal-spacing", "cvt-equal-volume")
-        return int(sum(r.area * (num.refine / case.spacing) ** 2 if lattice
-                       else r.area * r.rho * num.refine ** 2 / case.mass for r in case.regions))
-    from .solver import region_counts
-
-    return int(sum(region_counts(config)))
+    """Particles of the run's initial layout, asked of its solver (:func:`pipeline.registry.particle_count`)."""
+    return registry.particle_count(config)
 
 
 def _steps(t_end: float, dt: float) -> int:
@@ -66,32 +60,91 @@ def _steps(t_end: float, dt: float) -> int:
     return int(step_plan(t_end, dt, 2)[0])
 
 
-def step_count(config: RunConfig) -> int:
-    """Steps of ``dt = dt0 / refine`` up to ``t_end`` (docs/equations.md, time step and integrators)."""
-    return _steps(config.t_end, config.numerics.dt)
+def step_count(config: RunConfig) -> float:
+    """Steps of the run, asked of its solver: counted for a ``fixed`` step (``dt = dt0 /
+    refine``, docs/equations.md, time step and integrators), estimated for ``cfl``."""
+    return registry.step_count(config)
 
 
 def particle_steps(config: RunConfig) -> float:
     return float(particle_count(config)) * step_count(config)
 
 
+@dataclass(frozen=True)
+class Sample:
+    """A finished run, as the cost model sees it: its cost class and case, its particles, the
+    steps it took and the steps its solver estimated beforehand, its solver wall time."""
+
+    cost_class: str
+    case: str
+    particles: float
+    steps: float
+    estimated_steps: float
+    wall_s: float
+
+    @property
+    def work(self) -> float:
+        return self.particles * self.steps
+
+
+def _fit(pts: list[tuple[float, float]], overhead: float) -> tuple[float, float]:
+    """``(overhead_s, s_per_particle_step)`` from ``(particle-steps, wall)`` pairs: least
+    squares for both when the costs span a factor of two or more, else the median rate with
+    ``overhead`` (at most half the shortest wall time)."""
+    cost = np.array([p[0] for p in pts])
+    wall = np.array([p[1] for p in pts])
+    if len(pts) >= 3 and cost.max() >= 2 * cost.min():
+        slope, intercept = np.polyfit(cost, wall, 1)
+        if slope > 0 and intercept >= 0:
+            return float(intercept), float(slope)
+    over = min(overhead, 0.5 * float(wall.min()))
+    return over, max(float(np.median((wall - over) / cost)), 1e-12)
+
+
 @dataclass
 class CostModel:
-    """``seconds = overhead_s + s_per_particle_step * particles * steps + io_s`` per run.
+    """``seconds = overhead + rate(class) particles steps + io_s`` per run.
 
-    The first two terms are the solver's own time (the ``wall_time_s`` a Run dataset records),
-    refitted by :meth:`calibrate` from finished runs; ``io_s`` is what a run costs around the
-    solver (writing its NetCDF file, scheduling), which ``wall_time_s`` does not see. Defaults:
-    about what the 2-core development machine does (docs/sweep.md, "Measured").
+    ``particles`` and ``steps`` are the solver's answers (:func:`pipeline.registry.particle_count`,
+    :func:`~pipeline.registry.step_count`; a ``cfl`` run's steps times the ratio of taken to
+    estimated steps of the finished runs of its case, ``step_ratio``). ``rate(class)`` is the
+    cost per particle-step of the run's cost class (solver and time-step mode,
+    :func:`pipeline.registry.cost_class`): the solver's measured one
+    (:func:`pipeline.registry.s_per_particle_step`), refitted per class with its overhead by
+    :meth:`calibrate` from finished runs. The first two terms are the solver's own
+    time (the ``wall_time_s`` a Run dataset records); ``io_s`` is what a run costs around the
+    solver (writing its NetCDF file, scheduling), which ``wall_time_s`` does not see.
     """
 
     overhead_s: float = 0.05
-    s_per_particle_step: float = 100e-9
     io_s: float = 0.05
-    calibrated_on: int = 0
+    rates: dict[str, float] = field(default_factory=dict)  # calibrated classes only
+    overheads: dict[str, float] = field(default_factory=dict)
+    step_ratio: dict[str, float] = field(default_factory=dict)
+    calibrated: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def calibrated_on(self) -> int:
+        return sum(self.calibrated.values())
+
+    def steps(self, config: RunConfig) -> float:
+        est = step_count(config)
+        if config.numerics.timestep == "cfl":
+            est *= self.step_ratio.get(config.case.name, 1.0)
+        return est
+
+    def rate(self, config: RunConfig) -> float:
+        """Seconds per particle-step: the calibrated one of the run's class, else its solver's."""
+        rate = self.rates.get(registry.cost_class(config))
+        return rate if rate is not None else registry.s_per_particle_step(config)
+
+    def work(self, config: RunConfig) -> float:
+        """Particle-steps of the run (the cfl steps corrected by finished runs)."""
+        return float(particle_count(config)) * self.steps(config)
 
     def predict(self, config: RunConfig) -> float:
-        return self.overhead_s + self.s_per_particle_step * particle_steps(config) + self.io_s
+        over = self.overheads.get(registry.cost_class(config), self.overhead_s)
+        return over + self.rate(config) * self.work(config) + self.io_s
 
     def makespan(self, configs: Sequence[RunConfig], workers: int) -> float:
         """Wall time of the runs on ``workers`` workers, longest first (as submitted)."""
@@ -101,42 +154,64 @@ class CostModel:
             loads[i] += t
         return max(loads)
 
+    def describe(self, configs: Iterable[RunConfig]) -> str:
+        """One phrase per cost class of ``configs``: its rate and where it comes from."""
+        first: dict[str, RunConfig] = {}
+        for c in configs:
+            first.setdefault(registry.cost_class(c), c)
+        parts = []
+        for cls_, config in sorted(first.items()):
+            n = self.calibrated.get(cls_, 0)
+            how = f"calibrated on {n} finished runs" if n else "the solver's measured default"
+            parts.append(f"{cls_} {self.rate(config) * 1e9:.0f} ns per particle-step ({how})")
+        return "; ".join(parts)
+
     @classmethod
-    def calibrate(cls, samples: Iterable[tuple[float, float]]) -> "CostModel":
-        """Fit from ``(particle_steps, wall_time_s)`` of finished runs.
-
-        Least squares for both coefficients when the costs span a factor of two or more;
-        otherwise only the per-particle-step coefficient, keeping the default overhead.
-        """
-        pts = [(c, w) for c, w in samples if c > 0 and math.isfinite(w) and w > 0]
-        if not pts:
-            return cls()
-        cost = np.array([p[0] for p in pts])
-        wall = np.array([p[1] for p in pts])
-        default = cls()
-        if len(pts) >= 3 and cost.max() >= 2 * cost.min():
-            slope, intercept = np.polyfit(cost, wall, 1)
-            if slope > 0 and intercept >= 0:
-                return cls(float(intercept), float(slope), default.io_s, len(pts))
-        over = min(default.overhead_s, 0.5 * float(wall.min()))
-        slope = float(np.median((wall - over) / cost))
-        return cls(over, max(slope, 1e-12), default.io_s, len(pts))
+    def calibrate(cls, samples: Iterable[Sample]) -> "CostModel":
+        """Refit each cost class's overhead and rate from its finished runs (:func:`_fit`), and
+        each case's ratio of taken to estimated cfl steps (their median)."""
+        model = cls()
+        by_class: dict[str, list[Sample]] = {}
+        ratios: dict[str, list[float]] = {}
+        for smp in samples:
+            if not (smp.work > 0 and math.isfinite(smp.wall_s) and smp.wall_s > 0):
+                continue
+            by_class.setdefault(smp.cost_class, []).append(smp)
+            if smp.cost_class.endswith("-cfl") and smp.estimated_steps > 0:
+                ratios.setdefault(smp.case, []).append(smp.steps / smp.estimated_steps)
+        for c, group in by_class.items():
+            over, rate = _fit([(smp.work, smp.wall_s) for smp in group], model.overhead_s)
+            model.overheads[c], model.rates[c], model.calibrated[c] = over, rate, len(group)
+        model.step_ratio = {case: float(np.median(r)) for case, r in ratios.items()}
+        return model
 
 
-def finished_samples(directory: Path, limit: int = 200) -> list[tuple[float, float]]:
-    """``(particle_steps, wall_time_s)`` of up to ``limit`` finished ok runs in ``DIR/runs``."""
-    out: list[tuple[float, float]] = []
+def _sample(attrs: dict) -> Sample | None:
+    """The :class:`Sample` of a finished ok run file's attributes, or ``None``."""
+    if attrs.get("status") != "ok":
+        return None
+    n, t_end, dt, wall = (float(attrs[k]) for k in ("n_particles", "t_end", "dt", "wall_time_s"))
+    steps = float(attrs["n_steps"]) if "n_steps" in attrs else float(_steps(t_end, dt))
+    try:
+        config = RunConfig.from_json(str(attrs["config"]))
+        cls_, est, case = registry.cost_class(config), step_count(config), config.case.name
+    except Exception:  # written by another version, or without its configuration
+        cls_, est, case = f"{int(attrs.get('dimension', 1))}d-{attrs.get('timestep', 'fixed')}", 0.0, str(attrs.get("case", ""))
+    return Sample(cls_, case, n, steps, est, wall)
+
+
+def finished_samples(directory: Path, limit: int = 200) -> list[Sample]:
+    """The :class:`Sample` of up to ``limit`` finished ok runs in ``DIR/runs`` (newest first)."""
+    out: list[Sample] = []
     files = sorted(iter_runs(directory), key=lambda p: p.stat().st_mtime, reverse=True)
     for path in files[:limit]:
         try:
             with xr.open_dataset(path, engine="netcdf4") as ds:
-                a = ds.attrs
-                if a.get("status") != "ok":
-                    continue
-                n, t_end, dt, wall = (float(a[k]) for k in ("n_particles", "t_end", "dt", "wall_time_s"))
+                smp = _sample(dict(ds.attrs))
         except Exception:  # unreadable or without the attributes: not a sample
             continue
-        out.append((n * _steps(t_end, dt), wall))
+        if smp is not None:
+            out.append(smp)
     return out
 
 

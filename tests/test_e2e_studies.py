@@ -25,7 +25,7 @@ pytestmark = pytest.mark.slow
 #: a test2-like shock tube extruded in y: 40 x 12 particles at spacing 0.05 (the y-period must
 #: exceed 2 q_max h at all times: 7.2 spacings at the start, and h grows where the gas expands)
 PLANAR_CASE = """
-  tube-2d:
+  test2-tiny:
     dimension: 2
     materials: {gas: {eos: ideal, gamma: 1.6666666666666667}}
     regions:
@@ -53,7 +53,7 @@ name: planar
 t_end: auto
 fixed: {timestep: cfl, layout: equal-spacing}
 cases:""" + PLANAR_CASE + """
-case: tube-2d
+case: test2-tiny
 axes: {scheme: [m, v]}
 """,
     # Noh's implosion on a disc of radius 0.5 at spacing 0.05 (about 300 particles)
@@ -62,7 +62,7 @@ name: noh
 t_end: 0.1
 fixed: {timestep: cfl, layout: equal-spacing}
 cases:
-  noh-small:
+  noh-tiny:
     dimension: 2
     materials: {gas: {eos: ideal, gamma: 1.6666666666666667}}
     regions:
@@ -71,7 +71,7 @@ cases:
     spacing: 0.05
     mass: 0.0025
     window: {kind: noh, r_max: 0.2}
-case: noh-small
+case: noh-tiny
 axes: {scheme: [m, traditional]}
 """,
     # impact-2d scaled down: a 0.3 x 0.3 projectile into a three-layer plate (about 130 particles)
@@ -80,7 +80,7 @@ name: impact
 t_end: 0.05
 fixed: {timestep: cfl, layout: equal-spacing, snapshots: 3}
 cases:
-  impact-small:
+  impact-tiny:
     dimension: 2
     materials:
       aluminium: {eos: polynomial, rho0: 2.785, K1: 0.791, K2: 1.325, K3: 0.8058, B0: 2.03, B1: 2.03}
@@ -95,7 +95,7 @@ cases:
     mass: 0.0069625
     window: {kind: axis, band: 0.05}
     units: cm-g-us
-case: impact-small
+case: impact-tiny
 axes: {scheme: [m, n]}
 """,
     "mixed": """
@@ -103,7 +103,7 @@ name: mixed
 cases:""" + PLANAR_CASE + """
 groups:
   - {case: test2, t_end: 0.02, fixed: {layout: equal-spacing}, axes: {scheme: [m, n]}}
-  - {case: tube-2d, t_end: auto, fixed: {timestep: cfl, layout: equal-spacing}, axes: {scheme: [m, n]}}
+  - {case: test2-tiny, t_end: auto, fixed: {timestep: cfl, layout: equal-spacing}, axes: {scheme: [m, n]}}
 """,
 }
 
@@ -165,3 +165,25 @@ def test_sweep_aggregate_show(name, swept, cli_env):
     shown = cli("show", run, "--out", png, env=cli_env)
     assert shown.returncode == 0, shown.stderr
     assert png.is_file() and png.stat().st_size > 1000
+
+
+def test_figures_2d_on_the_small_2d_results(swept, cli_env, tmp_path):
+    """``pipeline figures --2d`` pointed at the small planar, impact and Noh studies (and the 1D
+    study as the matched 1D runs): exit 0, the run figures of each kind of problem drawn, and
+    the README of the 2D answer written (its findings judged on what data there is)."""
+    dirs = {k: swept(k) for k in ("planar", "impact", "noh", "oned")}
+    for d in dirs.values():
+        if not (d / "summary.nc").is_file():
+            agg = cli("aggregate", d, "--workers", 0, "--no-figures", env=cli_env)
+            assert agg.returncode == 0, agg.stderr
+    out = tmp_path / "fig2d"
+    r = cli("figures", "--2d", "--planar-dir", dirs["planar"], "--impact-dir", dirs["impact"],
+            "--noh-dir", dirs["noh"], "--match-dir", dirs["oned"], "--out", out, env=cli_env)
+    assert r.returncode == 0, r.stdout + r.stderr
+    pngs = sorted(p.stem for p in out.glob("*.png"))
+    printed = [Path(line).stem for line in r.stdout.splitlines() if line.endswith(".png")]
+    assert sorted(printed) == pngs and pngs, r.stdout
+    for kind in ("planar", "impact", "noh"):
+        assert any(kind in name for name in pngs), (kind, pngs)
+    text = (out / "README.md").read_text()
+    assert text.startswith("#") and "2D" in text

@@ -20,7 +20,8 @@ from pipeline.config import Case, ConfigError, Numerics, RunConfig
 def test_every_registered_entry_point_imports_and_is_callable():
     for dim, solver in registry.SOLVERS.items():
         assert solver.dimension == dim
-        for field in ("run", "exact", "metrics", "warmup", "case_from_dict", "valid_until", "reference_run"):
+        for field in ("run", "exact", "metrics", "warmup", "case_from_dict", "valid_until", "reference_run",
+                      "particle_count", "step_count", "memory_bytes", "cost_class"):
             assert callable(registry.load(getattr(solver, field))), (dim, field)
 
 

@@ -16,12 +16,12 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline import cases, cli
+from pipeline import cases, cli, registry
 from pipeline.config import ConfigError, RunConfig
 from pipeline.exact import valid_until
 from pipeline.io import write_dataset
 from pipeline.study import Study, coords_of, load_study, loads_study
-from pipeline.sweep import (TEMPORARY_AGE_S, CostModel, Progress, failed_dataset, particle_count, plan,
+from pipeline.sweep import (TEMPORARY_AGE_S, CostModel, Progress, Sample, failed_dataset, particle_count, plan,
                             remove_temporaries, run_state, step_count)
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -473,20 +473,43 @@ def test_particle_and_step_counts_follow_spec_section_6():
     assert step_count(cases.make_run("test1", refine=2, t_end=0.01)) == 200
 
 
-def test_cost_model_recovers_a_linear_law_and_schedules_longest_first():
-    truth = CostModel(overhead_s=0.2, s_per_particle_step=1e-7, io_s=0.1)
+def _samples(cls_, case, law, costs, est_ratio=1.0):
+    """Finished-run samples of one cost class on the wall-time ``law(particle-steps)``."""
+    return [Sample(cls_, case, 1000.0, c / 1000.0, c / 1000.0 / est_ratio, law(c)) for c in costs]
+
+
+def test_cost_model_recovers_a_linear_law_per_class_and_schedules_longest_first():
     costs = [1e6, 3e6, 1e7, 2e7]
-    fit = CostModel.calibrate([(c, 0.2 + 1e-7 * c) for c in costs])
-    assert fit.calibrated_on == 4
-    assert fit.overhead_s == pytest.approx(0.2, rel=1e-6) and fit.s_per_particle_step == pytest.approx(1e-7, rel=1e-6)
+    # two cost classes on two different laws: each is refitted from its own runs only
+    fit = CostModel.calibrate(_samples("1d-fixed", "test1", lambda c: 0.2 + 1e-7 * c, costs)
+                              + _samples("2d-cfl", "noh-2d", lambda c: 0.5 + 2e-6 * c, costs, est_ratio=0.5))
+    assert fit.calibrated_on == 8 and fit.calibrated == {"1d-fixed": 4, "2d-cfl": 4}
+    assert fit.overheads["1d-fixed"] == pytest.approx(0.2, rel=1e-6)
+    assert fit.rates["1d-fixed"] == pytest.approx(1e-7, rel=1e-6)
+    assert fit.overheads["2d-cfl"] == pytest.approx(0.5, rel=1e-6)
+    assert fit.rates["2d-cfl"] == pytest.approx(2e-6, rel=1e-6)
+    # a cfl case whose finished runs took half the estimated steps: its runs are predicted so
+    assert fit.step_ratio == {"noh-2d": pytest.approx(0.5)}
     # makespan: 3 runs of 4, 3, 3 s on 2 workers -> longest first gives 6 s (4 | 3 + 3)
     configs = [cases.make_run("test1", t_end=t) for t in (0.4, 0.3, 0.3)]
-    model = CostModel(0.0, 1.0 / particle_count(configs[0]) / 1000, io_s=0.0)  # 1 s per 1000 steps
+    model = CostModel(0.0, io_s=0.0, rates={"1d-fixed": 1.0 / particle_count(configs[0]) / 1000})  # 1 s per 1000 steps
     assert model.makespan(configs, 2) == pytest.approx(6.0)
     assert model.makespan(configs, 1) == pytest.approx(10.0)
-    assert truth.predict(configs[0]) == pytest.approx(0.2 + 1e-7 * 550 * 4000 + 0.1)  # equal-mass: 550 particles
+    assert fit.predict(configs[0]) == pytest.approx(0.2 + 1e-7 * 550 * 4000 + fit.io_s)  # equal-mass: 550 particles
     # calibration refits the solver's terms only; the cost around the solver keeps its default
     assert fit.io_s == CostModel().io_s
+    # a class without finished runs takes its solver's measured rate
+    assert CostModel().rate(configs[0]) == pytest.approx(registry.s_per_particle_step(configs[0]))
+
+
+def test_cost_model_steps_of_a_cfl_case_follow_its_finished_runs():
+    """A cfl run's steps are its solver's estimate times the ratio of taken to estimated steps
+    of the finished runs of the same case."""
+    config = cases.make_run("test3-2d", timestep="cfl")
+    est = step_count(config)
+    model = CostModel.calibrate(_samples("2d-cfl", "test3-2d", lambda c: 1e-6 * c, [1e6, 2e6, 4e6], est_ratio=2.0))
+    assert model.steps(config) == pytest.approx(2.0 * est)
+    assert CostModel().steps(config) == est
 
 
 def test_progress_without_a_terminal_prints_plain_lines_or_nothing():

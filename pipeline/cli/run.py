@@ -8,8 +8,10 @@ is one field and nothing here. Flags left unset take the field's default.
 the form of a study's (a study file works too; :func:`pipeline.study.load_cases`).
 
 Every option is validated before anything runs (a bad cases file, unknown case or scheme, negative alpha,
-refine 0, an unwritable ``--out``): a bad one is one line on stderr and exit code 2, and no
-file is written. The dataset is written atomically (:func:`pipeline.io.write_dataset`). A run
+refine 0, an unwritable ``--out``, a run whose estimated memory exceeds the memory available or
+``--max-memory``, :mod:`pipeline.memory`): a bad one is one line on stderr and exit code 2, and
+no file is written. ``--checkpoint-dir DIR`` (2D) writes a checkpoint at every snapshot and
+resumes from one found there. The dataset is written atomically (:func:`pipeline.io.write_dataset`). A run
 that blows up is a result: its dataset is written with ``status = failed``, the reason goes to
 stderr on one line, and the exit code is 1.
 """
@@ -54,6 +56,13 @@ def add_cases_flag(p: argparse.ArgumentParser) -> None:
                         "in the form of a study's cases (docs/sweep.md)")
 
 
+def add_memory_flag(p: argparse.ArgumentParser) -> None:
+    """``--max-memory SIZE``: the memory a run may use (default: the memory available now)."""
+    p.add_argument("--max-memory", default=None, metavar="SIZE",
+                   help="refuse a run whose estimated peak memory exceeds SIZE (e.g. 64GiB, 500MB; "
+                        "default: the memory available now); raise it on a bigger machine")
+
+
 def user_cases(path: str | None) -> dict | None:
     """The cases of ``--cases FILE`` (:func:`pipeline.study.load_cases`), or None without it."""
     if path is None:
@@ -71,20 +80,25 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--threads", type=int, default=None, metavar="N",
                    help="threads of one run (2D solver; default every core); the result does not depend on it")
     p.add_argument("--checkpoint-dir", default=None, metavar="DIR",
-                   help="2D solver: write checkpoints at snapshot times in DIR and resume from one if present")
+                   help="2D solver: write a checkpoint at every snapshot in DIR and resume from one if present")
+    add_memory_flag(p)
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="progress bar (default: when stderr is a terminal and the run is long)")
 
 
 def main(args: argparse.Namespace) -> int:
-    from .. import cases, registry
+    from .. import cases, memory, registry
     from ..io import check_writable, write_dataset
 
     config = cases.make_run(args.case, user_cases(args.cases), **{name: getattr(args, name) for name in Numerics.field_names()})
     out = Path(args.out) if args.out else Path("results", "runs", f"{config.run_id}.nc")
+    memory.check(config, args.max_memory)  # before anything is allocated (a typo of a huge case)
     check_writable(out, create_parents=True)
 
-    ds = registry.run(config, progress=args.progress, threads=args.threads, checkpoint_dir=args.checkpoint_dir)  # imports numba: only after the input is known good
+    # imports numba: only after the input is known good; an explicit checkpoint directory
+    # always checkpoints (at every snapshot)
+    ds = registry.run(config, progress=args.progress, threads=args.threads, checkpoint_dir=args.checkpoint_dir,
+                      checkpoint=True if args.checkpoint_dir is not None else None)
     try:
         path = write_dataset(ds, out)
     except OSError as err:  # the probe passed but the write did not (disk full, race)

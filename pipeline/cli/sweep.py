@@ -1,10 +1,15 @@
-"""``pipeline sweep STUDY [--workers N] [--scheduler ADDRESS] [--out DIR] [--retry-failed] [--force] [--dry-run]``.
+"""``pipeline sweep STUDY [--workers N] [--scheduler ADDRESS] [--out DIR] [--retry-failed] [--force] [--dry-run] [--max-memory SIZE]``.
 
 Expands a study file into runs (validating every run first: a bad study exits 2 with one line
 and writes nothing), keeps the runs whose file in ``DIR/runs/`` is a result (status ok, or a
 physical blow-up; ``--retry-failed`` reruns the blow-ups, ``--force`` everything), and runs the
 others (missing, incomplete, or raised) on a Dask cluster: by default a local one of N worker processes (one thread
 each, 127.0.0.1 only, Numba compiled once per worker), or the running cluster at ``--scheduler``.
+
+Before anything runs, the largest run's estimated memory is compared with the memory available
+(or ``--max-memory``): a study whose largest run would not fit exits 2 with one line
+(:mod:`pipeline.memory`). ``--dry-run`` prints per case the particle-steps to go, the estimated
+time (:class:`pipeline.sweep.CostModel`) and the largest run's memory.
 
 Exit status: 0 when every run has a result (ok, or failed by a physical blow-up, which is a
 result); 1 when some runs raised (after one retry; see ``DIR/failures.log``); 2 for a bad study
@@ -22,10 +27,9 @@ from pathlib import Path
 from ..cluster import connect, dashboard_line, disconnect
 from ..config import WORKERS, ConfigError
 from ..io import check_writable
-from .. import registry
+from .. import memory, registry
 from ..study import default_out, load_study
-from ..sweep import (CostModel, finished_samples, format_duration, particle_steps, plan, remove_temporaries,
-                     run_sweep)
+from ..sweep import CostModel, finished_samples, format_duration, plan, remove_temporaries, run_sweep
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -40,17 +44,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also rerun the runs that blew up (kept as results otherwise)")
     parser.add_argument("--force", action="store_true", help="rerun every run, also those already done")
     parser.add_argument("--dry-run", action="store_true",
-                        help="print the number of runs, how many are done, and a time estimate; run nothing")
+                        help="print the number of runs, how many are done, a time estimate and the largest "
+                             "run's memory; run nothing")
+    parser.add_argument("--max-memory", default=None, metavar="SIZE",
+                        help="refuse the study when its largest run's estimated memory exceeds SIZE "
+                             "(e.g. 64GiB; default: the memory available now)")
 
 
-def _estimate(todo, out: Path, workers: int) -> str:
-    model = CostModel.calibrate(finished_samples(out))
-    span = model.makespan([s.config for s in todo], workers)
-    how = (f"calibrated on {model.calibrated_on} finished runs" if model.calibrated_on
-           else "uncalibrated defaults")
+def _estimate(todo, out: Path, workers: int, model: CostModel) -> str:
+    configs = [s.config for s in todo]
+    span = model.makespan(configs, workers)
     return (f"estimated time: {format_duration(span)} on {workers} worker{'s' if workers != 1 else ''} "
             f"(plus cluster start-up and Numba warm-up; cost model {model.overhead_s + model.io_s:.2f} s per run + "
-            f"{model.s_per_particle_step * 1e9:.0f} ns per particle-step, {how})")
+            f"{model.describe(configs) or 'no runs'})")
+
+
+def _largest(runs, max_memory: str | None) -> tuple[str, object]:
+    """``(line, config)``: the largest run's particles and memory against the limit."""
+    if not runs:
+        return "", None
+    big = max(runs, key=lambda s: registry.memory_bytes(s.config)).config
+    limit, source = memory.limit_bytes(max_memory)
+    return (f"largest run: {registry.particle_count(big):,} particles ({big.case.name}), about "
+            f"{memory.format_bytes(registry.memory_bytes(big))} of memory ({source} {memory.format_bytes(limit)})"), big
 
 
 def main(args: argparse.Namespace) -> int:
@@ -74,13 +90,20 @@ def main(args: argparse.Namespace) -> int:
         print(f"note: {len(beyond)} runs end after the time the solution that scores them holds "
               f"(valid_until of the case's solver); their final state is not scored against it")
 
+    line, big = _largest(todo, args.max_memory)
+    model = CostModel.calibrate(finished_samples(out))
     if args.dry_run:
         for case in cases:
             sel = [s for s in p.runs if s.config.case.name == case]
             left = [s for s in todo if s.config.case.name == case]
-            steps = sum(particle_steps(s.config) for s in left)
+            steps = sum(model.work(s.config) for s in left)
             print(f"  {case}: {len(sel)} runs, {len(left)} to run, {steps:.3g} particle-steps to go")
-        print(_estimate(todo, out, workers))
+        print(_estimate(todo, out, workers, model))
+        if line:
+            print(line)
+    if big is not None:  # the largest run must fit, or nothing starts (--dry-run says so too)
+        memory.check(big, args.max_memory, what="the largest run")
+    if args.dry_run:
         return 0
 
     if args.scheduler and args.workers is not None:
@@ -97,8 +120,7 @@ def main(args: argparse.Namespace) -> int:
         n = len(client.scheduler_info().get("workers", {}))
         where = args.scheduler or client.scheduler.address
         print(f"cluster: {where}, {n} workers; {dashboard_line(client)}", flush=True)
-        cost = CostModel.calibrate(finished_samples(out))
-        result = run_sweep(study, out, client, force=args.force, planned=p, cost=cost)
+        result = run_sweep(study, out, client, force=args.force, planned=p, cost=model)
     finally:
         disconnect(client, cluster)
     print(result.line(study.name))

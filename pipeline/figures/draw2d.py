@@ -230,11 +230,15 @@ def _noh_lines(snoh, figs) -> list[str]:
     lines = ["### Noh's implosion: wall heating and convergence", "",
              "| scheme | L1_rho refine 1 | L1_rho finest | order (spacing) | central density (exact 16) |", "|---|---|---|---|---|"]
     ref = snoh["refine"].values.tolist() if "refine" in snoh.dims else [1]
+
+    def at(r):  # the summary at one refine level (a study without a refine axis: as it is)
+        return snoh.sel(refine=[r]) if "refine" in snoh.dims else snoh
+
     for sc in [x for x in T.SCHEMES if x in snoh["scheme"].values]:
         sel = {"scheme": sc, "alpha_p": A.FLUX, **({"layout": "equal-spacing"} if "layout" in snoh.dims else {})}
-        ys = [A.cell(snoh.sel(refine=[r]), "L1_rho", p, **sel) for r in ref]
-        ns = [A.cell(snoh.sel(refine=[r]), "n_particles", p, **sel) for r in ref]
-        rho_c = A.cell(snoh.sel(refine=[ref[-1]]), "noh_central_density", p, **sel)
+        ys = [A.cell(at(r), "L1_rho", p, **sel) for r in ref]
+        ns = [A.cell(at(r), "n_particles", p, **sel) for r in ref]
+        rho_c = A.cell(at(ref[-1]), "noh_central_density", p, **sel)
         lines.append(f"| {sc} | {A.g(ys[0])} | {A.g(ys[-1])} | {A.g(T.order(ns, ys))} | {A.g(rho_c)} |")
     lines += ["", "Figures: [noh_density](noh_density.png), [convergence_2d](convergence_2d.png)", ""]
     return lines

@@ -180,7 +180,11 @@ def impact_axis(runs: Mapping[str, xr.Dataset]) -> Figure2D:
             out.notes.append(f"{scheme}: no exact axis solution at any snapshot")
             continue
         out.artists[f"{scheme}_exact"], = ax.plot(ex["x"].values, ex["P"].values, "k-", lw=0.8)
-        xi = sol.interface_position(RunConfig.from_json(ds.attrs["config"]).case.blip_interface)
+        x0 = RunConfig.from_json(ds.attrs["config"]).case.blip_interface
+        if x0 is None:  # a case naming no interface: no inset
+            out.notes.append(f"{scheme}: the case has no blip_interface, so no interface inset")
+            continue
+        xi = sol.interface_position(x0)
         ins = ax.inset_axes([0.6, 0.5, 0.37, 0.42])
         near = np.abs(x - xi) <= INSET_HALF
         ins.plot(x[near], P[near], color="C0", **_PTS)

@@ -37,9 +37,12 @@ from .particles import BOUNDARY_KINDS, SIDES, Particles2D
 #: 0.05, 0.1, 0.2; a fixed implementation constant, not a run option: it changes no physics,
 #: only which zero-weight pairs a row holds and when the particles are re-sorted)
 SKIN = 0.1
-#: rough cost (s per particle-step) used to decide on checkpoints and a progress bar
-EST_COST = 1e-6
-#: a run expected to take longer than this (s) writes checkpoints when given a directory
+#: cost (s per particle-step) of a run given as particles, with no configuration to estimate
+#: from (:func:`run_particles`); a case's run is estimated by :func:`pipeline.twod.cost.seconds`
+EST_COST = 1.5e-6
+#: without ``checkpoint``, a run expected to take longer than this (s) writes checkpoints when
+#: given a directory (a sweep's runs); ``checkpoint=True`` (``pipeline run --checkpoint-dir``)
+#: writes them whatever the estimate
 CHECKPOINT_AFTER_S = 120.0
 #: a chunk is cut into slices of about this many particle-steps (progress, buffer growth)
 SLICE = 4_000_000
@@ -316,6 +319,7 @@ class _Run:
             self.data[k][:len(self.times)] = arrays[f"snap_{k}"]
         self.first = int(meta["next"])
         self.resumed = True
+        self.resumed_at = self.times[-1]
 
     def take(self, t: float) -> None:
         row = len(self.times)
@@ -386,13 +390,15 @@ def _bar(progress, n_chunks: int, est_s: float, desc: str):
 def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
                   threads: int | None = None, checkpoint_dir=None, checkpoint: bool | None = None,
                   progress: bool | Callable[[float, float], None] | None = None,
-                  key: str | None = None, units: str = "dimensionless", attrs: dict | None = None) -> xr.Dataset:
+                  key: str | None = None, units: str = "dimensionless", attrs: dict | None = None,
+                  estimate_s: float | None = None) -> xr.Dataset:
     """Advance ``particles`` to ``t_end``; return the 2D Run dataset.
 
     ``checkpoint_dir``: where checkpoints live; a checkpoint of the same run (``key``: the
     run_id, or a hash of the particles, options and ``t_end``) found there is resumed. They are
-    written at snapshot times when ``checkpoint`` is true, or (``None``) when the run is
-    expected to last more than :data:`CHECKPOINT_AFTER_S`, and removed on completion.
+    written at every snapshot when ``checkpoint`` is true, or (``None``) when the run is
+    expected (``estimate_s``; else ``EST_COST`` per particle-step) to last more than
+    :data:`CHECKPOINT_AFTER_S`, and removed on completion.
     ``progress``: a bar (``True``; ``None``: on a terminal for long runs) or a callable
     ``progress(t, t_end)`` called after every snapshot. ``attrs`` are added to the dataset's."""
     wall0 = _time.perf_counter()
@@ -400,7 +406,7 @@ def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
     if not t_end > 0.0:
         raise ConfigError(f"t_end: got {t_end!r}; allowed: a number > 0")
     nsteps, dt_last, targets = snapshot_targets(numerics, t_end)
-    est = particles.n * (t_end / numerics.dt) * EST_COST
+    est = particles.n * (t_end / numerics.dt) * EST_COST if estimate_s is None else float(estimate_s)
     key = key or particles_key(particles, numerics, t_end)
     ck_path = ckpt.checkpoint_path(checkpoint_dir, key) if checkpoint_dir is not None else None
     with _threads(threads) as nthreads:
@@ -424,7 +430,7 @@ def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
                 bar.close()
     if ck_path is not None:
         ckpt.remove(ck_path)
-    extra = {"threads": int(nthreads)}
+    extra = {"threads": int(nthreads), "resumed_at": float(run.resumed_at) if run.resumed else math.nan}
     extra.update(attrs or {})
     return build_dataset(mach, run, _time.perf_counter() - wall0, units, extra)
 
@@ -479,18 +485,27 @@ def build_dataset(mach: Machine, run: _Run, wall: float, units: str, extra: dict
 def run_case(config, threads: int | None = None, checkpoint_dir=None, progress=None,
              particles: Particles2D | None = None, checkpoint: bool | None = None) -> xr.Dataset:
     """Run a 2D case configuration; the Run dataset with the attributes of
-    :func:`pipeline.solver.run_attrs` plus ``dimension``, ``boundaries``, ``threads``.
+    :func:`pipeline.solver.run_attrs` plus ``dimension``, ``boundaries``, ``threads``,
+    ``resumed_at`` (the time of the checkpoint it resumed from; NaN when it started at 0).
+
+    ``checkpoint``: ``True`` checkpoints at every snapshot in ``checkpoint_dir``; ``None``
+    when the run is expected (:func:`pipeline.twod.cost.seconds`) to exceed
+    :data:`CHECKPOINT_AFTER_S`.
 
     ``particles`` overrides the initial state (else :func:`pipeline.twod.layouts.initial_particles`).
     The case's unit system is its ``units`` attribute when it has one (``"dimensionless"`` or ``"cm-g-us"``)."""
     from ..solver import run_attrs
+    estimate = None  # given particles: estimated from their count (EST_COST)
     if particles is None:
+        from .cost import seconds
         from .layouts import initial_particles
+        estimate = seconds(config)  # before the particles exist: from the case alone
         particles = initial_particles(config)
     num = config.numerics
     ds = run_particles(particles, num, config.t_end, threads=threads, checkpoint_dir=checkpoint_dir,
                        checkpoint=checkpoint, progress=progress, key=config.run_id,
-                       units=getattr(config.case, "units", None) or "dimensionless")
+                       units=getattr(config.case, "units", None) or "dimensionless",
+                       estimate_s=estimate)
     attrs = run_attrs(config, particles.n, ds.attrs["status"], ds.attrs["failure"],
                       ds.attrs["wall_time_s"], particles.material_names)
     attrs["timestep"] = num.timestep

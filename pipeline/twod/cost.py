@@ -1,0 +1,95 @@
+"""What a 2D run costs before it runs: its particles, its steps, its memory.
+
+The 2D solver's answers to the sweep's cost questions (:class:`pipeline.registry.Solver`:
+``particle_count``, ``step_count``, ``memory_bytes``, ``cost_class``), as
+:mod:`pipeline.cost` gives the 1D solver's, computed from the case without building the
+particles (a typo of a million-particle disc is answered at once).
+
+- particles: ``area / Delta^2`` per region for the lattice layouts (``Delta = spacing /
+  refine``), ``area rho / m`` for equal mass (``m = mass / refine^2``); a later region's area
+  is not cut out of earlier ones, so this is an upper bound where regions overlap.
+- steps: ``fixed``, ``t_end / dt``; ``cfl``, the estimate of :func:`pipeline.cost.cfl_estimate`
+  with ``h = eta Delta`` per region, the compression in 2D (``h ~ rho^-1/2``), the exact
+  solution sampled along its coordinate (``x``; ``r`` for Noh), and a disc's inflow speed
+  ``-v_radial`` as an approach speed.
+- memory: ``MEMORY_BASE + n (MEMORY_PER_PARTICLE + snapshots MEMORY_PER_SNAPSHOT)`` bytes.
+
+``STEP_FACTOR`` and the memory constants were measured (docs/sweep.md, "Estimates", "Memory").
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..config import RunConfig
+import numpy as np
+
+from ..cost import Region, cfl_estimate, cfl_steps
+
+#: measured ratio of the mean cfl step of the runs of studies/planar2d.yaml, noh2d.yaml and
+#: impact2d.yaml to the a priori ``cfl h / vsig`` of their initial state (docs/sweep.md)
+STEP_FACTOR = 1.2
+#: peak RSS of ``pipeline run`` of a 2D case (one thread) at 2,500, 10,000 and 40,000
+#: particles with 5 and 21 snapshots, fitted (docs/sweep.md, "Memory")
+MEMORY_BASE = 400e6
+MEMORY_PER_PARTICLE = 3000.0
+MEMORY_PER_SNAPSHOT = 80.0
+#: seconds per particle-step by time-step mode before finished runs calibrate it: the median of
+#: the runs of studies/planar2d.yaml, noh2d.yaml and impact2d.yaml (``make sweep2d``) on the
+#: 2-core development machine, two workers of one thread (docs/sweep.md, "Estimates"); a fixed
+#: step costs the same per step (the cfl step's choice is one pass over the particles)
+S_PER_PARTICLE_STEP = {"fixed": 2.0e-6, "cfl": 2.0e-6}
+
+
+def _spacings(config: RunConfig) -> list[float]:
+    """Each region's particle spacing at the run's refine level."""
+    case, num = config.case, config.numerics
+    if num.layout in ("equal-spacing", "cvt-equal-volume"):
+        return [case.spacing / num.refine] * len(case.regions)
+    return [math.sqrt(case.mass / r.rho) / num.refine for r in case.regions]
+
+
+def particle_count(config: RunConfig) -> int:
+    """Particles of the run's initial layout (module docstring: an upper bound with overlaps)."""
+    return int(sum(r.area / d ** 2 for r, d in zip(config.case.regions, _spacings(config))))
+
+
+def step_count(config: RunConfig) -> float:
+    """Steps of the run: ``t_end / dt`` (``fixed``) or estimated (``cfl``; module docstring)."""
+    num, case = config.numerics, config.case
+    t_end = float(config.t_end)
+    if num.timestep != "cfl":
+        return float(max(1, math.ceil(t_end / num.dt * (1 - 1e-12))))
+    regions = [Region(r.material, r.rho, (r.vx, r.vy), r.P, r.e, d, num.eta * d)
+               for r, d in zip(case.regions, _spacings(config))]
+    box = case.box
+    if case.window is not None and case.window.kind == "noh":  # the closed form in r
+        points = np.linspace(0.0, max(r.r or 0.0 for r in case.regions), 2001)
+    else:
+        lo, hi = box.xmin, box.xmax
+        points = np.linspace(lo - (hi - lo), hi + (hi - lo), 4001)
+    inflow = max((-r.v_radial for r in case.regions if r.v_radial < 0), default=0.0)
+    dt = cfl_estimate(case, num, t_end, regions, points, 2, converging=inflow)
+    return cfl_steps(t_end, dt, num.dt_max, STEP_FACTOR)
+
+
+def memory_bytes(config: RunConfig) -> float:
+    """Peak memory of the run (bytes; the module's measured constants)."""
+    n = particle_count(config)
+    return MEMORY_BASE + n * (MEMORY_PER_PARTICLE + config.numerics.snapshots * MEMORY_PER_SNAPSHOT)
+
+
+def cost_class(config: RunConfig) -> str:
+    """``"2d-fixed"`` or ``"2d-cfl"``: runs of one class share a cost per particle-step."""
+    return f"2d-{config.numerics.timestep}"
+
+
+def s_per_particle_step(config: RunConfig) -> float:
+    """The measured seconds per particle-step of the run's time-step mode (uncalibrated)."""
+    return S_PER_PARTICLE_STEP[config.numerics.timestep]
+
+
+def seconds(config: RunConfig) -> float:
+    """The run's solver time at the uncalibrated cost (particles x steps x cost per step):
+    what decides on checkpoints without an explicit directory and on a progress bar."""
+    return s_per_particle_step(config) * particle_count(config) * step_count(config)
