@@ -40,11 +40,12 @@ from .config import RunConfig, material_table
 #: ``cfl h / vsig`` of their initial state (docs/sweep.md, "Estimates")
 STEP_FACTOR = 1.0
 #: peak memory of a 1D run: ``MEMORY_BASE + n (MEMORY_PER_PARTICLE + snapshots
-#: MEMORY_PER_SNAPSHOT)`` bytes, measured as the peak RSS of ``pipeline run`` at 10k, 40k and
-#: 160k particles with 5 and 21 snapshots (docs/sweep.md, "Memory")
-MEMORY_BASE = 350e6
-MEMORY_PER_PARTICLE = 600.0
-MEMORY_PER_SNAPSHOT = 112.0
+#: MEMORY_PER_SNAPSHOT)`` bytes, fitted to the peak RSS of ``pipeline run`` (one process) at
+#: 10k, 40k, 160k and 640k particles with 5 and 21 snapshots (295-787 MB; docs/sweep.md,
+#: "Memory"): each snapshot is held twice (the run's rows and the dataset's stack)
+MEMORY_BASE = 300e6
+MEMORY_PER_PARTICLE = 250.0
+MEMORY_PER_SNAPSHOT = 115.0
 #: seconds per particle-step by time-step mode before finished runs calibrate it: the medians
 #: of the runs of studies/sweep.yaml (fixed) and the 1D runs of studies/standard.yaml (cfl) on
 #: the 2-core development machine, two workers of one thread (docs/sweep.md, "Estimates")

@@ -76,7 +76,7 @@ class Sample:
     steps it took and the steps its solver estimated beforehand, its solver wall time."""
 
     cost_class: str
-    case: str
+    case: str  # the case's name and the layout ("test2-2d|equal-mass"): runs alike in cost
     particles: float
     steps: float
     estimated_steps: float
@@ -120,6 +120,7 @@ class CostModel:
     io_s: float = 0.05
     rates: dict[str, float] = field(default_factory=dict)  # calibrated classes only
     overheads: dict[str, float] = field(default_factory=dict)
+    case_rates: dict[str, float] = field(default_factory=dict)  # by case and layout
     step_ratio: dict[str, float] = field(default_factory=dict)
     calibrated: dict[str, int] = field(default_factory=dict)
 
@@ -130,12 +131,14 @@ class CostModel:
     def steps(self, config: RunConfig) -> float:
         est = step_count(config)
         if config.numerics.timestep == "cfl":
-            est *= self.step_ratio.get(config.case.name, 1.0)
+            est *= self.step_ratio.get(sample_key(config), 1.0)
         return est
 
     def rate(self, config: RunConfig) -> float:
-        """Seconds per particle-step: the calibrated one of the run's class, else its solver's."""
-        rate = self.rates.get(registry.cost_class(config))
+        """Seconds per particle-step: the calibrated one of finished runs of the same case and
+        layout (a case's cost per particle-step varies fourfold between cases), else of the
+        run's class, else its solver's measured one."""
+        rate = self.case_rates.get(sample_key(config), self.rates.get(registry.cost_class(config)))
         return rate if rate is not None else registry.s_per_particle_step(config)
 
     def work(self, config: RunConfig) -> float:
@@ -168,8 +171,9 @@ class CostModel:
 
     @classmethod
     def calibrate(cls, samples: Iterable[Sample]) -> "CostModel":
-        """Refit each cost class's overhead and rate from its finished runs (:func:`_fit`), and
-        each case's ratio of taken to estimated cfl steps (their median)."""
+        """Refit each cost class's overhead and rate from its finished runs (:func:`_fit`), each
+        case's (and layout's) rate with its class's overhead, and each case's ratio of taken to
+        estimated cfl steps (their medians)."""
         model = cls()
         by_class: dict[str, list[Sample]] = {}
         ratios: dict[str, list[float]] = {}
@@ -179,11 +183,22 @@ class CostModel:
             by_class.setdefault(smp.cost_class, []).append(smp)
             if smp.cost_class.endswith("-cfl") and smp.estimated_steps > 0:
                 ratios.setdefault(smp.case, []).append(smp.steps / smp.estimated_steps)
+        by_case: dict[str, list[Sample]] = {}
         for c, group in by_class.items():
             over, rate = _fit([(smp.work, smp.wall_s) for smp in group], model.overhead_s)
             model.overheads[c], model.rates[c], model.calibrated[c] = over, rate, len(group)
+            for smp in group:
+                by_case.setdefault(smp.case, []).append(smp)
+        for key, group in by_case.items():
+            over = model.overheads[group[0].cost_class]
+            model.case_rates[key] = max(float(np.median([(smp.wall_s - over) / smp.work for smp in group])), 1e-12)
         model.step_ratio = {case: float(np.median(r)) for case, r in ratios.items()}
         return model
+
+
+def sample_key(config: RunConfig) -> str:
+    """Runs alike in cost per particle-step and in their cfl steps: same case, same layout."""
+    return f"{config.case.name}|{config.numerics.layout}"
 
 
 def _sample(attrs: dict) -> Sample | None:
@@ -194,7 +209,7 @@ def _sample(attrs: dict) -> Sample | None:
     steps = float(attrs["n_steps"]) if "n_steps" in attrs else float(_steps(t_end, dt))
     try:
         config = RunConfig.from_json(str(attrs["config"]))
-        cls_, est, case = registry.cost_class(config), step_count(config), config.case.name
+        cls_, est, case = registry.cost_class(config), step_count(config), sample_key(config)
     except Exception:  # written by another version, or without its configuration
         cls_, est, case = f"{int(attrs.get('dimension', 1))}d-{attrs.get('timestep', 'fixed')}", 0.0, str(attrs.get("case", ""))
     return Sample(cls_, case, n, steps, est, wall)

@@ -490,12 +490,14 @@ def test_cost_model_recovers_a_linear_law_per_class_and_schedules_longest_first(
     assert fit.rates["2d-cfl"] == pytest.approx(2e-6, rel=1e-6)
     # a cfl case whose finished runs took half the estimated steps: its runs are predicted so
     assert fit.step_ratio == {"noh-2d": pytest.approx(0.5)}
+    assert fit.case_rates["test1"] == pytest.approx(1e-7, rel=1e-6)
     # makespan: 3 runs of 4, 3, 3 s on 2 workers -> longest first gives 6 s (4 | 3 + 3)
     configs = [cases.make_run("test1", t_end=t) for t in (0.4, 0.3, 0.3)]
     model = CostModel(0.0, io_s=0.0, rates={"1d-fixed": 1.0 / particle_count(configs[0]) / 1000})  # 1 s per 1000 steps
     assert model.makespan(configs, 2) == pytest.approx(6.0)
     assert model.makespan(configs, 1) == pytest.approx(10.0)
-    assert fit.predict(configs[0]) == pytest.approx(0.2 + 1e-7 * 550 * 4000 + fit.io_s)  # equal-mass: 550 particles
+    fit1 = CostModel.calibrate(_samples("1d-fixed", "test1|equal-mass", lambda c: 0.2 + 1e-7 * c, costs))
+    assert fit1.predict(configs[0]) == pytest.approx(0.2 + 1e-7 * 550 * 4000 + fit.io_s)  # equal-mass: 550 particles
     # calibration refits the solver's terms only; the cost around the solver keeps its default
     assert fit.io_s == CostModel().io_s
     # a class without finished runs takes its solver's measured rate
@@ -507,7 +509,8 @@ def test_cost_model_steps_of_a_cfl_case_follow_its_finished_runs():
     of the finished runs of the same case."""
     config = cases.make_run("test3-2d", timestep="cfl")
     est = step_count(config)
-    model = CostModel.calibrate(_samples("2d-cfl", "test3-2d", lambda c: 1e-6 * c, [1e6, 2e6, 4e6], est_ratio=2.0))
+    model = CostModel.calibrate(_samples("2d-cfl", "test3-2d|equal-mass", lambda c: 1e-6 * c, [1e6, 2e6, 4e6],
+                                         est_ratio=2.0))
     assert model.steps(config) == pytest.approx(2.0 * est)
     assert CostModel().steps(config) == est
 

@@ -29,11 +29,12 @@ from ..cost import Region, cfl_estimate, cfl_steps
 #: measured ratio of the mean cfl step of the runs of studies/planar2d.yaml, noh2d.yaml and
 #: impact2d.yaml to the a priori ``cfl h / vsig`` of their initial state (docs/sweep.md)
 STEP_FACTOR = 1.2
-#: peak RSS of ``pipeline run`` of a 2D case (one thread) at 2,500, 10,000 and 40,000
-#: particles with 5 and 21 snapshots, fitted (docs/sweep.md, "Memory")
-MEMORY_BASE = 400e6
-MEMORY_PER_PARTICLE = 3000.0
-MEMORY_PER_SNAPSHOT = 80.0
+#: peak RSS of ``pipeline run`` of a 2D case (one thread) at 2,500 to 640,000 particles with 5
+#: and 21 snapshots (301 MB to 2.04 GB), fitted and rounded up (docs/sweep.md, "Memory"): the
+#: neighbour list and work arrays about 1.3 kB per particle, 9 float64 per snapshot
+MEMORY_BASE = 300e6
+MEMORY_PER_PARTICLE = 1300.0
+MEMORY_PER_SNAPSHOT = 90.0
 #: seconds per particle-step by time-step mode before finished runs calibrate it: the median of
 #: the runs of studies/planar2d.yaml, noh2d.yaml and impact2d.yaml (``make sweep2d``) on the
 #: 2-core development machine, two workers of one thread (docs/sweep.md, "Estimates"); a fixed
