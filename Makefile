@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export MPLBACKEND := Agg
 
-.PHONY: venv test test-fast sweep smoke figures convergence bench golden clean standard sweep2d figures2d
+.PHONY: venv test test-fast sweep smoke figures convergence bench golden golden2d clean standard sweep2d figures2d
 
 venv: $(STAMP)
 
@@ -79,13 +79,18 @@ standard: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/standard.yaml
 	$(PY) -m pipeline aggregate results/standard
 
-## speed: ns per particle-step, exact-solution time, sweep throughput
+## speed: ns per particle-step, exact-solution time, sweep throughput; `make bench AB=REV`: the
+## working tree against git revision REV instead, side by side (CPU-time ratios, 1D and 2D)
 bench: $(STAMP) $(CACHE_STAMP)
-	$(PY) -m pipeline bench
+	$(PY) -m pipeline bench $(if $(AB),--ab $(AB))
 
 ## regenerate tests/golden/golden_1d.npz: deliberately, only when a change of results is intended
 golden: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m tests.golden.make_golden
+
+## regenerate tests/golden/golden_2d.npz (the 2D runs): deliberately, as `make golden`
+golden2d: $(STAMP) $(CACHE_STAMP)
+	$(PY) -m tests.golden.make_golden2d
 
 clean:
 	rm -rf $(NUMBA_CACHE_DIR) .pytest_cache
