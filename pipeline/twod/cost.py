@@ -35,11 +35,12 @@ STEP_FACTOR = 1.2
 MEMORY_BASE = 300e6
 MEMORY_PER_PARTICLE = 1300.0
 MEMORY_PER_SNAPSHOT = 90.0
-#: seconds per particle-step by time-step mode before finished runs calibrate it: the median of
-#: the runs of studies/planar2d.yaml, noh2d.yaml and impact2d.yaml (``make sweep2d``) on the
-#: 2-core development machine, two workers of one thread (docs/sweep.md, "Estimates"); a fixed
-#: step costs the same per step (the cfl step's choice is one pass over the particles)
-S_PER_PARTICLE_STEP = {"fixed": 2.0e-6, "cfl": 2.0e-6}
+#: seconds per particle-step by time-step mode before finished runs calibrate it: the CPU time
+#: per particle-step of one run per case and layout of studies/planar2d.yaml, noh2d.yaml and
+#: impact2d.yaml (1.6-9.5 us; test2-2d's equal-mass lattice the dearest), weighted by the
+#: runs' particle-steps (3.4 us), scaled by the 1D rate's quiet-to-loaded ratio (1/1.26) and
+#: rounded (docs/sweep.md, "Estimates"); a fixed step costs the same per step
+S_PER_PARTICLE_STEP = {"fixed": 3.0e-6, "cfl": 3.0e-6}
 
 
 def _spacings(config: RunConfig) -> list[float]:
