@@ -46,10 +46,20 @@ from .variables import MIXED, Variable, annotate, axis_variable, summary_unit_sy
 
 #: float variables of the summary, in order
 FLOAT_VARS = metrics.SCORES + ("wall_time_s", "n_particles")
-#: scores only some solvers give (the 2D ones, ``pipeline.twod.metrics.EXTRA_SCORES``): in the
-#: summary and CSV after :data:`FLOAT_VARS` when any record of the study has them
-EXTRA_FLOAT_VARS = ("momentum_y_drift", "angular_momentum_drift", "noh_central_density",
-                    "noh_central_density_error")
+
+
+def extra_float_vars() -> tuple[str, ...]:
+    """Scores only some solvers give (each solver's ``scores`` in :mod:`pipeline.registry`
+    beyond the 1D :data:`pipeline.metrics.SCORES`, in registry order): in the summary and CSV
+    after :data:`FLOAT_VARS` when any record of the study has them."""
+    out: list[str] = []
+    for dim in sorted(registry.SOLVERS):
+        for k in registry.load(registry.SOLVERS[dim].scores):
+            if k not in metrics.SCORES and k not in out:
+                out.append(k)
+    return tuple(out)
+
+
 #: string variables of the summary
 STRING_VARS = ("status", "run_id", "failure", "note")
 #: fewer stale runs than this are scored in-process: starting a cluster would cost more
@@ -254,8 +264,8 @@ class Expected:
 
 
 def float_vars(records: Sequence[Mapping[str, Any]]) -> tuple[str, ...]:
-    """:data:`FLOAT_VARS` and the :data:`EXTRA_FLOAT_VARS` some record has."""
-    return FLOAT_VARS + tuple(k for k in EXTRA_FLOAT_VARS if any(k in r for r in records))
+    """:data:`FLOAT_VARS` and the :func:`extra_float_vars` some record has."""
+    return FLOAT_VARS + tuple(k for k in extra_float_vars() if any(k in r for r in records))
 
 
 @dataclass

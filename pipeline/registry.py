@@ -36,6 +36,20 @@ class Solver:
     - ``reference_run``: ``(case) -> RunConfig | None``, the reference run that scores the case
       in place of an exact solution (docs/exact.md, reference runs), ``None`` when its exact
       solution does
+    - ``particle_count``: ``(config) -> int``, the particles of the run's initial layout, known
+      without building it (the sweep's cost model)
+    - ``run_figure``: ``(fig, snap, ds, config, exact, out) -> [ax, ax]``, the per-particle
+      panels of ``pipeline show`` (:func:`pipeline.figures.run.run_figure`), returning the two
+      axes left for the drifts and the step sizes
+    - ``sample_rates``: ``(scheme, seed=0, boundary="free", mirrored=False, **options) -> dict``,
+      the rates of a small random two-material state in vector form (``m, x, v, rho, e, P,
+      drho, dv, de, drho_scheme, de_scheme``; ``x, v, dv`` of shape ``(N, dimension)``):
+      what the physics suites test every registered solver on (tests/test_physics_solvers.py)
+    - ``run_variables``: the per-particle variables every Run dataset of the solver holds
+      (``pipeline show`` checks a file has them)
+    - ``figure_size``: ``(width, height)`` in inches of ``pipeline show``'s figure
+    - ``scores``: ``"module:NAME"`` of the tuple of score names ``metrics`` returns (the
+      summary's float variables: :func:`pipeline.aggregate.extra_float_vars`)
     - ``execution``: the keyword arguments of ``run`` beyond ``progress`` that say how to run,
       never what is computed (so they are not part of the run_id): ``threads`` (a result is
       bit-identical for any thread count), ``checkpoint_dir`` (restart from a checkpoint)
@@ -49,6 +63,12 @@ class Solver:
     case_from_dict: str
     valid_until: str
     reference_run: str
+    particle_count: str
+    run_figure: str
+    sample_rates: str
+    run_variables: tuple[str, ...]
+    figure_size: tuple[float, float]
+    scores: str
     execution: tuple[str, ...] = ()
 
 
@@ -63,6 +83,12 @@ SOLVERS: dict[int, Solver] = {
         case_from_dict="pipeline.config:case_from_dict",
         valid_until="pipeline.reference:valid_until",
         reference_run="pipeline.reference:reference_run",
+        particle_count="pipeline.solver:particle_count",
+        run_figure="pipeline.figures.run:draw_1d",
+        sample_rates="pipeline.solver:sample_rates",
+        run_variables=("x", "v", "rho", "P", "e"),
+        figure_size=(11.0, 10.0),
+        scores="pipeline.metrics:SCORES",
     ),
     2: Solver(
         dimension=2,
@@ -73,6 +99,12 @@ SOLVERS: dict[int, Solver] = {
         case_from_dict="pipeline.twod.config:case_from_dict",
         valid_until="pipeline.twod.exact:valid_until",
         reference_run="pipeline.twod.exact:reference_run",
+        particle_count="pipeline.twod.config:particle_count",
+        run_figure="pipeline.figures.run:draw_2d",
+        sample_rates="pipeline.twod.solver:sample_rates",
+        run_variables=("x", "y", "vx", "vy", "rho", "P", "e"),
+        figure_size=(13.0, 8.0),
+        scores="pipeline.twod.metrics:SCORES",
         execution=("threads", "checkpoint_dir"),
     ),
 }
@@ -128,6 +160,11 @@ def valid_until(case) -> float:
 def reference_run(case):
     """The reference run that scores ``case``, or ``None`` (:attr:`Solver.reference_run`)."""
     return load(solver_for(case.dimension).reference_run)(case)
+
+
+def particle_count(config) -> int:
+    """Particles of the run's initial layout (:attr:`Solver.particle_count`)."""
+    return int(load(solver_for(config.case.dimension).particle_count)(config))
 
 
 def run(config, progress=None, strict: bool = True, **execution):

@@ -11,7 +11,6 @@ Public API: :class:`Particles`, :func:`initial_particles`, :func:`evaluate_rates
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 import time as _time
@@ -26,9 +25,9 @@ from .config import (BOUNDARY_KINDS, ConfigError, GRADIENT_AVERAGE_CODE, INTEGRA
 from .sph import eos as _eos
 from .sph.dimension import h_from_density_array
 from .sph.kernel import NDIM
+from .runs import SolverFailure, run_attrs, snapshot_times, step_plan  # noqa: F401  (the neutral parts)
 from .sph.integrate import diagnostics as _diagnostics
-from .provenance import version
-from .variables import CONVENTIONS, annotate
+from .variables import annotate
 
 #: rough cost used only to decide whether a progress bar is worth showing (s per particle-step)
 _EST_COST = 3e-7
@@ -36,10 +35,6 @@ _EST_COST = 3e-7
 _PROGRESS_SLICE = 2_000_000
 
 _DIAG_NAMES = ("momentum", "abs_momentum", "kinetic_energy", "internal_energy", "abs_energy")
-
-
-class SolverFailure(ValueError):
-    """A rate evaluation found an invalid state (raised by :func:`evaluate_rates` only)."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -108,6 +103,11 @@ def region_counts(config: RunConfig) -> list[int]:
         spacing = case.spacing if num.layout == "equal-spacing" else case.mass / r.rho
         counts.append(max(1, int(round(num.refine * (r.x1 - r.x0) / spacing))))
     return counts
+
+
+def particle_count(config: RunConfig) -> int:
+    """The 1D ``particle_count`` entry of the registry: the sum of :func:`region_counts`."""
+    return int(sum(region_counts(config)))
 
 
 def initial_particles(config: RunConfig) -> Particles:
@@ -251,30 +251,6 @@ def evaluate_rates(config: RunConfig, p: Particles) -> dict[str, np.ndarray]:
 # --------------------------------------------------------------------------------------------
 # Time loop
 # --------------------------------------------------------------------------------------------
-
-
-def step_plan(t_end: float, dt: float, snapshots: int) -> tuple[int, float, list[int], list[float]]:
-    """``(nsteps, dt_last, snapshot_steps, snapshot_times)`` for a run to ``t_end``.
-
-    Steps are ``dt`` except the last, which is shortened to end exactly at ``t_end`` when
-    ``t_end`` is not a whole number of steps (to 1e-9 relative). Snapshots sit at the steps
-    nearest to ``snapshots`` equally spaced times from 0 to ``t_end`` inclusive (duplicates,
-    possible only when there are fewer steps than snapshots, are dropped).
-    """
-    ratio = t_end / dt
-    nsteps = int(round(ratio))
-    if nsteps >= 1 and abs(nsteps - ratio) <= 1e-9 * ratio:
-        dt_last = dt
-    else:
-        nsteps = int(math.floor(ratio)) + 1
-        dt_last = t_end - (nsteps - 1) * dt
-    steps: list[int] = []
-    for k in range(snapshots):
-        s = nsteps if k == snapshots - 1 else min(nsteps, int(round(k * t_end / (snapshots - 1) / dt)))
-        if not steps or s > steps[-1]:
-            steps.append(s)
-    times = [t_end if s == nsteps else s * dt for s in steps]
-    return nsteps, dt_last, steps, times
 
 
 def _want_progress(progress: bool | None, work: float) -> bool:
@@ -430,11 +406,6 @@ class _Loop:
         return dts
 
 
-def snapshot_times(t_end: float, snapshots: int) -> list[float]:
-    """``snapshots`` equally spaced times from 0 to ``t_end`` inclusive (the cfl step's)."""
-    return [k * t_end / (snapshots - 1) for k in range(snapshots - 1)] + [t_end]
-
-
 def run_case(config: RunConfig, particles: Particles | None = None,
              progress: bool | None = None) -> xr.Dataset:
     """Run one case and return its Run dataset (docs/datasets.md).
@@ -474,45 +445,6 @@ def run_case(config: RunConfig, particles: Particles | None = None,
     nd = loop.ndiag
     return _dataset(config, p, loop.snaps, loop.times, (loop.diag.t[:nd], loop.diag.values[:nd]),
                     loop.dts(plan[1]), status, failure, wall)
-
-
-def run_attrs(config: RunConfig, n_particles: int, status: str, failure: str, wall_time_s: float,
-              material_names: tuple[str, ...] | None = None) -> dict:
-    """The attributes of a Run dataset (``docs/datasets.md``), also those of the
-    attributes-only record :func:`pipeline.sweep.failed_dataset` writes for a run that raised.
-
-    ``material_names`` default to the case's materials (the material table's order).
-    """
-    num = config.numerics
-    if material_names is None:
-        material_names = tuple(mm.name for mm in config.case.materials)
-    return {
-        "run_id": config.run_id,
-        "config": config.to_json(),
-        "case": config.case.name,
-        "scheme": num.scheme,
-        "layout": num.layout,
-        "alpha_p": float(num.alpha_p),
-        "alpha_e": float(num.alpha_e),
-        "alpha_v": float(num.alpha_v),
-        "beta_v": float(num.beta_v),
-        "mach_ratio": float("nan") if num.mach_ratio is None else float(num.mach_ratio),
-        "refine": int(num.refine),
-        "integrator": num.integrator,
-        "gradient_average": num.gradient_average,
-        "dt": float(num.dt),
-        "t_end": float(config.t_end),
-        "n_particles": int(n_particles),
-        "status": status,
-        "failure": failure,
-        "failure_kind": "blow-up" if status == "failed" else "",  # pipeline.sweep.run_state
-        "wall_time_s": float(wall_time_s),
-        "version": version(),
-        "materials": json.dumps(list(material_names)),
-        "dimension": int(config.case.dimension),
-        "units": config.case.units,
-        "Conventions": CONVENTIONS,
-    }
 
 
 def _dataset(config: RunConfig, p: Particles, snaps, times, diags, dts, status, failure,
@@ -579,3 +511,57 @@ def warmup() -> None:
                                t_end=2.5e-4, snapshots=2)
                 run_case(cfg, particles=p, progress=False)
                 evaluate_rates(cfg, p)
+
+
+# --------------------------------------------------------------------------------------------
+# A sample state for the physics suites (the registry's ``sample_rates``)
+# --------------------------------------------------------------------------------------------
+
+#: the sample state's materials: an ideal gas and test3's aluminium (two EOS kinds, a contact)
+SAMPLE_MATERIALS = {"gas": {"eos": "ideal", "gamma": 5.0 / 3.0},
+                    "al": {"eos": "polynomial", "rho0": 2.785, "K1": 0.791, "K2": 1.325,
+                           "K3": 0.8058, "B0": 2.03, "B1": 2.03}}
+
+
+def sample_rates(scheme: str, seed: int = 0, boundary: str = "free", mirrored: bool = False,
+                 **options) -> dict[str, np.ndarray]:
+    """The 1D ``sample_rates`` entry of the registry: the rates of 50 particles on ``[0, 1]``
+    (gas then aluminium, jittered by up to 0.2 spacings, random velocities, densities within
+    5 % and energies; seed ``seed``), ends ``free``, ``wall`` or ``periodic``, in vector form
+    (``x, v, dv`` of shape ``(N, 1)``). ``mirrored``: the same state reflected about
+    ``x = 1/2`` (velocities reversed); every array is in the original particle order, the
+    state's own ``x, v`` and rates (so a mirror-symmetric solver gives ``dv -> -dv``).
+    ``options``: run options (default all dissipation on, ``alpha_e = 0.5``)."""
+    from .cases import make_run
+    from .config import case_from_dict
+
+    bounds = {"free": None, "periodic": "periodic", "wall": {"left": "wall", "right": "wall"}}[boundary]
+    case = case_from_dict("sample", {
+        "materials": SAMPLE_MATERIALS, "t_end": 1.0, "spacing": 0.02, "mass": 0.02, "boundaries": bounds,
+        "regions": [{"x0": 0.0, "x1": 0.5, "material": "gas", "rho": 1.0, "e": 1.0},
+                    {"x0": 0.5, "x1": 1.0, "material": "al", "rho": 2.785, "e": 0.5}]})
+    cfg = make_run(case, **{"scheme": scheme, "layout": "equal-spacing", "alpha_e": 0.5, **options})
+    p = initial_particles(cfg)
+    rng = np.random.default_rng(seed)
+    n = p.x.size
+    p.x[:] += rng.uniform(-0.2, 0.2, n) * 0.02
+    p.v[:] = rng.normal(0.0, 0.3, n)
+    p.rho[:] *= rng.uniform(0.95, 1.05, n)
+    p.e[:] *= rng.uniform(0.5, 1.5, n)
+    p.h[:] *= rng.uniform(0.9, 1.1, n)  # read by the traditional scheme only
+    order = np.arange(n)
+    if mirrored:
+        order = order[::-1]
+        q = p.copy()
+        for k in ("v", "rho", "e", "h", "m", "material"):
+            getattr(q, k)[:] = getattr(p, k)[order]
+        q.x[:] = 1.0 - p.x[order]
+        q.v[:] *= -1.0
+        p = q
+    r = evaluate_rates(cfg, p)
+    back = np.empty(n, dtype=np.int64)
+    back[order] = np.arange(n)  # particle k of the original state is row back[k] here
+    out = {k: r[k][back] for k in ("drho", "de", "P", "drho_scheme", "de_scheme")}
+    out.update(m=p.m[back], x=p.x[back][:, None], v=p.v[back][:, None], rho=p.rho[back],
+               e=p.e[back], dv=r["dv"][back][:, None])
+    return out

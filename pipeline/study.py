@@ -482,15 +482,14 @@ def _excluded(rule: tuple[tuple[str, tuple[Any, ...]], ...], config: RunConfig) 
 # --------------------------------------------------------------------------------------------
 
 def valid_until(case: Case) -> float:
-    """The exact solution's ``valid_until`` of ``case`` (pipeline.exact caches it per case);
-    a failure of the exact solver on a user case becomes a one-line :class:`ConfigError`."""
-    from .exact import valid_until as exact_valid_until
+    """Until when the solution that scores ``case`` holds, asked of the case's solver
+    (:func:`pipeline.registry.valid_until`: the exact solution's ``valid_until``, ``inf`` for a
+    case scored by a reference run); a failure of the exact solver on a user case becomes a
+    one-line :class:`ConfigError`."""
+    from .registry import valid_until as solver_valid_until
 
     try:
-        if getattr(case, "dimension", 1) != 1:  # another solver's case: its exact solution says
-            from .registry import exact_solution
-            return float(exact_solution(case, 0.0).valid_until)
-        return float(exact_valid_until(case))
+        return float(solver_valid_until(case))
     except ConfigError:
         raise
     except Exception as err:  # the exact solver failed on this case: a user-fixable problem
@@ -512,7 +511,7 @@ def paper_ran(base: Case, mach_ratio: float | None) -> bool:
 def auto_t_end(base: Case, resolved: Case, mach_ratio: float | None, cap: float = T_END_CAP) -> float:
     """``t_end: auto``: the case's end time where the paper ran this mach_ratio
     (:meth:`Case.default_t_end`), else ``min(valid_until, cap)``; never beyond
-    ``pipeline.exact.valid_until(resolved)``."""
+    the time the solution that scores ``resolved`` holds (:func:`valid_until`)."""
     t = base.default_t_end(mach_ratio) if paper_ran(base, mach_ratio) else cap
     return min(t, valid_until(resolved))
 

@@ -39,6 +39,7 @@ from . import registry
 from .config import RunConfig
 from .io import iter_runs, run_status, write_dataset, write_text
 from .provenance import version_line
+from .runs import run_attrs, step_plan
 from .study import RunSpec, Study
 
 # --------------------------------------------------------------------------------------------
@@ -47,22 +48,13 @@ from .study import RunSpec, Study
 
 
 def particle_count(config: RunConfig) -> int:
-    """Particles of the run's initial layout (docs/equations.md, cases, layouts and particle counts; :func:`pipeline.solver.region_counts`)."""
-    case = config.case
-    if getattr(case, "dimension", 1) != 1:  # a 2D case: area / spacing^2 per region (no CVT run)
-        num = config.numerics
-        lattice = num.layout in ("equal-spacing", "cvt-equal-volume")
-        return int(sum(r.area * (num.refine / case.spacing) ** 2 if lattice
-                       else r.area * r.rho * num.refine ** 2 / case.mass for r in case.regions))
-    from .solver import region_counts
-
-    return int(sum(region_counts(config)))
+    """Particles of the run's initial layout, asked of the case's solver
+    (:func:`pipeline.registry.particle_count`)."""
+    return registry.particle_count(config)
 
 
 def _steps(t_end: float, dt: float) -> int:
-    """Steps of ``dt`` up to ``t_end``, counted as the solver does (:func:`pipeline.solver.step_plan`)."""
-    from .solver import step_plan
-
+    """Steps of ``dt`` up to ``t_end``, counted as every solver does (:func:`pipeline.runs.step_plan`)."""
     return int(step_plan(t_end, dt, 2)[0])
 
 
@@ -309,9 +301,7 @@ def execute_run(config_json: str, run_id: str, path: str, force: bool = False) -
 
 def failed_dataset(config: RunConfig, reason: str) -> xr.Dataset:
     """The record of a run that raised instead of returning: attributes only, status failed
-    (those of a Run dataset, :func:`pipeline.solver.run_attrs`, plus ``failure_kind``)."""
-    from .solver import run_attrs
-
+    (those of a Run dataset, :func:`pipeline.runs.run_attrs`, plus ``failure_kind``)."""
     attrs = run_attrs(config, particle_count(config), "failed", reason, math.nan)
     attrs["failure_kind"] = "exception"
     return xr.Dataset(attrs=attrs)

@@ -17,8 +17,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def module_name(path: Path) -> str:
-    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+def module_name(path: Path, root: Path = ROOT) -> str:
+    parts = list(path.relative_to(root).with_suffix("").parts)
     if parts[-1] == "__init__":
         parts = parts[:-1]
     return ".".join(parts)
@@ -41,7 +41,7 @@ def _targets(module: str, is_package: bool, node: ast.AST, modules: set[str]) ->
 
 def import_graph(root: Path = ROOT) -> dict[str, set[str]]:
     """``module -> the pipeline modules it imports`` (module docstring)."""
-    paths = {module_name(p): p for p in sorted((root / "pipeline").rglob("*.py"))}
+    paths = {module_name(p, root): p for p in sorted((root / "pipeline").rglob("*.py"))}
     graph: dict[str, set[str]] = {}
     for mod, path in paths.items():
         deps: set[str] = set()

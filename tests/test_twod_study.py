@@ -23,7 +23,7 @@ SCHEMES = ["m", "n", "v", "traditional"]
 
 
 def test_extra_scores_of_the_summary_are_the_2d_metrics_extra_scores():
-    assert agg.EXTRA_FLOAT_VARS == M.EXTRA_SCORES
+    assert agg.extra_float_vars() == M.EXTRA_SCORES
 
 
 @pytest.mark.parametrize("name, n_runs", [("planar2d", 4 * 2 * 3 * (2 + 5 + 3)),  # test1 x 2 Ma, test2 x 5 alpha_e, test3 x 3

@@ -19,11 +19,12 @@ from pathlib import Path
 
 import xarray as xr
 
+from .. import registry
 from ..config import ConfigError
 
-#: the attributes and variables every Run dataset has (docs/datasets.md; 1D adds v, 2D y)
+#: the attributes every Run dataset has (docs/datasets.md); its variables are its solver's
+#: (``run_variables`` of pipeline.registry)
 RUN_ATTRS = ("run_id", "config", "status", "t_end")
-RUN_VARS = ("x", "rho", "P", "e")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -54,7 +55,11 @@ def read_run(path: Path) -> xr.Dataset:
     if "time" not in ds.dims or ds.sizes["time"] == 0:
         why = f" (failed: {ds.attrs.get('failure', '')})" if ds.attrs.get("status") == "failed" else ""
         raise ConfigError(f"{path}: the run has no snapshot to draw{why}")
-    needed = RUN_VARS + (("y",) if int(ds.attrs.get("dimension", 1)) == 2 else ("v",))
+    try:
+        needed = registry.solver_for(int(ds.attrs.get("dimension", 1))).run_variables
+    except (ConfigError, TypeError, ValueError):
+        raise ConfigError(f"{path}: not a Run dataset (dimension {ds.attrs.get('dimension')!r}); "
+                          "allowed: a file written by pipeline run or pipeline sweep") from None
     absent = [v for v in needed if v not in ds.variables]
     if absent:
         raise ConfigError(f"{path}: not a Run dataset (no variable {', '.join(absent)}); "

@@ -34,7 +34,7 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from .. import io as pio
-from .. import metrics
+from .. import metrics, registry
 from ..config import ConfigError, RunConfig
 from .common import LABEL
 
@@ -159,8 +159,10 @@ def _draw_dt(ax, ds: xr.Dataset, out: dict[str, Any]) -> None:
     ax.set_title("time step", fontsize=9)
 
 
-def _draw_1d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, exact: xr.Dataset | None, out: dict[str, Any]) -> list:
-    """The four profiles (particles and exact line) on the top two rows of a 3 x 2 grid."""
+def draw_1d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, exact: xr.Dataset | None,
+            out: dict[str, Any]) -> list:
+    """The 1D ``run_figure`` entry of the registry: the four profiles (particles and exact
+    line) on the top two rows of a 3 x 2 grid."""
     axs = fig.subplots(3, 2).ravel()
     x = np.asarray(snap["x"], dtype=float)
     if exact is not None:  # the exact line over the particles' extent (not a free end's fan into vacuum)
@@ -196,9 +198,10 @@ def _profile_2d(snap: xr.Dataset, config: RunConfig) -> tuple[np.ndarray, np.nda
     return x, P, "x", "P"
 
 
-def _draw_2d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, exact: xr.Dataset | None,
-             out: dict[str, Any]) -> list:
-    """P and rho maps and the metrics' profile on the top row of a 2 x 3 grid."""
+def draw_2d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, exact: xr.Dataset | None,
+            out: dict[str, Any]) -> list:
+    """The 2D ``run_figure`` entry of the registry: P and rho maps and the metrics' profile on
+    the top row of a 2 x 3 grid."""
     axs = fig.subplots(2, 3)
     x = np.asarray(snap["x"], dtype=float)
     y = np.asarray(snap["y"], dtype=float)
@@ -235,13 +238,10 @@ def run_figure(ds: xr.Dataset, time: float | None = None) -> RunFigure:
     snap = ds.isel(time=index)
     t = float(snap["time"])
     exact, _, note = exact_profile(config, t)
-    dim = int(ds.attrs.get("dimension", 1))
-    fig = Figure(figsize=(13.0, 8.0) if dim == 2 else (11.0, 10.0), layout="constrained")
+    solver = registry.solver_for(config.case.dimension)  # the per-particle panels are the solver's
+    fig = Figure(figsize=solver.figure_size, layout="constrained")
     out: dict[str, Any] = {}
-    if dim == 2:
-        rest = _draw_2d(fig, snap, ds, config, exact, out)
-    else:
-        rest = _draw_1d(fig, snap, ds, exact, out)
+    rest = registry.load(solver.run_figure)(fig, snap, ds, config, exact, out)
     _draw_drifts(rest[0], ds, out)
     _draw_dt(rest[1], ds, out)
     title = _title(ds, config, t, index)

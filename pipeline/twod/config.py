@@ -396,6 +396,16 @@ def _boundaries(data: Any, ctx: str) -> tuple[str, str, str, str]:
     return tuple(as_choice(data.get(s, "free"), f"{ctx}.{s}", BOUNDARY_KINDS) for s in SIDES)  # type: ignore[return-value]
 
 
+def particle_count(config) -> int:
+    """The 2D ``particle_count`` entry of the registry (the sweep's cost model): each region's
+    area over the lattice cell, ``Delta^2`` (equal-spacing and CVT equal-volume) or ``m / rho``
+    (equal mass), without building the layout (a later region's cut is not subtracted)."""
+    case, num = config.case, config.numerics
+    lattice = num.layout in ("equal-spacing", "cvt-equal-volume")
+    return int(sum(r.area * (num.refine / case.spacing) ** 2 if lattice
+                   else r.area * r.rho * num.refine ** 2 / case.mass for r in case.regions))
+
+
 def case_from_dict(name: str, data: Mapping[str, Any]) -> Case2D:
     """The 2D case ``name`` from its mapping (the solver registry's ``case_from_dict``)."""
     return Case2D.from_dict(name, data)

@@ -25,6 +25,7 @@ import xarray as xr
 
 from ..config import (ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE, TIMESTEPS,
                       Numerics)
+from ..runs import SolverFailure, run_attrs, step_plan
 from ..sph import eos as _eos
 from ..sph import failures
 from ..sph.dimension import h_from_density_array
@@ -49,10 +50,6 @@ SLICE = 4_000_000
 
 _SIDE_CODE = {k: i for i, k in enumerate(BOUNDARY_KINDS)}
 _SNAP_VARS = ("x", "y", "vx", "vy", "rho", "P", "e", "h", "c")
-
-
-class SolverFailure(ValueError):
-    """An invalid state found by :func:`evaluate_rates`."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -264,11 +261,10 @@ class _threads:
 def snapshot_targets(num: Numerics, t_end: float) -> tuple[int, float, list[tuple[int, float]]]:
     """``(nsteps, dt_last, [(step, time), ...])``: the snapshot plan, first entry ``(0, 0.0)``.
 
-    ``fixed``: the 1D plan (:func:`pipeline.solver.step_plan`: snapshots at the steps nearest to
+    ``fixed``: the plan of every solver (:func:`pipeline.runs.step_plan`: snapshots at the steps nearest to
     equally spaced times, the last step shortened to end at ``t_end``); ``cfl``: equally spaced
     times hit exactly (steps unknown: -1)."""
     if num.timestep == "fixed":
-        from ..solver import step_plan
         nsteps, dt_last, steps, times = step_plan(t_end, num.dt, num.snapshots)
         return nsteps, dt_last, list(zip(steps, times))
     k = num.snapshots - 1
@@ -481,11 +477,10 @@ def build_dataset(mach: Machine, run: _Run, wall: float, units: str, extra: dict
 def run_case(config, threads: int | None = None, checkpoint_dir=None, progress=None,
              particles: Particles2D | None = None, checkpoint: bool | None = None) -> xr.Dataset:
     """Run a 2D case configuration; the Run dataset with the attributes of
-    :func:`pipeline.solver.run_attrs` plus ``dimension``, ``boundaries``, ``threads``.
+    :func:`pipeline.runs.run_attrs` plus ``dimension``, ``boundaries``, ``threads``.
 
     ``particles`` overrides the initial state (else :func:`pipeline.twod.layouts.initial_particles`).
     The case's unit system is its ``units`` attribute when it has one (``"dimensionless"`` or ``"cm-g-us"``)."""
-    from ..solver import run_attrs
     if particles is None:
         from .layouts import initial_particles
         particles = initial_particles(config)
@@ -537,3 +532,51 @@ def warmup() -> None:
                                snapshots=2, alpha_e=0.5)
                 run_particles(p, num, 2e-3, threads=1, progress=False)
         evaluate_rates(p, Numerics(scheme=scheme), threads=1)
+
+
+# --------------------------------------------------------------------------------------------
+# A sample state for the physics suites (the registry's ``sample_rates``)
+# --------------------------------------------------------------------------------------------
+
+
+def sample_particles(seed: int = 0, boundary: str = "free") -> Particles2D:
+    """A jittered 12 x 10 lattice (spacing 0.05) of ideal gas (left half) and test3's aluminium
+    (right half) with random velocities, densities within 5 % and energies; sides ``free``,
+    ``wall`` or ``periodic``."""
+    from ..config import EOS_CODE, EOS_TABLE_WIDTH
+    from .particles import Box
+
+    rng = np.random.default_rng(seed)
+    nx, ny, d = 12, 10, 0.05
+    xs, ys = np.meshgrid((np.arange(nx) + 0.5) * d, (np.arange(ny) + 0.5) * d, indexing="ij")
+    n = nx * ny
+    x = xs.ravel() + rng.uniform(-0.2, 0.2, n) * d
+    y = ys.ravel() + rng.uniform(-0.2, 0.2, n) * d
+    mat = (xs.ravel() > 0.5 * nx * d).astype(np.int64)
+    rho = np.where(mat == 1, 2.785, 1.0) * rng.uniform(0.95, 1.05, n)
+    m = np.where(mat == 1, 2.785, 1.0) * d * d
+    par = np.zeros((2, EOS_TABLE_WIDTH))
+    par[0, 0] = 5.0 / 3.0
+    par[1, :6] = (2.785, 0.791, 1.325, 0.8058, 2.03, 2.03)
+    return Particles2D(x=x, y=y, vx=rng.normal(0, 0.3, n), vy=rng.normal(0, 0.3, n), rho=rho,
+                       e=rng.uniform(0.5, 1.5, n), h=1.2 * np.sqrt(m / rho) * rng.uniform(0.9, 1.1, n),
+                       m=m, material=mat, mat_kind=np.array([EOS_CODE["ideal"], EOS_CODE["polynomial"]]),
+                       mat_par=par, box=Box(0.0, nx * d, 0.0, ny * d, *((boundary,) * 4)),
+                       material_names=("gas", "al"))
+
+
+def sample_rates(scheme: str, seed: int = 0, boundary: str = "free", mirrored: bool = False,
+                 **options) -> dict[str, np.ndarray]:
+    """The 2D ``sample_rates`` entry of the registry: the rates of :func:`sample_particles`
+    in vector form (``x, v, dv`` of shape ``(N, 2)``); ``mirrored``: the state reflected about
+    the box's vertical centre line (``x -> xmin + xmax - x``, ``vx -> -vx``). ``options``: run
+    options (default all dissipation on, ``alpha_e = 0.5``)."""
+    p = sample_particles(seed, boundary)
+    if mirrored:
+        p.x[:] = p.box.xmin + p.box.xmax - p.x
+        p.vx[:] *= -1.0
+    r = evaluate_rates(p, Numerics(**{"scheme": scheme, "alpha_e": 0.5, **options}), threads=1)
+    out = {k: r[k] for k in ("drho", "de", "P", "drho_scheme", "de_scheme")}
+    out.update(m=p.m, x=np.stack([p.x, p.y], axis=1), v=np.stack([p.vx, p.vy], axis=1), rho=p.rho,
+               e=p.e, dv=np.stack([r["dvx"], r["dvy"]], axis=1))
+    return out
