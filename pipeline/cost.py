@@ -172,7 +172,7 @@ def step_count(config: RunConfig) -> float:
     """Steps of the run: counted (``fixed``) or estimated (``cfl``; module docstring)."""
     num = config.numerics
     if num.timestep != "cfl":
-        from .solver import step_plan
+        from .runs import step_plan
 
         return float(step_plan(float(config.t_end), num.dt, 2)[0])
     from .solver import region_counts

@@ -46,6 +46,18 @@ class Solver:
       and time-step mode, e.g. ``"2d-cfl"``), calibrated separately by the sweep's cost model
     - ``s_per_particle_step``: ``(config) -> float``, the solver's measured seconds per
       particle-step for the run's cost class, before finished runs calibrate it
+    - ``run_figure``: ``(fig, snap, ds, config, exact, out) -> [ax, ax]``, the per-particle
+      panels of ``pipeline show`` (:func:`pipeline.figures.run.run_figure`), returning the two
+      axes left for the drifts and the step sizes
+    - ``sample_rates``: ``(scheme, seed=0, boundary="free", mirrored=False, **options) -> dict``,
+      the rates of a small random two-material state in vector form (``m, x, v, rho, e, P,
+      drho, dv, de, drho_scheme, de_scheme``; ``x, v, dv`` of shape ``(N, dimension)``):
+      what the physics suites test every registered solver on (tests/test_physics_solvers.py)
+    - ``run_variables``: the per-particle variables every Run dataset of the solver holds
+      (``pipeline show`` checks a file has them)
+    - ``figure_size``: ``(width, height)`` in inches of ``pipeline show``'s figure
+    - ``scores``: ``"module:NAME"`` of the tuple of score names ``metrics`` returns (the
+      summary's float variables: :func:`pipeline.aggregate.extra_float_vars`)
     - ``execution``: the keyword arguments of ``run`` beyond ``progress`` that say how to run,
       never what is computed (so they are not part of the run_id): ``threads`` (a result is
       bit-identical for any thread count), ``checkpoint_dir`` (restart from a checkpoint),
@@ -65,6 +77,11 @@ class Solver:
     memory_bytes: str
     cost_class: str
     s_per_particle_step: str
+    run_figure: str
+    sample_rates: str
+    run_variables: tuple[str, ...]
+    figure_size: tuple[float, float]
+    scores: str
     execution: tuple[str, ...] = ()
 
 
@@ -84,6 +101,11 @@ SOLVERS: dict[int, Solver] = {
         memory_bytes="pipeline.cost:memory_bytes",
         cost_class="pipeline.cost:cost_class",
         s_per_particle_step="pipeline.cost:s_per_particle_step",
+        run_figure="pipeline.figures.run:draw_1d",
+        sample_rates="pipeline.solver:sample_rates",
+        run_variables=("x", "v", "rho", "P", "e"),
+        figure_size=(11.0, 10.0),
+        scores="pipeline.metrics:SCORES",
     ),
     2: Solver(
         dimension=2,
@@ -100,6 +122,11 @@ SOLVERS: dict[int, Solver] = {
         cost_class="pipeline.twod.cost:cost_class",
         s_per_particle_step="pipeline.twod.cost:s_per_particle_step",
         execution=("threads", "checkpoint_dir", "checkpoint"),
+        run_figure="pipeline.figures.run:draw_2d",
+        sample_rates="pipeline.twod.solver:sample_rates",
+        run_variables=("x", "y", "vx", "vy", "rho", "P", "e"),
+        figure_size=(13.0, 8.0),
+        scores="pipeline.twod.metrics:SCORES",
     ),
 }
 

@@ -41,6 +41,7 @@ from . import registry
 from .config import RunConfig
 from .io import iter_runs, run_status, write_dataset, write_text
 from .provenance import version_line
+from .runs import run_attrs, step_plan
 from .study import RunSpec, Study
 
 # --------------------------------------------------------------------------------------------
@@ -54,9 +55,7 @@ def particle_count(config: RunConfig) -> int:
 
 
 def _steps(t_end: float, dt: float) -> int:
-    """Steps of ``dt`` up to ``t_end``, counted as the solver does (:func:`pipeline.solver.step_plan`)."""
-    from .solver import step_plan
-
+    """Steps of ``dt`` up to ``t_end``, counted as every solver does (:func:`pipeline.runs.step_plan`)."""
     return int(step_plan(t_end, dt, 2)[0])
 
 
@@ -399,9 +398,7 @@ def execute_run(config_json: str, run_id: str, path: str, force: bool = False) -
 
 def failed_dataset(config: RunConfig, reason: str) -> xr.Dataset:
     """The record of a run that raised instead of returning: attributes only, status failed
-    (those of a Run dataset, :func:`pipeline.solver.run_attrs`, plus ``failure_kind``)."""
-    from .solver import run_attrs
-
+    (those of a Run dataset, :func:`pipeline.runs.run_attrs`, plus ``failure_kind``)."""
     attrs = run_attrs(config, particle_count(config), "failed", reason, math.nan)
     attrs["failure_kind"] = "exception"
     return xr.Dataset(attrs=attrs)
