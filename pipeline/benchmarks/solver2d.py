@@ -1,169 +1,124 @@
-"""2D solver speed and memory: ns per particle-step and bytes per particle.
+"""2D solver speed and memory: ns per particle-step, ns per pair interaction, bytes per particle.
 
-Setup: a periodic square lattice (ideal gas 5/3, rho 1, P 1) with a shear-and-compression
-velocity field of amplitude 0.1 c (so that viscosity, heating and the mass flux all act), the
-m-scheme with all dissipation on (``alpha_p 0.3, alpha_v 1, beta_v 2, alpha_e 0.5``), kdk, a
-fixed step of 0.2 h / c. Sizes 1e4, 1e5 and 1e6 particles, 1 and 2 threads.
+Problems (:mod:`.problems2d`): the periodic lattice at 1e4 and 1e5 particles (1e6 with
+``large``), ``noh-2d``, ``blast-2d`` (a tenfold range of ``h``) and ``impact-2d``, each from its
+prepared state, m-scheme with all dissipation on, kdk, a fixed step; 1 and 2 threads.
 
-The time is the wall time of the time loop (:meth:`pipeline.twod.solver.Machine.advance`:
-neighbour rebuilds, rate evaluations, kicks, diagnostics) over ``steps`` steps after one warm-up
-step, divided by particles x steps; the median of ``repeats``; the process CPU time beside it
-(summed over threads; on a loaded machine the steadier figure for one thread). Memory: the growth of the
-process's peak resident set while the largest size is set up and run, divided by its particle
-count (the peak before it is below it, since the sizes run in increasing order); it includes
-the particle set, every work array, the neighbour list and two snapshots.
+The time of one measurement is the wall time of :func:`pipeline.twod.solver.run_particles` over
+the problem's timed steps (the set-up of the run, its first neighbour search, the rate
+evaluations, kicks, rebuilds, two snapshots and the dataset: what a user's run costs), divided
+by particles x steps; the median of ``repeats``; the process CPU time beside it (summed over
+threads). ``ns/pair`` divides the ns per particle-step by the neighbour-list entries per
+particle (each entry is one ordered pair, met by both rate passes). Memory: the growth of the
+peak resident set of a fresh process that sets up and runs the largest lattice, per particle.
+
+On a loaded machine absolute times are inflated; a speed claim is the ratio of an A/B run
+(``pipeline bench --ab REV``, :mod:`.ab`), measured side by side in one process.
 """
 
 from __future__ import annotations
 
-import math
-import resource
+import json
 import statistics
+import subprocess
+import sys
 import time
 
-import numpy as np
+from . import problems2d as P2
 
-SIZES = ((10_000, 40), (100_000, 12), (1_000_000, 8))
 THREADS = (1, 2)
+PROBLEMS = ("lattice-1e4", "lattice-1e5", "noh-2d", "blast-2d", "impact-2d")
+LARGE = ("lattice-1e6",)
 GOAL_NS = 500.0
 
 
-def lattice(n_side: int):
-    """The benchmark's periodic lattice of ``n_side**2`` particles (module docstring)."""
-    from ..config import EOS_CODE, EOS_TABLE_WIDTH
-    from ..twod.particles import Box, Particles2D
-    d = 1.0 / n_side
-    xs, ys = np.meshgrid((np.arange(n_side) + 0.5) * d, (np.arange(n_side) + 0.5) * d)
-    x, y = xs.ravel(), ys.ravel()
-    n = x.size
-    gamma = 5.0 / 3.0
-    par = np.zeros((1, EOS_TABLE_WIDTH))
-    par[0, 0] = gamma
-    c = math.sqrt(gamma)
-    amp = 0.1 * c
-    rho = np.ones(n)
-    m = rho * d * d
-    return Particles2D(x=x, y=y, vx=amp * np.sin(2 * np.pi * y) + amp * np.sin(2 * np.pi * x),
-                       vy=amp * np.cos(2 * np.pi * x), rho=rho, e=np.full(n, 1.0 / (gamma - 1.0)),
-                       h=1.2 * np.sqrt(m / rho), m=m, material=np.zeros(n, dtype=np.int64),
-                       mat_kind=np.array([EOS_CODE["ideal"]], dtype=np.int64), mat_par=par,
-                       box=Box(0.0, 1.0, 0.0, 1.0, "periodic", "periodic", "periodic", "periodic"),
-                       material_names=("gas",))
+def list_entries(solver, p, numerics) -> float:
+    """Neighbour-list entries per particle of the state ``p`` (one fresh list)."""
+    mach = solver.Machine(p, numerics)
+    mach.evaluate()
+    return float(mach.nb.info[1]) / p.n
 
 
-def _numerics(n_side: int, skin_note: str = ""):
+def time_run(solver, Numerics, prob: P2.Problem, threads: int, p=None) -> tuple[float, float]:
+    """``(wall, cpu)`` seconds per step of one run of ``prob`` with ``solver`` (a
+    :mod:`pipeline.twod.solver` module of any revision; ``p``: its Particles2D of the state)."""
+    num = Numerics(**prob.numerics)
+    p = prob.particles if p is None else p
+    t_end = prob.steps * num.dt
+    t0, c0 = time.perf_counter(), time.process_time()
+    ds = solver.run_particles(p, num, t_end, threads=threads, progress=False)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    steps = int(ds.attrs["n_steps"])
+    if ds.attrs["status"] != "ok":
+        raise RuntimeError(f"{prob.name}: {ds.attrs['failure']}")
+    return wall / steps, cpu / steps
+
+
+def memory_per_particle(n: int, steps: int = 4) -> float:
+    """Peak resident-set growth of a fresh process running the ``n``-particle lattice (bytes
+    per particle; module docstring)."""
+    code = (
+        "import json, resource\n"
+        "from pipeline.benchmarks import problems2d as P2\n"
+        "from pipeline.config import Numerics\n"
+        "from pipeline.twod import solver\n"
+        "solver.warmup()\n"
+        "def rss():\n"
+        "    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024\n"
+        "def now():\n"
+        "    import resource as r\n"
+        "    return int(open('/proc/self/statm').read().split()[1]) * r.getpagesize()\n"
+        "before = max(now(), 0)\n"
+        f"prob = P2.lattice_problem({n}, {steps})\n"
+        "num = Numerics(**prob.numerics)\n"
+        "ds = solver.run_particles(prob.particles, num, prob.steps * num.dt, threads=1, progress=False)\n"
+        "print(json.dumps({'bytes': (rss() - before) / prob.n}))\n")
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    return float(json.loads(out.stdout.strip().splitlines()[-1])["bytes"])
+
+
+def bench_solver2d(repeats: int = 3, large: bool = False, problems=None, threads=THREADS,
+                   out=print) -> list[dict]:
+    """Time each problem with each thread count; print a table; return the rows."""
     from ..config import Numerics
-    dt = 0.2 * 1.2 / n_side / math.sqrt(5.0 / 3.0)
-    return Numerics(scheme="m", alpha_p=0.3, alpha_v=1.0, beta_v=2.0, alpha_e=0.5,
-                    integrator="kdk", dt0=dt, snapshots=2)
-
-
-def _peak_rss() -> int:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-
-
-def _current_rss() -> int:
-    with open("/proc/self/statm") as fh:
-        return int(fh.read().split()[1]) * resource.getpagesize()
-
-
-def time_steps(n_side: int, steps: int, threads: int, repeats: int) -> tuple[float, dict]:
-    """Median seconds per step of the time loop, and the neighbour-list facts."""
-    from ..twod import solver
-    p = lattice(n_side)
-    num = _numerics(n_side)
-    times, cpu = [], []
-    with solver._threads(threads):
-        for _ in range(repeats):
-            mach = solver.Machine(p, num)
-            mach.ctl.iv[6] = 10**9
-            mach.ctl.iv[1] = 1
-            mach.ctl.iv[5] = 1
-            mach.advance(1)  # first evaluation, first rebuild, buffer growth
-            mach.ctl.iv[1] = 1 + steps
-            t0, c0 = time.perf_counter(), time.process_time()
-            mach.advance(steps)
-            times.append((time.perf_counter() - t0) / steps)
-            cpu.append((time.process_time() - c0) / steps)
-            assert mach.ctl.iv[7] == 0 and mach.ctl.iv[0] == 1 + steps
-    info = {"rebuilds": int(mach.nb.info[2]), "pairs_per_particle": mach.nb.info[1] / p.n,
-            "ghosts": int(mach.nb.info[0]), "cpu_s_per_step": statistics.median(cpu)}
-    return statistics.median(times), info
-
-
-def memory_per_particle(n_side: int, steps: int) -> float:
-    """Peak resident-set growth of a whole run (set-up, steps, dataset) per particle (bytes)."""
-    from ..config import Numerics
-    from ..twod import solver
-    before = max(_current_rss(), 0)
-    p = lattice(n_side)
-    num = _numerics(n_side)
-    num = Numerics(**{**num.to_dict(), "t_end": None})
-    ds = solver.run_particles(p, num, steps * num.dt, threads=1, progress=False)
-    assert ds.attrs["status"] == "ok", ds.attrs["failure"]
-    return (_peak_rss() - before) / p.n
-
-
-def bench_solver2d(repeats: int = 3, sizes=SIZES, threads=THREADS, out=print) -> list[dict]:
-    """Time each size with each thread count; print a table; return the rows."""
     from ..twod import solver
     solver.warmup()
+    names = list(problems or (PROBLEMS + (LARGE if large else ())))
     rows = []
-    for n, steps in sizes:
-        n_side = int(round(math.sqrt(n)))
+    for name in names:
+        prob = P2.problem(name)
+        entries = list_entries(solver, prob.particles, Numerics(**prob.numerics))
+        reps = repeats if prob.n < 10**6 else 1
         for th in threads:
-            sec, info = time_steps(n_side, steps, th, repeats if n < 10**6 else 1)
-            rows.append({"bench": "solver2d", "n_particles": n_side ** 2, "threads": th,
-                         "steps": steps, "s_per_step": sec,
-                         "ns_per_particle_step": sec / n_side ** 2 * 1e9,
-                         "cpu_ns_per_particle_step": info.pop("cpu_s_per_step") / n_side ** 2 * 1e9,
-                         **info})
-    n, steps = sizes[-1]
-    mem = memory_per_particle(int(round(math.sqrt(n))), steps)
+            time_run(solver, Numerics, prob, th)  # warm-up of this size
+            wall, cpu = zip(*(time_run(solver, Numerics, prob, th) for _ in range(reps)))
+            ns = statistics.median(wall) / prob.n * 1e9
+            rows.append({"bench": "solver2d", "problem": name, "n_particles": prob.n,
+                         "h_range": P2.h_range(prob.particles), "threads": th, "steps": prob.steps,
+                         "ns_per_particle_step": ns,
+                         "cpu_ns_per_particle_step": statistics.median(cpu) / prob.n * 1e9,
+                         "entries_per_particle": entries, "ns_per_pair": ns / entries})
+    n_mem = 1_000_000 if large else 100_000
+    mem = memory_per_particle(n_mem)
     for r in rows:
-        r["peak_bytes_per_particle_largest"] = mem
-    out(format_table(rows, mem))
+        r["peak_bytes_per_particle"] = mem
+        r["memory_n"] = n_mem
+    out(format_table(rows, mem, n_mem))
     return rows
 
 
-def format_table(rows: list[dict], mem: float) -> str:
-    head = (f"{'particles':>10} {'threads':>7} {'steps':>5} {'ns/particle-step':>17} {'(CPU time)':>11} "
-            f"{'rebuilds':>8} {'pairs/particle':>14}")
-    lines = ["solver2d: periodic lattice, m-scheme, all dissipation on, kdk "
-             f"(goal <= {GOAL_NS:g} ns on one thread, 2 threads >= 1.8x, <= 1 KB/particle)",
-             head, "-" * len(head)]
+def format_table(rows: list[dict], mem: float, n_mem: int) -> str:
+    head = (f"{'problem':>12} {'particles':>9} {'h max/min':>9} {'threads':>7} {'steps':>5} "
+            f"{'ns/particle-step':>16} {'(CPU)':>9} {'entries':>7} {'ns/pair':>7} {'2 thr / 1':>9}")
+    lines = ["solver2d: m-scheme, all dissipation on, kdk, fixed step (goal <= "
+             f"{GOAL_NS:g} ns on one thread at 1e5, <= 700 on noh-2d, blast within 1.5x of the "
+             "lattice, 2 threads >= 1.8x, <= 1 KB/particle)", head, "-" * len(head)]
+    one = {r["problem"]: r["ns_per_particle_step"] for r in rows if r["threads"] == 1}
     for r in rows:
-        lines.append(f"{r['n_particles']:>10} {r['threads']:>7} {r['steps']:>5} "
-                     f"{r['ns_per_particle_step']:>17.1f} {r['cpu_ns_per_particle_step']:>11.1f} "
-                     f"{r['rebuilds']:>8} {r['pairs_per_particle']:>14.1f}")
-    lines.append(f"peak memory of the largest run: {mem:.0f} bytes per particle")
+        speed = one[r["problem"]] / r["ns_per_particle_step"] if r["problem"] in one else float("nan")
+        lines.append(f"{r['problem']:>12} {r['n_particles']:>9} {r['h_range']:>9.1f} {r['threads']:>7} "
+                     f"{r['steps']:>5} {r['ns_per_particle_step']:>16.1f} "
+                     f"{r['cpu_ns_per_particle_step']:>9.1f} {r['entries_per_particle']:>7.1f} "
+                     f"{r['ns_per_pair']:>7.1f} {speed:>9.2f}")
+    lines.append(f"peak memory of the {n_mem:.0e}-particle lattice: {mem:.0f} bytes per particle")
     return "\n".join(lines)
-
-
-def bench_skin(skins=(0.0, 0.05, 0.1, 0.2), n: int = 40_000, steps: int = 20, repeats: int = 3,
-               out=print) -> list[dict]:
-    """The rebuild policy: CPU ns per particle-step (one thread) for each neighbour-list skin
-    (0: the list is rebuilt at every evaluation). Interleaved, median of ``repeats`` rounds."""
-    from ..twod import solver
-    solver.warmup()
-    n_side = int(round(math.sqrt(n)))
-    saved = solver.SKIN
-    cpu = {s: [] for s in skins}
-    info = {}
-    try:
-        for _ in range(repeats):
-            for s in skins:
-                solver.SKIN = s
-                _, inf = time_steps(n_side, steps, 1, 1)
-                cpu[s].append(inf.pop("cpu_s_per_step"))
-                info[s] = inf
-    finally:
-        solver.SKIN = saved
-    rows = [{"bench": "solver2d-skin", "skin": s, "n_particles": n_side ** 2,
-             "cpu_ns_per_particle_step": statistics.median(cpu[s]) / n_side ** 2 * 1e9, **info[s]}
-            for s in skins]
-    out("\n".join([f"solver2d skin: {n_side ** 2} particles, one thread, {steps} steps",
-                   f"{'skin':>6} {'CPU ns/particle-step':>21} {'rebuilds':>8} {'pairs/particle':>14}"] +
-                  [f"{r['skin']:>6.2f} {r['cpu_ns_per_particle_step']:>21.1f} {r['rebuilds']:>8} "
-                   f"{r['pairs_per_particle']:>14.1f}" for r in rows]))
-    return rows

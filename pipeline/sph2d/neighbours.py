@@ -28,7 +28,10 @@ then ``d_i + d_j + q_max max(dh_i, dh_j) <= q_max skin max(h_i^0, h_j^0)``.
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
+
+from .search import (build_tables, fine_key, gather_pass, make_grid, merge_rows,  # noqa: F401
+                     min_image, row_lengths, transpose)
 
 from .state import (FREE, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS, INFO_REBUILDS, OK, PERIODIC,
                     PERIOD_TOO_SMALL, Q_WIDTH, QC, QE, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY,
@@ -41,61 +44,6 @@ def smoothing_length(scheme, eta, m, rho, h):
     if scheme == SCHEME_TRADITIONAL:
         return h
     return eta * math.sqrt(m / rho)
-
-
-@njit(cache=True)
-def min_image(d, period, periodic):
-    """The minimum-image separation along one axis (``|d| < 1.5 period`` assumed)."""
-    if periodic:
-        half = 0.5 * period
-        if d > half:
-            return d - period
-        if d < -half:
-            return d + period
-    return d
-
-
-#: cells are at least R / SPAN wide and a particle scans SPAN cells on each side: with 2, the
-#: 5 x 5 cells cover 6.25 R^2 of candidates instead of the 9 R^2 of 3 x 3 cells of width R
-SPAN = 2
-
-
-@njit(cache=True)
-def _axis_runs(c, n, periodic):
-    """The distinct cells ``c-SPAN .. c+SPAN`` on one axis as at most two increasing runs
-    ``[a0, b0]``, ``[a1, b1]`` (``b1 < a1``: none), every cell of the first below the second."""
-    s = SPAN
-    if periodic:
-        if n <= 2 * s + 1:
-            return 0, n - 1, 0, -1
-        if c - s < 0:
-            return 0, c + s, n + c - s, n - 1
-        if c + s >= n:
-            return 0, c + s - n, c - s, n - 1
-        return c - s, c + s, 0, -1
-    return max(c - s, 0), min(c + s, n - 1), 0, -1
-
-
-@njit(cache=True)
-def _grid_axis(lo_box, hi_box, lo_p, hi_p, R, periodic, n):
-    """``(origin, 1/width, cells)`` of one axis; width >= R / SPAN; at most about ``sqrt(4 n)``
-    cells on a free or walled axis whose particles spread far."""
-    if periodic:
-        span = hi_box - lo_box
-        origin = lo_box
-    else:
-        origin = lo_p - 2.0 * R
-        span = (hi_p - lo_p) + 4.0 * R
-    cells = max(1, int(span * SPAN / R))
-    if not periodic:
-        cells = min(cells, int(math.sqrt(4.0 * n)) + 3)
-    return origin, cells / span, cells
-
-
-@njit(cache=True)
-def _cell(v, origin, inv_w, cells):
-    c = int((v - origin) * inv_w)
-    return min(max(c, 0), cells - 1)
 
 
 @njit(cache=True)
@@ -150,22 +98,23 @@ def _wrap_and_h(prm, box, ev, cst, href):
 
 
 @njit(cache=True)
-def _sort_reals(box, st, pred, cst, href, grid, wk):
-    """Re-sort the real particles by cell; permute the state, the prediction and the constants."""
-    x0, ix, ncx, y0, iy, ncy = grid
+def _sort_reals(st, pred, cst, href, grid, wk):
+    """Re-sort the real particles by fine Morton key; permute the state, the prediction and the
+    constants; returns the sorted keys."""
     n = st.x.shape[0]
-    keys = wk.itmp[:n].copy()
+    keys = np.empty(n, dtype=np.int64)
     for i in range(n):
-        keys[i] = _cell(st.y[i], y0, iy, ncy) * ncx + _cell(st.x[i], x0, ix, ncx)
+        keys[i] = fine_key(grid, st.x[i], st.y[i])
     perm = np.empty(n, dtype=np.int64)
-    cstart = np.empty(ncx * ncy + 1, dtype=np.int64)
-    counting_sort(keys, ncx * ncy, perm, cstart)
+    cstart = np.empty((1 << (grid.kx + grid.ky)) + 1, dtype=np.int64)
+    counting_sort(keys, cstart.shape[0] - 1, perm, cstart)
     for a in (st.x, st.y, st.vx, st.vy, st.rho, st.e, st.h, pred.vx, pred.vy, pred.rho, pred.e,
               pred.h, cst.m, href):
         permute(a, perm, wk.tmp)
     permute(cst.material, perm, wk.itmp)
     permute(cst.order, perm, wk.itmp)
-    return cstart
+    permute(keys, perm, wk.itmp)
+    return keys
 
 
 @njit(cache=True)
@@ -241,52 +190,6 @@ def refresh_ghosts(box, nb, wk, n):
 
 
 @njit(cache=True)
-def _scan_row(i, grid, per, Q, cs, gcs, r2fac, nbr, k0, write):
-    """Partners of ``i`` (reals in increasing index, then ghosts); written from ``nbr[k0]`` when
-    ``write``; returns their count."""
-    x0, ix, ncx, y0, iy, ncy = grid
-    px, py, Lx, Ly = per
-    xi = Q[i, QX]
-    yi = Q[i, QY]
-    hi = Q[i, QH]
-    xa0, xb0, xa1, xb1 = _axis_runs(_cell(xi, x0, ix, ncx), ncx, px)
-    ya0, yb0, ya1, yb1 = _axis_runs(_cell(yi, y0, iy, ncy), ncy, py)
-    k = k0
-    for part in range(2):
-        c_s = cs if part == 0 else gcs
-        for yrun in range(2):
-            for row in range(ya0 if yrun == 0 else ya1, (yb0 if yrun == 0 else yb1) + 1):
-                for xrun in range(2):
-                    a = xa0 if xrun == 0 else xa1
-                    b = xb0 if xrun == 0 else xb1
-                    if b < a:
-                        continue
-                    for j in range(c_s[row * ncx + a], c_s[row * ncx + b + 1]):
-                        if j == i:
-                            continue
-                        dx = min_image(xi - Q[j, QX], Lx, px)
-                        dy = min_image(yi - Q[j, QY], Ly, py)
-                        hm = max(hi, Q[j, QH])
-                        if dx * dx + dy * dy <= r2fac * hm * hm:
-                            if write:
-                                nbr[k] = j
-                            k += 1
-    return k - k0
-
-
-@njit(parallel=True, cache=True)
-def _count_pass(n, grid, per, Q, cs, gcs, r2fac, cnt, nbr):
-    for i in prange(n):
-        cnt[i] = _scan_row(i, grid, per, Q, cs, gcs, r2fac, nbr, 0, False)
-
-
-@njit(parallel=True, cache=True)
-def _fill_pass(n, grid, per, Q, cs, gcs, r2fac, start, nbr):
-    for i in prange(n):
-        _scan_row(i, grid, per, Q, cs, gcs, r2fac, nbr, start[i], True)
-
-
-@njit(cache=True)
 def build_rev(n, start, nbr, rev):
     """``rev[k]``: position of ``i`` in ``j``'s row for the entry ``k = (i, j)``; -1 for ghosts.
 
@@ -322,8 +225,8 @@ def new_nbr(n, cap, gcap):
 
 @njit(cache=True)
 def _ghosts(box, st, R, nb, wk, grid):
-    """Select the ghosts (growing the buffers when needed), sort them by cell, place them in
-    the work arrays; returns ``(ghost cell starts offset by N, nb, wk)``."""
+    """Select the ghosts (growing the buffers when needed), sort them by fine key, place them in
+    the work arrays; returns ``(sorted ghost keys, nb, wk)``."""
     n = st.x.shape[0]
     ng = _select_ghosts(box, st.x, st.y, R, nb.gsrc, nb.gflip)
     if ng > nb.gsrc.shape[0] or n + ng > wk.Q.shape[0]:
@@ -334,20 +237,81 @@ def _ghosts(box, st, R, nb, wk, grid):
         _select_ghosts(box, st.x, st.y, R, nb.gsrc, nb.gflip)
     nb.info[INFO_NGHOST] = ng
     ghost_positions(box, st.x, st.y, nb, wk.Q, n, ng)
-    x0, ix, ncx, y0, iy, ncy = grid
     keys = np.empty(ng, dtype=np.int64)
     for g in range(ng):
-        keys[g] = _cell(wk.Q[n + g, QY], y0, iy, ncy) * ncx + _cell(wk.Q[n + g, QX], x0, ix, ncx)
+        keys[g] = fine_key(grid, wk.Q[n + g, QX], wk.Q[n + g, QY])
     perm = np.empty(ng, dtype=np.int64)
-    gcs = np.empty(ncx * ncy + 1, dtype=np.int64)
-    counting_sort(keys, ncx * ncy, perm, gcs)
+    cstart = np.empty((1 << (grid.kx + grid.ky)) + 1, dtype=np.int64)
+    counting_sort(keys, cstart.shape[0] - 1, perm, cstart)
     permute(nb.gsrc, perm, wk.itmp)
     permute(nb.gflip, perm, wk.itmp)
+    permute(keys, perm, wk.itmp)
     ghost_positions(box, st.x, st.y, nb, wk.Q, n, ng)
     for g in range(ng):
         wk.Q[n + g, QH] = nb.href[nb.gsrc[g]]
-    gcs += n
-    return gcs, nb, wk
+    return keys, nb, wk
+
+
+@njit(cache=True)
+def _extent(v, lo_wall, hi_wall, lo, hi, periodic, R):
+    """The grid's span on one axis: the period, else the particles' extent widened by ``R``
+    beyond a wall (where the ghosts lie)."""
+    if periodic:
+        return lo, hi
+    a = v.min()
+    b = v.max()
+    if lo_wall:
+        a = min(a, lo - R)
+    if hi_wall:
+        b = max(b, hi + R)
+    return a, b
+
+
+@njit(cache=True)
+def _make_grid(box, st, R, r_min):
+    px = box.left == PERIODIC
+    py = box.bottom == PERIODIC
+    ax, bx = _extent(st.x, box.left == WALL, box.right == WALL, box.xmin, box.xmax, px, R)
+    ay, by = _extent(st.y, box.bottom == WALL, box.top == WALL, box.ymin, box.ymax, py, R)
+    return make_grid(ax, bx, ay, by, px, py, r_min, st.x.shape[0])
+
+
+@njit(cache=True)
+def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
+    """The list (:mod:`.search`): ``(nb, entries)`` with the buffers grown when needed."""
+    npts = n + ng
+    xs = np.empty(npts)
+    ys = np.empty(npts)
+    r2s = np.empty(npts)
+    for s in range(npts):
+        xs[s] = Q[s, QX]
+        ys[s] = Q[s, QY]
+        h = Q[s, QH]
+        r2s[s] = r2fac * h * h
+    ntab = grid.off[grid.top + 1]
+    tab_r = np.empty(ntab, dtype=np.int64)
+    tab_g = np.empty(ntab, dtype=np.int64)
+    build_tables(grid, rkeys, 0, n, tab_r)
+    build_tables(grid, gkeys, n, npts, tab_g)
+    pts = (xs, ys, r2s)
+    tabs = (tab_r, tab_g)
+    cnt_r = np.empty(npts, dtype=np.int64)
+    cnt_g = np.empty(npts, dtype=np.int64)
+    astart = np.zeros(npts + 1, dtype=np.int64)
+    A = np.empty(1, dtype=np.int32)
+    gather_pass(n, grid, pts, tabs, cnt_r, cnt_g, astart, A, False)
+    for s in range(npts):
+        astart[s + 1] = astart[s] + cnt_r[s] + cnt_g[s]
+    A = np.empty(astart[npts], dtype=np.int32)
+    gather_pass(n, grid, pts, tabs, cnt_r, cnt_g, astart, A, True)
+    estart, ext, ext_r = transpose(n, cnt_r, astart, A)
+    total = row_lengths(n, cnt_r, cnt_g, estart, nb.start)
+    if total > nb.nbr.shape[0]:
+        cap = total + total // 32 + 64  # a small margin: the list is the largest array
+        nb = Nbr2(nb.start, np.zeros(cap, dtype=np.int32), np.zeros(cap, dtype=np.int32),
+                  np.zeros(cap), nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
+    merge_rows(n, cnt_r, cnt_g, astart, A, estart, ext, ext_r, nb.start, nb.nbr)
+    return nb, total
 
 
 @njit(cache=True)
@@ -364,31 +328,16 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
         if per and not L > 2.0 * prm.q_max * hmax:
             nb.info[INFO_FAIL_AXIS] = axis
             return PERIOD_TOO_SMALL, nb, wk
-    R = prm.q_max * (1.0 + prm.skin) * hmax
-    R_cell = R * (1.0 + 1e-9)
-    gx = _grid_axis(box.xmin, box.xmax, st.x.min(), st.x.max(), R_cell, px, n)
-    gy = _grid_axis(box.ymin, box.ymax, st.y.min(), st.y.max(), R_cell, py, n)
-    grid = (gx[0], gx[1], gx[2], gy[0], gy[1], gy[2])
-    cs = _sort_reals(box, st, pred, cst, nb.href, grid, wk)
-    gcs, nb, wk = _ghosts(box, st, R, nb, wk, grid)
+    rfac = prm.q_max * (1.0 + prm.skin)
+    R = rfac * hmax
+    grid = _make_grid(box, st, R, rfac * nb.href.min())
+    rkeys = _sort_reals(st, pred, cst, nb.href, grid, wk)
+    gkeys, nb, wk = _ghosts(box, st, R, nb, wk, grid)
     wk.Q[:n, QX] = st.x
     wk.Q[:n, QY] = st.y
     wk.Q[:n, QH] = nb.href
-    per = (px, py, Lx, Ly)
-    r2fac = (prm.q_max * (1.0 + prm.skin)) ** 2
-    cnt = np.empty(n, dtype=np.int64)
-    _count_pass(n, grid, per, wk.Q, cs, gcs, r2fac, cnt, nb.nbr)
-    start = nb.start
-    start[0] = 0
-    for i in range(n):
-        start[i + 1] = start[i] + cnt[i]
-    total = start[n]
-    if total > nb.nbr.shape[0]:
-        cap = total + total // 32 + 64  # a small margin: the list is the largest array
-        nb = Nbr2(start, np.zeros(cap, dtype=np.int32), np.zeros(cap, dtype=np.int32),
-                  np.zeros(cap), nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
-    _fill_pass(n, grid, per, wk.Q, cs, gcs, r2fac, start, nb.nbr)
-    build_rev(n, start, nb.nbr, nb.rev)
+    nb, total = _search(n, nb.info[INFO_NGHOST], grid, wk.Q, nb.href, rkeys, gkeys, rfac * rfac, nb)
+    build_rev(n, nb.start, nb.nbr, nb.rev)
     nb.xref[:] = st.x
     nb.yref[:] = st.y
     nb.info[INFO_NPAIRS] = total
