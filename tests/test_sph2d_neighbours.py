@@ -90,6 +90,24 @@ def test_neighbour_sets_match_brute_force(sides):
     _check(mach, box)
 
 
+@pytest.mark.parametrize("sides", [("periodic",) * 4, ("wall",) * 4, ("free", "wall", "periodic", "periodic")])
+def test_tenfold_range_of_h_matches_brute_force(sides):
+    """h over a tenfold range (a low-density disc with four times the spacing's h, a dense band
+    with a third of it), so that small-h particles must list the far big-h ones that reach them
+    (the transposed half of the adaptive search), on periodic, walled (corners) and mixed
+    boxes. 1600 particles: the big-h disc is still a few dozen particles."""
+    box = Box(0.0, 1.0, 0.0, 1.0, *sides)
+    p = random_set(1600, seed=31, box=box)
+    r = np.hypot(p.x - 0.3, p.y - 0.6)
+    p.rho[r < 0.15] /= 16.0  # h = eta (m/rho)^(1/2): four times larger
+    p.rho[p.y < 0.15] *= 9.0  # a third
+    mach = Machine(p, Numerics())
+    assert mach.evaluate() == (0, -1)
+    h = mach.nb.href
+    assert h.max() / h.min() > 10.0
+    _check(mach, box)
+
+
 def test_list_follows_moving_particles():
     """After steps with rebuilds (particles re-sorted), the list still holds every pair."""
     box = Box(0.0, 1.0, 0.0, 1.0, "periodic", "periodic", "wall", "wall")

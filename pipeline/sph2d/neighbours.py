@@ -229,12 +229,14 @@ def _ghosts(box, st, R, nb, wk, grid):
     the work arrays; returns ``(sorted ghost keys, nb, wk)``."""
     n = st.x.shape[0]
     ng = _select_ghosts(box, st.x, st.y, R, nb.gsrc, nb.gflip)
-    if ng > nb.gsrc.shape[0] or n + ng > wk.Q.shape[0]:
+    # a count beyond the capacity misses the corner images of the ghosts not stored: grow and
+    # select again until every ghost fits
+    while ng > nb.gsrc.shape[0] or n + ng > wk.Q.shape[0]:
         gcap = ng + ng // 4 + 16
         nb = Nbr2(nb.start, nb.nbr, nb.rev, nb.w, np.zeros(gcap, dtype=np.int64),
                   np.zeros(gcap, dtype=np.int64), nb.xref, nb.yref, nb.href, nb.info)
         wk = new_work(n, gcap)
-        _select_ghosts(box, st.x, st.y, R, nb.gsrc, nb.gflip)
+        ng = _select_ghosts(box, st.x, st.y, R, nb.gsrc, nb.gflip)
     nb.info[INFO_NGHOST] = ng
     ghost_positions(box, st.x, st.y, nb, wk.Q, n, ng)
     keys = np.empty(ng, dtype=np.int64)
