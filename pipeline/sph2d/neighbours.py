@@ -1,23 +1,29 @@
-"""Cell lists, the neighbour list with a skin, mirror ghosts and periodic images (2D).
+"""The neighbour list with a skin, mirror ghosts and periodic images (2D).
 
 Rebuild (:func:`rebuild`), done when the list is no longer valid or when asked:
 
-1. periodic coordinates are wrapped into the box; ``R = q_max (1 + skin) max_i h_i``; a periodic
-   period not above ``2 q_max max h`` fails the run (``PERIOD_TOO_SMALL``);
-2. cells of side ``>= R / SPAN`` (the period divided into whole cells; elsewhere the particles' bounding
-   box widened by ``2 R``); the real particles are re-sorted by cell (a stable counting sort),
-   so that memory access follows the cells; ``Const2.order`` keeps each slot's original index;
+1. periodic coordinates are wrapped into the box; each particle's search radius is
+   ``R_i = q_max (1 + skin) h_i``; a periodic period not above ``2 q_max max h`` fails the run
+   (``PERIOD_TOO_SMALL``);
+2. the fine grid of :mod:`.search` (cells at least ``min_i R_i / 2`` wide, over the period, or
+   elsewhere over the particles' extent widened by ``max R`` beyond a wall); the real particles
+   are re-sorted by the fine cells' Morton key (a stable counting sort), so that memory access
+   follows the space-filling curve; ``Const2.order`` keeps each slot's original index;
 3. mirror ghosts: for every wall side, the real particles (and, for the bottom and top walls,
-   the ghosts of the left and right walls: corner images) within ``R`` of the wall. A ghost
-   carries the index of its real source and which mirrors it went through (``gflip``: 1 left,
-   2 right, 4 bottom, 8 top); its state is refreshed from the source at every rate evaluation
-   (:func:`refresh_ghosts`) with the normal velocity reversed and every other quantity copied;
-4. the list: for each real particle ``i``, every real ``j != i`` and every ghost with
-   ``|r_ij| <= q_max (1 + skin) max(h_i, h_j)`` (minimum image on periodic axes), in CSR form
-   ``nbr[start[i]:start[i+1]]``; first the real partners in increasing index (the cells are
-   scanned in increasing cell index), then the ghosts (indices ``N + g``). The criterion is
-   symmetric, so ``j`` is in ``i``'s row exactly when ``i`` is in ``j``'s: ``rev[k]`` is the
-   position of ``i`` in ``j``'s row for the entry ``k = (i, j)`` (-1 for a ghost ``j``).
+   the ghosts of the left and right walls: corner images) within ``max(R_i, reach)`` of the
+   wall, ``reach`` the farthest any real's own radius reaches beyond it (``max_j R_j - d_j``):
+   a ghost further away is out of reach of every real particle, since ``|r_j - g| >= d_i +
+   d_j``. A ghost carries the index of its real source and which mirrors it went through
+   (``gflip``: 1 left, 2 right, 4 bottom, 8 top) and its source's ``h``; its state is refreshed
+   from the source at every rate evaluation (:func:`refresh_ghosts`) with the normal velocity
+   reversed and every other quantity copied; ghosts are sorted by Morton key too;
+4. the list (:mod:`.search`: each point searches the cell level that fits its own radius, then
+   the list is made symmetric by transposition): for each real particle ``i``, every real
+   ``j != i`` and every ghost with ``|r_ij| <= max(R_i, R_j)`` (minimum image on periodic axes),
+   in CSR form ``nbr[start[i]:start[i+1]]`` (int32); first the real partners in increasing
+   slot, then the ghosts (slots ``N + g``) in increasing slot. The criterion is symmetric, so
+   ``j`` is in ``i``'s row exactly when ``i`` is in ``j``'s: ``rev[k]`` is the position of
+   ``i`` in ``j``'s row for the entry ``k = (i, j)`` (-1 for a ghost ``j``).
 
 Validity (:func:`list_valid`): with ``d_i`` the displacement since the rebuild and ``dh_i`` the
 growth of ``h_i``, the list holds every pair within ``q_max max(h_i, h_j)`` (and every ghost
@@ -128,35 +134,49 @@ def _mirror(v, flip, lo_bit, lo, hi):
 
 
 @njit(cache=True)
-def _select_ghosts(box, x, y, R, gsrc, gflip):
+def _wall_distance(box, x, y, i, side):
+    """Distance of point ``(x[i], y[i])`` to wall side 0 left, 1 right, 2 bottom, 3 top."""
+    if side == 0:
+        return x[i] - box.xmin
+    if side == 1:
+        return box.xmax - x[i]
+    if side == 2:
+        return y[i] - box.ymin
+    return box.ymax - y[i]
+
+
+@njit(cache=True)
+def _reach(box, x, y, r):
+    """For each side, ``max_i (R_i - d_i)`` over the reals (``d_i``: distance to that side): how
+    far beyond the wall a real particle's own search reaches."""
+    out = np.zeros(4)
+    for side in range(4):
+        for i in range(x.shape[0]):
+            out[side] = max(out[side], r[i] - _wall_distance(box, x, y, i, side))
+    return out
+
+
+@njit(cache=True)
+def _select_ghosts(box, x, y, r, gsrc, gflip):
     """Fill ``gsrc``/``gflip`` with the mirror ghosts (module docstring); return their count,
-    which may exceed the capacity (then only counted)."""
+    which may exceed the capacity (then only counted). ``r``: the search radii ``R_i``."""
     n = x.shape[0]
     cap = gsrc.shape[0]
+    walls = (box.left, box.right, box.bottom, box.top)
+    reach = _reach(box, x, y, r)
     ng = 0
-    for side in range(2):  # left, right walls
-        wall = box.left if side == 0 else box.right
-        if wall != WALL:
+    nx = 0
+    for side in range(4):  # left, right; then bottom, top over the reals and the x-ghosts
+        if side == 2:
+            nx = min(ng, cap)
+        if walls[side] != WALL:
             continue
-        for i in range(n):
-            d = x[i] - box.xmin if side == 0 else box.xmax - x[i]
-            if d <= R:
+        for k in range(n if side < 2 else n + nx):
+            i = k if k < n else gsrc[k - n]
+            if _wall_distance(box, x, y, i, side) <= max(r[i], reach[side]):
                 if ng < cap:
                     gsrc[ng] = i
-                    gflip[ng] = 1 << side
-                ng += 1
-    nx = min(ng, cap)
-    for side in range(2):  # bottom, top walls: reals, then the left/right ghosts (corners)
-        wall = box.bottom if side == 0 else box.top
-        if wall != WALL:
-            continue
-        for i in range(n + nx):
-            yi = y[i] if i < n else y[gsrc[i - n]]
-            d = yi - box.ymin if side == 0 else box.ymax - yi
-            if d <= R:
-                if ng < cap:
-                    gsrc[ng] = i if i < n else gsrc[i - n]
-                    gflip[ng] = (4 << side) | (0 if i < n else gflip[i - n])
+                    gflip[ng] = (1 << side) | (0 if k < n else gflip[k - n])
                 ng += 1
     return ng
 
@@ -224,11 +244,11 @@ def new_nbr(n, cap, gcap):
 
 
 @njit(cache=True)
-def _ghosts(box, st, R, nb, wk, grid):
+def _ghosts(box, st, r, nb, wk, grid):
     """Select the ghosts (growing the buffers when needed), sort them by fine key, place them in
     the work arrays; returns ``(sorted ghost keys, nb, wk)``."""
     n = st.x.shape[0]
-    ng = _select_ghosts(box, st.x, st.y, R, nb.gsrc, nb.gflip)
+    ng = _select_ghosts(box, st.x, st.y, r, nb.gsrc, nb.gflip)
     # a count beyond the capacity misses the corner images of the ghosts not stored: grow and
     # select again until every ghost fits
     while ng > nb.gsrc.shape[0] or n + ng > wk.Q.shape[0]:
@@ -236,7 +256,7 @@ def _ghosts(box, st, R, nb, wk, grid):
         nb = Nbr2(nb.start, nb.nbr, nb.rev, nb.w, np.zeros(gcap, dtype=np.int64),
                   np.zeros(gcap, dtype=np.int64), nb.xref, nb.yref, nb.href, nb.info)
         wk = new_work(n, gcap)
-        ng = _select_ghosts(box, st.x, st.y, R, nb.gsrc, nb.gflip)
+        ng = _select_ghosts(box, st.x, st.y, r, nb.gsrc, nb.gflip)
     nb.info[INFO_NGHOST] = ng
     ghost_positions(box, st.x, st.y, nb, wk.Q, n, ng)
     keys = np.empty(ng, dtype=np.int64)
@@ -279,6 +299,15 @@ def _make_grid(box, st, R, r_min):
 
 
 @njit(cache=True)
+def _grown(nb, need):
+    """``nb`` with list buffers (``nbr``, ``rev``, ``w``) for ``need`` entries and a small margin
+    (the list is the largest array)."""
+    cap = need + need // 32 + 64
+    return Nbr2(nb.start, np.zeros(cap, dtype=np.int32), np.zeros(cap, dtype=np.int32),
+                np.zeros(cap), nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
+
+
+@njit(cache=True)
 def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
     """The list (:mod:`.search`): ``(nb, entries)`` with the buffers grown when needed."""
     npts = n + ng
@@ -300,19 +329,25 @@ def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
     cnt_r = np.empty(npts, dtype=np.int64)
     cnt_g = np.empty(npts, dtype=np.int64)
     astart = np.zeros(npts + 1, dtype=np.int64)
-    A = np.empty(1, dtype=np.int32)
-    gather_pass(n, grid, pts, tabs, cnt_r, cnt_g, astart, A, False)
+    gather_pass(n, grid, pts, tabs, cnt_r, cnt_g, astart, nb.rev, False)
     for s in range(npts):
         astart[s + 1] = astart[s] + cnt_r[s] + cnt_g[s]
-    A = np.empty(astart[npts], dtype=np.int32)
+    # the gathers A are kept in the rev buffer (rebuilt from the list afterwards): no extra
+    # array of the list's size
+    if astart[npts] > nb.rev.shape[0]:
+        nb = _grown(nb, astart[npts])
+    A = nb.rev
     gather_pass(n, grid, pts, tabs, cnt_r, cnt_g, astart, A, True)
     estart, ext, ext_r = transpose(n, cnt_r, astart, A)
     total = row_lengths(n, cnt_r, cnt_g, estart, nb.start)
     if total > nb.nbr.shape[0]:
-        cap = total + total // 32 + 64  # a small margin: the list is the largest array
-        nb = Nbr2(nb.start, np.zeros(cap, dtype=np.int32), np.zeros(cap, dtype=np.int32),
-                  np.zeros(cap), nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
+        cap = total + total // 32 + 64  # the rev buffer (A) is replaced after the merge
+        nb = Nbr2(nb.start, np.zeros(cap, dtype=np.int32), A, np.zeros(cap), nb.gsrc, nb.gflip,
+                  nb.xref, nb.yref, nb.href, nb.info)
     merge_rows(n, cnt_r, cnt_g, astart, A, estart, ext, ext_r, nb.start, nb.nbr)
+    if nb.rev.shape[0] < nb.nbr.shape[0]:
+        nb = Nbr2(nb.start, nb.nbr, np.zeros(nb.nbr.shape[0], dtype=np.int32), nb.w, nb.gsrc,
+                  nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
     return nb, total
 
 
@@ -334,7 +369,7 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
     R = rfac * hmax
     grid = _make_grid(box, st, R, rfac * nb.href.min())
     rkeys = _sort_reals(st, pred, cst, nb.href, grid, wk)
-    gkeys, nb, wk = _ghosts(box, st, R, nb, wk, grid)
+    gkeys, nb, wk = _ghosts(box, st, rfac * nb.href, nb, wk, grid)
     wk.Q[:n, QX] = st.x
     wk.Q[:n, QY] = st.y
     wk.Q[:n, QH] = nb.href
