@@ -7,8 +7,9 @@ kernels is reused), imported beside the working tree's ``pipeline``, and both so
 same prepared problems (:mod:`.problems2d`) alternately in the same process: in each round
 ``A B`` or ``B A`` (alternating), for each problem and thread count, the timing of
 :func:`.solver2d.time_run`. Reported: the median ns per particle-step of each side and the
-median of the per-round ratios base / new (> 1: the working tree is faster). Both sides see the
-same machine load within a round, so the ratio is the figure to quote on a loaded machine.
+median of the per-round ratios base / new (> 1: the working tree is faster), of the wall times
+and of the process CPU times (with one thread the steadier figure on a loaded machine). Both
+sides see the same machine load within a round, so the ratio is the figure to quote there.
 """
 
 from __future__ import annotations
@@ -95,13 +96,14 @@ def bench_ab(rev: str, repeats: int = 5, problems=PROBLEMS, threads=THREADS, out
             for r in range(repeats):
                 sides = ((base, BaseNumerics, pb, a), (solver, Numerics, None, b))
                 for mod, num, p, acc in (sides if r % 2 == 0 else sides[::-1]):
-                    acc.append(time_run(mod, num, prob, th, p)[0])
-            ratios = [x / y for x, y in zip(a, b)]
+                    acc.append(time_run(mod, num, prob, th, p))
+            ratios = [x[0] / y[0] for x, y in zip(a, b)]
+            cpu = [x[1] / y[1] for x, y in zip(a, b)]
             rows.append({"bench": "ab2d", "problem": name, "n_particles": prob.n, "threads": th,
-                         "base_ns": statistics.median(a) / prob.n * 1e9,
-                         "new_ns": statistics.median(b) / prob.n * 1e9,
+                         "base_ns": statistics.median(x[0] for x in a) / prob.n * 1e9,
+                         "new_ns": statistics.median(y[0] for y in b) / prob.n * 1e9,
                          "ratio": statistics.median(ratios), "ratio_min": min(ratios),
-                         "ratio_max": max(ratios)})
+                         "ratio_max": max(ratios), "cpu_ratio": statistics.median(cpu)})
             out(_line(rows[-1]))
     return rows
 
@@ -109,4 +111,5 @@ def bench_ab(rev: str, repeats: int = 5, problems=PROBLEMS, threads=THREADS, out
 def _line(r: dict) -> str:
     return (f"{r['problem']:>12} {r['n_particles']:>8} threads {r['threads']}: base "
             f"{r['base_ns']:9.1f} ns, new {r['new_ns']:9.1f} ns per particle-step; base/new "
-            f"{r['ratio']:.2f} (rounds {r['ratio_min']:.2f}-{r['ratio_max']:.2f})")
+            f"{r['ratio']:.2f} (rounds {r['ratio_min']:.2f}-{r['ratio_max']:.2f}; process CPU time "
+            f"{r['cpu_ratio']:.2f})")
