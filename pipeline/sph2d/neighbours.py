@@ -34,7 +34,7 @@ then ``d_i + d_j + q_max max(dh_i, dh_j) <= q_max skin max(h_i^0, h_j^0)``.
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .search import (build_tables, fine_key, gather_pass, make_grid, merge_rows,  # noqa: F401
                      min_image, row_lengths, transpose)
@@ -209,19 +209,25 @@ def refresh_ghosts(box, nb, wk, n):
             Q[j, col] = Q[s, col]
 
 
-@njit(cache=True)
+@njit(parallel=True, cache=True)
 def build_rev(n, start, nbr, rev):
     """``rev[k]``: position of ``i`` in ``j``'s row for the entry ``k = (i, j)``; -1 for ghosts.
 
-    Row ``j`` lists its real partners in increasing index and the list is symmetric, so the
-    partners of ``j`` met in increasing ``i`` fill row ``j`` in order."""
-    cursor = np.zeros(n, dtype=np.int64)
-    for i in range(n):
+    Row ``j`` lists its real partners in increasing slot and the list is symmetric, so ``i`` is
+    found in row ``j`` by bisection (in parallel over the rows; each entry's value is unique)."""
+    for i in prange(n):
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
             if j < n:
-                rev[k] = start[j] + cursor[j]
-                cursor[j] += 1
+                lo = start[j]
+                hi = start[j + 1]
+                while lo < hi:  # first position with nbr >= i (ghosts, >= n, sort after)
+                    mid = (lo + hi) // 2
+                    if nbr[mid] < i:
+                        lo = mid + 1
+                    else:
+                        hi = mid
+                rev[k] = lo
             else:
                 rev[k] = -1
 
