@@ -79,7 +79,8 @@ standard: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/standard.yaml
 	$(PY) -m pipeline aggregate results/standard
 
-## speed: ns per particle-step, exact-solution time, sweep throughput
+## speed: ns per particle-step (1D schemes; 2D lattice, Noh, blast, impact at 1 and 2 threads), exact-solution
+## time, sweep throughput; `pipeline bench --ab REV` compares the 2D solver with a git revision
 bench: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline bench
 

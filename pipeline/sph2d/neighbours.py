@@ -34,7 +34,7 @@ then ``d_i + d_j + q_max max(dh_i, dh_j) <= q_max skin max(h_i^0, h_j^0)``.
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .search import (build_tables, fine_key, gather_pass, make_grid, merge_rows,  # noqa: F401
                      min_image, row_lengths, transpose)
@@ -209,25 +209,20 @@ def refresh_ghosts(box, nb, wk, n):
             Q[j, col] = Q[s, col]
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def build_rev(n, start, nbr, rev):
     """``rev[k]``: position of ``i`` in ``j``'s row for the entry ``k = (i, j)``; -1 for ghosts.
 
-    Row ``j`` lists its real partners in increasing slot and the list is symmetric, so ``i`` is
-    found in row ``j`` by bisection (in parallel over the rows; each entry's value is unique)."""
-    for i in prange(n):
+    Row ``j`` lists its real partners in increasing slot and the list is symmetric, so the
+    partners of ``j`` met in increasing ``i`` fill row ``j`` in order (serial: a bisection per
+    entry in parallel measured slower, ``pipeline bench --ab``)."""
+    cursor = np.zeros(n, dtype=np.int64)
+    for i in range(n):
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
             if j < n:
-                lo = start[j]
-                hi = start[j + 1]
-                while lo < hi:  # first position with nbr >= i (ghosts, >= n, sort after)
-                    mid = (lo + hi) // 2
-                    if nbr[mid] < i:
-                        lo = mid + 1
-                    else:
-                        hi = mid
-                rev[k] = lo
+                rev[k] = start[j] + cursor[j]
+                cursor[j] += 1
             else:
                 rev[k] = -1
 
