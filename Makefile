@@ -79,10 +79,11 @@ standard: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/standard.yaml
 	$(PY) -m pipeline aggregate results/standard
 
-## speed: ns per particle-step (1D schemes; 2D lattice, Noh, blast, impact at 1 and 2 threads), exact-solution
-## time, sweep throughput; `pipeline bench --ab REV` compares the 2D solver with a git revision
+## speed: ns per particle-step (1D schemes; 2D lattice, Noh, a blast with a tenfold range of h, the
+## impact, 1 and 2 threads, memory per particle), exact-solution time, sweep throughput;
+## `make bench AB=REV`: the working tree against git revision REV instead, side by side (ratios)
 bench: $(STAMP) $(CACHE_STAMP)
-	$(PY) -m pipeline bench
+	$(PY) -m pipeline bench $(if $(AB),--ab $(AB))
 
 ## regenerate tests/golden/golden_1d.npz: deliberately, only when a change of results is intended
 golden: $(STAMP) $(CACHE_STAMP)

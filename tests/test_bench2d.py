@@ -1,5 +1,5 @@
-"""The 2D benchmark's command line and its A/B mode (``pipeline bench``): bad options are a
-one-line error (exit 2), and the base revision is imported as its own renamed package."""
+"""The 2D benchmark's command line and its problems in the A/B mode (``pipeline bench``): bad
+options are a one-line error (exit 2); the A/B workers read the prepared states from files."""
 
 import os
 import subprocess
@@ -19,8 +19,8 @@ def _bench(*args):
 
 
 @pytest.mark.parametrize("args, what", [
-    (("--ab", "no-such-revision"), "--ab: got 'no-such-revision'"),
     (("--only", "solver2d", "--problems", "lattice-7"), "--problems: got 'lattice-7'"),
+    (("--ab", "HEAD", "--workloads", "2d-blast,2d-nope"), "workload: got '2d-nope'"),
 ])
 def test_bad_bench_options_are_one_line_errors(args, what):
     proc = _bench(*args)
@@ -29,23 +29,15 @@ def test_bad_bench_options_are_one_line_errors(args, what):
     assert len(lines) == 1 and what in lines[0], proc.stderr
 
 
-def test_base_revision_is_a_renamed_package(tmp_path):
-    """``HEAD``'s pipeline extracted under a new name imports on its own: none of its files
-    imports the working tree's ``pipeline``, and its solver module lives in the scratch tree."""
-    import importlib
-
+def test_problem_workloads_read_the_prepared_state(tmp_path):
+    """The A/B mode's 2D-problem workloads: the worker source names the state file the working
+    tree wrote (a lattice here: no preparation run), its fixed step and the thread count."""
     from pipeline.benchmarks import ab
-    commit = ab.resolve("HEAD", repo=str(ROOT))
-    pkg = ab.base_package(commit, repo=str(ROOT), cache_dir=str(tmp_path))
-    try:
-        solver = importlib.import_module(f"{pkg}.twod.solver")
-        assert Path(solver.__file__).is_relative_to(tmp_path)
-        for path in (tmp_path / "ab" / commit / pkg).rglob("*.py"):
-            assert not ab._IMPORT.search(path.read_text()), path
-    finally:
-        sys.path.remove(str(tmp_path / "ab" / commit))
-        for name in [m for m in sys.modules if m == pkg or m.startswith(pkg + ".")]:
-            del sys.modules[name]
+    (src,) = ab.problem_workloads(["2d-lattice-1e4", "1d-m"], str(tmp_path)).values()
+    path = tmp_path / "lattice-1e4.npz"
+    assert src.startswith(f"run_state({str(path)!r}, ") and src.endswith(", 40, 1)")
+    with np.load(path) as a:
+        assert a["x"].shape == (10_000,) and list(a["sides"]) == ["periodic"] * 4
 
 
 def test_blast_problem_puts_its_energy_in_the_disc():

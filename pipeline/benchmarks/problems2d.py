@@ -201,3 +201,14 @@ def problem(name: str, cache_dir: str = CACHE_DIR) -> Problem:
 def h_range(p) -> float:
     """max h / min h of a state."""
     return float(p.h.max() / p.h.min())
+
+
+def state_file(name: str, cache_dir: str = CACHE_DIR):
+    """``(path, dt, steps)``: the problem's starting state as a file any revision can read
+    (:func:`prepared`'s format; the lattice is written too), its fixed step and step count."""
+    prob = problem(name, cache_dir)
+    path = os.path.abspath(os.path.join(cache_dir, f"{name}.npz"))
+    if not os.path.exists(path):
+        os.makedirs(cache_dir, exist_ok=True)
+        _save(path, prob.particles)
+    return path, float(prob.numerics["dt0"]), int(prob.steps)

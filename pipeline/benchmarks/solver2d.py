@@ -25,6 +25,7 @@ import sys
 import time
 
 from . import problems2d as P2
+from .problems2d import lattice  # noqa: F401  (the A/B workloads of every revision import it here)
 
 THREADS = (1, 2)
 PROBLEMS = ("lattice-1e4", "lattice-1e5", "noh-2d", "blast-2d", "impact-2d")
