@@ -36,9 +36,32 @@ class Solver:
     - ``reference_run``: ``(case) -> RunConfig | None``, the reference run that scores the case
       in place of an exact solution (docs/exact.md, reference runs), ``None`` when its exact
       solution does
+    - ``particle_count``: ``(config) -> int``, the run's particles, from the case alone (no
+      particles built: the sweep's cost model and the memory guard ask it of every run)
+    - ``step_count``: ``(config) -> float``, the run's steps: counted for a ``fixed`` step,
+      estimated from the case's sound speeds, velocities and spacing for ``cfl``
+    - ``memory_bytes``: ``(config) -> float``, the run's peak memory, from the solver's measured
+      bytes per particle (the memory guard of ``pipeline run`` and ``pipeline sweep``)
+    - ``cost_class``: ``(config) -> str``, the runs sharing one cost per particle-step (solver
+      and time-step mode, e.g. ``"2d-cfl"``), calibrated separately by the sweep's cost model
+    - ``s_per_particle_step``: ``(config) -> float``, the solver's measured seconds per
+      particle-step for the run's cost class, before finished runs calibrate it
+    - ``run_figure``: ``(fig, snap, ds, config, exact, out) -> [ax, ax]``, the per-particle
+      panels of ``pipeline show`` (:func:`pipeline.figures.run.run_figure`), returning the two
+      axes left for the drifts and the step sizes
+    - ``sample_rates``: ``(scheme, seed=0, boundary="free", mirrored=False, **options) -> dict``,
+      the rates of a small random two-material state in vector form (``m, x, v, rho, e, P,
+      drho, dv, de, drho_scheme, de_scheme``; ``x, v, dv`` of shape ``(N, dimension)``):
+      what the physics suites test every registered solver on (tests/test_physics_solvers.py)
+    - ``run_variables``: the per-particle variables every Run dataset of the solver holds
+      (``pipeline show`` checks a file has them)
+    - ``figure_size``: ``(width, height)`` in inches of ``pipeline show``'s figure
+    - ``scores``: ``"module:NAME"`` of the tuple of score names ``metrics`` returns (the
+      summary's float variables: :func:`pipeline.aggregate.extra_float_vars`)
     - ``execution``: the keyword arguments of ``run`` beyond ``progress`` that say how to run,
       never what is computed (so they are not part of the run_id): ``threads`` (a result is
-      bit-identical for any thread count), ``checkpoint_dir`` (restart from a checkpoint)
+      bit-identical for any thread count), ``checkpoint_dir`` (restart from a checkpoint),
+      ``checkpoint`` (``True``: write one at every snapshot; ``None``: when the run is long)
     """
 
     dimension: int
@@ -49,6 +72,16 @@ class Solver:
     case_from_dict: str
     valid_until: str
     reference_run: str
+    particle_count: str
+    step_count: str
+    memory_bytes: str
+    cost_class: str
+    s_per_particle_step: str
+    run_figure: str
+    sample_rates: str
+    run_variables: tuple[str, ...]
+    figure_size: tuple[float, float]
+    scores: str
     execution: tuple[str, ...] = ()
 
 
@@ -63,6 +96,16 @@ SOLVERS: dict[int, Solver] = {
         case_from_dict="pipeline.config:case_from_dict",
         valid_until="pipeline.reference:valid_until",
         reference_run="pipeline.reference:reference_run",
+        particle_count="pipeline.cost:particle_count",
+        step_count="pipeline.cost:step_count",
+        memory_bytes="pipeline.cost:memory_bytes",
+        cost_class="pipeline.cost:cost_class",
+        s_per_particle_step="pipeline.cost:s_per_particle_step",
+        run_figure="pipeline.figures.run:draw_1d",
+        sample_rates="pipeline.solver:sample_rates",
+        run_variables=("x", "v", "rho", "P", "e"),
+        figure_size=(11.0, 10.0),
+        scores="pipeline.metrics:SCORES",
     ),
     2: Solver(
         dimension=2,
@@ -73,7 +116,17 @@ SOLVERS: dict[int, Solver] = {
         case_from_dict="pipeline.twod.config:case_from_dict",
         valid_until="pipeline.twod.exact:valid_until",
         reference_run="pipeline.twod.exact:reference_run",
-        execution=("threads", "checkpoint_dir"),
+        particle_count="pipeline.twod.cost:particle_count",
+        step_count="pipeline.twod.cost:step_count",
+        memory_bytes="pipeline.twod.cost:memory_bytes",
+        cost_class="pipeline.twod.cost:cost_class",
+        s_per_particle_step="pipeline.twod.cost:s_per_particle_step",
+        execution=("threads", "checkpoint_dir", "checkpoint"),
+        run_figure="pipeline.figures.run:draw_2d",
+        sample_rates="pipeline.twod.solver:sample_rates",
+        run_variables=("x", "y", "vx", "vy", "rho", "P", "e"),
+        figure_size=(13.0, 8.0),
+        scores="pipeline.twod.metrics:SCORES",
     ),
 }
 
@@ -130,6 +183,35 @@ def reference_run(case):
     return load(solver_for(case.dimension).reference_run)(case)
 
 
+def _ask(question: str, config) -> Any:
+    return load(getattr(solver_for(config.case.dimension), question))(config)
+
+
+def particle_count(config) -> int:
+    """The run's particles (:attr:`Solver.particle_count`)."""
+    return int(_ask("particle_count", config))
+
+
+def step_count(config) -> float:
+    """The run's steps, counted or estimated (:attr:`Solver.step_count`)."""
+    return float(_ask("step_count", config))
+
+
+def memory_bytes(config) -> float:
+    """The run's peak memory in bytes (:attr:`Solver.memory_bytes`)."""
+    return float(_ask("memory_bytes", config))
+
+
+def cost_class(config) -> str:
+    """The run's cost class (:attr:`Solver.cost_class`)."""
+    return str(_ask("cost_class", config))
+
+
+def s_per_particle_step(config) -> float:
+    """The solver's uncalibrated seconds per particle-step (:attr:`Solver.s_per_particle_step`)."""
+    return float(_ask("s_per_particle_step", config))
+
+
 def run(config, progress=None, strict: bool = True, **execution):
     """Run ``config`` with the solver of its case's dimension: the Run dataset.
 
@@ -139,7 +221,7 @@ def run(config, progress=None, strict: bool = True, **execution):
     thread and a checkpoint directory; a solver without them ignores the request)."""
     solver = solver_for(config.case.dimension)
     given = {k: v for k, v in execution.items() if v is not None}
-    unknown = sorted(set(given) - set(solver.execution))
+    unknown = [k for k in given if k not in solver.execution]  # in the order given
     if unknown and strict:
         allowed = ", ".join(solver.execution) or "none"
         raise ConfigError(f"{unknown[0]}: not an option of the {solver.dimension}D solver; allowed: {allowed}")

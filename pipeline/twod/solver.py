@@ -25,6 +25,7 @@ import xarray as xr
 
 from ..config import (ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE, TIMESTEPS,
                       Numerics)
+from ..runs import SolverFailure, run_attrs, step_plan
 from ..sph.dissipation import flux_limit
 from ..sph import eos as _eos
 from ..sph import failures
@@ -41,19 +42,18 @@ from .particles import BOUNDARY_KINDS, SIDES, Particles2D
 #: 0.05, 0.1, 0.2; a fixed implementation constant, not a run option: it changes no physics,
 #: only which zero-weight pairs a row holds and when the particles are re-sorted)
 SKIN = 0.1
-#: rough cost (s per particle-step) used to decide on checkpoints and a progress bar
-EST_COST = 1e-6
-#: a run expected to take longer than this (s) writes checkpoints when given a directory
+#: cost (s per particle-step) of a run given as particles, with no configuration to estimate
+#: from (:func:`run_particles`); a case's run is estimated by :func:`pipeline.twod.cost.seconds`
+EST_COST = 1.5e-6
+#: without ``checkpoint``, a run expected to take longer than this (s) writes checkpoints when
+#: given a directory (a sweep's runs); ``checkpoint=True`` (``pipeline run --checkpoint-dir``)
+#: writes them whatever the estimate
 CHECKPOINT_AFTER_S = 120.0
 #: a chunk is cut into slices of about this many particle-steps (progress, buffer growth)
 SLICE = 4_000_000
 
 _SIDE_CODE = {k: i for i, k in enumerate(BOUNDARY_KINDS)}
 _SNAP_VARS = ("x", "y", "vx", "vy", "rho", "P", "e", "h", "c")
-
-
-class SolverFailure(ValueError):
-    """An invalid state found by :func:`evaluate_rates`."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -265,11 +265,10 @@ class _threads:
 def snapshot_targets(num: Numerics, t_end: float) -> tuple[int, float, list[tuple[int, float]]]:
     """``(nsteps, dt_last, [(step, time), ...])``: the snapshot plan, first entry ``(0, 0.0)``.
 
-    ``fixed``: the 1D plan (:func:`pipeline.solver.step_plan`: snapshots at the steps nearest to
+    ``fixed``: the plan of every solver (:func:`pipeline.runs.step_plan`: snapshots at the steps nearest to
     equally spaced times, the last step shortened to end at ``t_end``); ``cfl``: equally spaced
     times hit exactly (steps unknown: -1)."""
     if num.timestep == "fixed":
-        from ..solver import step_plan
         nsteps, dt_last, steps, times = step_plan(t_end, num.dt, num.snapshots)
         return nsteps, dt_last, list(zip(steps, times))
     k = num.snapshots - 1
@@ -315,6 +314,7 @@ class _Run:
             self.data[k][:len(self.times)] = arrays[f"snap_{k}"]
         self.first = int(meta["next"])
         self.resumed = True
+        self.resumed_at = self.times[-1]
 
     def take(self, t: float) -> None:
         row = len(self.times)
@@ -387,13 +387,15 @@ def _bar(progress, n_chunks: int, est_s: float, desc: str):
 def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
                   threads: int | None = None, checkpoint_dir=None, checkpoint: bool | None = None,
                   progress: bool | Callable[[float, float], None] | None = None,
-                  key: str | None = None, units: str = "dimensionless", attrs: dict | None = None) -> xr.Dataset:
+                  key: str | None = None, units: str = "dimensionless", attrs: dict | None = None,
+                  estimate_s: float | None = None) -> xr.Dataset:
     """Advance ``particles`` to ``t_end``; return the 2D Run dataset.
 
     ``checkpoint_dir``: where checkpoints live; a checkpoint of the same run (``key``: the
     run_id, or a hash of the particles, options and ``t_end``) found there is resumed. They are
-    written at snapshot times when ``checkpoint`` is true, or (``None``) when the run is
-    expected to last more than :data:`CHECKPOINT_AFTER_S`, and removed on completion.
+    written at every snapshot when ``checkpoint`` is true, or (``None``) when the run is
+    expected (``estimate_s``; else ``EST_COST`` per particle-step) to last more than
+    :data:`CHECKPOINT_AFTER_S`, and removed on completion.
     ``progress``: a bar (``True``; ``None``: on a terminal for long runs) or a callable
     ``progress(t, t_end)`` called after every snapshot. ``attrs`` are added to the dataset's."""
     wall0 = _time.perf_counter()
@@ -401,7 +403,7 @@ def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
     if not t_end > 0.0:
         raise ConfigError(f"t_end: got {t_end!r}; allowed: a number > 0")
     nsteps, dt_last, targets = snapshot_targets(numerics, t_end)
-    est = particles.n * (t_end / numerics.dt) * EST_COST
+    est = particles.n * (t_end / numerics.dt) * EST_COST if estimate_s is None else float(estimate_s)
     key = key or particles_key(particles, numerics, t_end)
     ck_path = ckpt.checkpoint_path(checkpoint_dir, key) if checkpoint_dir is not None else None
     with _threads(threads) as nthreads:
@@ -427,7 +429,7 @@ def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
                 bar.close()
     if ck_path is not None:
         ckpt.remove(ck_path)
-    extra = {"threads": int(nthreads)}
+    extra = {"threads": int(nthreads), "resumed_at": float(run.resumed_at) if run.resumed else math.nan}
     extra.update(attrs or {})
     return build_dataset(mach, run, _time.perf_counter() - wall0, units, extra)
 
@@ -482,18 +484,26 @@ def build_dataset(mach: Machine, run: _Run, wall: float, units: str, extra: dict
 def run_case(config, threads: int | None = None, checkpoint_dir=None, progress=None,
              particles: Particles2D | None = None, checkpoint: bool | None = None) -> xr.Dataset:
     """Run a 2D case configuration; the Run dataset with the attributes of
-    :func:`pipeline.solver.run_attrs` plus ``dimension``, ``boundaries``, ``threads``.
+    :func:`pipeline.runs.run_attrs` plus ``dimension``, ``boundaries``, ``threads``,
+    ``resumed_at`` (the time of the checkpoint it resumed from; NaN when it started at 0).
+
+    ``checkpoint``: ``True`` checkpoints at every snapshot in ``checkpoint_dir``; ``None``
+    when the run is expected (:func:`pipeline.twod.cost.seconds`) to exceed
+    :data:`CHECKPOINT_AFTER_S`.
 
     ``particles`` overrides the initial state (else :func:`pipeline.twod.layouts.initial_particles`).
     The case's unit system is its ``units`` attribute when it has one (``"dimensionless"`` or ``"cm-g-us"``)."""
-    from ..solver import run_attrs
+    estimate = None  # given particles: estimated from their count (EST_COST)
     if particles is None:
+        from .cost import seconds
         from .layouts import initial_particles
+        estimate = seconds(config)  # before the particles exist: from the case alone
         particles = initial_particles(config)
     num = config.numerics
     ds = run_particles(particles, num, config.t_end, threads=threads, checkpoint_dir=checkpoint_dir,
                        checkpoint=checkpoint, progress=progress, key=config.run_id,
-                       units=getattr(config.case, "units", None) or "dimensionless")
+                       units=getattr(config.case, "units", None) or "dimensionless",
+                       estimate_s=estimate)
     attrs = run_attrs(config, particles.n, ds.attrs["status"], ds.attrs["failure"],
                       ds.attrs["wall_time_s"], particles.material_names)
     attrs["timestep"] = num.timestep
@@ -538,3 +548,51 @@ def warmup() -> None:
                                snapshots=2, alpha_e=0.5)
                 run_particles(p, num, 2e-3, threads=1, progress=False)
         evaluate_rates(p, Numerics(scheme=scheme), threads=1)
+
+
+# --------------------------------------------------------------------------------------------
+# A sample state for the physics suites (the registry's ``sample_rates``)
+# --------------------------------------------------------------------------------------------
+
+
+def sample_particles(seed: int = 0, boundary: str = "free") -> Particles2D:
+    """A jittered 12 x 10 lattice (spacing 0.05) of ideal gas (left half) and test3's aluminium
+    (right half) with random velocities, densities within 5 % and energies; sides ``free``,
+    ``wall`` or ``periodic``."""
+    from ..config import EOS_CODE, EOS_TABLE_WIDTH
+    from .particles import Box
+
+    rng = np.random.default_rng(seed)
+    nx, ny, d = 12, 10, 0.05
+    xs, ys = np.meshgrid((np.arange(nx) + 0.5) * d, (np.arange(ny) + 0.5) * d, indexing="ij")
+    n = nx * ny
+    x = xs.ravel() + rng.uniform(-0.2, 0.2, n) * d
+    y = ys.ravel() + rng.uniform(-0.2, 0.2, n) * d
+    mat = (xs.ravel() > 0.5 * nx * d).astype(np.int64)
+    rho = np.where(mat == 1, 2.785, 1.0) * rng.uniform(0.95, 1.05, n)
+    m = np.where(mat == 1, 2.785, 1.0) * d * d
+    par = np.zeros((2, EOS_TABLE_WIDTH))
+    par[0, 0] = 5.0 / 3.0
+    par[1, :6] = (2.785, 0.791, 1.325, 0.8058, 2.03, 2.03)
+    return Particles2D(x=x, y=y, vx=rng.normal(0, 0.3, n), vy=rng.normal(0, 0.3, n), rho=rho,
+                       e=rng.uniform(0.5, 1.5, n), h=1.2 * np.sqrt(m / rho) * rng.uniform(0.9, 1.1, n),
+                       m=m, material=mat, mat_kind=np.array([EOS_CODE["ideal"], EOS_CODE["polynomial"]]),
+                       mat_par=par, box=Box(0.0, nx * d, 0.0, ny * d, *((boundary,) * 4)),
+                       material_names=("gas", "al"))
+
+
+def sample_rates(scheme: str, seed: int = 0, boundary: str = "free", mirrored: bool = False,
+                 **options) -> dict[str, np.ndarray]:
+    """The 2D ``sample_rates`` entry of the registry: the rates of :func:`sample_particles`
+    in vector form (``x, v, dv`` of shape ``(N, 2)``); ``mirrored``: the state reflected about
+    the box's vertical centre line (``x -> xmin + xmax - x``, ``vx -> -vx``). ``options``: run
+    options (default all dissipation on, ``alpha_e = 0.5``)."""
+    p = sample_particles(seed, boundary)
+    if mirrored:
+        p.x[:] = p.box.xmin + p.box.xmax - p.x
+        p.vx[:] *= -1.0
+    r = evaluate_rates(p, Numerics(**{"scheme": scheme, "alpha_e": 0.5, **options}), threads=1)
+    out = {k: r[k] for k in ("drho", "de", "P", "drho_scheme", "de_scheme")}
+    out.update(m=p.m, x=np.stack([p.x, p.y], axis=1), v=np.stack([p.vx, p.vy], axis=1), rho=p.rho,
+               e=p.e, dv=np.stack([r["dvx"], r["dvy"]], axis=1))
+    return out
