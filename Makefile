@@ -85,8 +85,9 @@ standard: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/standard.yaml
 	$(PY) -m pipeline aggregate results/standard
 
-## speed: ns per particle-step, exact-solution time, sweep throughput; `make bench AB=REV`: the
-## working tree against git revision REV instead, side by side (CPU-time ratios, 1D and 2D)
+## speed: ns per particle-step (1D schemes; 2D lattice, Noh, a blast with a tenfold range of h, the
+## impact, 1 and 2 threads, memory per particle), exact-solution time, sweep throughput;
+## `make bench AB=REV`: the working tree against git revision REV instead, side by side (ratios)
 bench: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline bench $(if $(AB),--ab $(AB))
 

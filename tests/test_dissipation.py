@@ -130,8 +130,12 @@ def test_conduction_of_a_pair_runs_from_hot_to_cold(scheme):
     assert np.array_equal(on["dv"], off["dv"]) and np.array_equal(on["drho"], off["drho"])
 
 
+@pytest.mark.parametrize("flux", ["paper", "limited"])
 @pytest.mark.parametrize("scheme", SCHEMES)
-def test_mass_flux_lowers_density_where_pressure_is_high(scheme):
+def test_mass_flux_lowers_density_where_pressure_is_high(scheme, flux):
+    """Eq. 25 for a pair; the limited flux (docs/equations.md, the mass-flux limiter) clips the
+    jump 5/3 to 0.3 min(rho c^2) = 0.3 gamma P_1 = 1/6 (the denser particle has the higher
+    pressure: no sharpening)."""
     g = 5.0 / 3.0
     mats = (material("gas", "ideal", gamma=g),)
     x = np.array([0.005, 0.015])
@@ -140,14 +144,18 @@ def test_mass_flux_lowers_density_where_pressure_is_high(scheme):
     e = np.array([3.0, 1.0])  # P_0 = 2, P_1 = 1/3
     v = np.zeros(2)
     alpha_p = 0.3
-    p, on, off = _rates_with(scheme, mats, (x, rho, m, v, e), dict(OFF, alpha_p=alpha_p))
+    p, on, off = _rates_with(scheme, mats, (x, rho, m, v, e), dict(OFF, alpha_p=alpha_p, mass_flux=flux))
     P = (g - 1) * rho * e
     c = np.sqrt(g * P / rho)
     h = 1.2 * m / rho
     F = -(_G(x[0], x[1], h[0]) + _G(x[0], x[1], h[1])) / 2
     rhobar, cbar = rho.mean(), c.mean()
-    d0 = m[1] * alpha_p * (P[0] - P[1]) / (rhobar * cbar) * F  # eq. 25
-    d1 = m[0] * alpha_p * (P[1] - P[0]) / (rhobar * cbar) * F
+    dP = P[0] - P[1]
+    if flux == "limited":
+        dP = min(dP, 0.3 * min(rho * c * c))
+        assert dP == pytest.approx(1.0 / 6.0, rel=1e-14)
+    d0 = m[1] * alpha_p * dP / (rhobar * cbar) * F  # eq. 25
+    d1 = -m[0] * alpha_p * dP / (rhobar * cbar) * F
     flux = on["drho"] - on["drho_scheme"]
     assert np.allclose(flux, [d0, d1], rtol=1e-12, atol=0), (flux, [d0, d1])
     assert flux[0] < 0 < flux[1]

@@ -18,7 +18,13 @@ code runs on both sides):
   dissipation on (``alpha_e 0.5``), kdk, 150 fixed steps (:func:`pipeline.solver.run_case`);
 - ``2d-m``, ``2d-traditional``: the 2D benchmark's periodic lattice
   (:func:`pipeline.benchmarks.solver2d.lattice`, 48 x 48 = 2304 particles), all dissipation on,
-  kdk, 30 fixed steps, one thread (:func:`pipeline.twod.solver.run_particles`).
+  kdk, 30 fixed steps, one thread (:func:`pipeline.twod.solver.run_particles`);
+- ``2d-lattice-1e4``, ``2d-lattice-1e5``, ``2d-noh``, ``2d-blast``, ``2d-impact`` (one thread) and
+  ``2d-lattice-1e5-2t``, ``2d-blast-2t`` (two threads): the problems of
+  :mod:`pipeline.benchmarks.problems2d` (m-scheme, all dissipation, fixed step), each from its
+  prepared state, which the working tree writes to ``.bench_cache/`` (``numpy.savez``) and
+  both workers read (:func:`problem_workloads`). A two-thread workload is timed by its wall time
+  (the CPU time of two threads is their sum, not the speed).
 """
 
 from __future__ import annotations
@@ -44,6 +50,18 @@ WORKLOADS = {
     "2d-traditional": "run2d('traditional')",
 }
 
+#: the 2D problems as A/B workloads: workload name -> (problem, threads)
+PROBLEM_WORKLOADS = {
+    "2d-lattice-1e4": ("lattice-1e4", 1),
+    "2d-lattice-1e5": ("lattice-1e5", 1),
+    "2d-noh": ("noh-2d", 1),
+    "2d-blast": ("blast-2d", 1),
+    "2d-impact": ("impact-2d", 1),
+    "2d-lattice-1e5-2t": ("lattice-1e5", 2),
+    "2d-blast-2t": ("blast-2d", 2),
+}
+ALL_WORKLOADS = tuple(WORKLOADS) + tuple(PROBLEM_WORKLOADS)
+
 #: the worker: reads a workload name per line, answers ``{"cpu": s, "wall": s}`` per line
 _WORKER = r'''
 import json, sys, time, pathlib
@@ -67,6 +85,21 @@ def run2d(scheme):
     dt = 0.2 * 1.2 / n_side / math.sqrt(5.0 / 3.0)
     num = Numerics(scheme=scheme, alpha_e=0.5, dt0=dt, snapshots=2)
     run_particles(lattice(n_side), num, 30 * dt, threads=1, progress=False)
+
+def run_state(path, dt, steps, threads):
+    import numpy as np
+    from pipeline.config import Numerics
+    from pipeline.twod.particles import Box, Particles2D
+    from pipeline.twod.solver import run_particles
+    with np.load(path) as a:
+        box = Box(*(float(v) for v in a["box"]), *(str(s) for s in a["sides"]))
+        p = Particles2D(**{k: a[k] for k in ("x", "y", "vx", "vy", "rho", "e", "h", "m", "material",
+                                             "mat_kind", "mat_par")},
+                        box=box, material_names=tuple(str(s) for s in a["names"]))
+    num = Numerics(scheme="m", alpha_p=0.3, alpha_v=1.0, beta_v=2.0, alpha_e=0.5, integrator="kdk",
+                   timestep="fixed", dt0=dt, snapshots=2)
+    ds = run_particles(p, num, steps * dt, threads=threads, progress=False)
+    assert ds.attrs["status"] == "ok", ds.attrs["failure"]
 
 WORKLOADS = json.loads(sys.argv[2])
 print(json.dumps({"ready": pipeline.__file__}), flush=True)
@@ -112,11 +145,11 @@ class Worker:
         return json.loads(line)
 
     def run(self, name: str) -> float:
-        """CPU seconds of one run of workload ``name``."""
+        """CPU seconds of one run of workload ``name`` (wall seconds for a two-thread one)."""
         assert self.proc.stdin is not None
         self.proc.stdin.write(name + "\n")
         self.proc.stdin.flush()
-        return float(self._read()["cpu"])
+        return float(self._read()["wall" if name.endswith("-2t") else "cpu"])
 
     def close(self) -> None:
         if self.proc.stdin is not None:
@@ -148,7 +181,7 @@ def alternate(run_a: Callable[[str], float], run_b: Callable[[str], float], name
 
 
 def format_rows(rows: list[dict], base: str) -> str:
-    out = [f"A/B against {base[:12]} (CPU s per run, medians; ratio = working tree / base)",
+    out = [f"A/B against {base[:12]} (CPU s per run, wall s for -2t, medians; ratio = working tree / base)",
            f"{'workload':<16} {'base s':>9} {'tree s':>9} {'ratio':>7} {'median of ratios':>17} {'repeats':>8}"]
     for r in rows:
         out.append(f"{r['workload']:<16} {r['base_s']:9.4f} {r['head_s']:9.4f} {r['ratio']:7.3f} "
@@ -156,16 +189,29 @@ def format_rows(rows: list[dict], base: str) -> str:
     return "\n".join(out)
 
 
-def bench_ab(rev: str, repeats: int = 15, names=tuple(WORKLOADS), out=print) -> list[dict]:
+def problem_workloads(names, cache_dir: str | None = None) -> dict[str, str]:
+    """The worker source of the 2D-problem workloads among ``names`` (module docstring); writes
+    their prepared states (the working tree's solver prepares them once)."""
+    from . import problems2d as P2
+    out = {}
+    for name in names:
+        if name in PROBLEM_WORKLOADS:
+            problem, threads = PROBLEM_WORKLOADS[name]
+            path, dt, steps = P2.state_file(problem, cache_dir or P2.CACHE_DIR)
+            out[name] = f"run_state({str(path)!r}, {dt!r}, {steps}, {threads})"
+    return out
+
+
+def bench_ab(rev: str, repeats: int = 15, names=ALL_WORKLOADS, out=print) -> list[dict]:
     """The A/B of the module docstring: the working tree against revision ``rev``."""
-    unknown = [n for n in names if n not in WORKLOADS]
+    unknown = [n for n in names if n not in ALL_WORKLOADS]
     if unknown:
-        raise ConfigError(f"workload: got {unknown[0]!r}; allowed: {', '.join(WORKLOADS)}")
+        raise ConfigError(f"workload: got {unknown[0]!r}; allowed: {', '.join(ALL_WORKLOADS)}")
     with tempfile.TemporaryDirectory(prefix="pipeline-ab-") as tmp:
         base_tree = Path(tmp) / "base"
         base_tree.mkdir()
         commit = export_revision(rev, base_tree)
-        sel = {n: WORKLOADS[n] for n in names}
+        sel = {**{n: WORKLOADS[n] for n in names if n in WORKLOADS}, **problem_workloads(names)}
         out(f"A/B: base {commit[:12]} exported; compiling both trees (a few minutes on a cold cache)")
         base = Worker(base_tree, Path(tmp) / "cache-base", sel)
         head = Worker(ROOT, Path(tmp) / "cache-head", sel)
