@@ -60,6 +60,9 @@ SCORES = (
 #: the scores of a strength case (pipeline.exact.elastic_plastic), after SCORES
 STRENGTH_SCORES = ("L1_sigma_plateau", "L1_v_plateau", "L1_sigma_yield", "plastic_front_error",
                    "elastic_front_error")
+#: every score a 1D run may give (the registry's 1D ``scores``: the strength scores reach the
+#: summary when some run of the study has them)
+ALL_SCORES = SCORES + STRENGTH_SCORES
 #: bump when a score's definition changes: cached per-run metrics are then recomputed
 METRICS_VERSION = 1
 

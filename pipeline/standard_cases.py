@@ -102,7 +102,8 @@ BUILTIN: dict[str, dict[str, Any]] = {
         "window": None,
         "blip_interface": None,
         "boundaries": {"left": "wall", "right": "wall"},
-        "reference": {"scheme": "v", "layout": "equal-spacing", "refine": 4, "timestep": "cfl"},
+        "reference": {"scheme": "v", "layout": "equal-spacing", "refine": 4, "timestep": "cfl",
+                      "mass_flux": "paper"},  # the reference as first built (the paper's flux)
     },
     "cu-al-impact": {
         "description": "Mie-Gruneisen copper onto Mie-Gruneisen aluminium 6061 at 0.2 cm/us (Steinberg 1996 "

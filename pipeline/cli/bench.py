@@ -1,10 +1,11 @@
-"""``pipeline bench [--only solver,exact,sweep,solver2d,strength] [--repeats N]``: the speed
-benchmarks (``strength``: :func:`pipeline.benchmarks.strength.bench_strength`, the cost of the
-strength terms per particle-step).
+"""``pipeline bench [--only solver,exact,sweep,solver2d,strength] [--repeats N] [--large] [--problems ...]``
+(``strength``: :func:`pipeline.benchmarks.strength.bench_strength`, the cost of the strength terms
+per particle-step).
 
-Runs :func:`pipeline.benchmarks.solver.bench_solver`, :func:`pipeline.benchmarks.exact.bench_exact`
-and :func:`pipeline.benchmarks.sweep.bench_sweep` (those that take ``repeats`` get it). Timings
-are noisy on a shared machine.
+Runs :func:`pipeline.benchmarks.solver.bench_solver`, :func:`pipeline.benchmarks.exact.bench_exact`,
+:func:`pipeline.benchmarks.sweep.bench_sweep` and :func:`pipeline.benchmarks.solver2d.bench_solver2d`
+(those that take ``repeats`` get it; ``--large`` adds the 1e6-particle lattice to the 2D
+problems, ``--problems`` selects among them). Timings are noisy on a shared machine.
 
 ``pipeline bench --ab REV [--workloads 1d-m,2d-m] [--repeats N]``: instead, the working tree
 against the git revision ``REV``, side by side in alternation
@@ -37,13 +38,29 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="A/B mode: time the working tree against git revision REV, alternating")
     p.add_argument("--workloads", default=None,
                    help="with --ab: comma-separated subset of the A/B workloads (default all)")
+    p.add_argument("--large", action="store_true", help="solver2d: add the 1e6-particle lattice (slow)")
+    p.add_argument("--problems", default=None,
+                   help="solver2d: comma-separated subset of the 2D problems (default all)")
+
+
+def _problems(args: argparse.Namespace):
+    """The 2D problems of ``--problems`` / ``--large``."""
+    from ..benchmarks.solver2d import LARGE, PROBLEMS
+    if args.problems is None:
+        return PROBLEMS + (LARGE if args.large else ())
+    names = tuple(s.strip() for s in str(args.problems).split(",") if s.strip())
+    allowed = PROBLEMS + LARGE
+    for name in names or ("",):
+        if name not in allowed:
+            raise ConfigError(f"--problems: got {name!r}; allowed: {', '.join(allowed)}")
+    return names
 
 
 def main(args: argparse.Namespace) -> int:
     if args.ab is not None:
         from ..benchmarks import ab
 
-        names = tuple(s.strip() for s in (args.workloads or ",".join(ab.WORKLOADS)).split(",") if s.strip())
+        names = tuple(s.strip() for s in (args.workloads or ",".join(ab.ALL_WORKLOADS)).split(",") if s.strip())
         repeats = as_int(args.repeats if args.repeats is not None else 15, "--repeats", minimum=1)
         ab.bench_ab(str(args.ab), repeats=repeats, names=names)
         return 0
@@ -56,11 +73,13 @@ def main(args: argparse.Namespace) -> int:
         if name not in BENCHES:
             raise ConfigError(f"--only: got {name!r}; allowed: {', '.join(BENCHES)}")
     repeats = as_int(args.repeats if args.repeats is not None else 5, "--repeats", minimum=1)
+    problems = _problems(args)
     for name in names:
         module_name, func_name = BENCHES[name]
         func = getattr(importlib.import_module(module_name), func_name)
-        if "repeats" in inspect.signature(func).parameters:
-            func(repeats=repeats)
-        else:
-            func()
+        params = inspect.signature(func).parameters
+        kwargs = {"repeats": repeats} if "repeats" in params else {}
+        if "problems" in params:
+            kwargs["problems"] = problems
+        func(**kwargs)
     return 0

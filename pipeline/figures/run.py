@@ -34,7 +34,7 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from .. import io as pio
-from .. import metrics
+from .. import metrics, registry
 from ..config import ConfigError, RunConfig
 from .common import LABEL
 
@@ -161,9 +161,11 @@ def _draw_dt(ax, ds: xr.Dataset, out: dict[str, Any]) -> None:
     ax.set_title("time step", fontsize=9)
 
 
-def _draw_1d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, exact: xr.Dataset | None, out: dict[str, Any]) -> list:
-    """The four profiles (particles and exact line) on the top two rows of a 3 x 2 grid; a run
-    with strength adds ``sxx`` and ``eps_p`` (a 4 x 2 grid)."""
+def draw_1d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, exact: xr.Dataset | None,
+            out: dict[str, Any]) -> list:
+    """The 1D ``run_figure`` entry of the registry: the four profiles (particles and exact
+    line) on the top two rows of a 3 x 2 grid; a run with strength adds ``sxx`` and ``eps_p``
+    (a 4 x 2 grid)."""
     quantities = QUANTITIES + (STRENGTH_PANELS if "sxx" in snap.variables else ())
     axs = fig.subplots(len(quantities) // 2 + 1, 2).ravel()
     x = np.asarray(snap["x"], dtype=float)
@@ -193,6 +195,8 @@ def _profile_2d(snap: xr.Dataset, config: RunConfig) -> tuple[np.ndarray, np.nda
     if kind == "noh":
         disc = case.regions[0]
         return np.hypot(x - disc.cx, y - disc.cy), np.asarray(snap["rho"], dtype=float), "r", "rho"
+    if kind in ("sedov", "gresho", "square"):
+        return _profile_standard(snap, config, x, y)
     P = np.asarray(snap["P"], dtype=float)
     if kind == "axis":
         band = np.abs(y) <= window.band
@@ -200,9 +204,30 @@ def _profile_2d(snap: xr.Dataset, config: RunConfig) -> tuple[np.ndarray, np.nda
     return x, P, "x", "P"
 
 
-def _draw_2d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, exact: xr.Dataset | None,
-             out: dict[str, Any]) -> list:
-    """P and rho maps and the metrics' profile on the top row of a 2 x 3 grid."""
+def _profile_standard(snap: xr.Dataset, config: RunConfig, x: np.ndarray, y: np.ndarray):
+    """Sedov: density against radius; Gresho: azimuthal velocity against radius; the square:
+    density against ``x`` within its band of the centre line (the exact dataset's line)."""
+    from ..registry import exact_solution
+
+    sol = exact_solution(config.case, float(snap["time"]))
+    kind = config.case.window.kind
+    if kind == "square":
+        dx, dy = sol.offsets(x, y)
+        near = np.abs(dy) <= config.case.window.band
+        return x[near], np.asarray(snap["rho"], dtype=float)[near], "x", "rho"
+    dx, dy = x - sol.centre[0], y - sol.centre[1]
+    r = np.hypot(dx, dy)
+    if kind == "sedov":
+        return r, np.asarray(snap["rho"], dtype=float), "r", "rho"
+    vx, vy = np.asarray(snap["vx"], dtype=float), np.asarray(snap["vy"], dtype=float)
+    vphi = np.where(r > 0.0, (dx * vy - dy * vx) / np.where(r > 0.0, r, 1.0), 0.0)
+    return r, vphi, "r", "vphi"
+
+
+def draw_2d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, exact: xr.Dataset | None,
+            out: dict[str, Any]) -> list:
+    """The 2D ``run_figure`` entry of the registry: P and rho maps and the metrics' profile on
+    the top row of a 2 x 3 grid."""
     axs = fig.subplots(2, 3)
     x = np.asarray(snap["x"], dtype=float)
     y = np.asarray(snap["y"], dtype=float)
@@ -222,7 +247,7 @@ def _draw_2d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, e
         out["profile_exact"], = ax.plot(np.asarray(exact[cname], dtype=float), np.asarray(exact[q], dtype=float),
                                         "k-", lw=0.9, label="exact", zorder=3)
     window = getattr(config.case, "window", None)
-    if getattr(window, "kind", None) == "noh":
+    if getattr(window, "kind", None) in ("noh", "gresho"):
         ax.axvline(window.r_max, color="0.6", ls="--", lw=0.8, label="metrics window")
     ax.set_xlabel(_label(ds, "x", cname) if cname == "r" else _label(ds, "x"))
     ax.set_ylabel(_label(ds, q))
@@ -239,13 +264,10 @@ def run_figure(ds: xr.Dataset, time: float | None = None) -> RunFigure:
     snap = ds.isel(time=index)
     t = float(snap["time"])
     exact, _, note = exact_profile(config, t)
-    dim = int(ds.attrs.get("dimension", 1))
-    fig = Figure(figsize=(13.0, 8.0) if dim == 2 else (11.0, 10.0), layout="constrained")
+    solver = registry.solver_for(config.case.dimension)  # the per-particle panels are the solver's
+    fig = Figure(figsize=solver.figure_size, layout="constrained")
     out: dict[str, Any] = {}
-    if dim == 2:
-        rest = _draw_2d(fig, snap, ds, config, exact, out)
-    else:
-        rest = _draw_1d(fig, snap, ds, exact, out)
+    rest = registry.load(solver.run_figure)(fig, snap, ds, config, exact, out)
     _draw_drifts(rest[0], ds, out)
     _draw_dt(rest[1], ds, out)
     title = _title(ds, config, t, index)

@@ -27,7 +27,7 @@ import numpy as np
 from numba import njit
 
 from .dimension import h_from_density, h_rate, omega_from_sum
-from .dissipation import pair_dissipation
+from .dissipation import limited_jump, pair_dissipation
 from .eos import eval_material
 from .kernel import INV_SQRT_PI, NDIM, kernel_wq
 from .neighbours import build_pairs
@@ -315,7 +315,7 @@ def pair_pass(params, state, m, rates, work, pairs):
             inv_rc = 1.0 / (0.5 * (ri + rho[j]) * cbar)
             t_rho, q_v, t_heat, t_cond, vs = pair_dissipation(
                 params.alpha_p, params.alpha_v, beta_v, params.alpha_e, F, -vij, cbar, inv_rc,
-                pi - P[j], ei - e[j])
+                limited_jump(pi - P[j], params.flux_limit, ri, ci, rho[j], c[j]), ei - e[j])
             acc_flux += mj * t_rho
             drho[j] -= mi * t_rho
             fv = mi * mj * q_v * vij

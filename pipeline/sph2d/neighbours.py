@@ -1,23 +1,29 @@
-"""Cell lists, the neighbour list with a skin, mirror ghosts and periodic images (2D).
+"""The neighbour list with a skin, mirror ghosts and periodic images (2D).
 
 Rebuild (:func:`rebuild`), done when the list is no longer valid or when asked:
 
-1. periodic coordinates are wrapped into the box; ``R = q_max (1 + skin) max_i h_i``; a periodic
-   period not above ``2 q_max max h`` fails the run (``PERIOD_TOO_SMALL``);
-2. cells of side ``>= R / SPAN`` (the period divided into whole cells; elsewhere the particles' bounding
-   box widened by ``2 R``); the real particles are re-sorted by cell (a stable counting sort),
-   so that memory access follows the cells; ``Const2.order`` keeps each slot's original index;
+1. periodic coordinates are wrapped into the box; each particle's search radius is
+   ``R_i = q_max (1 + skin) h_i``; a periodic period not above ``2 q_max max h`` fails the run
+   (``PERIOD_TOO_SMALL``);
+2. the fine grid of :mod:`.search` (cells at least ``min_i R_i / 2`` wide, over the period, or
+   elsewhere over the particles' extent widened by ``max R`` beyond a wall); the real particles
+   are re-sorted by the fine cells' Morton key (a stable counting sort), so that memory access
+   follows the space-filling curve; ``Const2.order`` keeps each slot's original index;
 3. mirror ghosts: for every wall side, the real particles (and, for the bottom and top walls,
-   the ghosts of the left and right walls: corner images) within ``R`` of the wall. A ghost
-   carries the index of its real source and which mirrors it went through (``gflip``: 1 left,
-   2 right, 4 bottom, 8 top); its state is refreshed from the source at every rate evaluation
-   (:func:`refresh_ghosts`) with the normal velocity reversed and every other quantity copied;
-4. the list: for each real particle ``i``, every real ``j != i`` and every ghost with
-   ``|r_ij| <= q_max (1 + skin) max(h_i, h_j)`` (minimum image on periodic axes), in CSR form
-   ``nbr[start[i]:start[i+1]]``; first the real partners in increasing index (the cells are
-   scanned in increasing cell index), then the ghosts (indices ``N + g``). The criterion is
-   symmetric, so ``j`` is in ``i``'s row exactly when ``i`` is in ``j``'s: ``rev[k]`` is the
-   position of ``i`` in ``j``'s row for the entry ``k = (i, j)`` (-1 for a ghost ``j``).
+   the ghosts of the left and right walls: corner images) within ``max(R_i, reach)`` of the
+   wall, ``reach`` the farthest any real's own radius reaches beyond it (``max_j R_j - d_j``):
+   a ghost further away is out of reach of every real particle, since ``|r_j - g| >= d_i +
+   d_j``. A ghost carries the index of its real source and which mirrors it went through
+   (``gflip``: 1 left, 2 right, 4 bottom, 8 top) and its source's ``h``; its state is refreshed
+   from the source at every rate evaluation (:func:`refresh_ghosts`) with the normal velocity
+   reversed and every other quantity copied; ghosts are sorted by Morton key too;
+4. the list (:mod:`.search`: each point searches the cell level that fits its own radius, then
+   the list is made symmetric by transposition): for each real particle ``i``, every real
+   ``j != i`` and every ghost with ``|r_ij| <= max(R_i, R_j)`` (minimum image on periodic axes),
+   in CSR form ``nbr[start[i]:start[i+1]]`` (int32); first the real partners in increasing
+   slot, then the ghosts (slots ``N + g``) in increasing slot. The criterion is symmetric, so
+   ``j`` is in ``i``'s row exactly when ``i`` is in ``j``'s: ``rev[k]`` is the position of
+   ``i`` in ``j``'s row for the entry ``k = (i, j)`` (-1 for a ghost ``j``).
 
 Validity (:func:`list_valid`): with ``d_i`` the displacement since the rebuild and ``dh_i`` the
 growth of ``h_i``, the list holds every pair within ``q_max max(h_i, h_j)`` (and every ghost
@@ -28,69 +34,16 @@ then ``d_i + d_j + q_max max(dh_i, dh_j) <= q_max skin max(h_i^0, h_j^0)``.
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from pipeline.sph.dimension import smoothing_length  # h = eta (m/rho)^(1/2): the rule of every dimension
 
 from .kernel import NDIM
+from .search import (build_tables, fine_key, gather_pass, make_grid, merge_rows,  # noqa: F401
+                     min_image, row_lengths, transpose)
 from .state import (FREE, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS, INFO_REBUILDS, OK, PERIODIC,
                     PERIOD_TOO_SMALL, Q_WIDTH, QC, QE, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY,
                     SCHEME_TRADITIONAL, WALL, Nbr2, Work2)
-
-
-@njit(cache=True)
-def min_image(d, period, periodic):
-    """The minimum-image separation along one axis (``|d| < 1.5 period`` assumed)."""
-    if periodic:
-        half = 0.5 * period
-        if d > half:
-            return d - period
-        if d < -half:
-            return d + period
-    return d
-
-
-#: cells are at least R / SPAN wide and a particle scans SPAN cells on each side: with 2, the
-#: 5 x 5 cells cover 6.25 R^2 of candidates instead of the 9 R^2 of 3 x 3 cells of width R
-SPAN = 2
-
-
-@njit(cache=True)
-def _axis_runs(c, n, periodic):
-    """The distinct cells ``c-SPAN .. c+SPAN`` on one axis as at most two increasing runs
-    ``[a0, b0]``, ``[a1, b1]`` (``b1 < a1``: none), every cell of the first below the second."""
-    s = SPAN
-    if periodic:
-        if n <= 2 * s + 1:
-            return 0, n - 1, 0, -1
-        if c - s < 0:
-            return 0, c + s, n + c - s, n - 1
-        if c + s >= n:
-            return 0, c + s - n, c - s, n - 1
-        return c - s, c + s, 0, -1
-    return max(c - s, 0), min(c + s, n - 1), 0, -1
-
-
-@njit(cache=True)
-def _grid_axis(lo_box, hi_box, lo_p, hi_p, R, periodic, n):
-    """``(origin, 1/width, cells)`` of one axis; width >= R / SPAN; at most about ``sqrt(4 n)``
-    cells on a free or walled axis whose particles spread far."""
-    if periodic:
-        span = hi_box - lo_box
-        origin = lo_box
-    else:
-        origin = lo_p - 2.0 * R
-        span = (hi_p - lo_p) + 4.0 * R
-    cells = max(1, int(span * SPAN / R))
-    if not periodic:
-        cells = min(cells, int(math.sqrt(4.0 * n)) + 3)
-    return origin, cells / span, cells
-
-
-@njit(cache=True)
-def _cell(v, origin, inv_w, cells):
-    c = int((v - origin) * inv_w)
-    return min(max(c, 0), cells - 1)
 
 
 @njit(cache=True)
@@ -145,22 +98,23 @@ def _wrap_and_h(prm, box, ev, cst, href):
 
 
 @njit(cache=True)
-def _sort_reals(box, st, pred, cst, href, grid, wk):
-    """Re-sort the real particles by cell; permute the state, the prediction and the constants."""
-    x0, ix, ncx, y0, iy, ncy = grid
+def _sort_reals(st, pred, cst, href, grid, wk):
+    """Re-sort the real particles by fine Morton key; permute the state, the prediction and the
+    constants; returns the sorted keys."""
     n = st.x.shape[0]
-    keys = wk.itmp[:n].copy()
+    keys = np.empty(n, dtype=np.int64)
     for i in range(n):
-        keys[i] = _cell(st.y[i], y0, iy, ncy) * ncx + _cell(st.x[i], x0, ix, ncx)
+        keys[i] = fine_key(grid, st.x[i], st.y[i])
     perm = np.empty(n, dtype=np.int64)
-    cstart = np.empty(ncx * ncy + 1, dtype=np.int64)
-    counting_sort(keys, ncx * ncy, perm, cstart)
+    cstart = np.empty((1 << (grid.kx + grid.ky)) + 1, dtype=np.int64)
+    counting_sort(keys, cstart.shape[0] - 1, perm, cstart)
     for a in (st.x, st.y, st.vx, st.vy, st.rho, st.e, st.h, pred.vx, pred.vy, pred.rho, pred.e,
               pred.h, cst.m, href):
         permute(a, perm, wk.tmp)
     permute(cst.material, perm, wk.itmp)
     permute(cst.order, perm, wk.itmp)
-    return cstart
+    permute(keys, perm, wk.itmp)
+    return keys
 
 
 @njit(cache=True)
@@ -174,35 +128,49 @@ def _mirror(v, flip, lo_bit, lo, hi):
 
 
 @njit(cache=True)
-def _select_ghosts(box, x, y, R, gsrc, gflip):
+def _wall_distance(box, x, y, i, side):
+    """Distance of point ``(x[i], y[i])`` to wall side 0 left, 1 right, 2 bottom, 3 top."""
+    if side == 0:
+        return x[i] - box.xmin
+    if side == 1:
+        return box.xmax - x[i]
+    if side == 2:
+        return y[i] - box.ymin
+    return box.ymax - y[i]
+
+
+@njit(cache=True)
+def _reach(box, x, y, r):
+    """For each side, ``max_i (R_i - d_i)`` over the reals (``d_i``: distance to that side): how
+    far beyond the wall a real particle's own search reaches."""
+    out = np.zeros(4)
+    for side in range(4):
+        for i in range(x.shape[0]):
+            out[side] = max(out[side], r[i] - _wall_distance(box, x, y, i, side))
+    return out
+
+
+@njit(cache=True)
+def _select_ghosts(box, x, y, r, gsrc, gflip):
     """Fill ``gsrc``/``gflip`` with the mirror ghosts (module docstring); return their count,
-    which may exceed the capacity (then only counted)."""
+    which may exceed the capacity (then only counted). ``r``: the search radii ``R_i``."""
     n = x.shape[0]
     cap = gsrc.shape[0]
+    walls = (box.left, box.right, box.bottom, box.top)
+    reach = _reach(box, x, y, r)
     ng = 0
-    for side in range(2):  # left, right walls
-        wall = box.left if side == 0 else box.right
-        if wall != WALL:
+    nx = 0
+    for side in range(4):  # left, right; then bottom, top over the reals and the x-ghosts
+        if side == 2:
+            nx = min(ng, cap)
+        if walls[side] != WALL:
             continue
-        for i in range(n):
-            d = x[i] - box.xmin if side == 0 else box.xmax - x[i]
-            if d <= R:
+        for k in range(n if side < 2 else n + nx):
+            i = k if k < n else gsrc[k - n]
+            if _wall_distance(box, x, y, i, side) <= max(r[i], reach[side]):
                 if ng < cap:
                     gsrc[ng] = i
-                    gflip[ng] = 1 << side
-                ng += 1
-    nx = min(ng, cap)
-    for side in range(2):  # bottom, top walls: reals, then the left/right ghosts (corners)
-        wall = box.bottom if side == 0 else box.top
-        if wall != WALL:
-            continue
-        for i in range(n + nx):
-            yi = y[i] if i < n else y[gsrc[i - n]]
-            d = yi - box.ymin if side == 0 else box.ymax - yi
-            if d <= R:
-                if ng < cap:
-                    gsrc[ng] = i if i < n else gsrc[i - n]
-                    gflip[ng] = (4 << side) | (0 if i < n else gflip[i - n])
+                    gflip[ng] = (1 << side) | (0 if k < n else gflip[k - n])
                 ng += 1
     return ng
 
@@ -236,57 +204,12 @@ def refresh_ghosts(box, nb, wk, n):
 
 
 @njit(cache=True)
-def _scan_row(i, grid, per, Q, cs, gcs, r2fac, nbr, k0, write):
-    """Partners of ``i`` (reals in increasing index, then ghosts); written from ``nbr[k0]`` when
-    ``write``; returns their count."""
-    x0, ix, ncx, y0, iy, ncy = grid
-    px, py, Lx, Ly = per
-    xi = Q[i, QX]
-    yi = Q[i, QY]
-    hi = Q[i, QH]
-    xa0, xb0, xa1, xb1 = _axis_runs(_cell(xi, x0, ix, ncx), ncx, px)
-    ya0, yb0, ya1, yb1 = _axis_runs(_cell(yi, y0, iy, ncy), ncy, py)
-    k = k0
-    for part in range(2):
-        c_s = cs if part == 0 else gcs
-        for yrun in range(2):
-            for row in range(ya0 if yrun == 0 else ya1, (yb0 if yrun == 0 else yb1) + 1):
-                for xrun in range(2):
-                    a = xa0 if xrun == 0 else xa1
-                    b = xb0 if xrun == 0 else xb1
-                    if b < a:
-                        continue
-                    for j in range(c_s[row * ncx + a], c_s[row * ncx + b + 1]):
-                        if j == i:
-                            continue
-                        dx = min_image(xi - Q[j, QX], Lx, px)
-                        dy = min_image(yi - Q[j, QY], Ly, py)
-                        hm = max(hi, Q[j, QH])
-                        if dx * dx + dy * dy <= r2fac * hm * hm:
-                            if write:
-                                nbr[k] = j
-                            k += 1
-    return k - k0
-
-
-@njit(parallel=True, cache=True)
-def _count_pass(n, grid, per, Q, cs, gcs, r2fac, cnt, nbr):
-    for i in prange(n):
-        cnt[i] = _scan_row(i, grid, per, Q, cs, gcs, r2fac, nbr, 0, False)
-
-
-@njit(parallel=True, cache=True)
-def _fill_pass(n, grid, per, Q, cs, gcs, r2fac, start, nbr):
-    for i in prange(n):
-        _scan_row(i, grid, per, Q, cs, gcs, r2fac, nbr, start[i], True)
-
-
-@njit(cache=True)
 def build_rev(n, start, nbr, rev):
     """``rev[k]``: position of ``i`` in ``j``'s row for the entry ``k = (i, j)``; -1 for ghosts.
 
-    Row ``j`` lists its real partners in increasing index and the list is symmetric, so the
-    partners of ``j`` met in increasing ``i`` fill row ``j`` in order."""
+    Row ``j`` lists its real partners in increasing slot and the list is symmetric, so the
+    partners of ``j`` met in increasing ``i`` fill row ``j`` in order (serial: a bisection per
+    entry in parallel measured slower, ``pipeline bench --ab``)."""
     cursor = np.zeros(n, dtype=np.int64)
     for i in range(n):
         for k in range(start[i], start[i + 1]):
@@ -316,33 +239,111 @@ def new_nbr(n, cap, gcap):
 
 
 @njit(cache=True)
-def _ghosts(box, st, R, nb, wk, grid):
-    """Select the ghosts (growing the buffers when needed), sort them by cell, place them in
-    the work arrays; returns ``(ghost cell starts offset by N, nb, wk)``."""
+def _ghosts(box, st, r, nb, wk, grid):
+    """Select the ghosts (growing the buffers when needed), sort them by fine key, place them in
+    the work arrays; returns ``(sorted ghost keys, nb, wk)``."""
     n = st.x.shape[0]
-    ng = _select_ghosts(box, st.x, st.y, R, nb.gsrc, nb.gflip)
-    if ng > nb.gsrc.shape[0] or n + ng > wk.Q.shape[0]:
+    ng = _select_ghosts(box, st.x, st.y, r, nb.gsrc, nb.gflip)
+    # a count beyond the capacity misses the corner images of the ghosts not stored: grow and
+    # select again until every ghost fits
+    while ng > nb.gsrc.shape[0] or n + ng > wk.Q.shape[0]:
         gcap = ng + ng // 4 + 16
         nb = Nbr2(nb.start, nb.nbr, nb.rev, nb.w, np.zeros(gcap, dtype=np.int64),
                   np.zeros(gcap, dtype=np.int64), nb.xref, nb.yref, nb.href, nb.info)
         wk = new_work(n, gcap)
-        _select_ghosts(box, st.x, st.y, R, nb.gsrc, nb.gflip)
+        ng = _select_ghosts(box, st.x, st.y, r, nb.gsrc, nb.gflip)
     nb.info[INFO_NGHOST] = ng
     ghost_positions(box, st.x, st.y, nb, wk.Q, n, ng)
-    x0, ix, ncx, y0, iy, ncy = grid
     keys = np.empty(ng, dtype=np.int64)
     for g in range(ng):
-        keys[g] = _cell(wk.Q[n + g, QY], y0, iy, ncy) * ncx + _cell(wk.Q[n + g, QX], x0, ix, ncx)
+        keys[g] = fine_key(grid, wk.Q[n + g, QX], wk.Q[n + g, QY])
     perm = np.empty(ng, dtype=np.int64)
-    gcs = np.empty(ncx * ncy + 1, dtype=np.int64)
-    counting_sort(keys, ncx * ncy, perm, gcs)
+    cstart = np.empty((1 << (grid.kx + grid.ky)) + 1, dtype=np.int64)
+    counting_sort(keys, cstart.shape[0] - 1, perm, cstart)
     permute(nb.gsrc, perm, wk.itmp)
     permute(nb.gflip, perm, wk.itmp)
+    permute(keys, perm, wk.itmp)
     ghost_positions(box, st.x, st.y, nb, wk.Q, n, ng)
     for g in range(ng):
         wk.Q[n + g, QH] = nb.href[nb.gsrc[g]]
-    gcs += n
-    return gcs, nb, wk
+    return keys, nb, wk
+
+
+@njit(cache=True)
+def _extent(v, lo_wall, hi_wall, lo, hi, periodic, R):
+    """The grid's span on one axis: the period, else the particles' extent widened by ``R``
+    beyond a wall (where the ghosts lie)."""
+    if periodic:
+        return lo, hi
+    a = v.min()
+    b = v.max()
+    if lo_wall:
+        a = min(a, lo - R)
+    if hi_wall:
+        b = max(b, hi + R)
+    return a, b
+
+
+@njit(cache=True)
+def _make_grid(box, st, R, r_min):
+    px = box.left == PERIODIC
+    py = box.bottom == PERIODIC
+    ax, bx = _extent(st.x, box.left == WALL, box.right == WALL, box.xmin, box.xmax, px, R)
+    ay, by = _extent(st.y, box.bottom == WALL, box.top == WALL, box.ymin, box.ymax, py, R)
+    return make_grid(ax, bx, ay, by, px, py, r_min, st.x.shape[0])
+
+
+@njit(cache=True)
+def _grown(nb, need):
+    """``nb`` with list buffers (``nbr``, ``rev``, ``w``) for ``need`` entries and a small margin
+    (the list is the largest array)."""
+    cap = need + need // 32 + 64
+    return Nbr2(nb.start, np.zeros(cap, dtype=np.int32), np.zeros(cap, dtype=np.int32),
+                np.zeros(cap), nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
+
+
+@njit(cache=True)
+def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
+    """The list (:mod:`.search`): ``(nb, entries)`` with the buffers grown when needed."""
+    npts = n + ng
+    xs = np.empty(npts)
+    ys = np.empty(npts)
+    r2s = np.empty(npts)
+    for s in range(npts):
+        xs[s] = Q[s, QX]
+        ys[s] = Q[s, QY]
+        h = Q[s, QH]
+        r2s[s] = r2fac * h * h
+    ntab = grid.off[grid.top + 1]
+    tab_r = np.empty(ntab, dtype=np.int64)
+    tab_g = np.empty(ntab, dtype=np.int64)
+    build_tables(grid, rkeys, 0, n, tab_r)
+    build_tables(grid, gkeys, n, npts, tab_g)
+    pts = (xs, ys, r2s)
+    tabs = (tab_r, tab_g)
+    cnt_r = np.empty(npts, dtype=np.int64)
+    cnt_g = np.empty(npts, dtype=np.int64)
+    astart = np.zeros(npts + 1, dtype=np.int64)
+    gather_pass(n, grid, pts, tabs, cnt_r, cnt_g, astart, nb.rev, False)
+    for s in range(npts):
+        astart[s + 1] = astart[s] + cnt_r[s] + cnt_g[s]
+    # the gathers A are kept in the rev buffer (rebuilt from the list afterwards): no extra
+    # array of the list's size
+    if astart[npts] > nb.rev.shape[0]:
+        nb = _grown(nb, astart[npts])
+    A = nb.rev
+    gather_pass(n, grid, pts, tabs, cnt_r, cnt_g, astart, A, True)
+    estart, ext, ext_r = transpose(n, cnt_r, astart, A)
+    total = row_lengths(n, cnt_r, cnt_g, estart, nb.start)
+    if total > nb.nbr.shape[0]:
+        cap = total + total // 32 + 64  # the rev buffer (A) is replaced after the merge
+        nb = Nbr2(nb.start, np.zeros(cap, dtype=np.int32), A, np.zeros(cap), nb.gsrc, nb.gflip,
+                  nb.xref, nb.yref, nb.href, nb.info)
+    merge_rows(n, cnt_r, cnt_g, astart, A, estart, ext, ext_r, nb.start, nb.nbr)
+    if nb.rev.shape[0] < nb.nbr.shape[0]:
+        nb = Nbr2(nb.start, nb.nbr, np.zeros(nb.nbr.shape[0], dtype=np.int32), nb.w, nb.gsrc,
+                  nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
+    return nb, total
 
 
 @njit(cache=True)
@@ -359,31 +360,16 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
         if per and not L > 2.0 * prm.q_max * hmax:
             nb.info[INFO_FAIL_AXIS] = axis
             return PERIOD_TOO_SMALL, nb, wk
-    R = prm.q_max * (1.0 + prm.skin) * hmax
-    R_cell = R * (1.0 + 1e-9)
-    gx = _grid_axis(box.xmin, box.xmax, st.x.min(), st.x.max(), R_cell, px, n)
-    gy = _grid_axis(box.ymin, box.ymax, st.y.min(), st.y.max(), R_cell, py, n)
-    grid = (gx[0], gx[1], gx[2], gy[0], gy[1], gy[2])
-    cs = _sort_reals(box, st, pred, cst, nb.href, grid, wk)
-    gcs, nb, wk = _ghosts(box, st, R, nb, wk, grid)
+    rfac = prm.q_max * (1.0 + prm.skin)
+    R = rfac * hmax
+    grid = _make_grid(box, st, R, rfac * nb.href.min())
+    rkeys = _sort_reals(st, pred, cst, nb.href, grid, wk)
+    gkeys, nb, wk = _ghosts(box, st, rfac * nb.href, nb, wk, grid)
     wk.Q[:n, QX] = st.x
     wk.Q[:n, QY] = st.y
     wk.Q[:n, QH] = nb.href
-    per = (px, py, Lx, Ly)
-    r2fac = (prm.q_max * (1.0 + prm.skin)) ** 2
-    cnt = np.empty(n, dtype=np.int64)
-    _count_pass(n, grid, per, wk.Q, cs, gcs, r2fac, cnt, nb.nbr)
-    start = nb.start
-    start[0] = 0
-    for i in range(n):
-        start[i + 1] = start[i] + cnt[i]
-    total = start[n]
-    if total > nb.nbr.shape[0]:
-        cap = total + total // 32 + 64  # a small margin: the list is the largest array
-        nb = Nbr2(start, np.zeros(cap, dtype=np.int32), np.zeros(cap, dtype=np.int32),
-                  np.zeros(cap), nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
-    _fill_pass(n, grid, per, wk.Q, cs, gcs, r2fac, start, nb.nbr)
-    build_rev(n, start, nb.nbr, nb.rev)
+    nb, total = _search(n, nb.info[INFO_NGHOST], grid, wk.Q, nb.href, rkeys, gkeys, rfac * rfac, nb)
+    build_rev(n, nb.start, nb.nbr, nb.rev)
     nb.xref[:] = st.x
     nb.yref[:] = st.y
     nb.info[INFO_NPAIRS] = total

@@ -38,7 +38,7 @@ from numba import njit, prange
 
 # the pair physics of every dimension (pipeline.sph: dimension, schemes, dissipation, timestep)
 from pipeline.sph.dimension import h_rate, omega_from_sum, smoothing_length
-from pipeline.sph.dissipation import pair_dissipation
+from pipeline.sph.dissipation import limited_jump, pair_dissipation
 from pipeline.sph.eos import pressure, sound_speed2
 from pipeline.sph.schemes import (force_coefficient, scheme_density_rate, scheme_energy_rate,
                                   scheme_weights)
@@ -257,7 +257,7 @@ def _force_row(i, Q, start, nbr, rev, w, n, params, geo):
         w_ij = vdx * inv_r
         t_rho, q_v, t_heat, t_cond, vs_ij = pair_dissipation(
             params.alpha_p, params.alpha_v, params.beta_v, params.alpha_e, -(ai + aj) * r, w_ij, cbar, inv_rc,
-            pi - Q[j, QP], ei - Q[j, QE])
+            limited_jump(pi - Q[j, QP], params.flux_limit, ri, ci, Q[j, QRHO], Q[j, QC]), ei - Q[j, QE])
         flux += mj * t_rho
         kt = kp + (mi * mj) * (q_v * min(w_ij, 0.0) * inv_r)
         kx += kt * dx

@@ -13,7 +13,7 @@ Const       ``m material order mat_kind mat_par``: masses, material index, origi
             index of each slot (particles are re-sorted by cell), the material table
 Rates       ``drho dvx dvy de dh drho_s de_s om P c vsig dtc``: rates (totals, then the schemes'
             non-dissipative parts), Omega, EOS, signal velocity, CFL step of each particle
-Params      ``scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e skin`` (scalars)
+Params      ``scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e flux_limit skin`` (scalars)
 Box         ``xmin xmax ymin ymax left right bottom top`` (side codes ``FREE PERIODIC WALL``)
 Step        ``integrator timestep dt cfl cfl_force dt_max diag_every`` (``dt_max <= 0``: none)
 Nbr         neighbour list (:mod:`.neighbours`): ``start nbr rev w gsrc gflip xref yref href
@@ -37,7 +37,7 @@ State = namedtuple("State", "x y vx vy rho e h")
 Pred = namedtuple("Pred", "vx vy rho e h")
 Const = namedtuple("Const", "m material order mat_kind mat_par")
 Rates = namedtuple("Rates", "drho dvx dvy de dh drho_s de_s om P c vsig dtc")
-Params = namedtuple("Params", "scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e skin")
+Params = namedtuple("Params", "scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e flux_limit skin")
 Box = namedtuple("Box", "xmin xmax ymin ymax left right bottom top")
 Step = namedtuple("Step", "integrator timestep dt cfl cfl_force dt_max diag_every")
 Nbr = namedtuple("Nbr", "start nbr rev w gsrc gflip xref yref href info")

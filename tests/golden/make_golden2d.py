@@ -225,6 +225,9 @@ def _rates() -> dict[str, tuple[str, dict[str, Any]]]:
 
 
 RUNS = _runs()
+#: the fixture's runs use the paper's unlimited mass flux (the default before the run option
+#: ``mass_flux`` existed, so their run_ids and arrays are those of the fixture as made then)
+PAPER_FLUX = {"mass_flux": "paper"}
 RATES = _rates()
 
 
@@ -233,7 +236,7 @@ def config(label: str):
     from pipeline.cases import make_run
 
     name, opts = RUNS[RESTARTS[label][0] if label in RESTARTS else label]
-    return make_run(case(name), **opts)
+    return make_run(case(name), **{**PAPER_FLUX, **opts})
 
 
 def _kept(ds) -> dict[str, np.ndarray]:
@@ -312,7 +315,7 @@ def rate_arrays(label: str, threads: int = 1) -> dict[str, np.ndarray]:
     from pipeline.twod.solver import evaluate_rates
 
     kind, opts = RATES[label]
-    rates = evaluate_rates(particle_set(kind), Numerics(**opts), threads=threads)
+    rates = evaluate_rates(particle_set(kind), Numerics(**{**PAPER_FLUX, **opts}), threads=threads)
     return {k: rates[k] for k in RATE_KEYS}
 
 
