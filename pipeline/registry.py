@@ -36,6 +36,10 @@ class Solver:
     - ``reference_run``: ``(case) -> RunConfig | None``, the reference run that scores the case
       in place of an exact solution (docs/exact.md, reference runs), ``None`` when its exact
       solution does
+    - ``exact_limit``: ``(case) -> (float, str)``, until when the case's exact solution holds
+      and what ends it there (``pipeline exact``)
+    - ``events``: ``(case) -> list[dict]``, the wave tracker's events (``pipeline exact
+      --events``; a one-line ConfigError for a solver without a tracker)
     - ``particle_count``: ``(config) -> int``, the run's particles, from the case alone (no
       particles built: the sweep's cost model and the memory guard ask it of every run)
     - ``step_count``: ``(config) -> float``, the run's steps: counted for a ``fixed`` step,
@@ -72,6 +76,8 @@ class Solver:
     case_from_dict: str
     valid_until: str
     reference_run: str
+    exact_limit: str
+    events: str
     particle_count: str
     step_count: str
     memory_bytes: str
@@ -96,6 +102,8 @@ SOLVERS: dict[int, Solver] = {
         case_from_dict="pipeline.config:case_from_dict",
         valid_until="pipeline.reference:valid_until",
         reference_run="pipeline.reference:reference_run",
+        exact_limit="pipeline.exact:limit",
+        events="pipeline.exact:events",
         particle_count="pipeline.cost:particle_count",
         step_count="pipeline.cost:step_count",
         memory_bytes="pipeline.cost:memory_bytes",
@@ -116,6 +124,8 @@ SOLVERS: dict[int, Solver] = {
         case_from_dict="pipeline.twod.config:case_from_dict",
         valid_until="pipeline.twod.exact:valid_until",
         reference_run="pipeline.twod.exact:reference_run",
+        exact_limit="pipeline.twod.exact:limit",
+        events="pipeline.twod.exact:events",
         particle_count="pipeline.twod.cost:particle_count",
         step_count="pipeline.twod.cost:step_count",
         memory_bytes="pipeline.twod.cost:memory_bytes",
@@ -176,6 +186,17 @@ def exact_solution(case, t: float):
 def valid_until(case) -> float:
     """Until when the solution that scores ``case`` holds (:attr:`Solver.valid_until`)."""
     return float(load(solver_for(case.dimension).valid_until)(case))
+
+
+def exact_limit(case) -> tuple[float, str]:
+    """Until when the case's exact solution holds, and why (:attr:`Solver.exact_limit`)."""
+    vu, why = load(solver_for(case.dimension).exact_limit)(case)
+    return float(vu), str(why)
+
+
+def events(case) -> list:
+    """The wave tracker's events of ``case`` (:attr:`Solver.events`)."""
+    return load(solver_for(case.dimension).events)(case)
 
 
 def reference_run(case):

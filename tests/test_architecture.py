@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from pipeline import cases, paper_cases, registry, standard_cases
+from pipeline import cases, paper_cases, registry, standard_cases, strength_cases
 from pipeline.twod import cases as cases_2d
 from test_import_cycles import import_graph
 
@@ -85,7 +85,7 @@ def test_every_registry_entry_resolves_and_is_documented(dim):
 
 
 def test_one_catalogue_of_built_in_cases():
-    parts = (paper_cases.BUILTIN, standard_cases.BUILTIN, cases_2d.BUILTIN)
+    parts = (paper_cases.BUILTIN, standard_cases.BUILTIN, strength_cases.BUILTIN, cases_2d.BUILTIN)
     names = [n for p in parts for n in p]
     assert len(names) == len(set(names)), "a built-in case name is defined twice"
     assert set(cases.names()) == set(names)

@@ -80,24 +80,18 @@ def main(args: argparse.Namespace) -> int:
     if args.points < 2:
         raise ConfigError(f"--points: got {args.points!r}; allowed: an integer >= 2")
     try:
-        # a 2D solution says its own valid_until (no wave tracker, no events)
-        vu = exact.valid_until(case) if case.dimension == 1 else registry.valid_until(case)
+        vu, why = registry.exact_limit(case)
     except ConfigError:
         raise
     except Exception as err:  # the exact solver failed on a user's case: one line, nothing written
         raise ConfigError(f"the exact solution of case {case.name!r} failed ({type(err).__name__}: "
                           f"{' '.join(str(err).split())[:200]})") from None
     if args.events:
-        if case.dimension != 1:
-            raise ConfigError(f"--events: case {case.name!r} is {case.dimension}D; allowed: a 1D case (a wave tracker)")
-        print(format_events(exact.events(case), vu, run.t_end))
+        print(format_events(registry.events(case), vu, run.t_end))
         return 0
-    if t > vu * (1.0 + 1e-12) and case.dimension != 1:
-        raise exact.ExactError(f"t = {t:g} is beyond valid_until = {vu:.9g} of case {case.name!r}")
     if t > vu * (1.0 + 1e-12):
-        tr = exact.tracking.tracker(case)
-        what = tr.failure["description"] if tr.failure else "an interaction without a closed form"
-        raise exact.ExactError(f"t = {t:g} is beyond valid_until = {vu:.9g} of case {case.name!r}: {what}")
+        raise exact.ExactError(f"t = {t:g} is beyond valid_until = {vu:.9g} of case {case.name!r}"
+                               + (f": {why}" if why else ""))
     out = Path(args.out) if args.out is not None else default_out(case.name, args.mach_ratio, t)
     check_writable(out)
     sol = registry.exact_solution(case, t)

@@ -19,9 +19,10 @@ Public API (the aggregation, sweep and figures code against exactly this):
 from .material import ExactError, MaterialEOS, UniformState
 from .riemann import RiemannSolution, Wave, riemann, solve_states
 from .solution import ExactSolution, clear_caches, solve_case
-from .tracking import Tracker, events, valid_until
+from .tracking import Tracker, events, limit, valid_until
 
 __all__ = [
+    "limit",
     "ExactError",
     "ExactSolution",
     "MaterialEOS",

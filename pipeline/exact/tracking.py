@@ -642,6 +642,20 @@ def valid_until(case: Case) -> float:
     return tracker(case).valid_until()
 
 
+def limit(case: Case) -> tuple[float, str]:
+    """``(valid_until, why)``: until when the exact solution of ``case`` holds and what ends it
+    there (``""`` when nothing does); the 1D ``exact_limit`` entry of the registry."""
+    from .elastic_plastic import has_strength
+
+    vu = valid_until(case)
+    if math.isinf(vu):
+        return vu, ""
+    if has_strength(case):
+        return vu, "the first wave reaches an end of the domain"
+    tr = tracker(case)
+    return vu, tr.failure["description"] if tr.failure else "an interaction without a closed form"
+
+
 def events(case: Case, t_max: float = math.inf) -> list[dict[str, Any]]:
     """Every event up to ``t_max`` (or up to and including the first unsolved one); none for a
     case with strength (its solution holds until the first wave reaches an end)."""

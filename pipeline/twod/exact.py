@@ -705,6 +705,19 @@ def valid_until(case: Case2D) -> float:
     return exact_1d.valid_until(counterpart_1d(case))
 
 
+def limit(case: Case2D) -> tuple[float, str]:
+    """The 2D ``exact_limit`` entry of the registry: ``(valid_until, "")`` (each window's
+    solution states its own limit, :func:`valid_until`)."""
+    return valid_until(case), ""
+
+
+def events(case: Case2D) -> list:
+    """The 2D ``events`` entry of the registry: the 2D solutions have no wave tracker, so a
+    one-line :class:`ConfigError`."""
+    raise ConfigError(f"--events: case {case.name!r} is {case.dimension}D, whose exact solutions have no "
+                      "wave tracker; allowed: a 1D case")
+
+
 def reference_run(case: Case2D) -> None:
     """The 2D ``reference_run`` entry of the registry: no 2D case is scored by a reference run
     (each window has its exact solution), so ``None``."""
