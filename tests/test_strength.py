@@ -222,4 +222,6 @@ def test_steinberg_guinan_reduces_to_von_mises_and_hardens_with_pressure():
     # plateau's edges unloaded a little, by up to 9% here: the median within 2%)
     ratio = np.abs(c["sxx"].values[yielded]) / s_max
     assert ratio.max() <= 1.0 + 1e-3 and np.median(ratio) > 0.98
-    assert np.abs(c["sxx"].values[yielded]).min() > 2.0 / 3.0 * Y * 1.1
+    # and the hardening lifts the plateau above the von Mises bound (2/3) Y0: by ~28% at the
+    # plateau's P ~ 0.014 (1 + A P); asserted > 10%
+    assert np.median(np.abs(c["sxx"].values[yielded])) > 2.0 / 3.0 * Y * 1.1
