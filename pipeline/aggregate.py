@@ -77,7 +77,8 @@ def scoring_code_hash() -> str:
     the exact solutions and the EOS they call. Any edit there invalidates the cached scores, so
     nobody has to remember to bump ``METRICS_VERSION``."""
     root = Path(__file__).resolve().parent
-    files = [root / "metrics.py", root / "sph" / "eos.py", *sorted((root / "exact").glob("*.py")),
+    files = [root / "metrics.py", root / "oned" / "metrics.py", root / "oned" / "reference.py",
+             root / "sph" / "eos.py", *sorted((root / "exact").glob("*.py")),
              root / "twod" / "metrics.py", root / "twod" / "exact.py", root / "twod" / "sedov.py",
              root / "twod" / "vortex.py"]
     digest = hashlib.sha256()

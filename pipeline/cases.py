@@ -4,9 +4,9 @@ The built-in cases are data in three modules, each in the form a study file uses
 user-defined case (``cases:`` mapping in YAML), so built-in and user cases go through one
 loader (:func:`pipeline.registry.case_from_dict`, by the dimension a case declares):
 
-- :mod:`pipeline.paper_cases`: the paper's test1, test2, test2-price and test3;
-- :mod:`pipeline.standard_cases`: the standard 1D problems beyond the paper;
-- :mod:`pipeline.strength_cases`: the 1D cases with elastic-plastic strength;
+- :mod:`pipeline.oned.paper_cases`: the paper's test1, test2, test2-price and test3;
+- :mod:`pipeline.oned.standard_cases`: the standard 1D problems beyond the paper;
+- :mod:`pipeline.oned.strength_cases`: the 1D cases with elastic-plastic strength;
 - :mod:`pipeline.twod.cases`: the 2D cases (the paper's cases extruded, Noh, the impact).
 
 :func:`builtin` merges them (a name is unique across all of them: a test checks it);
@@ -19,10 +19,10 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from .config import Case, ConfigError, Numerics, RunConfig
-from .paper_cases import BUILTIN  # noqa: F401  (the paper's 1D cases, as before)
+from .oned.paper_cases import BUILTIN  # noqa: F401  (the paper's 1D cases, as before)
 from .registry import case_from_dict
-from .standard_cases import BUILTIN as STANDARD
-from .strength_cases import BUILTIN as STRENGTH
+from .oned.standard_cases import BUILTIN as STANDARD
+from .oned.strength_cases import BUILTIN as STRENGTH
 from .twod.cases import BUILTIN as BUILTIN_2D
 
 

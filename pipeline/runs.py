@@ -6,7 +6,7 @@
   attributes-only record of a run that raised (:func:`pipeline.sweep.failed_dataset`);
 - :class:`SolverFailure`: an invalid state found by a rate evaluation.
 
-Each solver (:mod:`pipeline.solver` in 1D, :mod:`pipeline.twod.solver` in 2D) imports these;
+Each solver (:mod:`pipeline.oned.solver` in 1D, :mod:`pipeline.twod.solver` in 2D) imports these;
 nothing here knows a dimension beyond the case's ``dimension`` attribute it records.
 """
 

@@ -93,7 +93,7 @@ _L1P = "particle-averaged L1 error of {q}: (1/N_w) sum_i |q_i - q_exact(x_i)| ov
 _ORDER = ("convergence order p of L1_{q} ~ N^-p: minus the least-squares slope of log L1_{q} "
           "on log n_particles over refine")
 _QUANTITY = {"rho": "density", "v": "velocity", "P": "pressure", "e": "specific_energy"}
-#: the scores of the strength cases (pipeline.strength_cases): L1 over the plateaus, fronts
+#: the scores of the strength cases (pipeline.oned.strength_cases): L1 over the plateaus, fronts
 _EP_SCORES = (
     ("L1_sigma_plateau", "1", "L1 error of sigma_xx over the plastic plateau, relative to |sigma_xx| there"),
     ("L1_v_plateau", "1", "L1 error of v over the plastic plateau, relative to the piston speed V/2"),

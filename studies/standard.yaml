@@ -5,7 +5,7 @@
 # blast, colliding), the water-air shock tube, planar Noh, Woodward-Colella's interacting blast
 # waves (scored against its reference run: `pipeline reference wc-blast`, which `make standard`
 # builds first) and the two impacts (Mie-Gruneisen copper onto aluminium, Tillotson aluminium).
-# The cases and their sources: pipeline/standard_cases.py, docs/exact.md. Format: docs/sweep.md.
+# The cases and their sources: pipeline/oned/standard_cases.py, docs/exact.md. Format: docs/sweep.md.
 name: standard
 description: >-
   Schemes x layouts x alpha_p {0, 0.3, 1} x mass flux {limited, paper} with timestep cfl on

@@ -3,7 +3,7 @@
 # on the two cases scored by the exact elastic-plastic impact: ep-piston (ExactPack's piston
 # problem as two plates closing) and flyer-cu (a copper flyer onto copper). Both are one
 # material at one density, so equal-mass and equal-spacing are the same layout (no layout axis).
-# The cases: pipeline/strength_cases.py; the exact solution and the scores: docs/exact.md,
+# The cases: pipeline/oned/strength_cases.py; the exact solution and the scores: docs/exact.md,
 # docs/equations.md (strength, metrics). Format: docs/sweep.md.
 name: strength
 description: >-

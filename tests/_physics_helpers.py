@@ -104,7 +104,7 @@ def uniform_gas_case(*, length: float = 1.0, spacing: float = 0.01, rho: float =
 
 
 def initial(config: RunConfig):
-    from pipeline.solver import initial_particles
+    from pipeline.oned.solver import initial_particles
 
     return initial_particles(config)
 
@@ -157,7 +157,7 @@ def mirrored_particles(p, s: float):
 
 
 def rates(config: RunConfig, p) -> dict[str, np.ndarray]:
-    from pipeline.solver import evaluate_rates
+    from pipeline.oned.solver import evaluate_rates
 
     return evaluate_rates(config, p)
 

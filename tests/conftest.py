@@ -36,7 +36,7 @@ _clear_stale_numba_cache()
 @pytest.fixture(scope="session", autouse=True)
 def _warm_numba():
     """Compile every kernel variant once per session, so no test pays (or times) compilation."""
-    from pipeline import solver
+    from pipeline.oned import solver
 
     solver.warmup()
     yield

@@ -110,7 +110,7 @@ def test_summary_dimensions_and_missing_cells_on_a_study_with_exclusions(tmp_pat
 
 
 def _make_study_dir(tmp_path: Path, text: str, run: slice) -> tuple[Path, list]:
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
     from pipeline.sweep import prepare_directory
 
     study = loads_study(text, "small.yaml")
@@ -197,7 +197,7 @@ def test_aggregate_a_small_real_study_and_rescore_only_new_runs(tmp_path, monkey
     assert np.ma.count(fail_map) > 0 and int(np.sum(np.asarray(fail_map) == 2)) == 2 - n_ok  # red cells
 
     # one more run: only it is scored, the others come from the cache, values unchanged
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
     r = specs[2]
     pio.write_dataset(run_case(r.config, progress=False), d / "runs" / f"{r.run_id}.nc")
     res2 = agg.aggregate(d, figures=False)
@@ -239,7 +239,7 @@ def test_every_paper_run_the_figures_draw_is_exactly_one_run_of_the_paper_study(
 def test_paper_figures_from_short_runs(tmp_path):
     """Figs. 1, 4, 6 and beyond (a) drawn from short versions of their runs (t_end 0.01): the
     paper study with every end time set to 0.01, as the directory's own study.yaml."""
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     text = re.sub(r"t_end: [0-9.]+", "t_end: 0.01", (ROOT / "studies" / "paper.yaml").read_text())
     (tmp_path / "study.yaml").write_text(text)

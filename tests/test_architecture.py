@@ -17,22 +17,26 @@ from pathlib import Path
 
 import pytest
 
-from pipeline import cases, paper_cases, registry, standard_cases, strength_cases
+from pipeline import cases, registry
+from pipeline.oned import paper_cases, standard_cases, strength_cases
 from pipeline.twod import cases as cases_2d
 from test_import_cycles import import_graph
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = (ROOT / "docs" / "architecture.md").read_text()
 
-#: the solvers' own packages (their loops, geometry, layouts, cases, exact solutions, metrics,
-#: cost answers: pipeline.cost is the 1D solver's)
-SOLVER_PACKAGES = ("pipeline.solver", "pipeline.cost", "pipeline.twod", "pipeline.sph2d")
-#: the 1D loops inside pipeline/sph (the rest of pipeline/sph is the shared pair physics and EOS)
-SPH_1D = ("pipeline.sph.rates", "pipeline.sph.integrate", "pipeline.sph.neighbours",
-          "pipeline.sph.boundaries", "pipeline.sph.state")
-#: importers allowed to reach into a solver: its benchmarks, the registry's lookups, and the
-#: catalogue reading the 2D cases' data
-ALLOWED = {"pipeline.benchmarks": None, "pipeline.cases": {"pipeline.twod.cases"}}
+#: the solvers' own packages, one pair per dimension: the Python layer (solver, layouts, cases,
+#: exact solutions, metrics, cost answers) and its Numba loops, siblings over the shared core
+SOLVER_PACKAGES = ("pipeline.oned", "pipeline.sph1d", "pipeline.twod", "pipeline.sph2d")
+#: the 1D loops (pipeline/sph itself is the pair physics and EOS every dimension shares)
+SPH_1D = ("pipeline.sph1d",)
+#: importers allowed to reach into a solver: its benchmarks, the registry's lookups, the
+#: catalogue reading the cases' data, and `pipeline reference` building the 1D reference runs
+#: (``Case.reference``, a 1D case key)
+ALLOWED = {"pipeline.benchmarks": None,
+           "pipeline.cases": {"pipeline.twod.cases", "pipeline.oned.paper_cases",
+                              "pipeline.oned.standard_cases", "pipeline.oned.strength_cases"},
+           "pipeline.cli.reference": {"pipeline.oned.reference"}}
 KINDS = ("a scheme", "an EOS", "a dissipation term", "a boundary", "a run option", "a metric",
          "a figure", "a case", "a command", "a dimension")
 

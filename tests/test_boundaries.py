@@ -11,7 +11,7 @@ import pytest
 
 from pipeline.config import ConfigError, Region
 from pipeline.exact.riemann import riemann
-from pipeline.solver import initial_particles, run_case
+from pipeline.oned.solver import initial_particles, run_case
 
 from _physics_helpers import NO_DISSIPATION, make_case, material, run_config, with_arrays
 

@@ -18,7 +18,7 @@ from pipeline import aggregate as agg
 from pipeline import io as pio
 from pipeline.cases import make_run
 from pipeline.exact import solve_case
-from pipeline.solver import run_case
+from pipeline.oned.solver import run_case
 from pipeline.study import loads_study
 from pipeline.sweep import prepare_directory
 

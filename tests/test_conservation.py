@@ -101,7 +101,7 @@ def test_momentum_conserved_over_a_multi_material_run(scheme):
     Each step changes J by dt/2 sum m (a^k + a^{k+1}) = round-off; ~500 steps of N = 80
     particles accumulate ~ sqrt(500 * 80) eps ~ 2e-14, 50 times below the 1e-12 bound.
     """
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     case = multi_material_case(t_end=0.05)
     config = run_config(case, scheme=scheme, layout="equal-spacing", **ALL_DISSIPATION)
@@ -155,7 +155,7 @@ DTS = [4e-4, 2e-4, 1e-4]
 
 
 def _sound_wave_drifts(scheme, integrator, dissipation):
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     case = uniform_gas_case(length=1.0, spacing=0.01, rho=1.0, P=1.0, t_end=0.1)
     drifts, series = [], []
@@ -207,7 +207,7 @@ def test_paper_integrator_one_step_energy_increment(scheme, case, layout):
     the first sum vanishes (semi-discrete conservation), so one step from the initial state
     raises E by dt^2/2 sum m a^2 exactly. Tolerance 1e-6 relative: round-off in E is ~1e-16 E,
     at least 1e-9 of the increment in these states (impact or contact accelerations)."""
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     dt0 = 1e-4
     config = run_config(case, scheme=scheme, layout=layout, integrator="paper", dt0=dt0,

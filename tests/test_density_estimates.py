@@ -238,7 +238,7 @@ def test_initial_state_is_the_exact_piecewise_data(case, layout):
 @pytest.mark.parametrize("scheme", ["m", "n", "v"])
 def test_variational_schemes_recompute_h_from_rho(scheme):
     """docs/equations.md, kernel and smoothing length: for m, n, v, h = eta m / rho at every step (here: every snapshot)."""
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     config = run_config("test1", scheme=scheme, layout="equal-spacing", t_end=0.02, **ALL_DISSIPATION)
     ds = run_case(config, progress=False)
@@ -253,7 +253,7 @@ def test_traditional_h_rho_is_invariant_up_to_time_discretisation():
     h rho / (eta m) - 1 is pure time-integration error: it must fall as dt^2 (ratio ~4 when dt
     halves; asserted > 3). A wrong exponent (the text's eta for n: h rho^(1/eta) constant) would
     give a dt-independent O(10%) deviation in the free ends' rarefaction."""
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     case = uniform_gas_case(length=1.0, spacing=0.01, rho=1.0, P=1.0, t_end=0.05)
     dev = []

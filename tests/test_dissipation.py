@@ -224,7 +224,7 @@ def _lattice_diffusivity(dx, h, c, alpha_e, q_max):
 
 @pytest.mark.parametrize("scheme", SCHEMES)
 def test_conduction_spreads_an_energy_step_and_keeps_the_total(scheme):
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     dx, L, alpha_e, Ma = 0.0025, 0.2, 1.0, 1.0
     mats = (material("fluid", "barotropic", rho0=1.0, Ma=Ma),)

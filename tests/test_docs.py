@@ -136,7 +136,7 @@ def files(tmp_path_factory):
     from pipeline import io as pio
     from pipeline.cli import main
     from pipeline.registry import load, solver_for
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
     from pipeline.study import loads_study
     from pipeline.sweep import prepare_directory
 

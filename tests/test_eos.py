@@ -117,7 +117,7 @@ def test_negative_c2_at_the_start_fails_clearly():
     naming the sound speed would also be acceptable for a state that is bad from t = 0.
     """
     from pipeline.config import ConfigError
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     mats = (material("soft", "polynomial", rho0=1.0, K1=-1.0, K2=0.0, K3=0.0, B0=1.0, B1=0.0),)
     case = make_case("negc2", mats, (Region(0.0, 0.2, "soft", rho=1.0, P=0.0),), spacing=0.01, t_end=0.01)
@@ -134,7 +134,7 @@ def test_c2_crossing_zero_during_the_run_fails_clearly():
     """c^2 = (K1 + 2 K2 mu)/rho0 + P/rho^2 B0 rho0 with K1 = 1, K2 = 5: non-positive for
     mu <~ -0.1. Two receding halves (v = -+0.5, c = 1) open a rarefaction whose centre reaches
     mu ~ -0.5 in linear acoustics, so c^2 must cross zero mid-run; the run must stop there."""
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     mats = (material("brittle", "polynomial", rho0=1.0, K1=1.0, K2=5.0, K3=0.0, B0=0.1, B1=0.0),)
     regions = (Region(0.0, 0.5, "brittle", rho=1.0, v=-0.5, P=0.0),

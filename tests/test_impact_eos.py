@@ -265,7 +265,7 @@ def _failed_with_c2(ds):
 
 def test_mie_gruneisen_state_past_its_domain_fails_the_run():
     """A slab given at eta = 0.75 > 1/S: the run reports failure at step 0, it does not crash."""
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     mats = (material("al", "mie-gruneisen", **AL_MG),)
     case = make_case("past-pole", mats, (Region(0.0, 0.2, "al", rho=2.703 / 0.25, e=0.0),),
@@ -283,7 +283,7 @@ def test_tillotson_state_past_the_spinodal_fails_the_run():
     step 0. (Receding halves do not reach the spinodal mid-run in SPH: with v = -+0.05 ... 0.5
     the particles detach at P ~ -0.07 ... -0.12 Mbar, before the exact isentrope's c^2 = 0
     near -0.15 Mbar.)"""
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     mats = (material("al", "tillotson", **AL_T),)
     case = make_case("spall", mats, (Region(0.0, 0.2, "al", rho=0.81, e=0.0),), spacing=0.01, t_end=0.001)
@@ -297,7 +297,7 @@ def test_tillotson_state_past_the_spinodal_fails_the_run():
 def test_stiffened_p_inf_zero_run_is_the_ideal_gas_run_bit_for_bit():
     """A small shock tube run once with an ideal gas and once with a stiffened gas of
     P_inf = 0: every stored array is identical (same EOS operations, same kernel)."""
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     out = []
     for kind, par in (("ideal", dict(gamma=1.4)), ("stiffened", dict(gamma=1.4, P_inf=0.0))):
@@ -436,7 +436,7 @@ def test_impact_run_reaches_the_exact_star_pressure(what, mats, regions):
     high by 3.4 %). Energy is conserved by the scheme."""
     from _physics_helpers import energy_drift
     from pipeline.exact import riemann
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     t = 0.3
     case = make_case("impact", mats, regions, spacing=0.005, t_end=t)

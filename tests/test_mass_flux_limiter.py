@@ -15,7 +15,7 @@ import pytest
 from _physics_helpers import ALL_DISSIPATION, initial, perturbed, rates, run_config
 from pipeline.cases import make_run
 from pipeline.config import RunConfig
-from pipeline.metrics import run_metrics
+from pipeline.oned.metrics import run_metrics
 from pipeline.registry import run
 from pipeline.sph.dissipation import FLUX_LIMIT, flux_limit, limited_jump
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from pipeline import cases
 from pipeline.config import RunConfig
-from pipeline.solver import initial_particles
+from pipeline.oned.solver import initial_particles
 
 
 def _reordered(name: str) -> dict:

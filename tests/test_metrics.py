@@ -16,6 +16,7 @@ import pytest
 import xarray as xr
 
 from pipeline import cases, metrics
+from pipeline.oned import metrics as metrics_1d
 from pipeline.config import RunConfig
 
 
@@ -69,7 +70,7 @@ def test_run_equal_to_a_known_solution_scores_zero():
     x = np.linspace(0.01, 1.39, 200)
     truth = ex.sample(x)
     ds = synthetic_run(cfg, x, m=0.002, rho=truth["rho"], v=truth["v"], P=truth["P"], e=truth["e"])
-    rec = metrics.run_metrics(ds, exact=ex)
+    rec = metrics_1d.run_metrics(ds, exact=ex)
     for q in metrics.QUANTITIES:
         assert rec[f"L1_{q}"] == 0.0 and rec[f"L1p_{q}"] == 0.0
     assert rec["blip_P"] == 0.0
@@ -88,7 +89,7 @@ def test_known_offset_gives_its_volume_weighted_and_particle_averaged_L1():
     off = 0.01
     P = truth["P"] + np.where(rho < 1.0, off, 0.0)  # only the large-volume particles are off
     ds = synthetic_run(cfg, x, m=m, rho=rho, v=truth["v"], P=P, e=truth["e"])
-    rec = metrics.run_metrics(ds, exact=ex)
+    rec = metrics_1d.run_metrics(ds, exact=ex)
     vol = m / rho
     want_v = off * vol[rho < 1.0].sum() / vol.sum()  # = 0.01 * 0.4 / 0.6
     want_p = off * 50 / 150
@@ -109,7 +110,7 @@ def test_blip_is_the_largest_deviation_near_the_interface_over_its_pressure():
     P[np.argmin(abs(x - 0.83))] += 0.5  # a spike 0.03 from the interface: counted
     P[np.argmin(abs(x - 0.70))] += 5.0  # a larger one 0.1 away: outside the 0.05 band
     ds = synthetic_run(cfg, x, m=0.001, rho=1.0, v=0.5, P=P, e=0.0)
-    rec = metrics.run_metrics(ds, exact=ex)
+    rec = metrics_1d.run_metrics(ds, exact=ex)
     # the interface pressure is sampled from the exact solution at x_I (right-continuous: 3)
     p_at_interface = float(ex.sample(np.array([0.8]))["P"][0])
     assert rec["blip_P"] == pytest.approx(0.5 / p_at_interface, rel=1e-12)
@@ -124,11 +125,11 @@ def test_window_and_particles_outside_the_exact_material():
     P = np.where(np.isfinite(truth["P"]), truth["P"], 0.0)
     P = P + np.where((x < 0.0) | (x > 1.0), 100.0, 0.0)  # huge errors outside the window: ignored
     ds = synthetic_run(cfg, x, m=0.01, rho=1.0, v=0.5, P=P, e=0.0)
-    rec = metrics.run_metrics(ds, exact=ex)
+    rec = metrics_1d.run_metrics(ds, exact=ex)
     assert rec["L1_P"] == 0.0
     assert rec["n_scored"] == int(np.sum((x >= 0) & (x <= 1)))
     # a particle beyond the exact material extent is counted, not scored
-    rec2 = metrics.run_metrics(ds, exact=StepExact(x_i=0.5, a=-0.5, b=0.9))
+    rec2 = metrics_1d.run_metrics(ds, exact=StepExact(x_i=0.5, a=-0.5, b=0.9))
     assert rec2["n_outside"] == int(np.sum((x > 0.9) & (x <= 1.0)))
     assert rec2["L1_P"] == 0.0
 
@@ -143,7 +144,7 @@ def test_known_drift_gives_its_drift():
     x = np.linspace(0.01, 1.39, 50)
     ds = synthetic_run(cfg, x, 0.002, 1.0, 0.0, 0.0, 0.0, diag_time=t, momentum=J, abs_momentum=S,
                        total_energy=E, abs_energy=A)
-    rec = metrics.run_metrics(ds, exact=StepExact())
+    rec = metrics_1d.run_metrics(ds, exact=StepExact())
     assert rec["momentum_drift"] == pytest.approx(np.max(np.abs(1e-3 * np.sin(10 * t))) / 0.64, rel=1e-12)
     assert rec["momentum_drift"] == pytest.approx(1e-3 / 0.64, rel=1e-3)  # sampled peak of the sine
     assert rec["energy_drift"] == pytest.approx(8e-5 / 0.4, rel=1e-9)
@@ -165,7 +166,7 @@ def test_failed_run_has_nan_scores_and_keeps_its_reason():
     x = np.linspace(0.01, 1.39, 50)
     reason = "non-positive c^2 in particle 17 at t=0.1234 (step 1234)"
     ds = synthetic_run(cfg, x, 0.002, 1.0, 0.0, 0.0, 0.0, t=0.1234, status="failed", failure=reason)
-    rec = metrics.run_metrics(ds, exact=StepExact())
+    rec = metrics_1d.run_metrics(ds, exact=StepExact())
     assert rec["status"] == "failed" and rec["failure"] == reason
     assert all(math.isnan(rec[k]) for k in metrics.SCORES)
 
@@ -190,14 +191,14 @@ def test_real_run_equal_to_the_exact_solution_scores_zero():
         x = np.linspace(a + 1e-3, b - 1e-3, 700)
         s = ex.sample(x)
         ds = synthetic_run(cfg, x, m=0.002, rho=s["rho"], v=s["v"], P=s["P"], e=s["e"])
-        rec = metrics.run_metrics(ds)
+        rec = metrics_1d.run_metrics(ds)
         for q in metrics.QUANTITIES:
             assert rec[f"L1_{q}"] == 0.0, (name, q)
         assert rec["blip_P"] == 0.0
         # an offset of the pressure by 1 % of the interface pressure everywhere gives L1 and blip
         p_i = float(ex.sample(np.array([rec["x_interface"]]))["P"][0])
         ds2 = synthetic_run(cfg, x, m=0.002, rho=s["rho"], v=s["v"], P=s["P"] + 0.01 * p_i, e=s["e"])
-        rec2 = metrics.run_metrics(ds2)
+        rec2 = metrics_1d.run_metrics(ds2)
         assert rec2["L1_P"] == pytest.approx(0.01 * p_i, rel=1e-9)  # summation round-off
         assert rec2["blip_P"] == pytest.approx(0.01, rel=1e-9)
 
@@ -210,7 +211,7 @@ def test_run_beyond_the_exact_solution_keeps_its_drifts_and_says_why():
     x = np.linspace(0.2, 1.39, 100)
     t = np.linspace(0.0, 0.6, 7)
     ds = synthetic_run(cfg, x, 0.007, 2.785, 0.0, 0.0, 0.0, diag_time=t, momentum=1 + 1e-3 * t)
-    rec = metrics.run_metrics(ds)
+    rec = metrics_1d.run_metrics(ds)
     assert rec["status"] == "ok" and "no exact solution" in rec["note"]
     assert all(math.isnan(rec[k]) for k in ("L1_P", "L1_rho", "L1p_P", "blip_P"))
     assert rec["momentum_drift"] == pytest.approx(6e-4, rel=1e-9)
@@ -238,7 +239,7 @@ def test_blip_is_measured_around_the_interface_where_it_is_at_t_not_where_it_sta
     P[np.argmin(abs(x - 0.93))] += 0.6
     P[np.argmin(abs(x - 0.78))] += 7.0
     ds = synthetic_run(cfg, x, m=0.001, rho=1.0, v=0.5, P=P, e=0.0)
-    rec = metrics.run_metrics(ds, exact=ex)
+    rec = metrics_1d.run_metrics(ds, exact=ex)
     assert rec["x_interface"] == 0.9
     # P_exact at x_I = 0.9 is 3 (StepExact is right-continuous); tolerance: one division
     assert rec["blip_P"] == pytest.approx(0.6 / 3.0, rel=1e-12)

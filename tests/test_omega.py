@@ -30,7 +30,7 @@ import pytest
 
 from pipeline.cases import make_run
 from pipeline.config import SCHEME_CODE, SCHEMES, material_table, Material
-from pipeline.solver import Particles, evaluate_rates
+from pipeline.oned.solver import Particles, evaluate_rates
 from pipeline import sph
 from pipeline.sph import density_estimate, omega
 

@@ -131,7 +131,7 @@ def test_deterministic_and_contract(cli_env, tmp_path):
         # the config attribute is enough to re-run the case: same run_id, same arrays
         cfg = RunConfig.from_json(a.attrs["config"])
         assert cfg.run_id == a.attrs["run_id"]
-        from pipeline.solver import run_case
+        from pipeline.oned.solver import run_case
         c = run_case(cfg, progress=False)
         for name in PARTICLE_VARS + DIAG_VARS:
             assert np.array_equal(c[name].values, a[name].values), name
@@ -156,7 +156,7 @@ def test_default_out_is_results_runs_run_id(cli_env, tmp_path):
     (3e-5, 1e-4, 5, 1, 3e-5),            # shorter than one step
 ])
 def test_step_plan(t_end, dt, snaps, n_exp, last_exp):
-    from pipeline.solver import step_plan
+    from pipeline.oned.solver import step_plan
 
     n, dt_last, steps, times = step_plan(t_end, dt, snaps)
     assert n == n_exp
@@ -173,7 +173,7 @@ def test_step_plan(t_end, dt, snaps, n_exp, last_exp):
 def test_chunking_does_not_change_results(monkeypatch):
     """The Python loop cuts a run into chunks (snapshots, progress-bar slices); the kdk rates
     carry over between chunks, so any cut gives bit-identical arrays and times."""
-    from pipeline import solver
+    from pipeline.oned import solver
     from pipeline.cases import make_run
 
     cfg = make_run("test1", refine=2, t_end=0.00637, alpha_e=0.3, snapshots=3)

@@ -22,7 +22,7 @@ from pipeline.cases import make_run
 from pipeline.exact import ExactError, solve_case
 from pipeline.figures.run import run_figure, snapshot_index
 from pipeline.io import write_dataset
-from pipeline.solver import run_case
+from pipeline.oned.solver import run_case
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 T_END = 0.01  # test2 at dt 1e-4: 100 steps

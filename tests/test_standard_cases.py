@@ -1,4 +1,4 @@
-"""The standard problems (pipeline/standard_cases.py): each case's exact solution against what
+"""The standard problems (pipeline/oned/standard_cases.py): each case's exact solution against what
 the physics fixes - Toro's tabulated star states, Noh's post-shock state, the symmetric impact's
 u* = v/2, the Mie-Gruneisen Hugoniot U_s = C0 + S u_p - and the padding that keeps the free
 ends' waves out of the window; the reference-run mechanism of wc-blast."""
@@ -15,7 +15,7 @@ from pipeline import cases, registry
 from pipeline.config import Case, ConfigError
 from pipeline.exact import ExactError, riemann, solve_case, valid_until
 from pipeline.exact import events as exact_events
-from pipeline.standard_cases import BUILTIN
+from pipeline.oned.standard_cases import BUILTIN
 
 STANDARD = tuple(BUILTIN)
 TUBES = ("sod", "vacuum", "blast", "colliding", "water-air")
@@ -181,9 +181,9 @@ def test_metrics_against_a_reference_agree_with_the_exact_ones_within_the_refere
     reference's own L1 distance to the exact solution (triangle inequality for the L1 norm, up
     to the interpolation between reference particles, allowed 20 %). The convergence check
     shows the levels' differences falling."""
-    from pipeline import reference
+    from pipeline.oned import reference
     from pipeline.io import write_dataset
-    from pipeline.metrics import run_metrics
+    from pipeline.oned.metrics import run_metrics
 
     monkeypatch.chdir(tmp_path)
     d = copy.deepcopy(BUILTIN["sod"])

@@ -15,8 +15,8 @@ import xarray as xr
 
 from pipeline import cases
 from pipeline.config import SCHEMES, ConfigError, Material
-from pipeline.metrics import run_metrics
-from pipeline.solver import evaluate_rates, initial_particles, run_case
+from pipeline.oned.metrics import run_metrics
+from pipeline.oned.solver import evaluate_rates, initial_particles, run_case
 
 G, Y = 0.286, 0.0026
 

@@ -68,7 +68,7 @@ def _assert_mirrored_runs(ds, dm, s, rel):
 @pytest.mark.parametrize("scheme", SCHEMES)
 def test_mirrored_case_gives_mirrored_run(scheme):
     """test1 (unequal masses) built from the mirrored Case (regions reversed, v negated)."""
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     base = cases.get("test1")
     opts = dict(scheme=scheme, layout="equal-spacing", t_end=0.02, snapshots=3, **ALL_DISSIPATION)
@@ -79,7 +79,7 @@ def test_mirrored_case_gives_mirrored_run(scheme):
 
 
 def test_mirrored_shock_tube_equal_mass():
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     base = cases.get("test2")
     opts = dict(scheme="m", layout="equal-mass", t_end=0.02, snapshots=3, **ALL_DISSIPATION)
@@ -136,7 +136,7 @@ def test_uniform_state_stays_uniform_in_a_run(scheme):
     """Over t = 0.01 (100 steps) the free ends' rarefaction moves c t = 0.013 inwards; particles
     starting 0.3 from the ends (~8 kernel supports beyond it) must stay exactly uniform:
     rho = 1, e = e0, v = v0, x = x0 + v0 t, to 1e-12 relative."""
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     v0 = 0.5
     case = uniform_gas_case(length=1.0, spacing=0.01, rho=1.0, P=1.0, v=v0, t_end=0.01)
@@ -175,14 +175,14 @@ def _assert_identical(a, b):
 
 @pytest.mark.parametrize("scheme", SCHEMES)
 def test_run_case_is_deterministic(scheme):
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     config = run_config("test1", scheme=scheme, layout="equal-spacing", t_end=0.005, **ALL_DISSIPATION)
     _assert_identical(run_case(config, progress=False), run_case(config, progress=False))
 
 
 def test_particles_override_with_the_initial_state_is_the_same_run():
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     config = run_config("test3", scheme="n", layout="equal-spacing", t_end=0.005, **ALL_DISSIPATION)
     a = run_case(config, progress=False)

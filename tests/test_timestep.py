@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from pipeline.config import Region
-from pipeline.solver import evaluate_rates, initial_particles, run_case
+from pipeline.oned.solver import evaluate_rates, initial_particles, run_case
 
 from _physics_helpers import make_case, material, run_config, with_arrays
 

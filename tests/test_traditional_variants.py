@@ -27,7 +27,7 @@ from _physics_helpers import (EPS, NO_DISSIPATION, initial, make_case, material,
                               rates, run_config, uniform_gas_case, with_arrays)
 from pipeline import sph
 from pipeline.config import GRADIENT_AVERAGE_CODE, GRADIENT_AVERAGES, ConfigError, Numerics, Region
-from pipeline.solver import run_case
+from pipeline.oned.solver import run_case
 
 #: the documented forms conserve momentum to round-off: a sum over N ~ 10^2..10^3 particles of pair
 #: terms carries an error ~ sqrt(10 N) eps ~ 1e-14 relative to sum m|dv/dt| (test_conservation.py

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from pipeline import cases, solver
+from pipeline import cases
+from pipeline.oned import solver
 from pipeline.twod.config import case_from_dict
 from pipeline.twod.layouts import initial_particles
 

@@ -6,7 +6,7 @@ Setup: test1, equal-spacing layout, all dissipation on (``alpha_p = 0.3``, ``alp
 - refine 1: 560 particles, the full run (4000 steps);
 - refine 64: 35840 particles, 200 steps.
 
-The time is the wall time of :func:`pipeline.solver.run_case` (particle set-up, the chunked
+The time is the wall time of :func:`pipeline.oned.solver.run_case` (particle set-up, the chunked
 time loop and the dataset construction included), divided by particles x steps; the median
 over ``repeats`` after one warm-up run of the same configuration. One core (no threads). The
 process CPU time is reported beside it: on a shared, loaded machine it is the steadier figure.
@@ -41,7 +41,7 @@ def _config(scheme: str, refine: int, steps: int | None):
 
 def bench_solver(repeats: int = 5, schemes=SCHEMES, sizes=SIZES, out=print) -> list[dict]:
     """Time each scheme at each size; print a table; return the rows."""
-    from ..solver import run_case, step_plan, warmup
+    from ..oned.solver import run_case, step_plan, warmup
 
     warmup()
     rows = []
@@ -87,7 +87,7 @@ def _variant(cfg, variant: str):
 def bench_variants(repeats: int = 5, sizes=SIZES, variants=VARIANTS, out=print) -> list[dict]:
     """m-scheme: ``fixed``, ``cfl``, ``walls``, ``periodic`` timed interleaved; print and return
     the rows (``ratio``: the variant's median ns per particle-step over ``fixed``'s)."""
-    from ..solver import run_case, warmup
+    from ..oned.solver import run_case, warmup
 
     warmup()
     rows = []

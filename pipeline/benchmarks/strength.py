@@ -5,7 +5,7 @@ longitudinal CFL step is ~1.4e-3), kdk, alpha_p 0.3, for each scheme; the same c
 material's ``strength`` removed (a fluid: the solver then skips every strength phase) as the
 reference. Timed interleaved (strength, fluid, strength, fluid, ...) in one session so that the
 ratio is comparable on a noisy machine; medians over ``repeats`` of the wall time of
-:func:`pipeline.solver.run_case` divided by particles x steps, after one warm-up run each.
+:func:`pipeline.oned.solver.run_case` divided by particles x steps, after one warm-up run each.
 The strength terms' cost per particle-step is the difference.
 """
 
@@ -33,7 +33,7 @@ def _configs(scheme: str):
 
 def bench_strength(repeats: int = 5, schemes=SCHEMES, out=print) -> list[dict]:
     """Time each scheme with and without strength; print a table; return the rows."""
-    from ..solver import run_case, warmup
+    from ..oned.solver import run_case, warmup
 
     warmup()
     rows = []

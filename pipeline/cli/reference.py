@@ -26,7 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     from ..io import check_writable, write_dataset
-    from ..reference import build, reference_config, reference_path
+    from ..oned.reference import build, reference_config, reference_path
 
     case = get(args.case)
     config = reference_config(case)  # a case without a reference: one-line error

@@ -2,7 +2,7 @@
 
 A kernel returns ``OK`` or one of these codes with the slot of the first failing particle;
 the solver of each dimension turns it into the run's one-line ``failure`` reason
-(:func:`pipeline.solver._reason` in 1D, :func:`pipeline.twod.solver._reason` in 2D). Codes are
+(:func:`pipeline.oned.solver._reason` in 1D, :func:`pipeline.twod.solver._reason` in 2D). Codes are
 never stored in a dataset (the reason string is); a 2D checkpoint holds the status slot of its
 control array, which is ``OK`` whenever a checkpoint is written.
 

@@ -2,7 +2,7 @@
 
 Numba compiles a namedtuple to a plain struct (no boxing, no reference counting beyond that of
 its arrays) and caches functions that take one, unlike jitclass or structref. Each type is
-defined once, here; the Python layer (:mod:`pipeline.solver`) builds them, the kernels read
+defined once, here; the Python layer (:mod:`pipeline.oned.solver`) builds them, the kernels read
 their fields. Arrays are C-contiguous ``float64`` (``int64`` for indices and codes) so that
 every kernel compiles once.
 
@@ -67,7 +67,7 @@ Strength = namedtuple("Strength", ("on", "model", "par", "sxx", "eps_p", "sxx_p"
 Chunk = namedtuple("Chunk", ("step0", "nsteps", "dt", "t_stop", "diag_last", "have_rates", "t0"))
 
 # status codes returned by the kernels (one table for every dimension: .failures);
-# pipeline.solver formats the one-line reason
+# pipeline.oned.solver formats the one-line reason
 from .failures import (C2_NONPOSITIVE, DT_COLLAPSED, H_NONPOSITIVE, NONFINITE, OK,  # noqa: E402,F401
                        ORDER_SWAP, PERIOD_SHORT, RHO_NONPOSITIVE, WALL_CROSSED)
 

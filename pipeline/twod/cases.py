@@ -39,7 +39,7 @@ from __future__ import annotations
 import copy
 from typing import Any
 
-from .. import paper_cases as cases_1d
+from ..oned import paper_cases as cases_1d
 
 #: the y-period of the extruded cases (docs/equations.md: 20 rows at the paper's 1D spacing 1/400)
 WIDTH = 0.05

@@ -2,13 +2,13 @@
 
 The 2D solver's answers to the sweep's cost questions (:class:`pipeline.registry.Solver`:
 ``particle_count``, ``step_count``, ``memory_bytes``, ``cost_class``), as
-:mod:`pipeline.cost` gives the 1D solver's, computed from the case without building the
+:mod:`pipeline.oned.cost` gives the 1D solver's, computed from the case without building the
 particles (a typo of a million-particle disc is answered at once).
 
 - particles: ``area / Delta^2`` per region for the lattice layouts (``Delta = spacing /
   refine``), ``area rho / m`` for equal mass (``m = mass / refine^2``); a later region's area
   is not cut out of earlier ones, so this is an upper bound where regions overlap.
-- steps: ``fixed``, ``t_end / dt``; ``cfl``, the estimate of :func:`pipeline.cost.cfl_estimate`
+- steps: ``fixed``, ``t_end / dt``; ``cfl``, the estimate of :func:`pipeline.oned.cost.cfl_estimate`
   with ``h = eta Delta`` per region, the compression in 2D (``h ~ rho^-1/2``), the exact
   solution sampled along its coordinate (``x``; ``r`` for Noh), and a disc's inflow speed
   ``-v_radial`` as an approach speed.
@@ -24,7 +24,7 @@ import math
 from ..config import RunConfig
 import numpy as np
 
-from ..cost import Region, cfl_estimate, cfl_steps
+from ..oned.cost import Region, cfl_estimate, cfl_steps
 
 #: measured ratio of the mean cfl step of the runs of studies/planar2d.yaml, noh2d.yaml and
 #: impact2d.yaml to the a priori ``cfl h / vsig`` of their initial state (docs/sweep.md)

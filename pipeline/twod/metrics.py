@@ -1,7 +1,7 @@
 """Per-run scores of a 2D run against the exact solution (docs/equations.md, metrics).
 
 The 2D entry of the solver registry (``metrics``). The record has the keys of the 1D record
-(:func:`pipeline.metrics.run_metrics`) with the same meaning, plus the 2D ones of
+(:func:`pipeline.oned.metrics.run_metrics`) with the same meaning, plus the 2D ones of
 :data:`EXTRA_SCORES`. What is scored follows from the case's window
 (:class:`pipeline.twod.config.Window2D`):
 

@@ -3,7 +3,7 @@
 ``tests/golden/golden_1d.npz`` holds, for every entry of :data:`RUNS`, the last snapshot of the
 Run dataset (``x, v, rho, P, e, h, c``), its snapshot times, the conservation series on
 ``diag_time``, ``status``, ``failure`` and ``run_id``; for every entry of :data:`RATES`, the
-arrays of :func:`pipeline.solver.evaluate_rates` at a case's initial state; and every numeric
+arrays of :func:`pipeline.oned.solver.evaluate_rates` at a case's initial state; and every numeric
 variable and coordinate of the ``summary.nc`` of ``studies/smoke.yaml`` (its wall times
 excepted) with its ``run_id`` and ``status`` strings. ``tests/test_golden.py`` re-computes them
 and asserts bit-identity, so that a refactor of the Numba layer or the solver proves it changes
@@ -135,7 +135,7 @@ SMOKE = ROOT / "studies" / "smoke.yaml"
 def run_arrays(case, options: dict[str, Any]) -> dict[str, np.ndarray]:
     """The kept arrays and strings of one run."""
     from pipeline.cases import make_run
-    from pipeline.solver import run_case
+    from pipeline.oned.solver import run_case
 
     ds = run_case(make_run(case, **{**PAPER_FLUX, **options}), progress=False)
     out = {k: ds[k].values[-1] for k in FIELDS}
@@ -149,9 +149,9 @@ def run_arrays(case, options: dict[str, Any]) -> dict[str, np.ndarray]:
 
 
 def rate_arrays(case: str, options: dict[str, Any]) -> dict[str, np.ndarray]:
-    """:func:`pipeline.solver.evaluate_rates` at the case's initial state."""
+    """:func:`pipeline.oned.solver.evaluate_rates` at the case's initial state."""
     from pipeline.cases import make_run
-    from pipeline.solver import evaluate_rates, initial_particles
+    from pipeline.oned.solver import evaluate_rates, initial_particles
 
     cfg = make_run(case, **{**PAPER_FLUX, **options})
     rates = evaluate_rates(cfg, initial_particles(cfg))

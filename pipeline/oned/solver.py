@@ -19,17 +19,17 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import xarray as xr
 
-from . import sph
-from .config import (BOUNDARY_KINDS, ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE,
+from .. import sph
+from ..config import (BOUNDARY_KINDS, ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE,
                      EOS_CODE, TIMESTEPS, RunConfig, material_table, strength_table)
-from .sph import eos as _eos
-from .sph.dissipation import flux_limit
-from .sph.dimension import h_from_density_array
-from .sph.kernel import NDIM
-from .runs import SolverFailure, run_attrs, snapshot_times, step_plan  # noqa: F401  (the neutral parts)
-from .sph.integrate import diagnostics as _diagnostics
-from .sph.strength import yield_ratio as _yield_ratio
-from .variables import annotate
+from ..sph import eos as _eos
+from ..sph.dissipation import flux_limit
+from ..sph.dimension import h_from_density_array
+from ..sph.kernel import NDIM
+from ..runs import SolverFailure, run_attrs, snapshot_times, step_plan  # noqa: F401  (the neutral parts)
+from ..sph.integrate import diagnostics as _diagnostics
+from ..sph.strength import yield_ratio as _yield_ratio
+from ..variables import annotate
 
 #: rough cost used only to decide whether a progress bar is worth showing (s per particle-step)
 _EST_COST = 3e-7
@@ -526,7 +526,7 @@ def _dataset(config: RunConfig, p: Particles, snaps, times, diags, dts, status, 
 
 def _warmup_particles() -> Particles:
     """Ten particles of each EOS kind in a row (exercises every EOS branch)."""
-    from .config import EOS_TABLE_WIDTH
+    from ..config import EOS_TABLE_WIDTH
     n_each = 10
     kinds = np.array([EOS_CODE["barotropic"], EOS_CODE["ideal"], EOS_CODE["polynomial"]], dtype=np.int64)
     par = np.zeros((3, EOS_TABLE_WIDTH))
@@ -546,7 +546,7 @@ def warmup() -> None:
     """Compile (or load from the cache) every kernel on a tiny problem: all schemes, both
     integrators, every traditional gradient average (mean, hbar, own: the same compiled code,
     since the option is an integer argument), all EOS kinds, and the short last step."""
-    from .cases import make_run
+    from ..cases import make_run
     p = _warmup_particles()
     x = p.x
     for scheme in SCHEME_CODE:
@@ -581,8 +581,8 @@ def sample_rates(scheme: str, seed: int = 0, boundary: str = "free", mirrored: b
     ``x = 1/2`` (velocities reversed); every array is in the original particle order, the
     state's own ``x, v`` and rates (so a mirror-symmetric solver gives ``dv -> -dv``).
     ``options``: run options (default all dissipation on, ``alpha_e = 0.5``)."""
-    from .cases import make_run
-    from .config import case_from_dict
+    from ..cases import make_run
+    from ..config import case_from_dict
 
     bounds = {"free": None, "periodic": "periodic", "wall": {"left": "wall", "right": "wall"}}[boundary]
     case = case_from_dict("sample", {

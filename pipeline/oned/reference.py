@@ -25,15 +25,15 @@ from typing import Any
 
 import numpy as np
 
-from .config import REFERENCE_DIR, REFERENCE_LEVELS, Case, RunConfig
-from .exact.material import ExactError
+from ..config import REFERENCE_DIR, REFERENCE_LEVELS, Case, RunConfig
+from ..exact.material import ExactError
 
 QUANTITIES = ("rho", "v", "P", "e")
 
 
 def reference_config(case: Case, refine: int | None = None) -> RunConfig:
     """The reference run of ``case`` (at ``refine`` instead of its own level if given)."""
-    from .cases import make_run
+    from ..cases import make_run
 
     if case.reference is None:
         raise ExactError(f"case {case.name!r} has no reference run (its exact solution scores it)")
@@ -87,7 +87,7 @@ class ReferenceSolution:
 
 @functools.lru_cache(maxsize=32)
 def _load(path: str, mtime: float, case: Case, t: float) -> ReferenceSolution:
-    from .io import open_run
+    from ..io import open_run
 
     with open_run(path) as ds:
         return ReferenceSolution(case, t, ds)
@@ -107,7 +107,7 @@ def solve_case(case, t: float):
     """The 1D solver's exact entry: the exact solution, or the reference where the case has one."""
     if getattr(case, "reference", None) is not None:
         return load(case, t)
-    from .exact import solve_case as exact_solve
+    from ..exact import solve_case as exact_solve
 
     return exact_solve(case, t)
 
@@ -124,7 +124,7 @@ def valid_until(case) -> float:
     (:func:`pipeline.exact.valid_until`)."""
     if getattr(case, "reference", None) is not None:
         return math.inf
-    from .exact import valid_until as exact_valid_until
+    from ..exact import valid_until as exact_valid_until
 
     return float(exact_valid_until(case))
 
@@ -132,7 +132,7 @@ def valid_until(case) -> float:
 def level_difference(fine, coarse) -> dict[str, float]:
     """Volume-weighted L1 difference of each quantity between the final snapshots of two runs
     of one case, over the finer run's particles (docs/equations.md, metrics)."""
-    from .metrics import l1_errors
+    from ..metrics import l1_errors
 
     f = fine.isel(time=-1)
     sampler = ReferenceSolution(_case_of(coarse), float(f["time"]), coarse)
@@ -151,7 +151,7 @@ def build(case: Case, levels: int = REFERENCE_LEVELS, progress: bool = False):
     runs in all); the finest Run dataset with a ``convergence`` attribute: for each coarser
     level, its refine and its L1 difference to the next finer level. :class:`ExactError` if a
     run fails (a reference must not be a blow-up)."""
-    from .registry import run
+    from ..registry import run
 
     top = reference_config(case)
     refines = [top.numerics.refine // 2 ** k for k in range(levels) if top.numerics.refine // 2 ** k >= 1]

@@ -24,7 +24,7 @@ vsig, cfl_force sqrt(h / a))`` (docs/equations.md, time step), from the case alo
 A case whose exact solution cannot be had (none, or a reference run not built yet) is estimated
 from its initial state alone. ``STEP_FACTOR`` (estimated over taken steps, their median) was
 measured on the repository's cfl studies (docs/sweep.md, "Estimates"). A ``fixed`` run's steps
-are counted exactly (:func:`pipeline.solver.step_plan`).
+are counted exactly (:func:`pipeline.oned.solver.step_plan`).
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import RunConfig, material_table
+from ..config import RunConfig, material_table
 
 #: measured ratio of the mean cfl step of the 1D runs of studies/standard.yaml to the a priori
 #: ``cfl h / vsig`` of their initial state (docs/sweep.md, "Estimates")
@@ -53,7 +53,7 @@ S_PER_PARTICLE_STEP = {"fixed": 100e-9, "cfl": 110e-9}
 
 
 def particle_count(config: RunConfig) -> int:
-    """Particles of the run's initial layout (:func:`pipeline.solver.region_counts`)."""
+    """Particles of the run's initial layout (:func:`pipeline.oned.solver.region_counts`)."""
     from .solver import region_counts
 
     return int(sum(region_counts(config)))
@@ -62,7 +62,7 @@ def particle_count(config: RunConfig) -> int:
 def sound_speed(case, material: str, rho: float, P: float | None, e: float | None) -> float:
     """The sound speed of ``material`` of ``case`` at ``rho`` and ``P`` (or ``e``; 0 for
     neither: a barotropic material); 0 where the EOS gives none (a state in tension)."""
-    from .sph import eos as _eos
+    from ..sph import eos as _eos
 
     kinds, par = material_table(case.materials)
     k = case.material_index(material)
@@ -109,8 +109,8 @@ def exact_states(case, t_end: float, points) -> dict[str, tuple[float, float]]:
     """``{material: (largest density, largest sound speed)}`` of the case's exact solution at
     ``t_end / 2`` and ``t_end``, sampled at ``points`` (its coordinate: ``x``, or ``r`` for
     Noh); ``{}`` when there is none to be had."""
-    from . import registry
-    from .sph import eos as _eos
+    from .. import registry
+    from ..sph import eos as _eos
 
     kinds, par = material_table(case.materials)
     names = [m.name for m in case.materials]
@@ -159,7 +159,7 @@ def cfl_estimate(case, num, t_end: float, regions: list[Region], points, dim: in
 
 def pressure(case, r: Region) -> float:
     """The initial pressure of a region (from ``e`` through the EOS when ``P`` is not given)."""
-    from .sph import eos as _eos
+    from ..sph import eos as _eos
 
     kinds, par = material_table(case.materials)
     k = case.material_index(r.material)
@@ -172,7 +172,7 @@ def step_count(config: RunConfig) -> float:
     """Steps of the run: counted (``fixed``) or estimated (``cfl``; module docstring)."""
     num = config.numerics
     if num.timestep != "cfl":
-        from .runs import step_plan
+        from ..runs import step_plan
 
         return float(step_plan(float(config.t_end), num.dt, 2)[0])
     from .solver import region_counts
