@@ -13,7 +13,7 @@ venv: $(STAMP)
 
 # Numba's cache does not notice an edit to a jitted helper in another file (it is keyed on each
 # file's own content): clear it whenever any file of the Numba layer is newer than the cache.
-SPH_SOURCES := $(wildcard pipeline/sph/*.py pipeline/sph2d/*.py)
+SPH_SOURCES := $(wildcard pipeline/sph/*.py pipeline/sph1d/*.py pipeline/sph2d/*.py)
 CACHE_STAMP := $(NUMBA_CACHE_DIR)/.sources
 $(CACHE_STAMP): $(SPH_SOURCES)
 	rm -rf $(NUMBA_CACHE_DIR)

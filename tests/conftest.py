@@ -17,13 +17,13 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 def _clear_stale_numba_cache() -> None:
     """The Makefile's rule, for a direct pytest call: Numba's cache does not notice an edit to a
-    jitted helper in another file, so the repo's cache is cleared when pipeline/sph or
-    pipeline/sph2d changed."""
+    jitted helper in another file, so the repo's cache is cleared when pipeline/sph,
+    pipeline/sph1d or pipeline/sph2d changed."""
     cache = Path(os.environ["NUMBA_CACHE_DIR"])
     if cache != ROOT / ".numba_cache":
         return  # someone else's cache directory: not ours to clear
     stamp = cache / ".sources"
-    newest = max(p.stat().st_mtime for d in ("sph", "sph2d") for p in (ROOT / "pipeline" / d).glob("*.py"))
+    newest = max(p.stat().st_mtime for d in ("sph", "sph1d", "sph2d") for p in (ROOT / "pipeline" / d).glob("*.py"))
     if not stamp.exists() or stamp.stat().st_mtime < newest:
         shutil.rmtree(cache, ignore_errors=True)
         cache.mkdir(parents=True, exist_ok=True)

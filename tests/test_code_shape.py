@@ -89,8 +89,9 @@ def test_the_python_layers_import_no_numba_kernels_at_import_time(module):
             names += [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom):
             names += [node.module or ""] + [f"{node.module or ''}.{a.name}".lstrip(".") for a in node.names]
-    heavy = [x for x in names if x.split(".")[0] in ("sph", "solver", "numba", "pipeline")
-             and any(p in ("sph", "solver", "numba") for p in x.split("."))]
+    kernels = ("sph", "sph1d", "sph2d", "solver", "numba")  # the Numba layers and the solvers
+    heavy = [x for x in names if x.split(".")[0] in kernels + ("oned", "twod", "pipeline")
+             and any(p in kernels for p in x.split("."))]
     assert not heavy, heavy
 
 

@@ -21,7 +21,7 @@ from _physics_helpers import (ALL_DISSIPATION, LAYOUTS, PAPER_CASES, initial, ke
                               kernel_w, make_case, material, perturbed, run_config, snapshot,
                               summation_density, uniform_gas_case)
 from pipeline.config import SCHEME_CODE, SCHEMES, Region
-from pipeline.sph import density_estimate, kernel_dwdh as k_dwdh, kernel_dwdx, kernel_w as k_w, omega
+from pipeline.sph1d import density_estimate, kernel_dwdh as k_dwdh, kernel_dwdx, kernel_w as k_w, omega
 
 Q = 3.0
 

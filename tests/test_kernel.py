@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from pipeline.sph import kernel_dwdh, kernel_dwdx, kernel_w
-from pipeline.sph.kernel import kernel_wq
+from pipeline.sph1d import kernel_dwdh, kernel_dwdx, kernel_w
+from pipeline.sph1d.kernel import kernel_wq
 
 
 @pytest.mark.parametrize("h", [0.01, 0.3, 2.0])

@@ -17,7 +17,7 @@ the estimate is ``rho_i sum_j V_j W_ij(h_i)`` with the prefactor ``rho_i`` and t
 traditional ``Omega = 1``.
 
 Two tests check the production pair loop (``evaluate_rates``) rather than the reference
-function: its Omega agrees with :func:`pipeline.sph.omega`; and on a self-consistent state
+function: its Omega agrees with :func:`pipeline.sph1d.omega`; and on a self-consistent state
 (``rho = est``) its ``drho/dt|scheme`` equals the finite-difference time derivative of the
 self-consistent density along the particle motion (m and n: their ``V_j``-free estimates are
 fixed points of the particle positions alone).
@@ -31,8 +31,8 @@ import pytest
 from pipeline.cases import make_run
 from pipeline.config import SCHEME_CODE, SCHEMES, material_table, Material
 from pipeline.oned.solver import Particles, evaluate_rates
-from pipeline import sph
-from pipeline.sph import density_estimate, omega
+from pipeline import sph1d as sph
+from pipeline.sph1d import density_estimate, omega
 
 # q_max = 6 makes the truncation jump (W(6h) ~ exp(-36)) far below the finite-difference
 # resolution, so that moving particles or changing h never crosses a visible discontinuity.

@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: the shared functions each dimension's rate loop must call (the one home of each)
 SHARED = {"pair_dissipation", "force_coefficient", "scheme_weights", "omega_from_sum", "h_rate",
           "scheme_energy_rate", "scheme_density_rate"}
-LOOPS = ("pipeline/sph/rates.py", "pipeline/sph2d/rates.py")
+LOOPS = ("pipeline/sph1d/rates.py", "pipeline/sph2d/rates.py")
 
 
 def test_dissipation_terms_are_the_documented_ones():

@@ -25,7 +25,7 @@ import pytest
 
 from _physics_helpers import (EPS, NO_DISSIPATION, initial, make_case, material, momentum_balance,
                               rates, run_config, uniform_gas_case, with_arrays)
-from pipeline import sph
+from pipeline import sph1d as sph
 from pipeline.config import GRADIENT_AVERAGE_CODE, GRADIENT_AVERAGES, ConfigError, Numerics, Region
 from pipeline.oned.solver import run_case
 

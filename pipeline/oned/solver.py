@@ -1,7 +1,7 @@
-"""The SPH solver's Python layer: particles from a case, the chunked time loop, the Run dataset.
+"""The 1D solver's Python layer: particles from a case, the chunked time loop, the Run dataset.
 
 Choices (scheme, integrator, gradient average) are turned into integer codes here, once, in
-the :data:`pipeline.sph.Params` of a run, before the jitted calls of :mod:`pipeline.sph`; the
+the :data:`pipeline.sph1d.Params` of a run, before the jitted calls of :mod:`pipeline.sph1d`; the
 Python loop is over chunks of steps (up to the next snapshot, or a slice of it for the progress
 bar), never over single steps.
 
@@ -19,15 +19,15 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import xarray as xr
 
-from .. import sph
+from .. import sph1d as sph
 from ..config import (BOUNDARY_KINDS, ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE,
                      EOS_CODE, TIMESTEPS, RunConfig, material_table, strength_table)
 from ..sph import eos as _eos
 from ..sph.dissipation import flux_limit
 from ..sph.dimension import h_from_density_array
-from ..sph.kernel import NDIM
+from ..sph1d.kernel import NDIM
 from ..runs import SolverFailure, run_attrs, snapshot_times, step_plan  # noqa: F401  (the neutral parts)
-from ..sph.integrate import diagnostics as _diagnostics
+from ..sph1d.integrate import diagnostics as _diagnostics
 from ..sph.strength import yield_ratio as _yield_ratio
 from ..variables import annotate
 
@@ -182,7 +182,7 @@ def initial_particles(config: RunConfig) -> Particles:
 
 
 # --------------------------------------------------------------------------------------------
-# Kernel arguments (pipeline.sph.state)
+# Kernel arguments (pipeline.sph1d.state)
 # --------------------------------------------------------------------------------------------
 
 
@@ -365,7 +365,7 @@ class _Loop:
         self.times.append(t)
 
     def call(self, chunk: sph.Chunk) -> str:
-        """One call of :func:`pipeline.sph.advance`; returns ``''`` or the failure line (the
+        """One call of :func:`pipeline.sph1d.advance`; returns ``''`` or the failure line (the
         state at failure is then added as a snapshot when it is finite)."""
         st, fail_step, fail_at, i1, i2, ndiag, self.pairs, t, rho_f, e_f = sph.advance(
             self.params, _state(self.p), self.p.m, _materials(self.p), self.rates, self.pairs,

@@ -1,7 +1,7 @@
 """Where the dimension ``d`` enters the pair physics, written once for 1, 2 and 3 dimensions.
 
 Modelled on SWIFT's ``src/dimension.h``: each solver passes its dimension as a module
-constant (``pipeline.sph.kernel.NDIM = 1``, ``pipeline.sph2d.kernel.NDIM = 2``), so the
+constant (``pipeline.sph1d.kernel.NDIM = 1``, ``pipeline.sph2d.kernel.NDIM = 2``), so the
 branch below is decided when Numba compiles the caller, and the formulas are the same
 floating-point operations in every dimension that has them (docs/equations.md):
 

@@ -1,6 +1,8 @@
 """The four SPH schemes (docs/equations.md, density estimates and rates) as data: integer codes,
-the weights ``d_i, s_i`` and the force coefficient ``p_i`` read by the one pair loop of
-:mod:`.rates`; reference forms of the estimate and of Omega.
+the weights ``d_i, s_i`` and the force coefficient ``p_i`` read by the
+pair loops of every dimension (:mod:`pipeline.sph1d.rates`, :mod:`pipeline.sph2d.rates`); the
+reference forms of the estimate and of Omega are the dimension's (:mod:`pipeline.sph1d.reference`,
+:mod:`pipeline.sph2d.reference`).
 
 Every scheme is written with two per-particle weights, ``d_i`` and ``s_i``:
 
@@ -46,10 +48,7 @@ and all the dissipation; the gradients are kept in a pair buffer for the force p
 needs the finished Omegas. (Traditional with ``hbar`` costs one more ``exp`` per pair.)
 """
 
-import numpy as np
 from numba import njit
-
-from .kernel import kernel_wq
 
 # scheme codes: the same as pipeline.config.SCHEME_CODE (a test checks they agree)
 SCHEME_M = 0
@@ -97,55 +96,3 @@ def scheme_density_rate(d_i, om_i, s):
 def scheme_energy_rate(P_i, rho_i, drho_s):
     """``de_i/dt|scheme = P_i / rho_i^2 drho_i/dt|scheme``."""
     return P_i / (rho_i * rho_i) * drho_s
-
-
-# --------------------------------------------------------------------------------------------
-# Reference forms (tests, diagnostics): brute-force sums over sorted particles
-# --------------------------------------------------------------------------------------------
-
-
-@njit(cache=True)
-def _estimate_and_dh(scheme, x, m, rho, h, q_max, est, dsum):
-    n = x.shape[0]
-    for i in range(n):
-        d_i, s_i = scheme_weights(scheme, m[i], rho[i])
-        w_sum = 0.0
-        dh_sum = 0.0
-        inv_h = 1.0 / h[i]
-        for j in range(n):
-            r = abs(x[i] - x[j])
-            d_j, s_j = scheme_weights(scheme, m[j], rho[j])
-            w, q2 = kernel_wq(r, inv_h, q_max)
-            w_sum += s_j * w
-            dh_sum += s_j * w * (2.0 * q2 - 1.0) * inv_h
-        est[i] = d_i * w_sum
-        dsum[i] = d_i * dh_sum
-
-
-@njit(cache=True)
-def density_estimate(scheme_code, x, m, rho, h, q_max):
-    """The scheme's density estimate at the given ``h`` (the table above; self term included).
-
-    m and traditional: ``sum_j m_j W_ij(h_i)``; n: ``m_i sum_j W_ij(h_i)``;
-    v: ``rho_i sum_j W_ij(h_i) m_j / rho_j`` (uses the given ``rho``).
-    """
-    n = x.shape[0]
-    est = np.empty(n)
-    dsum = np.empty(n)
-    _estimate_and_dh(scheme_code, x, m, rho, h, q_max, est, dsum)
-    return est
-
-
-@njit(cache=True)
-def omega(scheme_code, x, m, rho, h, q_max):
-    """``Omega_i = 1 + h_i/(n rho_i) d_i sum_j s_j dW_ij(h_i)/dh`` (1 for traditional)."""
-    n = x.shape[0]
-    est = np.empty(n)
-    dsum = np.empty(n)
-    out = np.ones(n)
-    if scheme_code == SCHEME_TRADITIONAL:
-        return out
-    _estimate_and_dh(scheme_code, x, m, rho, h, q_max, est, dsum)
-    for i in range(n):
-        out[i] = 1.0 + h[i] / rho[i] * dsum[i]
-    return out

@@ -1,6 +1,6 @@
 """Time integration in 2D (docs/equations.md, time integration and time step).
 
-``kdk`` and ``paper`` exactly as the 1D layer (:mod:`pipeline.sph.integrate`) with vectors:
+``kdk`` and ``paper`` exactly as the 1D layer (:mod:`pipeline.sph1d.integrate`) with vectors:
 
 - ``kdk``: ``u^{k+1/2} = u^k + dt/2 f^k``, ``x^{k+1} = x^k + dt v^{k+1/2}``,
   ``f^{k+1} = f(x^{k+1}, u^{k+1/2} + dt/2 f^k)``, ``u^{k+1} = u^{k+1/2} + dt/2 f^{k+1}``; the

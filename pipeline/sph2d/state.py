@@ -26,7 +26,7 @@ Ctl         step control, kept across calls of :func:`.integrate.advance` (and i
             ``IV_*`` and ``FS_*`` below, ``dts`` (dt of every step), ``diag_t``, ``diag``
 ==========  ==================================================================================
 
-The names are the 1D layer's (:mod:`pipeline.sph.state`) wherever the quantity is the same
+The names are the 1D layer's (:mod:`pipeline.sph1d.state`) wherever the quantity is the same
 (``State``, ``Params``, ``Rates`` and their fields, the status codes of
 :mod:`pipeline.sph.failures`).
 """

@@ -68,7 +68,7 @@ Chunk = namedtuple("Chunk", ("step0", "nsteps", "dt", "t_stop", "diag_last", "ha
 
 # status codes returned by the kernels (one table for every dimension: .failures);
 # pipeline.oned.solver formats the one-line reason
-from .failures import (C2_NONPOSITIVE, DT_COLLAPSED, H_NONPOSITIVE, NONFINITE, OK,  # noqa: E402,F401
+from ..sph.failures import (C2_NONPOSITIVE, DT_COLLAPSED, H_NONPOSITIVE, NONFINITE, OK,  # noqa: E402,F401
                        ORDER_SWAP, PERIOD_SHORT, RHO_NONPOSITIVE, WALL_CROSSED)
 
 #: time-step rules (``Params.timestep``; ``pipeline.config.TIMESTEPS`` order)

@@ -4,7 +4,7 @@ Particles stay sorted by ``x`` for the whole run (they may not overtake each oth
 Lagrangian SPH; a swap is a failure of the run, see :func:`check_order`). A pair ``(i, j)``,
 ``i < j``, interacts when ``r = x_j - x_i <= q_max max(h_i, h_j)``; the test is written as
 ``r / h <= q_max`` in exactly the floating-point form the kernel uses
-(:func:`pipeline.sph.kernel.kernel_wq`), so that the window and the kernel's truncation agree.
+(:func:`pipeline.sph1d.kernel.kernel_wq`), so that the window and the kernel's truncation agree.
 
 Layout of the pair list (CSR, i-major): the partners ``j > i`` of particle ``i`` are
 ``pj[start[i]:start[i+1]]`` in increasing order. Building it costs O(N x neighbours)

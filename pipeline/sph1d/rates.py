@@ -26,13 +26,13 @@ import math
 import numpy as np
 from numba import njit
 
-from .dimension import h_from_density, h_rate, omega_from_sum
-from .dissipation import limited_jump, pair_dissipation
-from .eos import eval_material
+from ..sph.dimension import h_from_density, h_rate, omega_from_sum
+from ..sph.dissipation import limited_jump, pair_dissipation
+from ..sph.eos import eval_material
 from .kernel import INV_SQRT_PI, NDIM, kernel_wq
 from .neighbours import build_pairs
-from .strength import artificial_stress, longitudinal_speed, stress_coefficients, stress_rates
-from .schemes import (GRAD_HBAR, GRAD_OWN, SCHEME_TRADITIONAL, force_coefficient, scheme_density_rate,
+from ..sph.strength import artificial_stress, longitudinal_speed, stress_coefficients, stress_rates
+from ..sph.schemes import (GRAD_HBAR, GRAD_OWN, SCHEME_TRADITIONAL, force_coefficient, scheme_density_rate,
                       scheme_energy_rate, scheme_weights)
 from .boundaries import (check_period, copy_ghost_coefficients, gather, ghost_counts, ghost_layout,
                          has_ghosts, scatter_real)

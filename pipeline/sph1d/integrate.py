@@ -37,16 +37,16 @@ a multiple of ``diag_every`` and, when asked, at the chunk's last step.
 import numpy as np
 from numba import njit
 
-from .dimension import h_from_density
+from ..sph.dimension import h_from_density
 from .kernel import NDIM
 from .neighbours import check_order
 from .rates import compute_rates
-from .strength import kick_stress
-from .schemes import SCHEME_TRADITIONAL
+from ..sph.strength import kick_stress
+from ..sph.schemes import SCHEME_TRADITIONAL
 from .boundaries import check_ends, has_ghosts
 from .state import (DT_COLLAPSED, NONFINITE, OK, ORDER_SWAP, RHO_NONPOSITIVE, TIMESTEP_CFL, State,
                     isfinite, new_work)
-from .timestep import DT_FLOOR, cfl_step, step_to
+from ..sph.timestep import DT_FLOOR, cfl_step, step_to
 
 KDK = 0
 PAPER = 1
