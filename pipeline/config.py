@@ -25,7 +25,7 @@ from .materials import (EOS_CODE, EOS_KINDS, EOS_PARAMS, EOS_TABLE_WIDTH, STRENG
 
 # --------------------------------------------------------------------------------------------
 # Allowed choices (names used in files and on the command line). The integer codes are the
-# values passed into the Numba layer (pipeline.sph); they are defined here once.
+# values passed into the Numba layers (pipeline.sph, pipeline.sph1d, pipeline.sph2d); they are defined here once.
 # --------------------------------------------------------------------------------------------
 
 SCHEMES = ("m", "n", "v", "traditional")

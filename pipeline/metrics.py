@@ -45,10 +45,9 @@ drifts, has NaN errors, and says why in ``note``.
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from typing import Mapping
 
 import numpy as np
-import xarray as xr
 
 QUANTITIES = ("rho", "v", "P", "e")
 #: half-width of the interface neighbourhood of the blip metric (docs/equations.md, metrics)

@@ -107,7 +107,7 @@ def test_numerics_defaults_are_the_papers():
 
 def test_numba_layer_imports_no_heavy_libraries():
     code = (
-        "import sys, pipeline.sph; "
+        "import sys, pipeline.sph1d, pipeline.sph2d, pipeline.sph.strength, pipeline.sph.eos; "
         "bad = [m for m in ('xarray', 'dask', 'distributed', 'matplotlib', 'pandas') if m in sys.modules]; "
         "print(','.join(bad))"
     )

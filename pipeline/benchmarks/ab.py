@@ -15,7 +15,8 @@ Workloads (public entry points that every revision since the 2D solver has, so t
 code runs on both sides):
 
 - ``1d-m``, ``1d-traditional``: test1 (equal spacing, refine 2: 1120 particles), all
-  dissipation on (``alpha_e 0.5``), kdk, 150 fixed steps (:func:`pipeline.oned.solver.run_case`);
+  dissipation on (``alpha_e 0.5``), kdk, 150 fixed steps (:func:`pipeline.oned.solver.run_case`, ``pipeline.solver`` before the
+  1D solver moved to ``pipeline/oned``);
 - ``2d-m``, ``2d-traditional``: the 2D benchmark's periodic lattice
   (:func:`pipeline.benchmarks.solver2d.lattice`, 48 x 48 = 2304 particles), all dissipation on,
   kdk, 30 fixed steps, one thread (:func:`pipeline.twod.solver.run_particles`);
@@ -70,7 +71,10 @@ assert pathlib.Path(pipeline.__file__).resolve().is_relative_to(pathlib.Path(sys
 
 def run1d(scheme):
     from pipeline.cases import make_run
-    from pipeline.oned.solver import run_case
+    try:
+        from pipeline.oned.solver import run_case
+    except ModuleNotFoundError:  # a revision before the 1D solver moved to pipeline/oned
+        from pipeline.solver import run_case
     opts = dict(layout="equal-spacing", scheme=scheme, alpha_e=0.5, refine=2, snapshots=2)
     cfg = make_run("test1", **opts)
     cfg = make_run("test1", t_end=150 * cfg.numerics.dt, **opts)
