@@ -71,9 +71,12 @@ def test_mach_ratio_on_a_case_without_mach_material_is_rejected():
 
 
 def test_unknown_case_names_the_allowed_ones():
-    with pytest.raises(ConfigError, match="allowed: al-impact-tillotson, blast, colliding, cu-al-impact, impact-2d, "
-                                          "noh-1d, noh-2d, sod, test1, test1-2d, test2, test2-2d, test2-price, test3, "
-                                          "test3-2d, vacuum, water-air, wc-blast$"):
+    # the message lists every built-in case, sorted: the paper's, the standard problems, the
+    # strength cases and the 2D ones (the catalogue's own names; a few named here as a check
+    # that each table is in it)
+    names = sorted(cases.names())
+    assert {"test1", "blast", "ep-piston", "noh-2d", "sedov-2d"} <= set(names)
+    with pytest.raises(ConfigError, match="allowed: " + ", ".join(names) + "$"):
         cases.get("test4")
 
 

@@ -22,8 +22,12 @@ ROOT = Path(__file__).resolve().parents[1]
 SCHEMES = ["m", "n", "v", "traditional"]
 
 
-def test_extra_scores_of_the_summary_are_the_2d_metrics_extra_scores():
-    assert agg.extra_float_vars() == M.EXTRA_SCORES
+def test_extra_scores_of_the_summary_are_the_solvers_extra_scores():
+    # the summary's extra variables: the 1D solver's strength scores, then the 2D metrics'
+    # extra scores (registry order), nothing else
+    from pipeline.oned import metrics as m1
+
+    assert agg.extra_float_vars() == m1.STRENGTH_SCORES + M.EXTRA_SCORES
 
 
 @pytest.mark.parametrize("name, n_runs", [("planar2d", 4 * 2 * 3 * (2 + 5 + 3)),  # test1 x 2 Ma, test2 x 5 alpha_e, test3 x 3
