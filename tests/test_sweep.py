@@ -156,7 +156,9 @@ def test_worker_killed_mid_sweep_loses_only_the_run_in_flight(tmp_path, cluster,
     again = sweep(study_file, "--scheduler", c.scheduler_address, "--out", out, env=cli_env)
     assert again.returncode == 0 and "0 to run" in again.stdout, again.stdout + again.stderr
     assert mtimes(out) == now
-    wait_until(lambda: len(client.scheduler_info()["workers"]) == 2, 60, "the nanny to restart the worker")
+    # a restarted worker imports the pipeline and warms its kernels from the Numba cache: seconds
+    # on a quiet machine, minutes on one loaded 15-fold; the wait bounds a hang, not a speed
+    wait_until(lambda: len(client.scheduler_info()["workers"]) == 2, 300, "the nanny to restart the worker")
 
 
 @pytest.mark.parametrize("how", ["ctrl-c", "sigkill-driver"])
@@ -306,6 +308,7 @@ def test_local_cluster_listens_on_localhost_only_with_one_thread_per_worker(clus
     import psutil
 
     c, client = cluster
+    client.wait_for_workers(2, timeout=300)  # a worker an earlier test killed may still be restarting
     info = client.scheduler_info()
     assert c.scheduler_address.startswith("tcp://127.0.0.1:")
     assert len(info["workers"]) == 2
