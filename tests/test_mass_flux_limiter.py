@@ -17,7 +17,7 @@ from pipeline.cases import make_run
 from pipeline.config import RunConfig
 from pipeline.metrics import run_metrics
 from pipeline.registry import run
-from pipeline.sph.dissipation import FLUX_LIMIT, flux_limit, limited_jump
+from pipeline.sph.dissipation import FLUX_LIMIT, SHARP_FREE, flux_limit, limited_jump
 
 
 def _random_pairs(n, seed):
@@ -31,10 +31,11 @@ def _random_pairs(n, seed):
 def test_limited_jump_is_odd_bounded_and_the_paper_flux_untouched():
     """Exchanging i and j negates the limited jump exactly (so the pair's flux cancels to the
     bit); its size is at most FLUX_LIMIT min(rho c^2) and never above |dP|, with the sign of
-    dP; a sharpening jump (from the less dense particle to the denser) is scaled by
-    (rho_min/rho_max)^2; flux_limit 0 returns dP itself."""
+    dP; a sharpening jump (from the less dense particle to the denser) keeps its part within
+    SHARP_FREE min(rho c^2) and has the rest scaled by (rho_min/rho_max)^2; flux_limit 0
+    returns dP itself."""
     dP, rho, c = _random_pairs(2000, 3)
-    clipped = sharpened = 0
+    clipped = sharpened = free = 0
     for k in range(dP.size):
         ri, rj = rho[k]
         ci, cj = c[k]
@@ -45,10 +46,13 @@ def test_limited_jump_is_odd_bounded_and_the_paper_flux_untouched():
         assert abs(d) <= min(abs(dP[k]), bound) and d * dP[k] >= 0.0
         q = min(ri, rj) / max(ri, rj)
         if dP[k] * (ri - rj) < 0:  # i (higher P) is the less dense: a sharpening flux
-            assert d == pytest.approx(max(-bound, min(bound, dP[k])) * q * q, rel=1e-15)
+            clip = max(-bound, min(bound, dP[k]))
+            kept = math.copysign(min(abs(clip), SHARP_FREE * bound / FLUX_LIMIT), clip)
+            assert d == pytest.approx(kept + (clip - kept) * q * q, rel=1e-15)
             sharpened += 1
+            free += abs(dP[k]) <= SHARP_FREE * bound / FLUX_LIMIT
         clipped += abs(dP[k]) > bound
-    assert clipped > 200 and sharpened > 200  # both branches exercised
+    assert clipped > 200 and sharpened > 200 and free > 50  # every branch exercised
     assert flux_limit("paper") == 0.0 and flux_limit("limited") == FLUX_LIMIT
 
 
@@ -148,13 +152,24 @@ def test_test1_blip_reduction_kept():
 
 
 @pytest.mark.slow
-def test_test3_blip_reduction_within_20_percent_of_the_paper_flux():
-    """test3, m-scheme, equal mass, cfl step, alpha_p 0.3: the blip reduction against alpha_p 0
-    of the limited flux is at least 0.8 of the paper's flux's (measured 1.46x against 1.44x)."""
-    none = _scores("test3", scheme="m", layout="equal-mass", alpha_p=0.0)
-    paper = _scores("test3", scheme="m", layout="equal-mass", alpha_p=0.3, mass_flux="paper")
-    lim = _scores("test3", scheme="m", layout="equal-mass", alpha_p=0.3)
-    assert none["blip_P"] / lim["blip_P"] >= 0.8 * none["blip_P"] / paper["blip_P"]
+@pytest.mark.parametrize("scheme, layout, timestep, alpha_e", [
+    ("m", "equal-mass", "cfl", 0.0),       # measured 1.45x against the paper flux's 1.44x
+    ("n", "equal-spacing", "cfl", 0.0),    # measured 14.7x against 14.9x
+    ("n", "equal-spacing", "fixed", 4.0),  # the paper's setting (README): 3.11x against 3.11x
+])
+def test_test3_blip_reduction_within_20_percent_of_the_paper_flux(scheme, layout, timestep, alpha_e):
+    """test3, alpha_p 0.3: the blip reduction against alpha_p 0 of the limited flux is at
+    least 0.8 of the paper's flux's (the limiter issue's threshold), for the m-scheme with
+    equal mass and the n-scheme with equal spacing, where the blip is removed by a flux from
+    the light layer into the denser aluminium (scaling the whole of that sharpening jump by
+    (rho_min/rho_max)^2 kept only 0.23x and 0.50x of it: SHARP_FREE)."""
+    opts = dict(scheme=scheme, layout=layout, alpha_e=alpha_e)
+    rec = {}
+    for name, extra in (("none", dict(alpha_p=0.0)), ("paper", dict(alpha_p=0.3, mass_flux="paper")),
+                        ("limited", dict(alpha_p=0.3))):
+        rec[name] = run_metrics(run(make_run("test3", timestep=timestep, **opts, **extra), progress=False))
+    none, paper, lim = (rec[k]["blip_P"] for k in ("none", "paper", "limited"))
+    assert none / lim >= 0.8 * none / paper
 
 
 def test_mass_flux_flag_on_the_command_line(tmp_path):

@@ -10,8 +10,8 @@ geometry): ``rhat`` the unit vector from ``j`` to ``i`` (1D: ``xhat = sign(x_i -
 - mass flux (eq. 25): ``drho_i += m_j alpha_p dP / (rhobar cbar) F``; not in ``de/dt``. ``dP``
   is the pressure jump ``P_i - P_j`` as the paper has it (run option ``mass_flux: paper``) or,
   by default (``limited``), :func:`limited_jump`'s: clipped to a share of the pair's smaller
-  bulk modulus, and reduced where it would move density from the less dense particle to the
-  denser one;
+  bulk modulus, and reduced beyond a smaller share where it would move density from the less
+  dense particle to the denser one;
 - viscosity (eq. 26), approaching pairs only (``w < 0``), ``vsig = cbar - beta_v w / 2``:
   ``dv_i += m_j alpha_v vsig (w rhat) / rhobar F`` (in 1D ``w rhat = v_ij``);
 - heating (eq. 27, first term), approaching pairs only:
@@ -34,6 +34,14 @@ from numba import njit
 #: only a third of test3's blip reduction)
 FLUX_LIMIT = 0.3
 
+#: the share of the pair's smaller bulk modulus up to which a sharpening jump (from the less
+#: dense particle to the denser) acts in full; only its excess is scaled by
+#: ``(rho_min / rho_max)^2`` (docs/equations.md, the mass-flux limiter; chosen by measurement:
+#: at 0.03 test3's n-scheme, equal spacing, keeps the paper flux's blip reduction, 3.1x with
+#: ``alpha_e`` 4, which the scaling of the whole jump cut to 1.6x, and wc-blast and blast still
+#: complete for m, n, v at ``alpha_p`` 0.3 and 1)
+SHARP_FREE = 0.03
+
 
 def flux_limit(mass_flux: str) -> float:
     """The kernels' ``flux_limit`` (``Params``, ``Params2``) of the run option ``mass_flux``:
@@ -49,16 +57,21 @@ def limited_jump(dP, flux_limit, rho_i, c_i, rho_j, c_j):
     clipped to ``+-flux_limit min(rho_i c_i^2, rho_j c_j^2)`` (the flux's speed
     ``alpha_p |dP| / (rhobar cbar)`` stays below ``2 alpha_p flux_limit`` times the smaller sound
     speed), and where the flux would carry density from the less dense particle to the denser
-    one (a sharpening, anti-diffusive flux) it is scaled by ``(rho_min / rho_max)^2``.
+    one (a sharpening, anti-diffusive flux) its part beyond ``+-SHARP_FREE min(rho c^2)`` is
+    scaled by ``(rho_min / rho_max)^2`` (a small sharpening jump, the interface blip, acts in
+    full; a large one, which drains the light side, hardly at all).
     Odd under the exchange of ``i`` and ``j``, as the flux must be.
     """
     if flux_limit == 0.0:
         return dP
-    bound = flux_limit * min(rho_i * c_i * c_i, rho_j * c_j * c_j)
+    b_min = min(rho_i * c_i * c_i, rho_j * c_j * c_j)
+    bound = flux_limit * b_min
     d = max(-bound, min(bound, dP))
     if d * (rho_i - rho_j) < 0.0:
         q = min(rho_i, rho_j) / max(rho_i, rho_j)
-        d = d * q * q
+        free = SHARP_FREE * b_min
+        d_free = max(-free, min(free, d))
+        d = d_free + (d - d_free) * q * q
     return d
 
 
