@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.sph import eos as _eos
-from pipeline.sph.dissipation import FLUX_LIMIT  # the limiter's constant (its formula is below)
+from pipeline.sph.dissipation import FLUX_LIMIT, SHARP_FREE  # the limiter's constants (its formula is below)
 
 SCHEMES = {"m": 0, "n": 1, "v": 2, "traditional": 3}
 
@@ -26,9 +26,10 @@ def rates(p, scheme="m", alpha_p=0.3, alpha_v=1.0, beta_v=2.0, alpha_e=0.0, eta=
           grad="mean", mass_flux="limited"):
     """``dict(drho, dvx, dvy, de, omega, h)`` at the state of ``p`` (a Particles2D);
     ``mass_flux`` ``limited`` clips each pair's pressure jump to ``FLUX_LIMIT`` times the
-    smaller ``rho c^2`` of the pair and scales it by ``(rho_min/rho_max)^2`` where it carries
-    density from the less dense particle to the denser one (docs/equations.md, the mass-flux
-    limiter); ``paper`` uses the jump as it is."""
+    smaller ``rho c^2`` of the pair and, where it carries density from the less dense particle
+    to the denser one, scales its part beyond ``SHARP_FREE`` times that ``rho c^2`` by
+    ``(rho_min/rho_max)^2`` (docs/equations.md, the mass-flux limiter); ``paper`` uses the jump
+    as it is."""
     x, y, vx, vy, rho, e, m = p.x, p.y, p.vx, p.vy, p.rho, p.e, p.m
     trad = scheme == "traditional"
     h = p.h.copy() if trad else eta * np.sqrt(m / rho)
@@ -87,11 +88,12 @@ def rates(p, scheme="m", alpha_p=0.3, alpha_v=1.0, beta_v=2.0, alpha_e=0.0, eta=
     dP = P[:, None] - P[None, :]
     if mass_flux == "limited":
         bulk = rho * c ** 2
-        bound = FLUX_LIMIT * np.minimum(bulk[:, None], bulk[None, :])
-        dP = np.clip(dP, -bound, bound)
+        b_min = np.minimum(bulk[:, None], bulk[None, :])
+        dP = np.clip(dP, -FLUX_LIMIT * b_min, FLUX_LIMIT * b_min)
         ratio = np.minimum(rho[:, None], rho[None, :]) / np.maximum(rho[:, None], rho[None, :])
         sharpening = dP * (rho[:, None] - rho[None, :]) < 0
-        dP = np.where(sharpening, dP * ratio ** 2, dP)
+        kept = np.clip(dP, -SHARP_FREE * b_min, SHARP_FREE * b_min)
+        dP = np.where(sharpening, kept + (dP - kept) * ratio ** 2, dP)
     flux = (mj * alpha_p * dP / (rbar * cbar) * F).sum(1)
     qv = np.where(appr, alpha_v * vsig / rbar * F, 0.0)
     Kv = m[:, None] * mj * qv * w * rhat_over_r        # m_i dv_i += Kv (r_i - r_j)
