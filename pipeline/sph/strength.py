@@ -70,6 +70,17 @@ def yield_stress(model, par, P, eps_p):
 
 
 @njit(cache=True)
+def von_mises_return(s_eq, y, g):
+    """The radial return of every dimension: ``(f, d_eps_p)`` for the equivalent stress
+    ``s_eq = sqrt(3 J2)`` of a trial state, yield ``Y`` and shear modulus ``G``: the trial
+    deviator is scaled by ``f = Y/s_eq`` when ``s_eq > Y`` (else ``f = 1``), and the
+    equivalent plastic strain grows by ``(s_eq - Y)/(3G)`` (in uniaxial strain ``|dS|/(2G)``)."""
+    if s_eq > y:
+        return y / s_eq, (s_eq - y) / (3.0 * g)
+    return 1.0, 0.0
+
+
+@njit(cache=True)
 def longitudinal_speed(rho, material, model, spar, P, c, vsig):
     """``c_i -> sqrt(c_i^2 + 4 G_i/(3 rho_i))`` (and ``vsig = c``), after the EOS phase."""
     for i in range(rho.shape[0]):

@@ -396,10 +396,6 @@ class Case2D(CaseQueries):
             raise ConfigError(f"{ctx}.t_end_by_mach: expected a list of [mach_ratio, t_end] pairs, got {tbm!r}")
         window = data.get("window")
         materials = tuple(Material.from_dict(str(k), v) for k, v in mats.items())
-        for mm in materials:
-            if mm.has_strength:
-                raise ConfigError(f"{ctx}.materials.{mm.name}.strength: strength is 1D only for now "
-                                  "(docs/equations.md, strength); allowed in a 2D case: no strength")
         return cls(
             name=name,
             materials=materials,

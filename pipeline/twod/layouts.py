@@ -37,7 +37,7 @@ import math
 
 import numpy as np
 
-from ..config import ConfigError, RunConfig, material_table
+from ..config import ConfigError, RunConfig, material_table, strength_table
 from ..sph import eos as _eos
 from ..sph.dimension import h_from_density_array
 from ..sph2d.kernel import NDIM
@@ -146,5 +146,7 @@ def initial_particles(config: RunConfig) -> Particles2D:
         parts["material"].append(np.full(x.size, case.material_index(region.material), dtype=np.int64))
     arr = {k: np.concatenate(v) for k, v in parts.items()}
     h = h_from_density_array(NDIM, num.eta, arr["m"], arr["rho"])
+    s_model, s_par = strength_table(case.materials)
     return Particles2D(h=h, mat_kind=kinds, mat_par=par, box=case.box,
-                       material_names=tuple(m.name for m in case.materials), **arr)
+                       material_names=tuple(m.name for m in case.materials),
+                       str_model=s_model, str_par=s_par, **arr)

@@ -63,6 +63,9 @@ class Particles2D:
     ``material[i]`` (int64) indexes the rows of ``mat_kind`` (int64) / ``mat_par`` (float64
     ``[M, width]``, as :func:`pipeline.config.material_table` packs it) and ``material_names``.
     ``h`` is the smoothing length ``eta (m / rho)^(1/2)`` of the initial state.
+    ``str_model`` (int64 ``[M]``) / ``str_par`` (``[M, width]``) are the strength table
+    (:func:`pipeline.config.strength_table`; default: no material has strength) and ``sxx,
+    sxy, syy, eps_p`` the deviatoric stress and equivalent plastic strain (default zero).
     """
 
     x: np.ndarray
@@ -78,8 +81,15 @@ class Particles2D:
     mat_par: np.ndarray
     box: Box
     material_names: tuple[str, ...] = field(default_factory=tuple)
+    str_model: np.ndarray | None = None
+    str_par: np.ndarray | None = None
+    sxx: np.ndarray | None = None
+    sxy: np.ndarray | None = None
+    syy: np.ndarray | None = None
+    eps_p: np.ndarray | None = None
 
     FLOATS = ("x", "y", "vx", "vy", "rho", "e", "h", "m")
+    STRESS = ("sxx", "sxy", "syy", "eps_p")
 
     def __post_init__(self) -> None:
         for name in self.FLOATS:
@@ -99,11 +109,34 @@ class Particles2D:
             self.material_names = tuple(f"material{k}" for k in range(self.mat_kind.shape[0]))
         else:
             self.material_names = tuple(self.material_names)
+        self._strength_arrays(n)
+
+    def _strength_arrays(self, n: int) -> None:
+        m = self.mat_kind.shape[0]
+        if self.str_model is None:
+            self.str_model = np.zeros(m, dtype=np.int64)
+            self.str_par = np.zeros((m, 1))
+        self.str_model = np.ascontiguousarray(self.str_model, dtype=np.int64)
+        self.str_par = np.ascontiguousarray(np.atleast_2d(self.str_par), dtype=np.float64)
+        if self.str_model.shape != (m,) or self.str_par.shape[0] != m:
+            raise ValueError("Particles2D: the strength table needs one row per material")
+        for name in self.STRESS:
+            a = getattr(self, name)
+            a = np.zeros(n) if a is None else np.ascontiguousarray(a, dtype=np.float64)
+            if a.shape != (n,):
+                raise ValueError(f"Particles2D.{name}: shape {a.shape}, expected ({n},)")
+            setattr(self, name, a)
+
+    @property
+    def has_strength(self) -> bool:
+        """Whether any material has strength (the strength passes then run)."""
+        return bool(np.any(self.str_model != 0))
 
     @property
     def n(self) -> int:
         return int(self.x.shape[0])
 
     def copy(self) -> "Particles2D":
-        arrays = {k: getattr(self, k).copy() for k in self.FLOATS + ("material", "mat_kind", "mat_par")}
+        arrays = {k: getattr(self, k).copy() for k in self.FLOATS + self.STRESS
+                  + ("material", "mat_kind", "mat_par", "str_model", "str_par")}
         return replace(self, **arrays)

@@ -35,6 +35,7 @@ from ..sph2d import state as S
 from ..sph2d.integrate import advance, diagnostics
 from ..sph2d.neighbours import new_nbr, new_work
 from ..sph2d.rates import evaluate
+from ..sph2d import strength as _str
 from . import checkpoint as ckpt
 from .particles import BOUNDARY_KINDS, SIDES, Particles2D
 
@@ -54,6 +55,8 @@ SLICE = 4_000_000
 
 _SIDE_CODE = {k: i for i, k in enumerate(BOUNDARY_KINDS)}
 _SNAP_VARS = ("x", "y", "vx", "vy", "rho", "P", "e", "h", "c")
+#: the Run dataset's per-particle strength variables (only when a material has strength)
+STRENGTH_VARS = ("sxx", "sxy", "syy", "eps_p", "von_mises")
 
 
 # --------------------------------------------------------------------------------------------
@@ -98,6 +101,13 @@ class Machine:
         self.wk = new_work(n, gcap)
         self.ctl = S.Ctl(np.zeros(S.FS_LEN), np.zeros(S.IV_LEN, dtype=np.int64), np.zeros(16),
                          np.zeros(16), np.zeros((16, len(S.DIAG_NAMES))))
+        #: the strength state (:mod:`pipeline.sph2d.strength`), None without strength
+        self.ss = (_str.new_stress(p.str_model, p.str_par, p.sxx.copy(), p.sxy.copy(), p.syy.copy(),
+                                   p.eps_p.copy()) if p.has_strength else None)
+
+    @property
+    def snap_vars(self) -> tuple[str, ...]:
+        return _SNAP_VARS + (STRENGTH_VARS if self.ss is not None else ())
 
     @property
     def n(self) -> int:
@@ -131,11 +141,22 @@ class Machine:
     def advance(self, max_steps: int) -> None:
         self.ensure(max_steps)
         self.ctl.iv[S.IV_MAX_STEPS] = max_steps
+        if self.ss is not None:
+            self.nb, self.wk = _str.advance_strength(self.params, self.stp, self.box, self.st,
+                                                     self.pred, self.cst, self.rt, self.nb, self.wk,
+                                                     self.ctl, self.ss)
+            return
         self.nb, self.wk = advance(self.params, self.stp, self.box, self.st, self.pred, self.cst,
                                    self.rt, self.nb, self.wk, self.ctl)
 
     def evaluate(self) -> tuple[int, int]:
         """Rates at the current state (a fresh neighbour list); ``(status, slot)``."""
+        if self.ss is not None:
+            ss = self.ss
+            st, i1, _, self.nb, self.wk = _str.evaluate_strength(
+                (self.params, self.stp, self.box), self.st, (ss.sxx, ss.sxy, ss.syy), self.st,
+                self.pred, self.cst, self.rt, self.nb, self.wk, True, ss)
+            return int(st), int(i1)
         st, i1, _, self.nb, self.wk = evaluate(self.params, self.stp, self.box, self.st, self.st,
                                                self.pred, self.cst, self.rt, self.nb, self.wk, True)
         return int(st), int(i1)
@@ -169,6 +190,13 @@ class Machine:
                 rows[name][order] = a
         for name in ("vx", "vy", "rho", "e", "h"):
             rows[name][order] = getattr(st, name)
+        if self.ss is not None:
+            ss = self.ss
+            for name in ("sxx", "sxy", "syy", "eps_p"):
+                rows[name][order] = getattr(ss, name)
+            szz = -(ss.sxx + ss.syy)
+            rows["von_mises"][order] = np.sqrt(1.5 * (ss.sxx ** 2 + ss.syy ** 2 + szz ** 2)
+                                               + 3.0 * ss.sxy ** 2)
 
     # --- checkpoints ------------------------------------------------------------------------
 
@@ -177,6 +205,8 @@ class Machine:
         out.update({f"rt_{k}": getattr(self.rt, k) for k in S.Rates._fields})
         out.update(m=self.cst.m, material=self.cst.material, order=self.cst.order,
                    fs=self.ctl.fs, iv=self.ctl.iv)
+        if self.ss is not None:
+            out.update({f"ss_{k}": getattr(self.ss, k) for k in _str.Stress2._fields[2:]})
         row, step = int(self.ctl.iv[S.IV_DIAG_ROWS]), int(self.ctl.iv[S.IV_STEP])
         out.update(dts=self.ctl.dts[:step], diag_t=self.ctl.diag_t[:row], diag=self.ctl.diag[:row])
         return out
@@ -191,6 +221,9 @@ class Machine:
         self.cst.order[:] = a["order"]
         self.ctl.fs[:] = a["fs"]
         self.ctl.iv[:] = a["iv"]
+        if self.ss is not None:
+            for k in _str.Stress2._fields[2:]:
+                getattr(self.ss, k)[:] = a[f"ss_{k}"]
         self.ensure(0)
         step, row = a["dts"].shape[0], a["diag_t"].shape[0]
         self.ctl.dts[:step] = a["dts"]
@@ -225,7 +258,9 @@ def _reason(mach: Machine, status: int, slot: int) -> str:
 def evaluate_rates(particles: Particles2D, numerics: Numerics, threads: int | None = None) -> dict[str, np.ndarray]:
     """The rates at the state ``particles``, in particle order (does not modify it).
 
-    Keys ``drho dvx dvy de dh drho_scheme de_scheme omega P c vsig dt_cfl h``. For m, n, v
+    Keys ``drho dvx dvy de dh drho_scheme de_scheme omega P c vsig dt_cfl h``; with strength
+    also ``dSxx dSxy dSyy`` (``dS/dt``) and the velocity gradient ``lxx lxy lyx lyy``
+    (:mod:`pipeline.sph2d.strength`). For m, n, v
     ``h = eta (m/rho)^(1/2)`` whatever ``particles.h`` holds. Raises :class:`SolverFailure`."""
     with _threads(threads):
         mach = Machine(particles, numerics)
@@ -235,6 +270,9 @@ def evaluate_rates(particles: Particles2D, numerics: Numerics, threads: int | No
     names = {"drho_s": "drho_scheme", "de_s": "de_scheme", "om": "omega", "dtc": "dt_cfl"}
     out = {names.get(k, k): mach.in_particle_order(getattr(mach.rt, k)) for k in S.Rates._fields}
     out["h"] = mach.in_particle_order(mach.wk.Q[:mach.n, S.QH].copy())
+    if mach.ss is not None:
+        for k in ("dxx", "dxy", "dyy", "lxx", "lxy", "lyx", "lyy"):
+            out[k.replace("d", "dS", 1) if k[0] == "d" else k] = mach.in_particle_order(getattr(mach.ss, k))
     return out
 
 
@@ -282,7 +320,8 @@ def particles_key(p: Particles2D, num: Numerics, t_end: float) -> str:
     h = hashlib.sha256(json.dumps([num.to_dict(), repr(float(t_end)), p.box.boundaries(),
                                    [p.box.xmin, p.box.xmax, p.box.ymin, p.box.ymax]],
                                   sort_keys=True).encode())
-    for k in Particles2D.FLOATS + ("material", "mat_kind", "mat_par"):
+    extra = Particles2D.STRESS + ("str_model", "str_par") if p.has_strength else ()
+    for k in Particles2D.FLOATS + ("material", "mat_kind", "mat_par") + extra:
         h.update(np.ascontiguousarray(getattr(p, k)).tobytes())
     return h.hexdigest()[:16]
 
@@ -295,7 +334,7 @@ class _Run:
         self.ck_path, self.ck_key, self.write_ck = ck_path, ck_key, write_ck
         # snapshot rows, written in place; a failure's state takes the row of the snapshot
         # its chunk did not reach
-        self.data = {k: np.empty((len(targets), mach.n)) for k in _SNAP_VARS}
+        self.data = {k: np.empty((len(targets), mach.n)) for k in mach.snap_vars}
         self.times: list[float] = []
         self.status, self.failure = "ok", ""
         self.first = 1
@@ -310,7 +349,7 @@ class _Run:
         arrays, meta = loaded
         self.mach.restore(arrays)
         self.times = list(meta["times"])
-        for k in _SNAP_VARS:
+        for k in self.mach.snap_vars:
             self.data[k][:len(self.times)] = arrays[f"snap_{k}"]
         self.first = int(meta["next"])
         self.resumed = True
@@ -318,7 +357,7 @@ class _Run:
 
     def take(self, t: float) -> None:
         row = len(self.times)
-        self.mach.snapshot_into({k: self.data[k][row] for k in _SNAP_VARS})
+        self.mach.snapshot_into({k: self.data[k][row] for k in self.mach.snap_vars})
         self.times.append(float(t))
 
     def snapshots(self) -> dict[str, np.ndarray]:
@@ -327,7 +366,7 @@ class _Run:
 
     def save(self, nxt: int) -> None:
         arrays = self.mach.arrays()
-        for k in _SNAP_VARS:
+        for k in self.mach.snap_vars:
             arrays[f"snap_{k}"] = self.snapshots()[k]
         ckpt.save(self.ck_path, arrays, {"key": self.ck_key, "times": self.times, "next": nxt})
 
