@@ -120,7 +120,10 @@ VARIABLES: dict[str, Variable] = _declare(
     ("m", "mass", "particle mass"),
     ("material", "1", "material index into the `materials` attribute (-1: no material)"),
     # elastic-plastic strength (Run dataset of a run with strength; Exact dataset of ep cases)
-    ("sxx", "pressure", "deviatoric stress S_xx (uniaxial strain: S_yy = S_zz = -S_xx/2)"),
+    ("sxx", "pressure", "deviatoric stress S_xx (1D uniaxial strain: S_yy = S_zz = -S_xx/2)"),
+    ("sxy", "pressure", "deviatoric stress S_xy (2D plane strain)"),
+    ("syy", "pressure", "deviatoric stress S_yy (2D plane strain: S_zz = -(S_xx + S_yy))"),
+    ("von_mises", "pressure", "von Mises equivalent stress sqrt(3 J2) (2D plane strain, S_zz included)"),
     ("sigma_xx", "pressure", "normal stress sigma_xx = -P + S_xx"),
     ("eps_p", "1", "equivalent plastic strain"),
     ("yield_ratio", "1", "yield state sqrt(3 J2)/Y = 3|S_xx|/(2 Y): 1 on the yield surface"),
