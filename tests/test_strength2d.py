@@ -179,3 +179,43 @@ def test_results_do_not_depend_on_the_thread_count():
     assert a.eps_p.values.max() > 0
     for k in ("x", "vx", "e", "sxx", "sxy", "syy", "eps_p"):
         np.testing.assert_array_equal(a[k].values, b[k].values)
+
+
+def test_cli_runs_a_2d_case_with_strength_and_show_maps_it(cli_env, tmp_path):
+    """``pipeline run --cases FILE`` runs the slab with strength; the file has the 2D strength
+    variables with units; ``pipeline show`` writes the figure whose von Mises and eps_p maps are
+    the dataset's; ``--artificial-stress`` in 2D is a one-line error (exit 2)."""
+    import subprocess
+
+    import xarray as xr
+    import yaml
+
+    from pipeline.figures.run import run_figure
+
+    _, c2 = _slab(n_half=10, rows=6)
+    c2["t_end"] = 0.1
+    (tmp_path / "cases.yaml").write_text(yaml.safe_dump({"cases": {"slab": c2}}))
+    base = [sys.executable, "-m", "pipeline"]
+    out = tmp_path / "slab.nc"
+    proc = subprocess.run(base + ["run", "slab", "--cases", "cases.yaml", "--threads", "1",
+                                  "--snapshots", "2", "--out", str(out)],
+                          env=cli_env, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    with xr.open_dataset(out) as ds:
+        ds = ds.load()
+    for k in ("sxx", "sxy", "syy", "eps_p", "von_mises"):
+        assert ds[k].attrs["units"] == "Mbar", k
+    assert ds.von_mises.values.max() > 0.5 * Y
+    drawn = run_figure(ds)
+    for q in ("von_mises", "eps_p"):
+        np.testing.assert_array_equal(np.asarray(drawn.artists[f"map_{q}"].get_array()),
+                                      ds[q].isel(time=-1).values)
+    proc = subprocess.run(base + ["show", str(out), "--out", str(tmp_path / "slab.png")],
+                          env=cli_env, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "slab.png").read_bytes()[:4] == b"\x89PNG"
+    proc = subprocess.run(base + ["run", "slab", "--cases", "cases.yaml", "--artificial-stress", "0.3",
+                                  "--out", str(tmp_path / "x.nc")],
+                          env=cli_env, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().count("\n") == 0 and "artificial_stress" in proc.stderr

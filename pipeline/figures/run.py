@@ -224,22 +224,39 @@ def _profile_standard(snap: xr.Dataset, config: RunConfig, x: np.ndarray, y: np.
     return r, vphi, "r", "vphi"
 
 
-def draw_2d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, exact: xr.Dataset | None,
-            out: dict[str, Any]) -> list:
-    """The 2D ``run_figure`` entry of the registry: P and rho maps and the metrics' profile on
-    the top row of a 2 x 3 grid."""
-    axs = fig.subplots(2, 3)
+#: the extra maps of a 2D run with strength (docs/datasets.md)
+STRENGTH_MAPS_2D = ("von_mises", "eps_p")
+_MAP_TITLE = {"P": "pressure", "rho": "density", "von_mises": "von Mises stress",
+              "eps_p": "equivalent plastic strain"}
+
+
+def _map(fig: Figure, ax, snap: xr.Dataset, ds: xr.Dataset, q: str, out: dict[str, Any]) -> None:
+    """A scatter map of the particles coloured by ``q``."""
     x = np.asarray(snap["x"], dtype=float)
     y = np.asarray(snap["y"], dtype=float)
     size = max(0.5, min(8.0, 4000.0 / max(x.size, 1)))
+    out[f"map_{q}"] = sc = ax.scatter(x, y, c=np.asarray(snap[q], dtype=float), s=size, cmap="viridis",
+                                      linewidths=0)
+    fig.colorbar(sc, ax=ax, label=_label(ds, q))
+    ax.set_title(_MAP_TITLE[q], fontsize=9)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(_label(ds, "x"))
+    ax.set_ylabel(_label(ds, "y"))
+
+
+def draw_2d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, exact: xr.Dataset | None,
+            out: dict[str, Any]) -> list:
+    """The 2D ``run_figure`` entry of the registry: P and rho maps and the metrics' profile on
+    the top row of a 2 x 3 grid; a run with strength adds a row of von Mises stress and
+    plastic strain maps (3 x 3)."""
+    strength = "von_mises" in snap.variables
+    axs = fig.subplots(3 if strength else 2, 3)
     for ax, q in zip(axs[0, :2], ("P", "rho")):
-        out[f"map_{q}"] = sc = ax.scatter(x, y, c=np.asarray(snap[q], dtype=float), s=size, cmap="viridis",
-                                          linewidths=0)
-        fig.colorbar(sc, ax=ax, label=_label(ds, q))
-        ax.set_title({"P": "pressure", "rho": "density"}[q], fontsize=9)
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.set_xlabel(_label(ds, "x"))
-        ax.set_ylabel(_label(ds, "y"))
+        _map(fig, ax, snap, ds, q, out)
+    if strength:
+        for ax, q in zip(axs[1, :2], STRENGTH_MAPS_2D):
+            _map(fig, ax, snap, ds, q, out)
+        axs[1, 2].set_axis_off()
     ax = axs[0, 2]
     coord, values, cname, q = _profile_2d(snap, config)
     out["profile"], = ax.plot(coord, values, label="SPH", **_PARTICLES)
@@ -253,8 +270,8 @@ def draw_2d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, ex
     ax.set_ylabel(_label(ds, q))
     ax.set_title("on the axis band" if getattr(window, "kind", None) == "axis" else "profile of the metrics", fontsize=9)
     ax.legend(fontsize=7)
-    axs[1, 2].set_axis_off()
-    return [axs[1, 0], axs[1, 1]]
+    axs[-1, 2].set_axis_off()
+    return [axs[-1, 0], axs[-1, 1]]
 
 
 def run_figure(ds: xr.Dataset, time: float | None = None) -> RunFigure:

@@ -6,6 +6,10 @@
   same materials, states, end times, blip interface and ``x``-window (test2's ``[0, 1]``, which
   keeps the padded ends' rarefactions out of the scores as in 1D). ``test1-2d`` takes
   ``mach_ratio`` as test1 does.
+- ``ep-piston-2d``: the elastic-plastic piston of :mod:`pipeline.strength_cases` extruded in
+  ``y`` over 8 rows (``width`` 0.08 at its spacing 0.01), plane strain with every deviatoric
+  component carried (docs/equations.md, strength in two dimensions); scored against the 1D
+  exact solution of its cross-section like the other extruded cases.
 - ``noh-2d``: ideal gas 5/3, ``rho 1``, ``P 1e-6``, ``v = -rhat`` on the disc ``r <= 1``,
   spacing 0.01 (about 31,400 particles), free outside, ``t_end 0.6``; scored on ``r <= 0.35``.
 - ``impact-2d``: test3's structure in 2D: an aluminium projectile ``[0, 0.6) x [-0.6, 0.6]`` at
@@ -40,6 +44,7 @@ import copy
 from typing import Any
 
 from .. import paper_cases as cases_1d
+from .. import strength_cases
 
 #: the y-period of the extruded cases (docs/equations.md: 20 rows at the paper's 1D spacing 1/400)
 WIDTH = 0.05
@@ -47,9 +52,10 @@ WIDTH = 0.05
 _RECT_STATE = ("material", "rho", "P", "e")
 
 
-def extrude(name_1d: str, width: float = WIDTH) -> dict[str, Any]:
-    """The 1D built-in ``name_1d`` extruded in ``y`` over the period ``[0, width]``."""
-    src = copy.deepcopy(cases_1d.BUILTIN[name_1d])
+def extrude(name_1d: str, width: float = WIDTH, builtin: dict | None = None) -> dict[str, Any]:
+    """The 1D built-in ``name_1d`` (of ``builtin``, default the paper's cases) extruded in ``y``
+    over the period ``[0, width]``."""
+    src = copy.deepcopy((cases_1d.BUILTIN if builtin is None else builtin)[name_1d])
     first = src["regions"][0]
     mass_2d = first["rho"] * (src["mass"] / first["rho"]) ** 2
     regions = []
@@ -196,6 +202,7 @@ BUILTIN: dict[str, dict[str, Any]] = {
     "sedov-2d": sedov(),
     "gresho-2d": gresho(),
     "square-2d": square(),
+    "ep-piston-2d": extrude("ep-piston", 0.08, strength_cases.BUILTIN),
 }
 # test3's unit system: the 1D dict has no units key yet, so the extruded test3 sets it here
 BUILTIN["test3-2d"].setdefault("units", "cm-g-us")

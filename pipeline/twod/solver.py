@@ -438,6 +438,9 @@ def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
     ``progress``: a bar (``True``; ``None``: on a terminal for long runs) or a callable
     ``progress(t, t_end)`` called after every snapshot. ``attrs`` are added to the dataset's."""
     wall0 = _time.perf_counter()
+    if numerics.artificial_stress > 0.0:
+        raise ConfigError(f"artificial_stress: got {numerics.artificial_stress!r}; the artificial "
+                          "stress is 1D only for now; allowed in a 2D run: 0")
     t_end = float(t_end)
     if not t_end > 0.0:
         raise ConfigError(f"t_end: got {t_end!r}; allowed: a number > 0")
