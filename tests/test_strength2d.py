@@ -192,7 +192,7 @@ def test_cli_runs_a_2d_case_with_strength_and_show_maps_it(cli_env, tmp_path):
 
     from pipeline.figures.run import run_figure
 
-    _, c2 = _slab(n_half=10, rows=6)
+    _, c2 = _slab(n_half=10, rows=8)  # the y period must exceed 2 q_max h = 7.2 spacings
     c2["t_end"] = 0.1
     (tmp_path / "cases.yaml").write_text(yaml.safe_dump({"cases": {"slab": c2}}))
     base = [sys.executable, "-m", "pipeline"]
@@ -203,8 +203,9 @@ def test_cli_runs_a_2d_case_with_strength_and_show_maps_it(cli_env, tmp_path):
     assert proc.returncode == 0, proc.stderr
     with xr.open_dataset(out) as ds:
         ds = ds.load()
-    for k in ("sxx", "sxy", "syy", "eps_p", "von_mises"):
+    for k in ("sxx", "sxy", "syy", "von_mises"):
         assert ds[k].attrs["units"] == "Mbar", k
+    assert ds["eps_p"].attrs["units"] == "1"
     assert ds.von_mises.values.max() > 0.5 * Y
     drawn = run_figure(ds)
     for q in ("von_mises", "eps_p"):
