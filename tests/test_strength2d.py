@@ -184,7 +184,7 @@ def test_results_do_not_depend_on_the_thread_count():
 def test_cli_runs_a_2d_case_with_strength_and_show_maps_it(cli_env, tmp_path):
     """``pipeline run --cases FILE`` runs the slab with strength; the file has the 2D strength
     variables with units; ``pipeline show`` writes the figure whose von Mises and eps_p maps are
-    the dataset's; ``--artificial-stress`` in 2D is a one-line error (exit 2)."""
+    the dataset's; ``--artificial-stress`` reaches the 2D run."""
     import subprocess
 
     import xarray as xr
@@ -215,8 +215,42 @@ def test_cli_runs_a_2d_case_with_strength_and_show_maps_it(cli_env, tmp_path):
                           env=cli_env, cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "slab.png").read_bytes()[:4] == b"\x89PNG"
+    art = tmp_path / "art.nc"
     proc = subprocess.run(base + ["run", "slab", "--cases", "cases.yaml", "--artificial-stress", "0.3",
-                                  "--out", str(tmp_path / "x.nc")],
-                          env=cli_env, cwd=tmp_path, capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 2
-    assert proc.stderr.strip().count("\n") == 0 and "artificial_stress" in proc.stderr
+                                  "--threads", "1", "--snapshots", "2", "--out", str(art)],
+                          env=cli_env, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    with xr.open_dataset(art) as da:
+        # the plates are in compression and in tension at their free ends' release: it acts
+        assert np.abs(da.vx.values[-1] - ds.vx.values[-1]).max() > 0
+
+
+def test_artificial_stress_tensor_is_the_tensile_part_in_principal_axes():
+    """Gray, Monaghan and Swift (2001): sigma with principal stresses (s1 > 0 > s2) along
+    axes rotated by theta gives R = eps s1/rho^2 e1 e1^T (the compressive axis gets nothing);
+    a fully compressive state gives R = 0."""
+    th, s1, s2, eps, rho = 0.37, 2.0, -3.0, 0.3, 1.5
+    e1, e2 = np.array([np.cos(th), np.sin(th)]), np.array([-np.sin(th), np.cos(th)])
+    sig = s1 * np.outer(e1, e1) + s2 * np.outer(e2, e2)
+    rxx, rxy, ryy = st2.artificial_tensor(eps, rho, sig[0, 0], sig[0, 1], sig[1, 1])
+    want = eps * s1 / rho ** 2 * np.outer(e1, e1)
+    np.testing.assert_allclose([[rxx, rxy], [rxy, ryy]], want, rtol=0, atol=1e-15)
+    assert st2.artificial_tensor(eps, rho, -1.0, 0.2, -2.0) == (0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("scheme", ["m", "n", "v", "traditional"])
+def test_artificial_stress_conserves_momentum_and_energy(scheme):
+    """With the artificial stress on a tensile random state, linear momentum and energy stay
+    conserved to round-off (1e-14 as above; its work on i and j is the pair's power). Its pair
+    force (R_i + R_j) r_ij is not central: the angular momentum is not conserved by it
+    (measured 1e-4 of the torques' scale here), as in Gray, Monaghan and Swift's form. It
+    changes the accelerations (by 30% here), and ``artificial_stress = 0`` (the default) is off."""
+    p = solid_sample(1)
+    p.sxx = np.abs(p.sxx) + 2.0
+    r0 = evaluate_rates(p, Numerics(scheme=scheme, alpha_e=0.5), threads=1)
+    r = evaluate_rates(p, Numerics(scheme=scheme, alpha_e=0.5, artificial_stress=0.3), threads=1)
+    fx, fy = p.m * r["dvx"], p.m * r["dvy"]
+    assert abs(fx.sum()) + abs(fy.sum()) <= 1e-14 * (np.abs(fx).sum() + np.abs(fy).sum())
+    pw = p.m * (p.vx * r["dvx"] + p.vy * r["dvy"] + r["de"])
+    assert abs(pw.sum()) <= 1e-14 * np.abs(pw).sum()
+    assert np.max(np.abs(r["dvx"] - r0["dvx"])) > 0.05 * np.max(np.abs(r0["dvx"]))

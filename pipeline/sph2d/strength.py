@@ -57,21 +57,23 @@ from .state import (CFL, DT_INVALID, FIXED, FS_T, FS_T_TARGET, IV_DIAG_ROWS, IV_
 
 #: the strength state of a 2D run: the strength table ``model par`` (per material), the
 #: deviatoric stress ``sxx sxy syy``, ``eps_p``, the kdk prediction ``pxx pxy pyy``, the
-#: rates ``dxx dxy dyy`` and the velocity gradient ``lxx lxy lyx lyy`` (``l_ab = dv_a/dx_b``)
+#: rates ``dxx dxy dyy``, the velocity gradient ``lxx lxy lyx lyy`` (``l_ab = dv_a/dx_b``) and
+#: ``art = (epsilon, n, eta)`` of the artificial stress (``epsilon = 0``: off)
 Stress2 = namedtuple("Stress2", "model par sxx sxy syy eps_p pxx pxy pyy dxx dxy dyy "
-                     "lxx lxy lyx lyy")
+                     "lxx lxy lyx lyy art")
 
 #: ``N_i`` counts as singular below this ``det N / (tr N / 2)^2`` (1 for an isotropic
 #: neighbourhood; a particle whose neighbours lie on a line gives 0)
 DET_MIN = 1e-3
 
 
-def new_stress(model, par, sxx, sxy, syy, eps_p):
-    """The :data:`Stress2` of ``n = len(sxx)`` particles (the four state arrays used in place)."""
+def new_stress(model, par, sxx, sxy, syy, eps_p, art=(0.0, 4.0, 1.2)):
+    """The :data:`Stress2` of ``n = len(sxx)`` particles (the four state arrays used in place);
+    ``art = (epsilon, n, eta)``: the artificial stress (``epsilon = 0``: off)."""
     n = sxx.shape[0]
     z = [np.zeros(n) for _ in range(10)]
     return Stress2(np.ascontiguousarray(model, dtype=np.int64), np.ascontiguousarray(par, dtype=np.float64),
-                   sxx, sxy, syy, eps_p, *z)
+                   sxx, sxy, syy, eps_p, *z, np.array(art, dtype=np.float64))
 
 
 @njit(cache=True)
@@ -174,9 +176,63 @@ def ghost_stress(nb, TS, n):
         TS[n + g, 3] = TS[s, 3]
 
 
+@njit(cache=True)
+def artificial_tensor(eps, rho, sxx, sxy, syy):
+    """``(R_xx, R_xy, R_yy)``: Gray, Monaghan and Swift's (2001) artificial stress of the stress
+    ``sigma = (sxx, sxy, syy)``: in its principal axes ``R'_a = eps sigma'_a/rho^2`` where the
+    principal stress ``sigma'_a`` is tensile (``> 0``), else 0, rotated back."""
+    half = 0.5 * (sxx - syy)
+    rad = math.sqrt(half * half + sxy * sxy)
+    mid = 0.5 * (sxx + syy)
+    s1 = mid + rad
+    s2 = mid - rad
+    k = eps / (rho * rho)
+    r1 = k * s1 if s1 > 0.0 else 0.0
+    r2 = k * s2 if s2 > 0.0 else 0.0
+    th = 0.5 * math.atan2(sxy, half)
+    c = math.cos(th)
+    sn = math.sin(th)
+    return r1 * c * c + r2 * sn * sn, (r1 - r2) * sn * c, r1 * sn * sn + r2 * c * c
+
+
+@njit(cache=True)
+def artificial_stresses(ss, es, wk, nb, n):
+    """``RS[slot] = (R_xx, R_xy, R_yy)`` of every slot at the evaluation stress (ghosts: the
+    mirror rule of :func:`ghost_stress`); an empty array when the artificial stress is off."""
+    eps = ss.art[0]
+    if not eps > 0.0:
+        return np.zeros((0, 3))
+    Q = wk.Q
+    exx, exy, eyy = es
+    RS = np.empty((Q.shape[0], 3))
+    for i in range(n):
+        p = Q[i, QP]
+        RS[i, 0], RS[i, 1], RS[i, 2] = artificial_tensor(eps, Q[i, QRHO], exx[i] - p, exy[i], eyy[i] - p)
+    for g in range(nb.info[0]):
+        s = nb.gsrc[g]
+        f = nb.gflip[g]
+        sign = -1.0 if ((f & 3) != 0) != ((f & 12) != 0) else 1.0
+        RS[n + g, 0] = RS[s, 0]
+        RS[n + g, 1] = sign * RS[s, 1]
+        RS[n + g, 2] = RS[s, 2]
+    return RS
+
+
 @njit(cache=True, error_model="numpy")
-def _stress_row(i, Q, start, nbr, rev, w, TS, n, q2max, geo):
-    """``(F_x, F_y)``: the deviatoric force on ``i`` (module docstring)."""
+def _artificial_pair(art, RS, i, j, r2, hi, hj, cw):
+    """``(k, rxx, rxy, ryy)``: the artificial stress's pair force is ``k (R_i + R_j) r_ij``
+    (``k = m_i m_j f_ij^n (a_i + a_j)``, ``cw = (m_i m_j, a_i + a_j)``) and its work on ``i``
+    ``-k/(2 m_i) v_ij . (R_i + R_j) r_ij``."""
+    hb = 0.5 * (hi + hj)
+    f = math.exp(art[1] * (1.0 / (art[2] * art[2]) - r2 / (hb * hb)))
+    mm, aa = cw
+    return (mm * f * aa, RS[i, 0] + RS[j, 0], RS[i, 1] + RS[j, 1], RS[i, 2] + RS[j, 2])
+
+
+@njit(cache=True, error_model="numpy")
+def _stress_row(i, Q, start, nbr, rev, w, TS, n, q2max, geo, RS, art):
+    """``(F_x, F_y, dE)``: the deviatoric force on ``i`` (module docstring), with the artificial
+    stress (``RS`` non-empty) its force in ``F`` and its work ``m_i de_i`` in ``dE``."""
     Lx, Ly, px, py = geo
     xi = Q[i, QX]
     yi = Q[i, QY]
@@ -186,7 +242,8 @@ def _stress_row(i, Q, start, nbr, rev, w, TS, n, q2max, geo):
     txy = TS[i, 1]
     tyx = TS[i, 2]
     tyy = TS[i, 3]
-    fx = fy = 0.0
+    fx = fy = work = 0.0
+    use_art = RS.shape[0] > 0
     for k in range(start[i], start[i + 1]):
         j = nbr[k]
         dx = min_image(xi - Q[j, QX], Lx, px)
@@ -206,7 +263,15 @@ def _stress_row(i, Q, start, nbr, rev, w, TS, n, q2max, geo):
         myy = ui * tyy + uj * TS[j, 3]
         fx -= 2.0 * (mxx * dx + mxy * dy)
         fy -= 2.0 * (myx * dx + myy * dy)
-    return fx, fy
+        if use_art and (w[k] != 0.0 or wj != 0.0):
+            ka, rxx, rxy, ryy = _artificial_pair(art, RS, i, j, dx * dx + dy * dy, 1.0 / Q[i, QIH],
+                                                 1.0 / Q[j, QIH], (Q[i, QM] * Q[j, QM], w[k] * ihi2 + wj * ihj2))
+            tx = rxx * dx + rxy * dy
+            ty = rxy * dx + ryy * dy
+            fx += ka * tx
+            fy += ka * ty
+            work -= 0.5 * ka * ((Q[i, QVX] - Q[j, QVX]) * tx + (Q[i, QVY] - Q[j, QVY]) * ty)
+    return fx, fy, work
 
 
 @njit(cache=True)
@@ -223,14 +288,16 @@ def _hooke(g, sxx, sxy, syy, lxx, lxy, lyx, lyy):
 @njit(parallel=True, cache=True, error_model="numpy")
 def pass_stress(params, stp, box, nb, wk, rt, cst, ss, ES, n):
     """The deviatoric force, the stress work, Hooke's law and the cfl step (module docstring);
-    ``ES = (S_xx, S_xy, S_yy, T)``: the evaluation stress and the per-slot ``T``."""
+    ``ES = (S_xx, S_xy, S_yy, T, RS)``: the evaluation stress, the per-slot ``T`` and the
+    artificial stresses (:func:`artificial_stresses`)."""
     Q = wk.Q
     stat = wk.stat
     start = nb.start
     nbr = nb.nbr
     rev = nb.rev
     w = nb.w
-    exx, exy, eyy, TS = ES
+    exx, exy, eyy, TS, RS = ES
+    art = ss.art
     dvx = rt.dvx
     dvy = rt.dvy
     de = rt.de
@@ -253,7 +320,7 @@ def pass_stress(params, stp, box, nb, wk, rt, cst, ss, ES, n):
     q2max = params.q_max * params.q_max
     geo = (box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC)
     for i in prange(n):
-        fx, fy = _stress_row(i, Q, start, nbr, rev, w, TS, n, q2max, geo)
+        fx, fy, art_work = _stress_row(i, Q, start, nbr, rev, w, TS, n, q2max, geo, RS, art)
         mi = Q[i, QM]
         ax = dvx[i] + fx / mi
         ay = dvy[i] + fy / mi
@@ -262,7 +329,7 @@ def pass_stress(params, stp, box, nb, wk, rt, cst, ss, ES, n):
         a, b, c = exx[i], exy[i], eyy[i]
         work = (a * lxx[i] + b * (lxy[i] + lyx[i]) + c * lyy[i]) / Q[i, QRHO]
         de_s[i] += work
-        de[i] += work
+        de[i] += work + art_work / mi
         k = material[i]
         g = shear_modulus(model[k], par[k], P[i])
         dxx[i], dxy[i], dyy[i] = _hooke(g, a, b, c, lxx[i], lxy[i], lyx[i], lyy[i])
@@ -318,7 +385,8 @@ def evaluate_strength(ctx, ev, es, st, pred, cst, rt, nb, wk, force, ss):
     pass_strain(box, nb, wk, ss, TS, n)
     ghost_stress(nb, TS, n)
     pass_force(params, stp, box, nb, wk, rt, n)
-    pass_stress(params, stp, box, nb, wk, rt, cst, ss, (exx, exy, eyy, TS), n)
+    RS = artificial_stresses(ss, es, wk, nb, n)
+    pass_stress(params, stp, box, nb, wk, rt, cst, ss, (exx, exy, eyy, TS, RS), n)
     status, i1 = first_failure(wk.stat, n)
     return status, i1, rebuilt, nb, wk
 

@@ -102,8 +102,9 @@ class Machine:
         self.ctl = S.Ctl(np.zeros(S.FS_LEN), np.zeros(S.IV_LEN, dtype=np.int64), np.zeros(16),
                          np.zeros(16), np.zeros((16, len(S.DIAG_NAMES))))
         #: the strength state (:mod:`pipeline.sph2d.strength`), None without strength
+        art = (float(num.artificial_stress), float(num.artificial_stress_n), float(num.eta))
         self.ss = (_str.new_stress(p.str_model, p.str_par, p.sxx.copy(), p.sxy.copy(), p.syy.copy(),
-                                   p.eps_p.copy()) if p.has_strength else None)
+                                   p.eps_p.copy(), art) if p.has_strength else None)
 
     @property
     def snap_vars(self) -> tuple[str, ...]:
@@ -438,9 +439,6 @@ def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
     ``progress``: a bar (``True``; ``None``: on a terminal for long runs) or a callable
     ``progress(t, t_end)`` called after every snapshot. ``attrs`` are added to the dataset's."""
     wall0 = _time.perf_counter()
-    if numerics.artificial_stress > 0.0:
-        raise ConfigError(f"artificial_stress: got {numerics.artificial_stress!r}; the artificial "
-                          "stress is 1D only for now; allowed in a 2D run: 0")
     t_end = float(t_end)
     if not t_end > 0.0:
         raise ConfigError(f"t_end: got {t_end!r}; allowed: a number > 0")
