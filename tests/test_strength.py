@@ -140,7 +140,7 @@ def test_ep_piston_against_the_exact_solution(scheme):
 
 def test_strength_materials_and_errors():
     """Strength presets go with any EOS and resolve into the run_id's canonical form; bad
-    entries are one line naming what is allowed; 2D refuses strength."""
+    entries are one line naming what is allowed; a 2D case takes strength as a 1D one does."""
     m = Material.from_dict("s", {"preset": "al-6061-mg", "strength": "al-6061"})
     assert m.strength == (("G", 0.276), ("Y0", 0.0029))
     gas = Material.from_dict("g", {"eos": "ideal", "gamma": 1.4, "strength": {"preset": "cu", "Y0": 0.002}})
@@ -156,8 +156,8 @@ def test_strength_materials_and_errors():
     d2 = copy.deepcopy(B2["noh-2d"])
     for mat in d2["materials"].values():
         mat["strength"] = "cu"
-    with pytest.raises(ConfigError, match="1D only"):
-        cases.get("n2", {"n2": d2})
+    case2 = cases.get("n2", {"n2": d2})
+    assert all(dict(m.strength) == {"G": 0.477, "Y0": 0.0012} for m in case2.materials)
 
 
 def test_cli_run_show_exact(tmp_path):
