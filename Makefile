@@ -85,8 +85,10 @@ standard: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/standard.yaml
 	$(PY) -m pipeline aggregate results/standard
 
-## elastic-plastic strength (1D): schemes x alpha_p x alpha_v x refine on ep-piston and flyer-cu
+## elastic-plastic strength (1D): schemes x alpha_p x alpha_v x refine on ep-piston and flyer-cu,
+## then layered-plate's reference run when missing and schemes x layouts x alpha_p x artificial stress on it
 strength: $(STAMP) $(CACHE_STAMP)
+	$(PY) -m pipeline reference layered-plate --if-missing
 	$(PY) -m pipeline sweep studies/strength.yaml
 	$(PY) -m pipeline aggregate results/strength
 

@@ -3,18 +3,34 @@
 # on the two cases scored by the exact elastic-plastic impact: ep-piston (ExactPack's piston
 # problem as two plates closing) and flyer-cu (a copper flyer onto copper). Both are one
 # material at one density, so equal-mass and equal-spacing are the same layout (no layout axis).
+# Then test3's structure with strength, layered-plate (a copper flyer onto copper with an
+# aluminium layer), over the schemes, both layouts, alpha_p and Monaghan's artificial stress,
+# scored against its reference run (`pipeline reference layered-plate`, which `make strength`
+# builds first): does the mass flux still remove the interface blip where the density jumps?
 # The cases: pipeline/oned/strength_cases.py; the exact solution and the scores: docs/exact.md,
 # docs/equations.md (strength, metrics). Format: docs/sweep.md.
 name: strength
 description: >-
   Schemes x alpha_p {0, 0.3, 1} x alpha_v {0.5, 1} x refine {1, 2, 4} with timestep cfl on the
-  elastic-plastic impacts ep-piston and flyer-cu.
+  elastic-plastic impacts ep-piston and flyer-cu; schemes x layouts x alpha_p x artificial
+  stress {0, 0.3} x refine {1, 2, 4} on the layered plate.
 fixed:
   timestep: cfl
-case: [ep-piston, flyer-cu]
-t_end: auto
-axes:
-  scheme: [m, n, v, traditional]
-  alpha_p: [0.0, 0.3, 1.0]
-  alpha_v: [0.5, 1.0]
-  refine: [1, 2, 4]
+groups:
+  - name: one material, against the exact elastic-plastic impact
+    case: [ep-piston, flyer-cu]
+    t_end: auto
+    axes:
+      scheme: [m, n, v, traditional]
+      alpha_p: [0.0, 0.3, 1.0]
+      alpha_v: [0.5, 1.0]
+      refine: [1, 2, 4]
+  - name: the layered plate against its reference run
+    case: layered-plate
+    t_end: 1.0
+    axes:
+      scheme: [m, n, v, traditional]
+      layout: [equal-mass, equal-spacing]
+      alpha_p: [0.0, 0.3, 1.0]
+      artificial_stress: [0.0, 0.3]
+      refine: [1, 2, 4]

@@ -14,7 +14,7 @@ import pytest
 import xarray as xr
 
 from pipeline import cases
-from pipeline.config import SCHEMES, ConfigError, Material
+from pipeline.config import SCHEMES, Case, ConfigError, Material
 from pipeline.oned.metrics import run_metrics
 from pipeline.oned.solver import evaluate_rates, initial_particles, run_case
 
@@ -225,3 +225,40 @@ def test_steinberg_guinan_reduces_to_von_mises_and_hardens_with_pressure():
     # and the hardening lifts the plateau above the von Mises bound (2/3) Y0: by ~28% at the
     # plateau's P ~ 0.014 (1 + A P); asserted > 10%
     assert np.median(np.abs(c["sxx"].values[yielded])) > 2.0 / 3.0 * Y * 1.1
+
+
+def test_layered_plate_reference_and_mass_flux_at_the_strength_interface(tmp_path, monkeypatch):
+    """layered-plate (test3's structure with strength, scored against its reference run): the
+    two layouts differ (density ratio 3.3), the reference's levels converge, and the n-scheme
+    run at equal spacing scores against the stored reference, its interface pressure blip at
+    the Cu -> Al interface lowered by the mass flux (alpha_p 0.3 against 0) as without strength
+    (measured 0.120 -> 0.020 at refine 1 against the refine-4 reference, 6x; 3x asked here, the
+    reference being built at refine 2 to keep the test short)."""
+    from pipeline.io import write_dataset
+    from pipeline.oned import reference
+    from pipeline.oned.strength_cases import BUILTIN
+
+    monkeypatch.chdir(tmp_path)
+    case = cases.get("layered-plate")
+    assert {m.name for m in case.materials} == {"copper", "aluminium"}
+    assert all(m.has_strength for m in case.materials)
+    n_mass = initial_particles(cases.make_run(case, layout="equal-mass")).x.size
+    n_spacing = initial_particles(cases.make_run(case, layout="equal-spacing")).x.size
+    assert n_mass != n_spacing
+    d = copy.deepcopy(BUILTIN["layered-plate"])
+    d["reference"] = dict(d["reference"], refine=2)
+    small = Case.from_dict("layered-plate", d)
+    ref_ds, table = reference.build(small)
+    assert ref_ds.attrs["status"] == "ok"
+    assert [row["refine"] for row in table] == [1]
+    assert table[0]["L1_rho"] < 0.05  # levels 1 and 2 within 5% in density (measured 1.9%)
+    write_dataset(ref_ds, reference.reference_path(small))
+    blips = {}
+    for alpha_p in (0.0, 0.3):
+        ds = run_case(cases.make_run(small, scheme="n", layout="equal-spacing", alpha_p=alpha_p,
+                                     timestep="cfl"), progress=False)
+        assert ds.attrs["status"] == "ok"
+        rec = run_metrics(ds)
+        assert math.isfinite(rec["L1_rho"]) and rec["L1_rho"] < 0.05  # against the reference
+        blips[alpha_p] = rec["blip_P"]
+    assert blips[0.3] < blips[0.0] / 3.0

@@ -52,6 +52,10 @@ def start_sweep(*args: str, env: dict, **kw) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT, **kw)
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def results(out: Path) -> dict[str, str | None]:
     return {p.stem: run_status(p) for p in sorted((out / "runs").glob("*.nc"))}
 
@@ -169,7 +173,11 @@ def test_interrupted_sweep_resumes_without_redoing_finished_runs(tmp_path, clust
     out = tmp_path / "inflight"
     if how == "ctrl-c":
         # as a terminal does: SIGINT to the whole process group (driver, its local cluster)
-        proc = start_sweep(study_file, "--out", out, env=cli_env, start_new_session=True)
+        # with SIGINT's default action, as a shell gives its foreground job, whatever the test
+        # process inherited: a test suite started in the background (`make test &`) has SIGINT
+        # ignored, its children too, and this sweep would then ignore Ctrl-C (seen in a CI run)
+        proc = start_sweep(study_file, "--out", out, env=cli_env, start_new_session=True,
+                           preexec_fn=_default_sigint)
     else:
         # the driver dies without any clean-up; the cluster lives on
         proc = start_sweep(study_file, "--scheduler", c.scheduler_address, "--out", out, env=cli_env)

@@ -13,6 +13,14 @@ built-ins.
 - ``flyer-cu``: a 0.5 cm copper flyer at 0.05 cm/us (500 m/s) onto a 1 cm copper target
   (Mie-Gruneisen copper of Steinberg 1996 with his von Mises strength): the symmetric impact
   in the frame of the contact, until the precursor reaches the flyer's free end (1.11 us).
+- ``layered-plate``: test3's structure with strength: a 0.6 cm copper flyer at 0.05 cm/us onto
+  a copper plate with an aluminium 6061 layer (Cu 0.2 cm, Al 0.4 cm, Cu 0.2 cm; Steinberg's
+  Mie-Gruneisen and von Mises for both). The waves cross the Cu -> Al interface at x = 0.8
+  (the blip's place) at about 0.45 us; at ``t_end`` 1.0 us the transmitted wave is inside the
+  aluminium and the reflected one back in the copper. Two materials of density ratio 3.3, so
+  ``equal-mass`` (copper spacing 1/400, aluminium 1/132) and ``equal-spacing`` differ. No exact
+  solution follows waves through a second material with strength: scored against its
+  reference run (``pipeline reference layered-plate``, v-scheme, equal spacing, refine 4).
 """
 
 from __future__ import annotations
@@ -49,5 +57,23 @@ BUILTIN: dict[str, dict[str, Any]] = {
         "mass": 8.93 / 200.0,
         "window": None,
         "blip_interface": 0.5,
+    },
+    "layered-plate": {
+        "description": "Copper flyer (0.6 cm) at 0.05 cm/us onto a copper plate with an aluminium 6061 layer "
+                       "(test3's structure with strength; Steinberg 1996 MG and von Mises); scored against "
+                       "its reference run; cm, g, us, Mbar",
+        "units": "cm-g-us",
+        "materials": {"copper": {"preset": "cu-mg", "strength": "cu"},
+                      "aluminium": {"preset": "al-6061-mg", "strength": "al-6061"}},
+        "regions": [{"x0": 0.0, "x1": 0.6, "material": "copper", "rho": 8.93, "v": 0.05, "P": 0.0},
+                    {"x0": 0.6, "x1": 0.8, "material": "copper", "rho": 8.93, "P": 0.0},
+                    {"x0": 0.8, "x1": 1.2, "material": "aluminium", "rho": 2.703, "P": 0.0},
+                    {"x0": 1.2, "x1": 1.4, "material": "copper", "rho": 8.93, "P": 0.0}],
+        "t_end": 1.0,
+        "spacing": 1.0 / 200.0,
+        "mass": 8.93 / 400.0,
+        "window": None,
+        "blip_interface": 0.8,
+        "reference": {"scheme": "v", "layout": "equal-spacing", "refine": 4, "timestep": "cfl"},
     },
 }
