@@ -600,3 +600,21 @@ def test_axis_values_are_sorted_whatever_order_they_are_written_in():
     assert study.axes["alpha_p"] == [0.0, 0.3, 1.0]
     assert study.axes["scheme"] == ["m", "v", "traditional"]
     assert study.axes["layout"] == ["equal-mass", "equal-spacing"]
+
+
+def test_cfl_step_estimate_of_a_blast_is_near_the_steps_taken():
+    """The a priori cfl step count of a Sedov blast (`sedov-2d-25` of studies/standard2d.yaml,
+    2,500 particles) against the steps the run takes: its similarity solution's sound speed
+    diverges at the empty centre, and pairing that speed with the shocked shell's h once
+    estimated 139 steps as 400,000. Each exact state's own `cfl h / c` gives 348 (measured);
+    within 4x of the taken steps is asked (the estimate serves makespans and checkpoints, and
+    the initial hot disc's sound speed still makes it an overestimate)."""
+    from pipeline import registry
+    from pipeline.cases import make_run
+
+    study_cases = load_study(ROOT / "studies" / "standard2d.yaml").extra_cases
+    config = make_run("sedov-2d-25", extra=study_cases, scheme="m", alpha_p=0.3, timestep="cfl")
+    ds = registry.run(config)
+    assert ds.attrs["status"] == "ok"
+    taken, estimated = int(ds.attrs["n_steps"]), registry.step_count(config)
+    assert 0.25 <= taken / estimated <= 4.0, (taken, estimated)

@@ -105,20 +105,25 @@ def _approach(regions: list[Region], converging: float) -> float:
     return dv
 
 
-def exact_states(case, t_end: float, points) -> dict[str, tuple[float, float]]:
-    """``{material: (largest density, largest sound speed)}`` of the case's exact solution at
+def exact_states(case, t_end: float, points, dim: int = 1) -> dict[str, tuple[float, float]]:
+    """``{material: (largest density rho_max, sound speed)}`` of the case's exact solution at
     ``t_end / 2`` and ``t_end``, sampled at ``points`` (its coordinate: ``x``, or ``r`` for
-    Noh); ``{}`` when there is none to be had."""
+    Noh); ``{}`` when there is none to be had. The sound speed is the largest of ``c (rho /
+    rho_max)^(1/dim)`` over the samples: a sample's ``h`` grows as ``rho^(-1/dim)``, so with
+    ``h`` taken at ``rho_max`` this speed gives each sample its own ``cfl h / c``. (The largest
+    ``c`` alone would pair the hottest, thinnest state with the densest one's ``h``: Sedov's
+    centre, where ``rho -> 0`` and ``c -> inf`` in the similarity solution, made a 139-step run
+    an estimated 400,000 steps.)"""
     from .. import registry
     from ..sph import eos as _eos
 
     kinds, par = material_table(case.materials)
     names = [m.name for m in case.materials]
-    out: dict[str, tuple[float, float]] = {}
     try:
         samples = [registry.exact_solution(case, t).sample(points) for t in (0.5 * t_end, t_end)]
     except Exception:  # no exact solution (or reference run) for this case: the initial state only
         return {}
+    found: dict[str, list[tuple[float, float]]] = {}  # material -> [(rho, c)]
     for smp in samples:
         mat = smp.get("material")
         for j in range(0, len(points), max(1, len(points) // 400)):
@@ -127,9 +132,11 @@ def exact_states(case, t_end: float, points) -> dict[str, tuple[float, float]]:
             if not (k >= 0 and math.isfinite(rho) and math.isfinite(e) and rho > 0):
                 continue
             c2 = float(_eos.sound_speed2(kinds[k], par[k], rho, e))
-            c = math.sqrt(c2) if math.isfinite(c2) and c2 > 0 else 0.0
-            d0, c0 = out.get(names[k], (0.0, 0.0))
-            out[names[k]] = (max(d0, rho), max(c0, c))
+            found.setdefault(names[k], []).append((rho, math.sqrt(c2) if math.isfinite(c2) and c2 > 0 else 0.0))
+    out: dict[str, tuple[float, float]] = {}
+    for name, rc in found.items():
+        rho_max = max(rho for rho, _ in rc)
+        out[name] = (rho_max, max(c * (rho / rho_max) ** (1.0 / dim) for rho, c in rc))
     return out
 
 
@@ -138,7 +145,7 @@ def cfl_estimate(case, num, t_end: float, regions: list[Region], points, dim: in
     """The estimated mean cfl step (before ``STEP_FACTOR``; module docstring): the smallest of
     the regions' ``cfl h / vsig``, each with its material's compression and sound speed, and
     the force limit of the largest pressure jump."""
-    states = exact_states(case, t_end, points)
+    states = exact_states(case, t_end, points, dim)
     top: dict[str, float] = {}
     for r in regions:
         top[r.material] = max(top.get(r.material, 0.0), r.rho)
