@@ -13,7 +13,7 @@ name: strength
 description: >-
   Schemes x alpha_p {0, 0.3, 1} x alpha_v {0.5, 1} x refine {1, 2, 4} with timestep cfl on the
   elastic-plastic impacts ep-piston and flyer-cu; schemes x layouts x alpha_p x artificial
-  stress {0, 0.3} x refine {1, 2, 4} on the layered plate.
+  stress {0, 0.3} x refine {1, 2} on the layered plate.
 fixed:
   timestep: cfl
 groups:
@@ -33,4 +33,4 @@ groups:
       layout: [equal-mass, equal-spacing]
       alpha_p: [0.0, 0.3, 1.0]
       artificial_stress: [0.0, 0.3]
-      refine: [1, 2, 4]
+      refine: [1, 2]  # refine 4 in equal spacing is the reference's own resolution
