@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export MPLBACKEND := Agg
 
-.PHONY: venv test test-fast sweep smoke figures convergence bench golden golden2d clean standard sweep2d figures2d standard2d strength
+.PHONY: venv test test-fast sweep smoke figures convergence bench golden golden2d clean standard sweep2d figures2d standard2d strength paper2d
 
 venv: $(STAMP)
 
@@ -73,6 +73,16 @@ figures2d: $(STAMP) $(CACHE_STAMP)
 	for s in $(FIGURES2D_STUDIES); do $(PY) -m pipeline sweep studies/$$s.yaml || exit $$?; done
 	for s in $(FIGURES2D_STUDIES); do $(PY) -m pipeline aggregate results/$$s || exit $$?; done
 	$(PY) -m pipeline figures --2d
+
+## test1 in 2D at the paper's own spacing 1/400 (studies/paper2d.yaml, 32 runs) and its 1D
+## counterpart (studies/paper2d-1d.yaml), then their 2D answer in results/figures/2d-paper/
+PAPER2D_STUDIES := paper2d paper2d-1d
+paper2d: $(STAMP) $(CACHE_STAMP)
+	for s in $(PAPER2D_STUDIES); do $(PY) -m pipeline sweep studies/$$s.yaml || exit $$?; done
+	for s in $(PAPER2D_STUDIES); do $(PY) -m pipeline aggregate results/$$s || exit $$?; done
+	$(PY) -m pipeline figures --2d --planar-dir results/paper2d --match-dir results/paper2d-1d \
+	  --impact-dir results/paper2d --noh-dir results/paper2d --standard-dir results/paper2d \
+	  --out results/figures/2d-paper
 
 convergence: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/convergence.yaml
