@@ -7,13 +7,15 @@
 # aluminium layer), over the schemes, both layouts, alpha_p and Monaghan's artificial stress,
 # scored against its reference run (`pipeline reference layered-plate`, which `make strength`
 # builds first): does the mass flux still remove the interface blip where the density jumps?
+# Last, the piston in 2D (ep-piston-2d, plane strain, a periodic slab of 4,800 particles) over
+# the schemes and alpha_p, scored against the same exact solution along x.
 # The cases: pipeline/oned/strength_cases.py; the exact solution and the scores: docs/exact.md,
 # docs/equations.md (strength, metrics). Format: docs/sweep.md.
 name: strength
 description: >-
   Schemes x alpha_p {0, 0.3, 1} x alpha_v {0.5, 1} x refine {1, 2, 4} with timestep cfl on the
   elastic-plastic impacts ep-piston and flyer-cu; schemes x layouts x alpha_p x artificial
-  stress {0, 0.3} x refine {1, 2} on the layered plate.
+  stress {0, 0.3} x refine {1, 2} on the layered plate; schemes x alpha_p on the piston in 2D.
 fixed:
   timestep: cfl
 groups:
@@ -34,3 +36,9 @@ groups:
       alpha_p: [0.0, 0.3, 1.0]
       artificial_stress: [0.0, 0.3]
       refine: [1, 2]  # refine 4 in equal spacing is the reference's own resolution
+  - name: the piston in 2D (plane strain), against the exact elastic-plastic impact
+    case: ep-piston-2d
+    t_end: auto
+    axes:
+      scheme: [m, n, v, traditional]
+      alpha_p: [0.0, 0.3, 1.0]

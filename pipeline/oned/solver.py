@@ -560,6 +560,12 @@ def warmup() -> None:
                                t_end=2.5e-4, snapshots=2)
                 run_case(cfg, particles=p, progress=False)
                 evaluate_rates(cfg, p)
+    # the strength path (its own rates function and the stress update), on two steps of
+    # ep-piston: a sweep's first run with strength then does not compile it inside its task
+    for integrator in INTEGRATORS:
+        cfg = make_run("ep-piston", integrator=integrator, snapshots=2)
+        run_case(make_run("ep-piston", integrator=integrator, snapshots=2, t_end=2 * cfg.numerics.dt),
+                 progress=False)
 
 
 # --------------------------------------------------------------------------------------------

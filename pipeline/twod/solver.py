@@ -576,7 +576,10 @@ def warmup_particles(nx: int = 8, ny: int = 6, boundaries: dict | None = None) -
 
 def warmup() -> None:
     """Compile (or load from the cache) every 2D kernel: each scheme, integrator and time-step
-    rule on a tiny periodic/walled lattice (the options are integer codes: one compilation)."""
+    rule on a tiny periodic/walled lattice (the options are integer codes: one compilation),
+    and the strength path (:mod:`pipeline.sph2d.strength`) on two steps of ``ep-piston-2d``,
+    so that a sweep's first run with strength does not compile it inside its task."""
+    from ..cases import make_run
     from ..sph2d import reference
     p = warmup_particles()
     for scheme in SCHEME_CODE:
@@ -588,6 +591,12 @@ def warmup() -> None:
                                snapshots=2, alpha_e=0.5)
                 run_particles(p, num, 2e-3, threads=1, progress=False)
         evaluate_rates(p, Numerics(scheme=scheme), threads=1)
+    for integrator in INTEGRATORS:
+        for timestep in TIMESTEPS:
+            cfg = make_run("ep-piston-2d", integrator=integrator, timestep=timestep, snapshots=2)
+            cfg = make_run("ep-piston-2d", integrator=integrator, timestep=timestep, snapshots=2,
+                           t_end=2 * cfg.numerics.dt)
+            run_case(cfg, threads=1, progress=False)
 
 
 # --------------------------------------------------------------------------------------------
