@@ -161,3 +161,19 @@ def convergence_order(n: np.ndarray, l1: np.ndarray) -> float:
 
 def nan_scores() -> dict[str, float]:
     return {k: math.nan for k in SCORES}
+
+
+def unscorable(ds, rec: dict) -> bool:
+    """Whether the run whose record ``rec`` is being built has nothing to score: it did not
+    complete (a status other than ``ok``; an unknown one becomes ``failed`` with a note), or
+    its dataset holds no snapshot (noted). Updates ``rec`` in place; shared by the 1D and 2D
+    records (:mod:`pipeline.oned.metrics`, :mod:`pipeline.twod.metrics`)."""
+    if rec["status"] != "ok":
+        if rec["status"] != "failed":
+            rec["note"] = f"unknown run status {rec['status']!r}"
+            rec["status"] = "failed"
+        return True
+    if "time" not in ds.dims or ds.sizes["time"] == 0:
+        rec["note"] = "run dataset has no snapshot"
+        return True
+    return False

@@ -66,6 +66,14 @@ ALL_WORKLOADS = tuple(WORKLOADS) + tuple(PROBLEM_WORKLOADS)
 #: the worker: reads a workload name per line, answers ``{"cpu": s, "wall": s}`` per line
 _WORKER = r'''
 import json, sys, time, pathlib
+# an editable install's finder would hand a module the tree lacks (pipeline.oned at an older
+# revision) from the working tree instead, so that ImportError fallbacks never fire and a
+# base run mixes both trees: only sys.path (the tree) may supply pipeline
+def _editable(f):
+    return "__editable__" in (getattr(f, "__module__", None) or type(f).__module__)
+sys.meta_path[:] = [f for f in sys.meta_path if not _editable(f)]
+sys.path_hooks[:] = [f for f in sys.path_hooks if not _editable(f)]
+sys.path_importer_cache.clear()
 import pipeline
 assert pathlib.Path(pipeline.__file__).resolve().is_relative_to(pathlib.Path(sys.argv[1]).resolve()), pipeline.__file__
 

@@ -13,7 +13,8 @@ import numpy as np
 import xarray as xr
 
 from ..config import RunConfig
-from ..metrics import QUANTITIES, SCORES, interface_blip, l1_errors, nan_scores, relative_drift, window_mask
+from ..metrics import (QUANTITIES, SCORES, interface_blip, l1_errors, nan_scores, relative_drift, unscorable,
+                       window_mask)
 
 #: the scores of a strength case (pipeline.exact.elastic_plastic), after SCORES
 STRENGTH_SCORES = ("L1_sigma_plateau", "L1_v_plateau", "L1_sigma_yield", "plastic_front_error",
@@ -49,13 +50,7 @@ def run_metrics(ds: xr.Dataset, exact: Any = None) -> dict[str, Any]:
         "wall_time_s": float(attrs.get("wall_time_s", math.nan)),
         **nan_scores(),
     }
-    if rec["status"] != "ok":
-        if rec["status"] != "failed":
-            rec["note"] = f"unknown run status {rec['status']!r}"
-            rec["status"] = "failed"
-        return rec
-    if "time" not in ds.dims or ds.sizes["time"] == 0:
-        rec["note"] = "run dataset has no snapshot"
+    if unscorable(ds, rec):
         return rec
 
     final = ds.isel(time=-1)

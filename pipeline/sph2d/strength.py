@@ -163,13 +163,20 @@ def pass_strain(box, nb, wk, ss, TS, n):
 
 
 @njit(cache=True)
+def mirror_sign(flip):
+    """The sign of a tensor's off-diagonal terms on a ghost: -1 when its mirror flags ``flip``
+    (``nb.gflip``: bits 0-1 the x mirrors, 2-3 the y mirrors) hold one axis's mirror and not
+    the other's, else 1."""
+    return -1.0 if ((flip & 3) != 0) != ((flip & 12) != 0) else 1.0
+
+
+@njit(cache=True)
 def ghost_stress(nb, TS, n):
     """The ghosts' ``T`` from their sources: ``R T R`` for the mirror ``R`` (off-diagonal
     terms reversed when the ghost went through one x mirror and no y mirror, or the reverse)."""
     for g in range(nb.info[0]):
         s = nb.gsrc[g]
-        f = nb.gflip[g]
-        sign = -1.0 if ((f & 3) != 0) != ((f & 12) != 0) else 1.0
+        sign = mirror_sign(nb.gflip[g])
         TS[n + g, 0] = TS[s, 0]
         TS[n + g, 1] = sign * TS[s, 1]
         TS[n + g, 2] = sign * TS[s, 2]
@@ -210,8 +217,7 @@ def artificial_stresses(ss, es, wk, nb, n):
         RS[i, 0], RS[i, 1], RS[i, 2] = artificial_tensor(eps, Q[i, QRHO], exx[i] - p, exy[i], eyy[i] - p)
     for g in range(nb.info[0]):
         s = nb.gsrc[g]
-        f = nb.gflip[g]
-        sign = -1.0 if ((f & 3) != 0) != ((f & 12) != 0) else 1.0
+        sign = mirror_sign(nb.gflip[g])
         RS[n + g, 0] = RS[s, 0]
         RS[n + g, 1] = sign * RS[s, 1]
         RS[n + g, 2] = RS[s, 2]

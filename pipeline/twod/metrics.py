@@ -120,13 +120,7 @@ def run_metrics(ds: xr.Dataset, exact: Any = None) -> dict[str, Any]:
     config = RunConfig.from_json(ds.attrs["config"])
     case = config.case
     rec = _base_record(ds, config)
-    if rec["status"] != "ok":
-        if rec["status"] != "failed":
-            rec["note"] = f"unknown run status {rec['status']!r}"
-            rec["status"] = "failed"
-        return rec
-    if "time" not in ds.dims or ds.sizes["time"] == 0:
-        rec["note"] = "run dataset has no snapshot"
+    if m1.unscorable(ds, rec):
         return rec
     rec.update(drifts(ds, "periodic" in tuple(case.boundaries)))
     if case.window is None:
