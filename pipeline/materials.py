@@ -40,12 +40,13 @@ EOS_TABLE_WIDTH = 10
 
 #: strength models (docs/equations.md, strength): code 0 is "no strength" (a fluid); the
 #: parameters of each, in the order packed into the strength table (pipeline.sph.strength)
-STRENGTH_MODELS = ("none", "von-mises", "steinberg-guinan")
+STRENGTH_MODELS = ("none", "von-mises", "steinberg-guinan", "elastic")
 STRENGTH_CODE = {name: i for i, name in enumerate(STRENGTH_MODELS)}
 STRENGTH_PARAMS = {
     "none": (),
     "von-mises": ("G", "Y0"),
     "steinberg-guinan": ("G", "Y0", "beta", "n", "Y_max", "A"),
+    "elastic": ("G",),
 }
 STRENGTH_TABLE_WIDTH = 6
 

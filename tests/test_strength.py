@@ -227,6 +227,22 @@ def test_steinberg_guinan_reduces_to_von_mises_and_hardens_with_pressure():
     assert np.median(np.abs(c["sxx"].values[yielded])) > 2.0 / 3.0 * Y * 1.1
 
 
+def test_elastic_model_is_hookes_law_without_yield():
+    """``elastic`` (G only) is von Mises with a yield stress never reached, to the bit; and on
+    the ep-piston plates (closing at 0.02 cm/us, whose von Mises plateau sits on the yield
+    |S| = 2 Y0/3 = 1.7e-3 Mbar) the elastic stress runs far past that bound, with no plastic
+    strain."""
+    vm = plates()
+    vm["materials"]["solid"]["strength"] = {"model": "von-mises", "G": G, "Y0": 1.0e30}
+    el = copy.deepcopy(vm)
+    el["materials"]["solid"]["strength"] = {"model": "elastic", "G": G}
+    a = run(vm, scheme="m", dt0=2e-3, snapshots=2)
+    b = run(el, scheme="m", dt0=2e-3, snapshots=2)
+    assert np.array_equal(a["sxx"].values, b["sxx"].values) and np.array_equal(a["v"].values, b["v"].values)
+    end = b.isel(time=-1)
+    assert float(np.abs(end["sxx"]).max()) > 3.0 * (2.0 / 3.0 * Y) and float(end["eps_p"].max()) == 0.0
+
+
 def test_layered_plate_reference_and_mass_flux_at_the_strength_interface(tmp_path, monkeypatch):
     """layered-plate (test3's structure with strength, scored against its reference run): the
     two layouts differ (density ratio 3.3), the reference's levels converge, and the n-scheme

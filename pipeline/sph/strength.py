@@ -33,7 +33,9 @@ Models (``pipeline.config.STRENGTH_MODELS`` codes; parameters in ``STRENGTH_PARA
 0 none (``G = 0``, ``S`` stays 0), 1 ``von-mises`` ``(G, Y0)`` (elastic-perfectly plastic),
 2 ``steinberg-guinan`` ``(G, Y0, beta, n, Y_max, A)``: ``G = G0 (1 + A P)``,
 ``Y = min(Y0 (1 + beta eps_p)^n, Y_max) (1 + A P)`` (pressure and work hardening; no thermal
-softening, and the compression factor ``eta^(-1/3)`` of Steinberg's form left out).
+softening, and the compression factor ``eta^(-1/3)`` of Steinberg's form left out), 3
+``elastic`` ``(G)``: Hooke's law without yield (``Y = inf``; rubber, the elastic plate and
+rings of Gray, Monaghan and Swift 2001).
 """
 
 import math
@@ -46,6 +48,7 @@ from .schemes import force_coefficient
 MODEL_NONE = 0
 MODEL_VON_MISES = 1
 MODEL_STEINBERG_GUINAN = 2
+MODEL_ELASTIC = 3
 
 
 @njit(cache=True)
@@ -61,7 +64,7 @@ def shear_modulus(model, par, P):
 @njit(cache=True)
 def yield_stress(model, par, P, eps_p):
     """``Y`` of one material at pressure ``P`` and plastic strain ``eps_p`` (inf: no strength)."""
-    if model == MODEL_NONE:
+    if model == MODEL_NONE or model == MODEL_ELASTIC:
         return math.inf
     if model == MODEL_STEINBERG_GUINAN:
         hard = min(par[1] * (1.0 + par[2] * eps_p) ** par[3], par[4])
