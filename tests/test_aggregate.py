@@ -462,3 +462,31 @@ def test_readme_summary_snippets_run_on_a_real_summary(mixed, monkeypatch):
         env: dict = {}
         exec(compile(code, "README.md", "exec"), env)  # the README's own code, nothing else
         assert "s" in env and "problem" in env["s"].dims
+
+
+def test_convergence_figure_of_a_large_study_keeps_its_axes(tmp_path):
+    """The convergence figure of a study with 48 lines per case (the strength study's layered
+    plate) lays out without collapsing its axes (matplotlib warned and dropped the layout when
+    every legend sat inside its panel), and a case scored at one refinement only gets no panel."""
+    import warnings
+
+    from pipeline.figures.common import save
+    from pipeline.figures.study import convergence
+
+    schemes, alphas, refine = ["m", "n", "v", "traditional"], [0.0, 0.1, 0.3, 1.0, 2.0, 3.0], [1, 2]
+    layouts = ["equal-mass", "equal-spacing"]
+    shape = (2, len(schemes), len(layouts), len(alphas), len(refine))
+    n = np.broadcast_to(np.array([400.0, 800.0]), shape).copy()
+    l1 = 1e-2 / n * (1.0 + np.arange(np.prod(shape[:-1])).reshape(shape[:-1] + (1,)))
+    l1[1, ..., 1] = np.nan  # the second case has its first refinement only
+    dims = ("problem", "scheme", "layout", "alpha_p", "refine")
+    s = xr.Dataset({"L1_P": (dims, l1), "L1_rho": (dims, 2.0 * l1), "n_particles": (dims, n)},
+                   coords={"problem": ["a", "b"], "scheme": schemes, "layout": layouts, "alpha_p": alphas,
+                           "refine": refine})
+    fig = convergence(s)
+    # one case: two panels (L1_P, L1_rho), each with the 48 lines
+    assert len(fig.axes) == 2 and all(len(ax.get_lines()) == 48 for ax in fig.axes)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        save(fig, tmp_path / "convergence")
+    assert (tmp_path / "convergence.png").stat().st_size > 1000

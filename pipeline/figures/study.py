@@ -267,12 +267,18 @@ def convergence(summary: xr.Dataset, rows=None) -> Figure | None:
     """``L1_P`` and ``L1_rho`` against the particle count over ``refine``, with fitted orders."""
     if "refine" not in summary.dims or summary.sizes["refine"] < 2:
         return None
-    cases = [c for c in summary["problem"].values if bool((summary["status"].sel(problem=c) == "ok").any())]
+    # the cases with a line to draw: some cell scored at two refinements or more
+    cases = [c for c in summary["problem"].values
+             if int(np.isfinite(summary["L1_P"].sel(problem=c)).sum("refine").max()) >= 2]
     if not cases:
         return None
-    fig = Figure(figsize=(4.2 * len(cases), 6.4), layout="constrained")
-    axs = fig.subplots(2, len(cases), squeeze=False)
     others = [d for d in summary.dims if d not in ("problem", "refine")]
+    # one legend per case, under its L1_rho panel (the two panels draw the same lines), two
+    # columns; the figure grows with the longest legend so that no axes collapse (the strength
+    # study has 48 lines per case)
+    lines = max(summary.sel(problem=c).stack(cell=others).sizes["cell"] if others else 1 for c in cases)
+    fig = Figure(figsize=(4.2 * len(cases), 6.4 + 0.12 * math.ceil(lines / 2)), layout="constrained")
+    axs = fig.subplots(2, len(cases), squeeze=False)
     from matplotlib.ticker import NullFormatter
 
     for j, case in enumerate(cases):
@@ -299,7 +305,8 @@ def convergence(summary: xr.Dataset, rows=None) -> Figure | None:
                 ax.loglog(n[ok], l1[ok], "o-", ms=4, color=f"C{k % 10}", label=f"{label}: p={p:.2f}")
                 ticks.update(float(v) for v in n[ok])
             if cells:
-                ax.legend(fontsize=6)
+                if i == 1:
+                    ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2)
                 ax.xaxis.set_minor_formatter(NullFormatter())
                 shown: list[float] = []
                 for v in sorted(ticks):  # 550 and 560 particles would print on top of each other
