@@ -163,6 +163,10 @@ VARIABLES: dict[str, Variable] = _declare(
     ("L1_vphi", "velocity", "volume-weighted L1 error of the azimuthal velocity (Gresho vortex)"),
     ("gresho_angular_momentum_drift", "1", "max_t |L(t) - L(0)| / |L(0)|, L about the vortex centre"),
     ("square_shape_error", "1", "area of the particles on the wrong side of the square (by density) / its area"),
+    ("rings_restitution", "1", "coefficient of restitution of the rings: -(final relative velocity) / (initial), along the initial"),
+    ("rings_velocity_ratio", "1", "largest over the rings of v_end . v_0 / |v_0|^2 (negative: every ring bounced back)"),
+    ("rings_fragments", "1", "fragments of the final snapshot (particles linked within window.link initial spacings)"),
+    ("rings_largest_fragment", "1", "mass of the largest fragment of the final snapshot / total mass"),
     # exact solutions of the 2D standard problems (Exact dataset)
     ("vr", "velocity", "radial velocity"),
     ("vphi", "velocity", "azimuthal velocity"),

@@ -41,6 +41,7 @@ extruded case keeps its 1D equal-mass spacing ``m_1D / rho_1``, on a square latt
 from __future__ import annotations
 
 import copy
+import math
 from typing import Any
 
 from ..oned import paper_cases as cases_1d
@@ -50,6 +51,9 @@ from ..oned import strength_cases
 WIDTH = 0.05
 
 _RECT_STATE = ("material", "rho", "P", "e")
+#: the rings' end time (s) and the linking length of their fragment count, in initial spacings
+T_END_RINGS = 1.5e-4
+RINGS_LINK = 1.5
 
 
 def extrude(name_1d: str, width: float = WIDTH, builtin: dict | None = None) -> dict[str, Any]:
@@ -193,6 +197,47 @@ def square(spacing: float = 1.0 / 64.0, t_end: float = 2.0, vx: float = 0.0, vy:
     }
 
 
+#: Gray, Monaghan and Swift's rubber (2001, section 6.2): Young's modulus, Poisson's ratio, rho0 (SI)
+RUBBER_E, RUBBER_NU, RUBBER_RHO0 = 1.0e7, 0.3975, 1.0
+
+
+def rubber() -> dict[str, Any]:
+    """The rings' rubber: ``P = K (rho/rho0 - 1)`` (barotropic, ``Ma = 1/c0``,
+    ``c0 = sqrt(K/rho0)``) with ``K = E/(3(1 - 2 nu))`` and the elastic shear modulus
+    ``G = E/(2(1 + nu))``."""
+    K = RUBBER_E / (3.0 * (1.0 - 2.0 * RUBBER_NU))
+    G = RUBBER_E / (2.0 * (1.0 + RUBBER_NU))
+    c0 = math.sqrt(K / RUBBER_RHO0)
+    return {"eos": "barotropic", "rho0": RUBBER_RHO0, "Ma": 1.0 / c0, "strength": {"model": "elastic", "G": G}}
+
+
+def rings(spacing: float = 0.001, t_end: float = T_END_RINGS, r_in: float = 0.03, r_out: float = 0.04,
+          gap: float = 0.002, speed: float = 0.059) -> dict[str, Any]:
+    """Gray, Monaghan and Swift's colliding rubber rings (module docstring): two annuli
+    ``r_in <= r <= r_out`` whose centres are ``2 r_out + gap`` apart on the ``x`` axis, each
+    moving towards the other at ``speed c0``."""
+    mat = rubber()
+    v = speed / mat["Ma"]
+    half = r_out + 0.5 * gap
+
+    def ring(cx, vx):
+        return {"shape": "annulus", "cx": cx, "cy": 0.0, "r_in": r_in, "r": r_out, "material": "rubber",
+                "rho": RUBBER_RHO0, "vx": vx, "vy": 0.0}
+
+    return {
+        "dimension": 2,
+        "description": f"Colliding rubber rings (Gray, Monaghan and Swift 2001): annuli {r_in:g} to {r_out:g}, "
+                       f"gap {gap:g}, each at {speed:g} c0 towards the other; elastic, SI units",
+        "materials": {"rubber": mat},
+        "regions": [ring(-half, v), ring(half, -v)],
+        "t_end": t_end,
+        "spacing": spacing,
+        "mass": RUBBER_RHO0 * spacing ** 2,
+        "boundaries": {"left": "free", "right": "free", "bottom": "free", "top": "free"},
+        "window": {"kind": "rings", "link": RINGS_LINK},
+    }
+
+
 BUILTIN: dict[str, dict[str, Any]] = {
     "test1-2d": extrude("test1"),
     "test2-2d": extrude("test2"),
@@ -203,6 +248,7 @@ BUILTIN: dict[str, dict[str, Any]] = {
     "gresho-2d": gresho(),
     "square-2d": square(),
     "ep-piston-2d": extrude("ep-piston", 0.08, strength_cases.BUILTIN),
+    "rings-2d": rings(),
 }
 # test3's unit system: the 1D dict has no units key yet, so the extruded test3 sets it here
 BUILTIN["test3-2d"].setdefault("units", "cm-g-us")

@@ -1,4 +1,4 @@
-"""The 2D case as data: rectangles and discs of materials, the box and its boundaries, the window.
+"""The 2D case as data: rectangles, discs and annuli of materials, the box and its boundaries, the window.
 
 A 2D case is loaded from the same kind of mapping as a 1D one (a study's ``cases:`` entry, or a
 built-in of :mod:`pipeline.twod.cases`), with ``dimension: 2``:
@@ -10,6 +10,7 @@ built-in of :mod:`pipeline.twod.cases`), with ``dimension: 2``:
     regions:                                         # later regions are cut out of earlier ones
       - {shape: rect, x0: 0, x1: 0.5, y0: 0, y1: 0.05, material: gas, rho: 1, P: 1}
       - {shape: disc, cx: 0, cy: 0, r: 1, material: gas, rho: 1, P: 1.0e-6, v_radial: -1}
+      - {shape: annulus, cx: 2, cy: 0, r_in: 0.5, r: 1, material: gas, rho: 1, P: 1.0e-6}
     width: 0.05            # optional: the box is [0, width] in y (the y-period of extruded cases)
     boundaries: {left: free, right: free, bottom: periodic, top: periodic}
     t_end: 0.2
@@ -20,9 +21,10 @@ built-in of :mod:`pipeline.twod.cases`), with ``dimension: 2``:
     units: dimensionless   # or cm-g-us (cm, g, microsecond, Mbar)
 
 Regions: a ``rect`` covers ``[x0, x1) x [y0, y1)`` (``y0``, ``y1`` default to ``0`` and
-``width`` when the case has a width); a ``disc`` covers ``(x - cx)^2 + (y - cy)^2 <= r^2``. Each
-has ``material``, ``rho``, a velocity ``(vx, vy)`` (default 0) plus, for a disc, ``v_radial``
-times the unit vector from its centre (Noh: ``v_radial = -1``), and ``P`` or ``e`` (not both;
+``width`` when the case has a width); a ``disc`` covers ``(x - cx)^2 + (y - cy)^2 <= r^2``, an
+``annulus`` ``r_in^2 <= (x - cx)^2 + (y - cy)^2 <= r^2`` (``0 < r_in < r``; the rings). Each
+has ``material``, ``rho``, a velocity ``(vx, vy)`` (default 0) plus, for a disc or an annulus,
+``v_radial`` times the unit vector from its centre (Noh: ``v_radial = -1``), and ``P`` or ``e`` (not both;
 barotropic: neither needed). The box is the regions' bounding box, with ``[0, width]`` in ``y``
 when ``width`` is given; a periodic axis has the box's length as its period.
 
@@ -42,6 +44,10 @@ The window says how a run of the case is scored and which exact solution it is s
 - ``square``: the dense last rectangle of a periodic box, against the initial state advected
   with the regions' common velocity; ``band``: the distance from the square's edges within which
   the pressure blip is taken.
+- ``rings``: colliding bodies (the rubber rings), one per region, against their initial state:
+  each body's centre-of-mass velocity at the end against its initial one (the bounce, a
+  coefficient of restitution) and the fragments of the final snapshot, particles linked within
+  ``link`` initial spacings (``spacing / refine``).
 
 A region may carry ``profile: gresho`` (an ideal gas with ``P`` its central pressure): the
 Gresho-Chan vortex about the region's centre, ``v_phi(r)`` added to ``(vx, vy)`` and
@@ -61,8 +67,10 @@ from ..config import (LAYOUTS, CaseQueries, ConfigError, Material, _where, as_ch
                       check_keys)
 from .particles import BOUNDARY_KINDS, SIDES, Box
 
-SHAPES = ("rect", "disc")
-WINDOW_KINDS = ("planar", "noh", "axis", "sedov", "gresho", "square")
+SHAPES = ("rect", "disc", "annulus")
+#: the shapes with a centre and a radius (``v_radial`` allowed; the disc lattice)
+ROUND = ("disc", "annulus")
+WINDOW_KINDS = ("planar", "noh", "axis", "sedov", "gresho", "square", "rings")
 #: closed-form initial profiles a region may carry about its centre (pipeline.twod.vortex)
 PROFILES = ("gresho",)
 #: unit systems: dimensionless, or test3's cm, g, microsecond, Mbar
@@ -81,8 +89,9 @@ def _opt_float(data: Mapping[str, Any], key: str, ctx: str, **bounds: Any) -> fl
 
 @dataclass(frozen=True)
 class Region2D:
-    """A rectangle ``[x0, x1) x [y0, y1)`` or a disc ``|r - c| <= r`` of one material in a
-    uniform state (velocity ``(vx, vy) + v_radial rhat``, ``rhat`` from the disc's centre)."""
+    """A rectangle ``[x0, x1) x [y0, y1)``, a disc ``|p - c| <= r`` or an annulus
+    ``r_in <= |p - c| <= r`` of one material in a uniform state (velocity
+    ``(vx, vy) + v_radial rhat``, ``rhat`` from the centre)."""
 
     shape: str
     material: str
@@ -94,6 +103,7 @@ class Region2D:
     cx: float | None = None
     cy: float | None = None
     r: float | None = None
+    r_in: float | None = None
     vx: float = 0.0
     vy: float = 0.0
     v_radial: float = 0.0
@@ -101,7 +111,7 @@ class Region2D:
     e: float | None = None
     profile: str | None = None
 
-    GEOMETRY = {"rect": ("x0", "x1", "y0", "y1"), "disc": ("cx", "cy", "r")}
+    GEOMETRY = {"rect": ("x0", "x1", "y0", "y1"), "disc": ("cx", "cy", "r"), "annulus": ("cx", "cy", "r_in", "r")}
     STATE = ("material", "rho", "vx", "vy", "P", "e", "profile")
 
     @property
@@ -115,11 +125,13 @@ class Region2D:
     def area(self) -> float:
         if self.shape == "rect":
             return (self.x1 - self.x0) * (self.y1 - self.y0)
+        if self.shape == "annulus":
+            return math.pi * (self.r * self.r - self.r_in * self.r_in)
         return math.pi * self.r * self.r
 
     @property
     def centre(self) -> tuple[float, float]:
-        """The rectangle's or the disc's centre (the centre of a ``profile``)."""
+        """The rectangle's, the disc's or the annulus's centre (the centre of a ``profile``)."""
         if self.shape == "rect":
             return (0.5 * (self.x0 + self.x1), 0.5 * (self.y0 + self.y1))
         return (self.cx, self.cy)
@@ -128,7 +140,10 @@ class Region2D:
         """Whether each point ``(x, y)`` lies in the region (rectangles half-open)."""
         if self.shape == "rect":
             return (x >= self.x0) & (x < self.x1) & (y >= self.y0) & (y < self.y1)
-        return (x - self.cx) ** 2 + (y - self.cy) ** 2 <= self.r * self.r
+        d2 = (x - self.cx) ** 2 + (y - self.cy) ** 2
+        if self.shape == "annulus":
+            return (d2 >= self.r_in * self.r_in) & (d2 <= self.r * self.r)
+        return d2 <= self.r * self.r
 
     def velocity(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(vx, vy)`` at the points: the uniform part plus ``v_radial rhat`` (0 at the centre)."""
@@ -147,7 +162,7 @@ class Region2D:
         for k in self.GEOMETRY[self.shape]:
             d[k] = getattr(self, k)
         d.update({"material": self.material, "rho": self.rho, "vx": self.vx, "vy": self.vy})
-        if self.shape == "disc":
+        if self.shape in ROUND:
             d["v_radial"] = self.v_radial
         for k in ("P", "e", "profile"):
             if getattr(self, k) is not None:
@@ -160,7 +175,7 @@ class Region2D:
             raise ConfigError(f"{ctx}: expected a mapping with key 'shape' ({', '.join(SHAPES)}), got {data!r}")
         shape = as_choice(data.get("shape"), _where(ctx, "shape"), SHAPES)
         geometry = cls.GEOMETRY[shape]
-        extra = ("v_radial",) if shape == "disc" else ()
+        extra = ("v_radial",) if shape in ROUND else ()
         check_keys(data, ("shape",) + geometry + cls.STATE + extra, ctx)
         geo = dict(data)
         if shape == "rect" and width is not None:
@@ -185,8 +200,10 @@ class Region2D:
         r = cls(shape=shape, **kw)
         if shape == "rect" and not (r.x1 > r.x0 and r.y1 > r.y0):
             raise ConfigError(f"{ctx}: need x1 > x0 and y1 > y0, got x [{r.x0:g}, {r.x1:g}], y [{r.y0:g}, {r.y1:g}]")
-        if shape == "disc" and not r.r > 0.0:
+        if shape in ROUND and not r.r > 0.0:
             raise ConfigError(f"{_where(ctx, 'r')}: got {r.r!r}; allowed: a number > 0")
+        if shape == "annulus" and not 0.0 < r.r_in < r.r:
+            raise ConfigError(f"{_where(ctx, 'r_in')}: got {r.r_in!r}; allowed: 0 < r_in < r ({r.r:g})")
         return r
 
 
@@ -205,9 +222,10 @@ class Window2D:
     r_max: float | None = None
     band: float | None = None
     r_factor: float | None = None
+    link: float | None = None
 
     PARAMS = {"planar": ("x",), "noh": ("r_max",), "axis": ("band",), "sedov": ("r_factor",),
-              "gresho": ("r_max",), "square": ("band",)}
+              "gresho": ("r_max",), "square": ("band",), "rings": ("link",)}
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"kind": self.kind}
@@ -238,6 +256,9 @@ class Window2D:
         if data.get(key) is None:
             raise ConfigError(f"{ctx}.{key}: missing; a {kind} window needs {key}")
         value = as_float(data[key], f"{ctx}.{key}", minimum=0.0, exclusive=True)
+        if kind == "rings" and value < 1.0:
+            raise ConfigError(f"{ctx}.link: got {value:g}; allowed: a number >= 1 (initial spacings: "
+                              "a shorter link joins no lattice neighbour)")
         return cls(kind, **{key: value})
 
 
@@ -266,7 +287,7 @@ def _check_state(case: "Case2D", i: int, r: Region2D) -> None:
 class Case2D(CaseQueries):
     """A 2D test problem as data (the module docstring gives the format).
 
-    - ``regions``: rectangles and discs; a later region is cut out of every earlier one.
+    - ``regions``: rectangles, discs and annuli; a later region is cut out of every earlier one.
     - ``width``: the box's extent ``[0, width]`` in ``y`` (the y-period of extruded cases).
     - ``boundaries``: ``(left, right, bottom, top)``, each ``free``, ``periodic`` or ``wall``.
     - ``spacing``: the ``equal-spacing`` lattice spacing at ``refine = 1``; ``mass``: the

@@ -48,6 +48,10 @@ Which solution a case has follows from its window (:class:`pipeline.twod.config.
     bounds, not estimates: the release waves from the corners travel through aluminium, slower
     than the light layer's signals that set ``s``.
 
+``rings``
+    No closed form: :class:`RingsExact` holds the bodies' initial state (mass, centre,
+    centre-of-mass velocity), which the bounce and fragment scores compare with.
+
 ``sedov``, ``gresho``, ``square``
     :class:`SedovExact` (the similarity solution of :mod:`pipeline.twod.sedov` for the energy the
     hot last region holds above the ambient first one), :class:`GreshoExact` (the steady vortex of
@@ -122,8 +126,8 @@ def _check_band(case: Case2D) -> None:
     tol = _GEOM_TOL * max(1.0, band)
     for i, r in enumerate(case.regions):
         _, _, ymin, ymax = r.bounds
-        if r.shape == "disc" and abs(r.cy) - r.r < band - tol:
-            raise _error(case, f"regions[{i}] (a disc) reaches into the axis band |y| <= {band:g}")
+        if r.shape != "rect" and abs(r.cy) - r.r < band - tol:
+            raise _error(case, f"regions[{i}] (a {r.shape}) reaches into the axis band |y| <= {band:g}")
         for edge in (ymin, ymax):
             if abs(edge) < band - tol:
                 raise _error(case, f"regions[{i}] has an edge at y = {edge:g} inside the axis band |y| <= {band:g}")
@@ -666,6 +670,57 @@ class SquareExact:
         return _finish(ds, self.case, self.t, self.valid_until, "x")
 
 
+class RingsExact:
+    """The reference of a ``rings`` window: no closed form, only what the scores compare with,
+    the bodies' initial state. Each region is one body (the rings are annuli of one material,
+    each in a uniform state): its mass per unit depth ``rho A``, its centre and its
+    centre-of-mass velocity ``(vx, vy)`` (``v_radial`` averages to zero over an annulus or a
+    disc about its centre)."""
+
+    coord = "x"
+    valid_until = math.inf
+
+    def __init__(self, case: Case2D, t: float) -> None:
+        self.case, self.t = case, float(t)
+        if len(case.regions) < 2:
+            raise _error(case, "a rings window needs two or more regions (the colliding bodies)")
+        for i, r in enumerate(case.regions):
+            for later in case.regions[i + 1:]:
+                if _overlap(r, later):
+                    raise _error(case, f"a rings window needs bodies apart; regions[{i}] overlaps a later one")
+        self.bodies = case.regions
+        self.mass = np.array([r.rho * r.area for r in case.regions])
+        self.centres = np.array([r.centre for r in case.regions])
+        self.velocity = np.array([(r.vx, r.vy) for r in case.regions])
+        self.waves: list[dict[str, Any]] = []
+
+    @property
+    def domain(self) -> tuple[float, float]:
+        return (self.case.box.xmin, self.case.box.xmax)
+
+    def body_of(self, x, y) -> np.ndarray:
+        """The index of the body holding each initial position (a later one where they meet;
+        -1 outside every body)."""
+        owner = np.full(np.shape(x), -1, dtype=np.int64)
+        for k, r in enumerate(self.bodies):
+            owner[r.contains(np.asarray(x, float), np.asarray(y, float))] = k
+        return owner
+
+    def sample(self, x) -> dict[str, np.ndarray]:
+        raise exact_1d.ExactError(f"case {self.case.name!r}: the rings have no closed-form solution "
+                                  "(scored by their bounce and fragments, docs/equations.md)")
+
+    def to_dataset(self, n: int = 5601):
+        self.sample(None)
+
+
+def _overlap(a: Region2D, b: Region2D) -> bool:
+    """Whether the bounding boxes of two regions overlap (the bodies of a rings window)."""
+    ax0, ax1, ay0, ay1 = a.bounds
+    bx0, bx1, by0, by1 = b.bounds
+    return ax0 < bx1 and bx0 < ax1 and ay0 < by1 and by0 < ay1
+
+
 # --------------------------------------------------------------------------------------------
 # Entry points
 # --------------------------------------------------------------------------------------------
@@ -673,7 +728,7 @@ class SquareExact:
 #: the exact solution of each window kind
 SOLUTIONS: dict[str, Callable[[Case2D, float], Any]] = {"planar": PlanarExact, "noh": NohExact, "axis": AxisExact,
                                                          "sedov": SedovExact, "gresho": GreshoExact,
-                                                         "square": SquareExact}
+                                                         "square": SquareExact, "rings": RingsExact}
 
 
 def _checked(case: Case2D) -> Case2D:
@@ -700,7 +755,7 @@ def valid_until(case: Case2D) -> float:
         return noh_valid_until(case)
     if case.window.kind == "axis":
         return min(release(case)["time"], exact_1d.valid_until(counterpart_1d(case)))
-    if case.window.kind in ("sedov", "gresho", "square"):
+    if case.window.kind in ("sedov", "gresho", "square", "rings"):
         return float(SOLUTIONS[case.window.kind](case, 0.0).valid_until)
     return exact_1d.valid_until(counterpart_1d(case))
 

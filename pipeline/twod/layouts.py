@@ -14,13 +14,14 @@
   apart with ``D = sqrt(m / rho)`` (so rows tile the region, and the ``y``-period where the
   region spans it), its columns ``Delta_x = m / (rho Delta_y)`` rounded the same way;
   ``m_i = rho Delta_x Delta_y``.
-- discs (lattice layouts): the square lattice of spacing ``D`` (``Delta``, or ``sqrt(m/rho)``
-  for equal mass) whose cell corners include the disc's centre, cut to ``|p - c| <= r``;
-  ``m_i = rho D^2``.
+- discs and annuli (lattice layouts): the square lattice of spacing ``D`` (``Delta``, or
+  ``sqrt(m/rho)`` for equal mass) whose cell corners include the centre, cut to ``|p - c| <= r``
+  (an annulus: ``r_in <= |p - c| <= r``); ``m_i = rho D^2``.
 - ``cvt-equal-volume`` / ``cvt-equal-mass``: rectangles as ``equal-spacing`` /
   ``equal-mass``; a disc is tessellated into cells of equal area about ``D`` wide by Lloyd
   iterations (:mod:`pipeline.twod.cvt`), and each particle's mass is ``rho`` times its final
-  cell's area (the disc is uniform, so equal volumes are equal masses there).
+  cell's area (the disc is uniform, so equal volumes are equal masses there); an annulus has
+  no tessellation (a one-line error).
 
 A later region is cut out of every earlier one (its particles replace theirs). Particles are
 ordered by region, then by lattice column and row (``x`` major; CVT sites in ring order), so
@@ -69,7 +70,8 @@ def rect_lattice(region: Region2D, layout: str, delta: float, mass: float):
 
 
 def disc_lattice(region: Region2D, d: float):
-    """The square lattice of spacing ``d`` with the disc's centre at a cell corner, cut to it."""
+    """The square lattice of spacing ``d`` with the disc's (annulus's) centre at a cell corner,
+    cut to it (:meth:`Region2D.contains`)."""
     k = int(math.ceil(region.r / d))
     offsets = (np.arange(-k, k, dtype=np.float64) + 0.5) * d
     xs, ys = np.meshgrid(region.cx + offsets, region.cy + offsets, indexing="ij")
@@ -90,6 +92,9 @@ def region_points(region: Region2D, layout: str, delta: float, mass: float):
         return rect_lattice(region, layout, delta, mass)
     d = delta if layout in ("equal-spacing", "cvt-equal-volume") else math.sqrt(mass / region.rho)
     if layout.startswith("cvt-"):
+        if region.shape != "disc":
+            raise ConfigError(f"layout {layout}: a {region.shape} region has no centroidal tessellation; "
+                              "allowed: equal-spacing, equal-mass")
         x, y, vol = _cvt_cached(region.cx, region.cy, region.r, d)
         return x.copy(), y.copy(), vol.copy()
     return disc_lattice(region, d)

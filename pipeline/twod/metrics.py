@@ -18,6 +18,10 @@ The 2D entry of the solver registry (``metrics``). The record has the keys of th
     ``noh_central_density``: the lowest density among the particles with ``r < t/6`` (the
     closed form has 16 for ``gamma = 5/3`` there; wall heating lowers it), and
     ``noh_central_density_error = 1 - rho_min / rho_post``.
+``rings`` (the colliding rings)
+    No L1 errors: each body's (region's) centre-of-mass velocity at the final snapshot against
+    its initial one (``rings_restitution``, ``rings_velocity_ratio``) and the fragments of the
+    final snapshot (``rings_fragments``, ``rings_largest_fragment``), :func:`rings_scores`.
 
 The errors: ``L1_q = sum V_i |q_i - q_exact| / sum V_i`` with ``V_i = m_i / rho_i`` over the
 scored particles, ``L1p_q`` the particle average (:func:`pipeline.metrics.l1_errors`); the blip
@@ -43,10 +47,13 @@ import xarray as xr
 from .. import metrics as m1
 from ..config import RunConfig
 
+#: the scores of a rings window (:func:`rings_scores`)
+RINGS_SCORES = ("rings_restitution", "rings_velocity_ratio", "rings_fragments", "rings_largest_fragment")
 #: the 2D scores beyond the 1D ones (:data:`pipeline.metrics.SCORES`)
 EXTRA_SCORES = ("momentum_y_drift", "angular_momentum_drift", "noh_central_density",
                 "noh_central_density_error", "sedov_shock_radius", "sedov_shock_radius_error",
-                "sedov_shock_offset_h", "L1_vphi", "gresho_angular_momentum_drift", "square_shape_error")
+                "sedov_shock_offset_h", "L1_vphi", "gresho_angular_momentum_drift", "square_shape_error",
+                *RINGS_SCORES)
 #: every float score of a 2D run
 SCORES = m1.SCORES + EXTRA_SCORES
 #: relative slack of "a snapshot time not after valid_until" (times are sums of steps)
@@ -267,8 +274,77 @@ def _square(snap, m, config, exact, ds) -> dict[str, Any]:
     return out
 
 
+def fragments(x: np.ndarray, y: np.ndarray, link: float) -> tuple[int, np.ndarray]:
+    """``(count, label)``: the connected components of the points, two points joined when they
+    lie within ``link`` of each other (a friends-of-friends grouping); ``label[i]`` numbers the
+    component of point ``i`` from 0."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    n = x.size
+    if n == 0:
+        return 0, np.zeros(0, dtype=np.int64)
+    pairs = cKDTree(np.column_stack([x, y])).query_pairs(float(link), output_type="ndarray")
+    graph = coo_matrix((np.ones(pairs.shape[0]), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    count, label = connected_components(graph, directed=False)
+    return int(count), label.astype(np.int64)
+
+
+def body_velocities(vx: np.ndarray, vy: np.ndarray, m: np.ndarray, body: np.ndarray, n_bodies: int) -> np.ndarray:
+    """``[n_bodies, 2]``: each body's centre-of-mass velocity ``sum m v / sum m`` over its
+    particles (``body[i]``, -1: none)."""
+    out = np.full((n_bodies, 2), math.nan)
+    for k in range(n_bodies):
+        sel = body == k
+        mk = float(np.sum(m[sel]))
+        if mk > 0.0:
+            out[k] = (np.sum(m[sel] * vx[sel]) / mk, np.sum(m[sel] * vy[sel]) / mk)
+    return out
+
+
+def rings_scores(v0: np.ndarray, v1: np.ndarray, m: np.ndarray, label: np.ndarray, count: int) -> dict[str, float]:
+    """The bounce and the fragments (docs/equations.md, the rings): ``v0``, ``v1`` the bodies'
+    centre-of-mass velocities ``[n, 2]`` at the start and the end, ``label``/``count`` the final
+    snapshot's fragments (:func:`fragments`).
+
+    - ``rings_restitution``: ``-(v1_a - v1_b) . u / |v0_a - v0_b|`` of the first two bodies,
+      ``u`` the unit initial relative velocity (1: an elastic bounce, 0: they move together,
+      negative: still closing);
+    - ``rings_velocity_ratio``: the largest over the bodies of ``v1 . v0 / |v0|^2`` (each
+      body's final velocity along its initial one; negative for every body when all bounced);
+    - ``rings_fragments``: the number of fragments; ``rings_largest_fragment``: the largest's
+      share of the total mass (two whole rings apart: 2 and 0.5; touching: 1 and 1)."""
+    rel0, rel1 = v0[0] - v0[1], v1[0] - v1[1]
+    speed0 = float(np.hypot(*rel0))
+    restitution = -float(np.dot(rel1, rel0)) / (speed0 * speed0) if speed0 > 0.0 else math.nan
+    norm = np.sum(v0 * v0, axis=1)
+    ratio = np.where(norm > 0.0, np.sum(v1 * v0, axis=1) / np.where(norm > 0.0, norm, 1.0), math.nan)
+    largest = float(np.max(np.bincount(label, weights=m)) / np.sum(m)) if count else math.nan
+    return {"rings_restitution": restitution, "rings_velocity_ratio": float(np.max(ratio)),
+            "rings_fragments": float(count), "rings_largest_fragment": largest}
+
+
+def _rings(snap, m, config, exact, ds) -> dict[str, Any]:
+    """The bounce and the fragments of the final snapshot (:func:`rings_scores`): each particle
+    belongs to the body (region) holding its initial position; the link is ``window.link``
+    initial spacings ``spacing / refine``."""
+    first = ds.isel(time=0)
+    body = exact.body_of(np.asarray(first["x"], float), np.asarray(first["y"], float))
+    n = len(exact.bodies)
+    g = _fields(snap)
+    v0 = body_velocities(np.asarray(first["vx"], float), np.asarray(first["vy"], float), m, body, n)
+    v1 = body_velocities(g["vx"], g["vy"], m, body, n)
+    link = config.case.window.link * config.case.spacing / config.numerics.refine
+    count, label = fragments(g["x"], g["y"], link)
+    out: dict[str, Any] = {"n_scored": int(np.sum(body >= 0)), "n_outside": int(np.sum(body < 0))}
+    out.update(rings_scores(v0, v1, m, label, count))
+    return out
+
+
 #: the scorers of the standard problems' windows (the others: :func:`_errors`)
-STANDARD_SCORERS = {"sedov": _sedov, "gresho": _gresho, "square": _square}
+STANDARD_SCORERS = {"sedov": _sedov, "gresho": _gresho, "square": _square, "rings": _rings}
 
 
 def _errors(snap: xr.Dataset, m: np.ndarray, case, exact: Any, t: float) -> dict[str, Any]:
