@@ -167,6 +167,7 @@ VARIABLES: dict[str, Variable] = _declare(
     ("rings_velocity_ratio", "1", "largest over the rings of v_end . v_0 / |v_0|^2 (negative: every ring bounced back)"),
     ("rings_fragments", "1", "fragments of the final snapshot (particles linked within window.link initial spacings)"),
     ("rings_largest_fragment", "1", "mass of the largest fragment of the final snapshot / total mass"),
+    ("rings_fragments_max", "1", "most fragments of any snapshot (particles linked within window.link initial spacings)"),
     # exact solutions of the 2D standard problems (Exact dataset)
     ("vr", "velocity", "radial velocity"),
     ("vphi", "velocity", "azimuthal velocity"),

@@ -8,14 +8,17 @@
 # scored against its reference run (`pipeline reference layered-plate`, which `make strength`
 # builds first): does the mass flux still remove the interface blip where the density jumps?
 # Last, the piston in 2D (ep-piston-2d, plane strain, a periodic slab of 4,800 particles) over
-# the schemes and alpha_p, scored against the same exact solution along x.
+# the schemes and alpha_p, scored against the same exact solution along x. Then the colliding
+# rubber rings in 2D (rings-2d) over the schemes, with and without the artificial stress: do they
+# bounce with it and fracture without it (the tensile instability)?
 # The cases: pipeline/oned/strength_cases.py; the exact solution and the scores: docs/exact.md,
 # docs/equations.md (strength, metrics). Format: docs/sweep.md.
 name: strength
 description: >-
   Schemes x alpha_p {0, 0.3, 1} x alpha_v {0.5, 1} x refine {1, 2, 4} with timestep cfl on the
   elastic-plastic impacts ep-piston and flyer-cu; schemes x layouts x alpha_p x artificial
-  stress {0, 0.3} x refine {1, 2} on the layered plate; schemes x alpha_p on the piston in 2D.
+  stress {0, 0.3} x refine {1, 2} on the layered plate; schemes x alpha_p on the piston in 2D;
+  schemes x artificial stress {0, 0.3} on the colliding rubber rings in 2D.
 fixed:
   timestep: cfl
 groups:
@@ -42,3 +45,15 @@ groups:
     axes:
       scheme: [m, n, v, traditional]
       alpha_p: [0.0, 0.3, 1.0]
+  # The colliding rubber rings of Gray, Monaghan and Swift (2001) (rings-2d: two elastic annuli
+  # at 0.059 c0 each, free surfaces, 1,952 particles): with Monaghan's artificial stress they
+  # should bounce (rings_restitution > 0) and stay whole (rings_fragments 2); without it the
+  # tensile instability should break them (rings_fragments_max > 2). Gray et al. have no mass
+  # flux (alpha_p 0); the default alpha_p 0.3 is swept too: it damps the bounce and breaks the
+  # rings with the artificial stress on (docs/equations.md, the colliding rings).
+  - name: the colliding rubber rings, with and without the artificial stress
+    case: rings-2d
+    axes:
+      scheme: [m, n, v, traditional]
+      alpha_p: [0.0, 0.3]
+      artificial_stress: [0.0, 0.3]

@@ -52,7 +52,7 @@ WIDTH = 0.05
 
 _RECT_STATE = ("material", "rho", "P", "e")
 #: the rings' end time (s) and the linking length of their fragment count, in initial spacings
-T_END_RINGS = 1.5e-4
+T_END_RINGS = 3.5e-4
 RINGS_LINK = 1.5
 
 
@@ -211,7 +211,7 @@ def rubber() -> dict[str, Any]:
     return {"eos": "barotropic", "rho0": RUBBER_RHO0, "Ma": 1.0 / c0, "strength": {"model": "elastic", "G": G}}
 
 
-def rings(spacing: float = 0.001, t_end: float = T_END_RINGS, r_in: float = 0.03, r_out: float = 0.04,
+def rings(spacing: float = 0.0015, t_end: float = T_END_RINGS, r_in: float = 0.03, r_out: float = 0.04,
           gap: float = 0.002, speed: float = 0.059) -> dict[str, Any]:
     """Gray, Monaghan and Swift's colliding rubber rings (module docstring): two annuli
     ``r_in <= r <= r_out`` whose centres are ``2 r_out + gap`` apart on the ``x`` axis, each

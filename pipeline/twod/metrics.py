@@ -21,7 +21,9 @@ The 2D entry of the solver registry (``metrics``). The record has the keys of th
 ``rings`` (the colliding rings)
     No L1 errors: each body's (region's) centre-of-mass velocity at the final snapshot against
     its initial one (``rings_restitution``, ``rings_velocity_ratio``) and the fragments of the
-    final snapshot (``rings_fragments``, ``rings_largest_fragment``), :func:`rings_scores`.
+    final snapshot (``rings_fragments``, ``rings_largest_fragment``), :func:`rings_scores`, and
+    the most fragments of any snapshot (``rings_fragments_max``: pieces that touch again at
+    the end still count).
 
 The errors: ``L1_q = sum V_i |q_i - q_exact| / sum V_i`` with ``V_i = m_i / rho_i`` over the
 scored particles, ``L1p_q`` the particle average (:func:`pipeline.metrics.l1_errors`); the blip
@@ -48,7 +50,8 @@ from .. import metrics as m1
 from ..config import RunConfig
 
 #: the scores of a rings window (:func:`rings_scores`)
-RINGS_SCORES = ("rings_restitution", "rings_velocity_ratio", "rings_fragments", "rings_largest_fragment")
+RINGS_SCORES = ("rings_restitution", "rings_velocity_ratio", "rings_fragments", "rings_largest_fragment",
+                "rings_fragments_max")
 #: the 2D scores beyond the 1D ones (:data:`pipeline.metrics.SCORES`)
 EXTRA_SCORES = ("momentum_y_drift", "angular_momentum_drift", "noh_central_density",
                 "noh_central_density_error", "sedov_shock_radius", "sedov_shock_radius_error",
@@ -340,6 +343,10 @@ def _rings(snap, m, config, exact, ds) -> dict[str, Any]:
     count, label = fragments(g["x"], g["y"], link)
     out: dict[str, Any] = {"n_scored": int(np.sum(body >= 0)), "n_outside": int(np.sum(body < 0))}
     out.update(rings_scores(v0, v1, m, label, count))
+    # fragments touch and part again as they tumble: the most of any snapshot as well
+    every = [fragments(np.asarray(ds["x"][k], float), np.asarray(ds["y"][k], float), link)[0]
+             for k in range(ds.sizes["time"])]
+    out["rings_fragments_max"] = float(max(every))
     return out
 
 
