@@ -46,7 +46,7 @@ groups:
       scheme: [m, n, v, traditional]
       alpha_p: [0.0, 0.3, 1.0]
   # The colliding rubber rings of Gray, Monaghan and Swift (2001) (rings-2d: two elastic annuli
-  # at 0.059 c0 each, free surfaces, 1,952 particles): with Monaghan's artificial stress they
+  # at 0.059 c0 each, free surfaces, 1,960 particles): with Monaghan's artificial stress they
   # should bounce (rings_restitution > 0) and stay whole (rings_fragments 2); without it the
   # tensile instability should break them (rings_fragments_max > 2). Gray et al. have no mass
   # flux (alpha_p 0); the default alpha_p 0.3 is swept too: it damps the bounce and breaks the

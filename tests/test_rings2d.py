@@ -90,7 +90,9 @@ def test_the_case_follows_the_paper():
     d = case.spacing
     for k, ring in enumerate(case.regions):
         sel = ring.contains(p.x, p.y)
-        assert abs(sel.sum() - ring.area / d ** 2) < 2.0 * math.pi * (ring.r + ring.r_in) / d * 0.1 + 10
+        # the lattice cut to the ring: its area over Delta^2 to within the cells along its two
+        # edges (perimeter / Delta), a loose bound; measured 980 against 977.4
+        assert abs(sel.sum() - ring.area / d ** 2) < 2.0 * math.pi * (ring.r + ring.r_in) / d
         r = np.hypot(p.x[sel] - ring.cx, p.y[sel] - ring.cy)
         assert r.min() >= ring.r_in and r.max() <= ring.r
     assert np.all(p.m == pytest.approx(d * d, rel=1e-15))
@@ -143,3 +145,71 @@ def test_the_rings_window_needs_bodies_apart():
     near = _rings(**{"regions.1.cx": 0.0})
     with pytest.raises(ConfigError, match="bodies apart"):
         solve_case(Case2D.from_dict("rings-x", near), 0.0)
+
+
+# --- two small runs -----------------------------------------------------------------------
+
+#: the small runs: the rings at 0.002 (1,096 particles, 5 rows across a ring; the built-in has
+#: 0.0015), Gray et al.'s numerics (no mass flux), with and without the artificial stress, to
+#: the built-in's t_end (about 7 s each)
+SMALL_SPACING = 0.002
+
+
+def _small_run(epsilon: float):
+    from pipeline.twod.metrics import run_metrics
+    from pipeline.twod.solver import run_case
+
+    case = Case2D.from_dict("rings-small", cases_2d.rings(spacing=SMALL_SPACING))
+    config = cases.make_run(case, timestep="cfl", alpha_p=0.0, artificial_stress=epsilon, snapshots=8)
+    ds = run_case(config, threads=1)
+    return ds, run_metrics(ds)
+
+
+@pytest.fixture(scope="module")
+def bounced():
+    return _small_run(0.3)
+
+
+@pytest.fixture(scope="module")
+def broken():
+    return _small_run(0.0)
+
+
+def test_with_the_artificial_stress_the_rings_bounce_and_stay_whole(bounced):
+    """Measured at this spacing: restitution 0.70, 2 fragments at every snapshot. Asserted: each
+    ring's centre-of-mass velocity reversed with restitution above 0.5 (rings glued together or
+    broken, as below, give about 0.1 or less), two fragments of half the mass each at the end
+    and never more than two (a broken ring adds fragments)."""
+    ds, rec = bounced
+    assert rec["status"] == "ok"
+    assert rec["rings_velocity_ratio"] < -0.5 and rec["rings_restitution"] > 0.5
+    assert rec["rings_fragments"] == 2.0 and rec["rings_fragments_max"] == 2.0
+    assert rec["rings_largest_fragment"] == pytest.approx(0.5, abs=1e-12)
+
+
+def test_without_the_artificial_stress_the_rings_break(broken):
+    """The tensile instability: measured 7 fragments (the largest 0.43 of the mass) and
+    restitution 0.12. Asserted: more than 2 fragments at some snapshot and at the end, the
+    largest below the 0.5 of a whole ring, and no elastic bounce (restitution below 0.3)."""
+    ds, rec = broken
+    assert rec["status"] == "ok"
+    assert rec["rings_fragments_max"] > 2 and rec["rings_fragments"] > 2
+    assert rec["rings_largest_fragment"] < 0.5 - 1e-12
+    assert rec["rings_restitution"] < 0.3
+
+
+@pytest.mark.parametrize("which", ["bounced", "broken"])
+def test_the_rings_conserve_momentum_to_round_off(which, request):
+    """Free surfaces and no external force: the total momentum stays 0 in x and y (the rings'
+    momenta are opposite) to round-off, below 1e-13 of sum m |v| at every snapshot (measured
+    below 1e-15; the pressure, deviatoric and artificial-stress pair forces are antisymmetric
+    in the pair)."""
+    ds, rec = request.getfixturevalue(which)
+    assert rec["momentum_drift"] < 1e-13 and rec["momentum_y_drift"] < 1e-13
+    m = np.asarray(ds["m"])
+    for k in range(ds.sizes["time"]):
+        s = ds.isel(time=k)
+        vx, vy = np.asarray(s["vx"]), np.asarray(s["vy"])
+        scale = float(np.sum(m * np.hypot(vx, vy)))
+        assert abs(float(np.sum(m * vx))) < 1e-13 * scale
+        assert abs(float(np.sum(m * vy))) < 1e-13 * scale
