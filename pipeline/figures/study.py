@@ -2,8 +2,8 @@
 
 :data:`STUDY_FIGURES`, one function per figure: heat maps of ``L1_P`` and ``blip_P`` over
 ``(alpha_p, alpha_e)`` or ``(alpha_p, mach_ratio)`` per scheme and layout on a shared colour
-scale, drift per scheme, a map of failed runs, and (when the study sweeps ``refine``) the
-convergence of ``L1``. Each function takes the summary (and the per-run rows) and returns a
+scale, drift per scheme, a map of failed runs, (when the study sweeps ``refine``) the
+convergence of ``L1``, and (when it has the colliding rings) their bounce and fragments. Each function takes the summary (and the per-run rows) and returns a
 ``Figure`` or ``None`` when it does not apply.
 """
 
@@ -312,6 +312,64 @@ def convergence(summary: xr.Dataset, rows=None) -> Figure | None:
     return fig
 
 
+def _rings_cells(summary: xr.Dataset) -> list[dict[str, Any]]:
+    """Every cell of the summary with a rings score: its coordinates and the scores."""
+    if "rings_restitution" not in summary:
+        return []
+    names = ["rings_restitution", "rings_fragments", "rings_fragments_max"]
+    st = summary[names].stack(cell=list(summary["rings_restitution"].dims))
+    cells = []
+    for i in range(st.sizes["cell"]):
+        c = st.isel(cell=i)
+        if not math.isfinite(float(c["rings_restitution"])):
+            continue
+        cells.append({**{k: c[k].item() for k in c.coords if k in summary.dims},
+                      **{k: float(c[k]) for k in names}})
+    return cells
+
+
+def rings(summary: xr.Dataset, rows=None) -> Figure | None:
+    """The colliding rings (docs/equations.md): the coefficient of restitution and the
+    fragments (at the end: filled; the most of any snapshot: open) per scheme, one series per
+    setting of the other swept options (``alpha_p``, ``artificial_stress``, ...)."""
+    cells = _rings_cells(summary)
+    if not cells:
+        return None
+    other = [k for k in cells[0] if k not in ("scheme", "rings_restitution", "rings_fragments", "rings_fragments_max")
+             and len({str(c[k]) for c in cells}) > 1]
+    schemes = [s for s in SCHEMES if any(c.get("scheme") == s for c in cells)] or [""]
+    settings = sorted({tuple(c[k] for k in other) for c in cells})
+    fig = Figure(figsize=(9.0, 4.0), layout="constrained")
+    ax_r, ax_f = fig.subplots(1, 2)
+    width = 0.8 / max(len(settings), 1)
+    for j, key in enumerate(settings):
+        label = ", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in zip(other, key)) or "all"
+        xs, rest, frag, most = [], [], [], []
+        for i, sch in enumerate(schemes):
+            for c in cells:
+                if c.get("scheme", "") == sch and tuple(c[k] for k in other) == key:
+                    xs.append(i - 0.4 + (j + 0.5) * width)
+                    rest.append(c["rings_restitution"])
+                    frag.append(c["rings_fragments"])
+                    most.append(c["rings_fragments_max"])
+        bars = ax_r.bar(xs, rest, width=width, label=label)
+        colour = bars.patches[0].get_facecolor() if bars.patches else None
+        ax_f.plot(xs, frag, "o", color=colour, label=label)
+        ax_f.plot(xs, most, "o", mfc="none", color=colour)
+    for ax in (ax_r, ax_f):
+        ax.set_xticks(range(len(schemes)), schemes)
+        ax.set_xlabel("scheme")
+    ax_r.axhline(0.0, color="0.5", lw=0.8)
+    ax_r.set_ylabel("rings_restitution")
+    ax_r.set_title("bounce: 1 elastic, 0 none", fontsize=9)
+    ax_f.axhline(2.0, color="0.5", lw=0.8, ls="--")
+    ax_f.set_ylabel("fragments (filled: end, open: most)")
+    ax_f.set_title("two whole rings: 2", fontsize=9)
+    handles, labels = ax_r.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4), fontsize=7)
+    return fig
+
+
 def _rows_from_summary(summary: xr.Dataset) -> list[dict[str, Any]]:
     dims = list(summary.dims)
     st = summary[["status", "momentum_drift", "energy_drift"]].stack(cell=dims)
@@ -339,6 +397,7 @@ STUDY_FIGURES: dict[str, StudyFigure] = {
     "drift": StudyFigure(drift),
     "failures": StudyFigure(failures),
     "convergence": StudyFigure(convergence),
+    "rings": StudyFigure(rings),
 }
 
 
