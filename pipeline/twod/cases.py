@@ -30,6 +30,16 @@
   and 1 around in the periodic box ``[-0.5, 0.5]^2``, pressure 2.5 everywhere, at rest,
   spacing 1/64, ``t_end 2`` (4 sound crossings of the square); its exact solution is the
   initial state (advected with the regions' common velocity when they move).
+- ``rings-2d``: the colliding rubber rings of Gray, Monaghan and Swift (2001, CMAME 190:6641;
+  PySPH's ``examples/solid_mech/rings.py``), SI units: rubber ``E = 1e7``, ``nu = 0.3975``
+  (``G = E/(2(1 + nu))``, ``K = E/(3(1 - 2 nu))``), ``rho0 = 1``, ``P = K (rho/rho0 - 1)``
+  (barotropic, ``Ma = 1/c0``, ``c0 = sqrt(K/rho0)``), strength ``elastic``; two annuli
+  ``0.03 <= r <= 0.04`` centred at ``x = -/+0.041`` (gap 0.002), each at ``0.059 c0``
+  towards the other, free everywhere, spacing 0.0015 (1,960 particles; the paper's 0.0005 has
+  17,600), ``t_end 3.5e-4`` (the rebound over and the rings apart, measured; PySPH's 5e-5 ends
+  while they still close); scored by the ``rings`` window: each ring's bounce and the
+  fragments (docs/equations.md, the colliding rings). Gray et al. have no mass flux: run it
+  with ``alpha_p 0`` (the default 0.3 spoils the bounce, measured).
 
 Particle masses (``equal-mass``), which the paper does not give in 2D: the first region of each
 extruded case keeps its 1D equal-mass spacing ``m_1D / rho_1``, on a square lattice, so
