@@ -213,3 +213,31 @@ def test_the_rings_conserve_momentum_to_round_off(which, request):
         scale = float(np.sum(m * np.hypot(vx, vy)))
         assert abs(float(np.sum(m * vx))) < 1e-13 * scale
         assert abs(float(np.sum(m * vy))) < 1e-13 * scale
+
+
+def test_the_rings_maps_draw_the_runs_at_four_times(bounced, broken, tmp_path):
+    """``pipeline aggregate``'s rings maps: the first scheme's runs at the smallest alpha_p, one
+    row per artificial stress, the particles of the snapshot nearest each fraction of t_end."""
+    from pipeline import io as pio
+    from pipeline.figures.study import RINGS_MAP_TIMES, rings_maps, rings_runs
+
+    runs_dir = tmp_path / "runs"
+    runs_dir.mkdir()
+    rows = []
+    for k, (eps, (ds, rec)) in enumerate(((0.3, bounced), (0.0, broken))):
+        pio.write_dataset(ds, runs_dir / f"run{k}.nc")
+        rows.append({"run_id": f"run{k}", "status": "ok", "problem": "rings-small", "scheme": "m",
+                     "alpha_p": 0.0, "artificial_stress": eps})
+    rows.append({"run_id": "gone", "status": "ok", "problem": "rings-small", "scheme": "m", "alpha_p": 0.0,
+                 "artificial_stress": 0.5})  # no file: left out
+    runs = rings_runs(rows, runs_dir)
+    assert list(runs) == ["m artificial_stress 0", "m artificial_stress 0.3"]
+    fig = rings_maps(runs)
+    axes = fig.get_axes()
+    assert len(axes) == 2 * len(RINGS_MAP_TIMES)
+    ds = runs["m artificial_stress 0.3"]
+    last = ds.isel(time=-1)
+    drawn = axes[-1].collections[0].get_offsets()
+    assert np.array_equal(np.asarray(drawn), np.column_stack([last["x"].values, last["y"].values]))
+    for d in runs.values():
+        d.close()

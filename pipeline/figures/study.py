@@ -3,7 +3,8 @@
 :data:`STUDY_FIGURES`, one function per figure: heat maps of ``L1_P`` and ``blip_P`` over
 ``(alpha_p, alpha_e)`` or ``(alpha_p, mach_ratio)`` per scheme and layout on a shared colour
 scale, drift per scheme, a map of failed runs, (when the study sweeps ``refine``) the
-convergence of ``L1``, and (when it has the colliding rings) their bounce and fragments. Each function takes the summary (and the per-run rows) and returns a
+convergence of ``L1``, and (when it has the colliding rings) their bounce and fragments and,
+from the run files, their maps at four times (:func:`rings_maps`). Each function takes the summary (and the per-run rows) and returns a
 ``Figure`` or ``None`` when it does not apply.
 """
 
@@ -370,6 +371,52 @@ def rings(summary: xr.Dataset, rows=None) -> Figure | None:
     return fig
 
 
+#: fractions of the end time at which the rings' maps are drawn (the nearest snapshots)
+RINGS_MAP_TIMES = (0.25, 0.5, 0.75, 1.0)
+
+
+def rings_maps(runs: Mapping[str, xr.Dataset], fractions: Sequence[float] = RINGS_MAP_TIMES) -> Figure:
+    """The colliding rings at the snapshots nearest ``fractions`` of the end time, one row per
+    run (``runs``: label -> Run dataset), the particles coloured by the von Mises stress."""
+    fig = Figure(figsize=(2.6 * len(fractions), 2.2 * len(runs) + 0.4), layout="constrained")
+    axs = np.atleast_2d(fig.subplots(len(runs), len(fractions), squeeze=False))
+    for row, (label, ds) in zip(axs, runs.items()):
+        times = np.asarray(ds["time"].values, dtype=float)
+        for ax, f in zip(row, fractions):
+            k = int(np.argmin(np.abs(times - f * times[-1])))
+            snap = ds.isel(time=k)
+            q = "von_mises" if "von_mises" in snap.variables else "P"
+            x, y = np.asarray(snap["x"], dtype=float), np.asarray(snap["y"], dtype=float)
+            ax.scatter(x, y, c=np.asarray(snap[q], dtype=float), s=max(0.3, min(4.0, 3000.0 / max(x.size, 1))),
+                       cmap="viridis", linewidths=0)
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_title(f"{label}, t = {times[k]:.3g}", fontsize=8)
+            ax.tick_params(labelsize=6)
+    return fig
+
+
+def rings_runs(rows: Sequence[Mapping[str, Any]], runs_dir: Path) -> dict[str, xr.Dataset]:
+    """The completed rings runs :func:`rings_maps` draws: the first scheme's, at the smallest
+    ``alpha_p``, one per ``artificial_stress`` (label ``artificial_stress <value>``)."""
+    from .. import io as pio
+
+    ok = [r for r in rows if str(r.get("problem", "")).startswith("rings") and r.get("status") == "ok"
+          and (runs_dir / f"{r['run_id']}.nc").is_file()]
+    if not ok:
+        return {}
+    schemes = [s for s in SCHEMES if any(r.get("scheme") == s for r in ok)]
+    if schemes:
+        ok = [r for r in ok if r.get("scheme") == schemes[0]]
+    if any("alpha_p" in r for r in ok):
+        low = min(float(r.get("alpha_p", 0.0)) for r in ok)
+        ok = [r for r in ok if float(r.get("alpha_p", 0.0)) == low]
+    out: dict[str, xr.Dataset] = {}
+    for r in sorted(ok, key=lambda r: float(r.get("artificial_stress", 0.0))):
+        label = f"{r.get('scheme', '')} artificial_stress {float(r.get('artificial_stress', 0.0)):g}".strip()
+        out.setdefault(label, pio.open_run(runs_dir / f"{r['run_id']}.nc"))
+    return out
+
+
 def _rows_from_summary(summary: xr.Dataset) -> list[dict[str, Any]]:
     dims = list(summary.dims)
     st = summary[["status", "momentum_drift", "energy_drift"]].stack(cell=dims)
@@ -420,8 +467,15 @@ def study_figures(summary: xr.Dataset, rows=None) -> dict[str, Figure]:
 
 
 def draw_study_figures(summary: xr.Dataset, outdir: Path | str, rows=None) -> list[Path]:
-    """Draw and save every applicable study figure into ``outdir`` (PNG and PDF)."""
+    """Draw and save every applicable study figure into ``outdir`` (PNG and PDF); with the
+    colliding rings among the runs of ``rows`` (in ``outdir/../runs``), their maps
+    (``rings_maps``)."""
     paths: list[Path] = []
     for stem, fig in study_figures(summary, rows).items():
         paths += save(fig, Path(outdir) / stem)
+    runs = rings_runs(rows or [], Path(outdir).parent / "runs")
+    if runs:
+        paths += save(rings_maps(runs), Path(outdir) / "rings_maps")
+        for ds in runs.values():
+            ds.close()
     return paths
