@@ -218,6 +218,27 @@ def _problem_scores(st: _Study) -> list[str]:
             _table(keys + ["score", "best setting", "value", "median |value|"], body), ""]
 
 
+#: the colliding rings' scores the report tabulates (docs/equations.md, the colliding rings)
+RINGS_COLUMNS = ("rings_restitution", "rings_fragments", "rings_fragments_max", "rings_largest_fragment")
+
+
+def _rings(st: _Study) -> list[str]:
+    """Every completed run of the colliding rings: its setting, bounce and fragments."""
+    ok = st.ok
+    if not len(ok) or "rings_restitution" not in ok.columns:
+        return []
+    rings = ok[np.isfinite(ok["rings_restitution"].astype(float))]
+    if not len(rings):
+        return []
+    shown = [a for a in st.axes if a == "problem" or st.summary.sizes[a] > 1]
+    body = [[r[a] for a in shown] + [float(r[c]) for c in RINGS_COLUMNS] for _, r in rings.iterrows()]
+    return ["## The colliding rings", "",
+            "Each completed rings run: the coefficient of restitution (1 elastic, 0 no bounce, negative "
+            "still closing), the fragments at the end and the most of any snapshot (two whole rings "
+            "apart: 2), the largest fragment's share of the mass (docs/equations.md, the colliding rings).", "",
+            _table(shown + ["restitution", "fragments", "fragments max", "largest fragment"], body), ""]
+
+
 def _failures_short(st: _Study) -> list[str]:
     """The failed runs in one table, each with the command that shows it."""
     df = st.df
@@ -365,7 +386,7 @@ def report_markdown(summary: xr.Dataset, rows: Sequence[Mapping[str, Any]], *, n
     """The study report (Markdown) from the summary and the per-run rows."""
     st = _Study.of(summary, rows)
     out = _header(st, name, description, version, extra_files, errors)
-    out += _answer(st, figures) + _mass_flux(st) + _problem_scores(st) + _failures_short(st)
+    out += _answer(st, figures) + _mass_flux(st) + _problem_scores(st) + _rings(st) + _failures_short(st)
     for section in (_best_settings, _axis_tables, _conservation, _convergence, _noted, _missing):
         out += section(st)
     return "\n".join(out + _figures(figures))

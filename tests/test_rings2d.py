@@ -241,3 +241,26 @@ def test_the_rings_maps_draw_the_runs_at_four_times(bounced, broken, tmp_path):
     assert np.array_equal(np.asarray(drawn), np.column_stack([last["x"].values, last["y"].values]))
     for d in runs.values():
         d.close()
+
+
+def test_the_report_tabulates_the_rings():
+    """report.md's rings section: one row per completed rings run with its swept setting and
+    scores; runs of other problems (no rings score) and failed runs are left out."""
+    import xarray as xr
+
+    from pipeline.report import _rings, _Study
+
+    summary = xr.Dataset({"status": (("problem", "artificial_stress"), np.full((2, 2), "ok"))},
+                         coords={"problem": ["rings-2d", "sedov-2d"], "artificial_stress": [0.0, 0.3]})
+    scores = {"rings_restitution": 0.75, "rings_fragments": 2.0, "rings_fragments_max": 2.0, "rings_largest_fragment": 0.5}
+    rows = [{"run_id": "a", "status": "ok", "problem": "rings-2d", "artificial_stress": 0.3, **scores},
+            {"run_id": "b", "status": "ok", "problem": "rings-2d", "artificial_stress": 0.0, **scores,
+             "rings_restitution": 0.01, "rings_fragments": 10.0},
+            {"run_id": "c", "status": "failed", "problem": "rings-2d", "artificial_stress": 0.0, **scores},
+            {"run_id": "d", "status": "ok", "problem": "sedov-2d", "artificial_stress": 0.0,
+             **{k: math.nan for k in scores}}]
+    text = "\n".join(_rings(_Study.of(summary, rows)))
+    assert text.startswith("## The colliding rings")
+    lines = [ln for ln in text.splitlines() if ln.startswith("| rings-2d")]
+    assert lines == ["| rings-2d | 0.3 | 0.75 | 2 | 2 | 0.5 |", "| rings-2d | 0 | 0.01 | 10 | 2 | 0.5 |"]
+    assert "sedov" not in text
