@@ -117,7 +117,7 @@ def _rings(**changes) -> dict:
 @pytest.mark.parametrize("changes, fragment", [
     ({"regions.0.r_in": 0.05}, "regions[0].r_in: got 0.05; allowed: 0 < r_in < r"),
     ({"regions.0.r_in": 0.0}, "regions[0].r_in: got 0.0; allowed: 0 < r_in < r"),
-    ({"regions.0.r_in": None}, "regions[0].r_in: missing; a annulus region needs cx, cy, r_in, r"),
+    ({"regions.0.r_in": None}, "regions[0].r_in: missing; an annulus region needs cx, cy, r_in, r"),
     ({"regions.0.x0": 0.0}, "unknown key"),
     ({"window.link": 0.5}, "window.link: got 0.5; allowed: a number >= 1"),
     ({"window.band": 0.5}, "unknown key"),
@@ -133,7 +133,7 @@ def test_a_disc_refuses_r_in_and_annuli_refuse_the_cvt_layouts():
     data["regions"][0]["r_in"] = 0.5
     with pytest.raises(ConfigError, match="unknown key"):
         Case2D.from_dict("noh-x", data)
-    with pytest.raises(ConfigError, match="a annulus region has no centroidal tessellation"):
+    with pytest.raises(ConfigError, match="an annulus region has no centroidal tessellation"):
         initial_particles(cases.make_run("rings-2d", layout="cvt-equal-volume"))
 
 

@@ -183,7 +183,7 @@ class Region2D:
             geo.setdefault("y1", width)
         missing = [k for k in geometry + ("material", "rho") if geo.get(k) is None]
         if missing:
-            raise ConfigError(f"{_where(ctx, missing[0])}: missing; a {shape} region needs "
+            raise ConfigError(f"{_where(ctx, missing[0])}: missing; {'an' if shape == 'annulus' else 'a'} {shape} region needs "
                               f"{', '.join(geometry + ('material', 'rho'))}")
         if data.get("P") is not None and data.get("e") is not None:
             raise ConfigError(f"{ctx}: give P or e, not both")

@@ -93,7 +93,7 @@ def region_points(region: Region2D, layout: str, delta: float, mass: float):
     d = delta if layout in ("equal-spacing", "cvt-equal-volume") else math.sqrt(mass / region.rho)
     if layout.startswith("cvt-"):
         if region.shape != "disc":
-            raise ConfigError(f"layout {layout}: a {region.shape} region has no centroidal tessellation; "
+            raise ConfigError(f"layout {layout}: an {region.shape} region has no centroidal tessellation; "
                               "allowed: equal-spacing, equal-mass")
         x, y, vol = _cvt_cached(region.cx, region.cy, region.r, d)
         return x.copy(), y.copy(), vol.copy()
