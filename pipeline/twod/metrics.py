@@ -308,7 +308,7 @@ def body_velocities(vx: np.ndarray, vy: np.ndarray, m: np.ndarray, body: np.ndar
 
 
 def rings_scores(v0: np.ndarray, v1: np.ndarray, m: np.ndarray, label: np.ndarray, count: int) -> dict[str, float]:
-    """The bounce and the fragments (docs/equations.md, the rings): ``v0``, ``v1`` the bodies'
+    """The bounce and the fragments (docs/equations.md, the colliding rings): ``v0``, ``v1`` the bodies'
     centre-of-mass velocities ``[n, 2]`` at the start and the end, ``label``/``count`` the final
     snapshot's fragments (:func:`fragments`).
 
