@@ -2,8 +2,9 @@
 
 :data:`STUDY_FIGURES`, one function per figure: heat maps of ``L1_P`` and ``blip_P`` over
 ``(alpha_p, alpha_e)`` or ``(alpha_p, mach_ratio)`` per scheme and layout on a shared colour
-scale, drift per scheme, a map of failed runs, and (when the study sweeps ``refine``) the
-convergence of ``L1``. Each function takes the summary (and the per-run rows) and returns a
+scale, drift per scheme, a map of failed runs, (when the study sweeps ``refine``) the
+convergence of ``L1``, and (when it has the colliding rings) their bounce and fragments and,
+from the run files, their maps at four times (:func:`rings_maps`). Each function takes the summary (and the per-run rows) and returns a
 ``Figure`` or ``None`` when it does not apply.
 """
 
@@ -319,6 +320,110 @@ def convergence(summary: xr.Dataset, rows=None) -> Figure | None:
     return fig
 
 
+def _rings_cells(summary: xr.Dataset) -> list[dict[str, Any]]:
+    """Every cell of the summary with a rings score: its coordinates and the scores."""
+    if "rings_restitution" not in summary:
+        return []
+    names = ["rings_restitution", "rings_fragments", "rings_fragments_max"]
+    st = summary[names].stack(cell=list(summary["rings_restitution"].dims))
+    cells = []
+    for i in range(st.sizes["cell"]):
+        c = st.isel(cell=i)
+        if not math.isfinite(float(c["rings_restitution"])):
+            continue
+        cells.append({**{k: c[k].item() for k in c.coords if k in summary.dims},
+                      **{k: float(c[k]) for k in names}})
+    return cells
+
+
+def rings(summary: xr.Dataset, rows=None) -> Figure | None:
+    """The colliding rings (docs/equations.md): the coefficient of restitution and the
+    fragments (at the end: filled; the most of any snapshot: open) per scheme, one series per
+    setting of the other swept options (``alpha_p``, ``artificial_stress``, ...)."""
+    cells = _rings_cells(summary)
+    if not cells:
+        return None
+    other = [k for k in cells[0] if k not in ("scheme", "rings_restitution", "rings_fragments", "rings_fragments_max")
+             and len({str(c[k]) for c in cells}) > 1]
+    schemes = [s for s in SCHEMES if any(c.get("scheme") == s for c in cells)] or [""]
+    settings = sorted({tuple(c[k] for k in other) for c in cells})
+    fig = Figure(figsize=(9.0, 4.0), layout="constrained")
+    ax_r, ax_f = fig.subplots(1, 2)
+    width = 0.8 / max(len(settings), 1)
+    for j, key in enumerate(settings):
+        label = ", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in zip(other, key)) or "all"
+        xs, rest, frag, most = [], [], [], []
+        for i, sch in enumerate(schemes):
+            for c in cells:
+                if c.get("scheme", "") == sch and tuple(c[k] for k in other) == key:
+                    xs.append(i - 0.4 + (j + 0.5) * width)
+                    rest.append(c["rings_restitution"])
+                    frag.append(c["rings_fragments"])
+                    most.append(c["rings_fragments_max"])
+        bars = ax_r.bar(xs, rest, width=width, label=label)
+        colour = bars.patches[0].get_facecolor() if bars.patches else None
+        ax_f.plot(xs, frag, "o", color=colour, label=label)
+        ax_f.plot(xs, most, "o", mfc="none", color=colour)
+    for ax in (ax_r, ax_f):
+        ax.set_xticks(range(len(schemes)), schemes)
+        ax.set_xlabel("scheme")
+    ax_r.axhline(0.0, color="0.5", lw=0.8)
+    ax_r.set_ylabel("rings_restitution")
+    ax_r.set_title("bounce: 1 elastic, 0 none", fontsize=9)
+    ax_f.axhline(2.0, color="0.5", lw=0.8, ls="--")
+    ax_f.set_ylabel("fragments (filled: end, open: most)")
+    ax_f.set_title("two whole rings: 2", fontsize=9)
+    handles, labels = ax_r.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4), fontsize=7)
+    return fig
+
+
+#: fractions of the end time at which the rings' maps are drawn (the nearest snapshots)
+RINGS_MAP_TIMES = (0.25, 0.5, 0.75, 1.0)
+
+
+def rings_maps(runs: Mapping[str, xr.Dataset], fractions: Sequence[float] = RINGS_MAP_TIMES) -> Figure:
+    """The colliding rings at the snapshots nearest ``fractions`` of the end time, one row per
+    run (``runs``: label -> Run dataset), the particles coloured by the von Mises stress."""
+    fig = Figure(figsize=(2.6 * len(fractions), 2.2 * len(runs) + 0.4), layout="constrained")
+    axs = np.atleast_2d(fig.subplots(len(runs), len(fractions), squeeze=False))
+    for row, (label, ds) in zip(axs, runs.items()):
+        times = np.asarray(ds["time"].values, dtype=float)
+        for ax, f in zip(row, fractions):
+            k = int(np.argmin(np.abs(times - f * times[-1])))
+            snap = ds.isel(time=k)
+            q = "von_mises" if "von_mises" in snap.variables else "P"
+            x, y = np.asarray(snap["x"], dtype=float), np.asarray(snap["y"], dtype=float)
+            ax.scatter(x, y, c=np.asarray(snap[q], dtype=float), s=max(0.3, min(4.0, 3000.0 / max(x.size, 1))),
+                       cmap="viridis", linewidths=0)
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_title(f"{label}, t = {times[k]:.3g}", fontsize=8)
+            ax.tick_params(labelsize=6)
+    return fig
+
+
+def rings_runs(rows: Sequence[Mapping[str, Any]], runs_dir: Path) -> dict[str, xr.Dataset]:
+    """The completed rings runs :func:`rings_maps` draws: the first scheme's, at the smallest
+    ``alpha_p``, one per ``artificial_stress`` (label ``artificial_stress <value>``)."""
+    from .. import io as pio
+
+    ok = [r for r in rows if str(r.get("problem", "")).startswith("rings") and r.get("status") == "ok"
+          and (runs_dir / f"{r['run_id']}.nc").is_file()]
+    if not ok:
+        return {}
+    schemes = [s for s in SCHEMES if any(r.get("scheme") == s for r in ok)]
+    if schemes:
+        ok = [r for r in ok if r.get("scheme") == schemes[0]]
+    if any("alpha_p" in r for r in ok):
+        low = min(float(r.get("alpha_p", 0.0)) for r in ok)
+        ok = [r for r in ok if float(r.get("alpha_p", 0.0)) == low]
+    out: dict[str, xr.Dataset] = {}
+    for r in sorted(ok, key=lambda r: float(r.get("artificial_stress", 0.0))):
+        label = f"{r.get('scheme', '')} artificial_stress {float(r.get('artificial_stress', 0.0)):g}".strip()
+        out.setdefault(label, pio.open_run(runs_dir / f"{r['run_id']}.nc"))
+    return out
+
+
 def _rows_from_summary(summary: xr.Dataset) -> list[dict[str, Any]]:
     dims = list(summary.dims)
     st = summary[["status", "momentum_drift", "energy_drift"]].stack(cell=dims)
@@ -346,6 +451,7 @@ STUDY_FIGURES: dict[str, StudyFigure] = {
     "drift": StudyFigure(drift),
     "failures": StudyFigure(failures),
     "convergence": StudyFigure(convergence),
+    "rings": StudyFigure(rings),
 }
 
 
@@ -368,8 +474,15 @@ def study_figures(summary: xr.Dataset, rows=None) -> dict[str, Figure]:
 
 
 def draw_study_figures(summary: xr.Dataset, outdir: Path | str, rows=None) -> list[Path]:
-    """Draw and save every applicable study figure into ``outdir`` (PNG and PDF)."""
+    """Draw and save every applicable study figure into ``outdir`` (PNG and PDF); with the
+    colliding rings among the runs of ``rows`` (in ``outdir/../runs``), their maps
+    (``rings_maps``)."""
     paths: list[Path] = []
     for stem, fig in study_figures(summary, rows).items():
         paths += save(fig, Path(outdir) / stem)
+    runs = rings_runs(rows or [], Path(outdir).parent / "runs")
+    if runs:
+        paths += save(rings_maps(runs), Path(outdir) / "rings_maps")
+        for ds in runs.values():
+            ds.close()
     return paths
