@@ -39,9 +39,9 @@ from numba import njit
 from pipeline.sph.dimension import smoothing_length  # h = eta (m/rho)^(1/2): the rule of every dimension
 
 from .kernel import NDIM
-from .search import (build_tables, fine_key, gather_pass, make_grid, merge_rows,  # noqa: F401
-                     min_image, row_lengths, transpose)
-from .state import (FREE, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS, INFO_REBUILDS, OK, PERIODIC,
+from .search import (CHUNK, build_tables, fine_key, gather_chunks, make_grid,  # noqa: F401
+                     merge_rows, min_image, row_lengths, transpose)
+from .state import (FREE, INFO_CHUNK_CAP, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS, INFO_REBUILDS, OK, PERIODIC,
                     PERIOD_TOO_SMALL, Q_WIDTH, QC, QE, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY,
                     SCHEME_TRADITIONAL, WALL, Nbr2, Work2)
 
@@ -304,7 +304,14 @@ def _grown(nb, need):
 
 @njit(cache=True)
 def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
-    """The list (:mod:`.search`): ``(nb, entries)`` with the buffers grown when needed."""
+    """The list (:mod:`.search`): ``(nb, entries)`` with the buffers grown when needed.
+
+    One gather pass: chunk ``c`` of :data:`.search.CHUNK` points writes its entries ``A`` into
+    its own room ``[c cap, (c + 1) cap)`` of the ``rev`` buffer (rebuilt from the list
+    afterwards: no extra array of the list's size), ``cap`` the largest chunk of the previous
+    rebuild with a margin (``INFO_CHUNK_CAP``); a chunk over its room (all of them at the first
+    rebuild) has been counted and is gathered again into room of its exact size after the
+    others. Where a point's entries lie changes no row."""
     npts = n + ng
     xs = np.empty(npts)
     ys = np.empty(npts)
@@ -323,21 +330,47 @@ def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
     tabs = (tab_r, tab_g)
     cnt_r = np.empty(npts, dtype=np.int64)
     cnt_g = np.empty(npts, dtype=np.int64)
-    astart = np.zeros(npts + 1, dtype=np.int64)
-    gather_pass(n, grid, pts, tabs, cnt_r, cnt_g, astart, nb.rev, False)
-    for s in range(npts):
-        astart[s + 1] = astart[s] + cnt_r[s] + cnt_g[s]
-    # the gathers A are kept in the rev buffer (rebuilt from the list afterwards): no extra
-    # array of the list's size
-    if astart[npts] > nb.rev.shape[0]:
-        nb = _grown(nb, astart[npts])
+    astart = np.empty(npts, dtype=np.int64)
+    nchunk = (npts + CHUNK - 1) // CHUNK
+    cap = nb.info[INFO_CHUNK_CAP]
+    if nchunk * cap > nb.rev.shape[0]:
+        nb = Nbr2(nb.start, nb.nbr, np.zeros(nchunk * cap, dtype=np.int32), nb.w, nb.gsrc,
+                  nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
+    chunks = np.arange(nchunk)
+    cstart = chunks * cap
+    used = gather_chunks(n, grid, pts, tabs, chunks, cstart, cstart + cap, cnt_r, cnt_g,
+                         astart, nb.rev)
+    big = 0
+    nover = 0
+    for c in range(nchunk):
+        big = max(big, used[c])
+        if used[c] > cap:
+            nover += 1
+    nb.info[INFO_CHUNK_CAP] = big + big // 16 + 16
+    if nover > 0:
+        over = np.empty(nover, dtype=np.int64)
+        ostart = np.empty(nover, dtype=np.int64)
+        end = nchunk * cap
+        q = 0
+        for c in range(nchunk):
+            if used[c] > cap:
+                over[q] = c
+                ostart[q] = end
+                end += used[c]
+                q += 1
+        if end > nb.rev.shape[0]:
+            rev = np.zeros(end + end // 32 + 64, dtype=np.int32)
+            rev[:nchunk * cap] = nb.rev[:nchunk * cap]
+            nb = Nbr2(nb.start, nb.nbr, rev, nb.w, nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href,
+                      nb.info)
+        gather_chunks(n, grid, pts, tabs, over, ostart, ostart + used[over], cnt_r, cnt_g,
+                      astart, nb.rev)
     A = nb.rev
-    gather_pass(n, grid, pts, tabs, cnt_r, cnt_g, astart, A, True)
     estart, ext, ext_r = transpose(n, cnt_r, astart, A)
     total = row_lengths(n, cnt_r, cnt_g, estart, nb.start)
     if total > nb.nbr.shape[0]:
-        cap = total + total // 32 + 64  # the rev buffer (A) is replaced after the merge
-        nb = Nbr2(nb.start, np.zeros(cap, dtype=np.int32), A, np.zeros(cap), nb.gsrc, nb.gflip,
+        cap2 = total + total // 32 + 64  # the rev buffer (A) is replaced after the merge if short
+        nb = Nbr2(nb.start, np.zeros(cap2, dtype=np.int32), A, np.zeros(cap2), nb.gsrc, nb.gflip,
                   nb.xref, nb.yref, nb.href, nb.info)
     merge_rows(n, cnt_r, cnt_g, astart, A, estart, ext, ext_r, nb.start, nb.nbr)
     if nb.rev.shape[0] < nb.nbr.shape[0]:

@@ -24,7 +24,10 @@ a real particle ``i`` must hold every point ``j`` with ``|r_ij| <= max(R_i, R_j)
    one-sided (``i`` is not in ``A_j``) and marked (stored as ``-1 - j``). A ghost keeps only the
    reals ``i`` with ``R2[i] < |r|^2 <= R2[g]`` (the pairs ``i`` itself did not find).
    The cost per point does not depend on how ``h`` varies: each search covers about
-   ``(2 R_s + w)^2`` with ``w < R_s`` whatever the other points' ``h``.
+   ``(2 R_s + w)^2`` with ``w < R_s`` whatever the other points' ``h``. One pass over the
+   points (:func:`gather_chunks`, in chunks of :data:`CHUNK` points, each writing into its own
+   room of the buffer; a chunk over its room is counted and gathered again into room of its
+   exact size): the entries of a point need not follow those of the point before.
 4. **Transposition** (serial, over the points in increasing slot): every marked entry ``(s, j)``
    adds ``s`` to ``j``'s extra list, so the extra lists are in increasing slot (reals, then
    ghosts).
@@ -211,10 +214,10 @@ def cell_keys(g, x, y, r2, scratch):
 
 
 @njit(cache=True)
-def gather(s, n, g, pts, tabs, scratch, out, k0, write):
+def gather(s, n, g, pts, tabs, scratch, out, k0, lim):
     """Point ``s``'s own-radius gather (module docstring, 3): ``(reals, ghosts)`` kept, written
-    from ``out[k0]`` (reals first) when ``write``. ``pts = (x, y, R2)``, ``tabs = (reals',
-    ghosts' tables)``."""
+    from ``out[k0]`` (reals first) while the position is below ``lim`` (counted beyond it).
+    ``pts = (x, y, R2)``, ``tabs = (reals', ghosts' tables)``."""
     xs, ys, r2s = pts
     tab_r, tab_g = tabs
     xi = xs[s]
@@ -236,7 +239,7 @@ def gather(s, n, g, pts, tabs, scratch, out, k0, write):
                 dy = min_image(yi - ys[j], Ly, g.py)
                 r2 = dx * dx + dy * dy
                 if r2 <= ri2 and j != s and (r2 > r2s[j] or not ghost):
-                    if write:
+                    if k < lim:
                         one_sided = part == 0 and r2 > r2s[j]
                         out[k] = -1 - j if one_sided else j
                     k += 1
@@ -246,18 +249,27 @@ def gather(s, n, g, pts, tabs, scratch, out, k0, write):
 
 
 @njit(parallel=True, cache=True)
-def gather_pass(n, g, pts, tabs, cnt_r, cnt_g, astart, out, write):
-    """:func:`gather` of every point (reals and ghosts) in chunks of :data:`CHUNK`; counts into
-    ``cnt_r``/``cnt_g``, or (``write``) entries into ``out`` from ``astart``."""
+def gather_chunks(n, g, pts, tabs, chunks, cstart, clim, cnt_r, cnt_g, astart, out):
+    """:func:`gather` of the points of the chunks ``chunks`` (of :data:`CHUNK` points each):
+    chunk ``chunks[q]`` written from ``out[cstart[q]]`` while below ``clim[q]`` (counted
+    beyond); per point the counts and ``astart`` (its first entry); returns each chunk's
+    entries (a chunk over its room is to be gathered again)."""
     npts = cnt_r.shape[0]
-    nchunk = (npts + CHUNK - 1) // CHUNK
-    for c in prange(nchunk):
+    nq = chunks.shape[0]
+    used = np.zeros(nq, dtype=np.int64)
+    for q in prange(nq):
         scratch = np.empty(SCRATCH, dtype=np.int64)
+        c = chunks[q]
+        k = cstart[q]
+        lim = clim[q]
         for s in range(c * CHUNK, min(npts, (c + 1) * CHUNK)):
-            k0 = astart[s] if write else 0
-            a, b = gather(s, n, g, pts, tabs, scratch, out, k0, write)
+            astart[s] = k
+            a, b = gather(s, n, g, pts, tabs, scratch, out, k, lim)
             cnt_r[s] = a
             cnt_g[s] = b
+            k += a + b
+        used[q] = k - cstart[q]
+    return used
 
 
 @njit(cache=True)
