@@ -214,6 +214,21 @@ def cell_keys(g, x, y, r2, scratch):
 
 
 @njit(cache=True)
+def _images(v, R, o, w, n, period):
+    """Whether a search of radius ``R`` around ``v`` on a periodic axis (cells of width ``w``
+    from ``o``, ``n`` of them) may meet a point whose separation the minimum image changes:
+    False when the cells it visits do not wrap and lie within less than half a period of ``v``
+    (margin ``1e-9``, above the rounding of a point's cell), so that :func:`min_image` would
+    return every separation unchanged."""
+    a = math.floor((v - R - o) / w)
+    b = math.floor((v + R - o) / w)
+    if a < 0 or b >= n:
+        return True
+    lim = 0.5 * period * (1.0 - 1e-9)
+    return not (v - (o + a * w) < lim and (o + (b + 1) * w) - v < lim)
+
+
+@njit(cache=True)
 def gather(s, n, g, pts, tabs, scratch, out, k0, lim):
     """Point ``s``'s own-radius gather (module docstring, 3): ``(reals, ghosts)`` kept, written
     from ``out[k0]`` (reals first) while the position is below ``lim`` (counted beyond it).
@@ -227,6 +242,10 @@ def gather(s, n, g, pts, tabs, scratch, out, k0, lim):
     base = g.off[lev]
     Lx = g.wx * (1 << g.kx)
     Ly = g.wy * (1 << g.ky)
+    # the minimum image only where it can differ from the plain separation
+    R = math.sqrt(ri2) * (1.0 + WIDEN)
+    px = g.px and _images(xi, R, g.ox, g.wx * (1 << lev), 1 << (g.kx - lev), Lx)
+    py = g.py and _images(yi, R, g.oy, g.wy * (1 << lev), 1 << (g.ky - lev), Ly)
     ghost = s >= n
     k = k0
     nr = 0
@@ -235,8 +254,12 @@ def gather(s, n, g, pts, tabs, scratch, out, k0, lim):
         for c in range(m):
             key = keys[c]
             for j in range(tab[base + key], tab[base + key + 1]):
-                dx = min_image(xi - xs[j], Lx, g.px)
-                dy = min_image(yi - ys[j], Ly, g.py)
+                dx = xi - xs[j]
+                dy = yi - ys[j]
+                if px:
+                    dx = min_image(dx, Lx, True)
+                if py:
+                    dy = min_image(dy, Ly, True)
                 r2 = dx * dx + dy * dy
                 if r2 <= ri2 and j != s and (r2 > r2s[j] or not ghost):
                     if k < lim:
