@@ -330,6 +330,7 @@ def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
     tabs = (tab_r, tab_g)
     cnt_r = np.empty(npts, dtype=np.int64)
     cnt_g = np.empty(npts, dtype=np.int64)
+    cnt_m = np.empty(npts, dtype=np.int64)
     astart = np.empty(npts, dtype=np.int64)
     nchunk = (npts + CHUNK - 1) // CHUNK
     cap = nb.info[INFO_CHUNK_CAP]
@@ -339,7 +340,7 @@ def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
     chunks = np.arange(nchunk)
     cstart = chunks * cap
     used = gather_chunks(n, grid, pts, tabs, chunks, cstart, cstart + cap, cnt_r, cnt_g,
-                         astart, nb.rev)
+                         cnt_m, astart, nb.rev)
     big = 0
     nover = 0
     for c in range(nchunk):
@@ -364,9 +365,9 @@ def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
             nb = Nbr2(nb.start, nb.nbr, rev, nb.w, nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href,
                       nb.info)
         gather_chunks(n, grid, pts, tabs, over, ostart, ostart + used[over], cnt_r, cnt_g,
-                      astart, nb.rev)
+                      cnt_m, astart, nb.rev)
     A = nb.rev
-    estart, ext, ext_r = transpose(n, cnt_r, astart, A)
+    estart, ext, ext_r = transpose(n, cnt_r, cnt_m, astart, A)
     total = row_lengths(n, cnt_r, cnt_g, estart, nb.start)
     if total > nb.nbr.shape[0]:
         cap2 = total + total // 32 + 64  # the rev buffer (A) is replaced after the merge if short

@@ -230,9 +230,10 @@ def _images(v, R, o, w, n, period):
 
 @njit(cache=True)
 def gather(s, n, g, pts, tabs, scratch, out, k0, lim):
-    """Point ``s``'s own-radius gather (module docstring, 3): ``(reals, ghosts)`` kept, written
-    from ``out[k0]`` (reals first) while the position is below ``lim`` (counted beyond it).
-    ``pts = (x, y, R2)``, ``tabs = (reals', ghosts' tables)``."""
+    """Point ``s``'s own-radius gather (module docstring, 3): ``(reals, ghosts, marked)`` kept,
+    written from ``out[k0]`` (reals first) while the position is below ``lim`` (counted beyond
+    it); ``marked``: the one-sided entries among them. ``pts = (x, y, R2)``, ``tabs = (reals',
+    ghosts' tables)``."""
     xs, ys, r2s = pts
     tab_r, tab_g = tabs
     xi = xs[s]
@@ -249,6 +250,7 @@ def gather(s, n, g, pts, tabs, scratch, out, k0, lim):
     ghost = s >= n
     k = k0
     nr = 0
+    nm = 0
     for part in range(1 if ghost else 2):
         tab = tab_r if part == 0 else tab_g
         for c in range(m):
@@ -262,20 +264,22 @@ def gather(s, n, g, pts, tabs, scratch, out, k0, lim):
                     dy = min_image(dy, Ly, True)
                 r2 = dx * dx + dy * dy
                 if r2 <= ri2 and j != s and (r2 > r2s[j] or not ghost):
+                    one_sided = part == 0 and r2 > r2s[j]
                     if k < lim:
-                        one_sided = part == 0 and r2 > r2s[j]
                         out[k] = -1 - j if one_sided else j
+                    nm += one_sided
                     k += 1
         if part == 0:
             nr = k - k0
-    return nr, k - k0 - nr
+    return nr, k - k0 - nr, nm
 
 
 @njit(parallel=True, cache=True)
-def gather_chunks(n, g, pts, tabs, chunks, cstart, clim, cnt_r, cnt_g, astart, out):
+def gather_chunks(n, g, pts, tabs, chunks, cstart, clim, cnt_r, cnt_g, cnt_m, astart, out):
     """:func:`gather` of the points of the chunks ``chunks`` (of :data:`CHUNK` points each):
     chunk ``chunks[q]`` written from ``out[cstart[q]]`` while below ``clim[q]`` (counted
-    beyond); per point the counts and ``astart`` (its first entry); returns each chunk's
+    beyond); per point the counts (reals, ghosts, marked) and ``astart`` (its first entry);
+    returns each chunk's
     entries (a chunk over its room is to be gathered again)."""
     npts = cnt_r.shape[0]
     nq = chunks.shape[0]
@@ -287,22 +291,26 @@ def gather_chunks(n, g, pts, tabs, chunks, cstart, clim, cnt_r, cnt_g, astart, o
         lim = clim[q]
         for s in range(c * CHUNK, min(npts, (c + 1) * CHUNK)):
             astart[s] = k
-            a, b = gather(s, n, g, pts, tabs, scratch, out, k, lim)
+            a, b, c_m = gather(s, n, g, pts, tabs, scratch, out, k, lim)
             cnt_r[s] = a
             cnt_g[s] = b
+            cnt_m[s] = c_m
             k += a + b
         used[q] = k - cstart[q]
     return used
 
 
 @njit(cache=True)
-def transpose(n, cnt_r, astart, A):
+def transpose(n, cnt_r, cnt_m, astart, A):
     """The extra lists (module docstring, 4): ``(estart, ext, ext_r)`` with row ``i``'s extras
-    ``ext[estart[i]:estart[i+1]]``, of which the first ``ext_r[i]`` are reals."""
+    ``ext[estart[i]:estart[i+1]]``, of which the first ``ext_r[i]`` are reals (``cnt_m``: the
+    marked entries of each point; the points without any are skipped)."""
     npts = cnt_r.shape[0]
     ext_r = np.zeros(n, dtype=np.int64)
     estart = np.zeros(n + 1, dtype=np.int64)
     for s in range(npts):
+        if cnt_m[s] == 0:
+            continue
         for k in range(astart[s], astart[s] + cnt_r[s]):
             v = A[k]
             if v < 0:
@@ -314,6 +322,8 @@ def transpose(n, cnt_r, astart, A):
     ext = np.empty(estart[n], dtype=np.int32)
     fill = estart[:n].copy()
     for s in range(npts):
+        if cnt_m[s] == 0:
+            continue
         for k in range(astart[s], astart[s] + cnt_r[s]):
             v = A[k]
             if v < 0:
