@@ -41,7 +41,8 @@ from pipeline.sph.dimension import smoothing_length  # h = eta (m/rho)^(1/2): th
 from .kernel import NDIM
 from .search import (CHUNK, build_tables, fine_key, gather_chunks, make_grid,  # noqa: F401
                      merge_rows, min_image, row_lengths, transpose)
-from .state import (FREE, INFO_CHUNK_CAP, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS, INFO_REBUILDS, OK, PERIODIC,
+from .state import (FREE, INFO_CHUNK_CAP, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS,
+                    INFO_REBUILDS, OK, PERIODIC,
                     PERIOD_TOO_SMALL, Q_WIDTH, QC, QE, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY,
                     SCHEME_TRADITIONAL, WALL, Nbr2, Work2)
 

@@ -30,7 +30,8 @@ a real particle ``i`` must hold every point ``j`` with ``|r_ij| <= max(R_i, R_j)
    exact size): the entries of a point need not follow those of the point before.
 4. **Transposition** (serial, over the points in increasing slot): every marked entry ``(s, j)``
    adds ``s`` to ``j``'s extra list, so the extra lists are in increasing slot (reals, then
-   ghosts).
+   ghosts); the gather counts each point's marked entries, and a point without any (every
+   point where ``h`` is uniform) is skipped.
 5. **Merge** (parallel over rows): row ``i`` = the merge of its reals of ``A`` and its extra
    reals (both increasing), then the merge of its ghosts. The row holds exactly the points with
    ``|r_ij|^2 <= max(R2[i], R2[j])``, reals in increasing slot, then ghosts in increasing slot;

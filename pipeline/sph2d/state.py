@@ -101,7 +101,7 @@ INFO_NGHOST = 0
 INFO_NPAIRS = 1
 INFO_REBUILDS = 2
 INFO_FAIL_AXIS = 3
-INFO_CHUNK_CAP = 4  # the room per gather chunk of the next rebuild (pipeline.sph2d.neighbours._search)
+INFO_CHUNK_CAP = 4  # room per gather chunk at the next rebuild (neighbours._search)
 INFO_LEN = 8
 
 #: columns of the diagnostics rows (Ctl.diag)
