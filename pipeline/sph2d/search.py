@@ -24,10 +24,14 @@ a real particle ``i`` must hold every point ``j`` with ``|r_ij| <= max(R_i, R_j)
    one-sided (``i`` is not in ``A_j``) and marked (stored as ``-1 - j``). A ghost keeps only the
    reals ``i`` with ``R2[i] < |r|^2 <= R2[g]`` (the pairs ``i`` itself did not find).
    The cost per point does not depend on how ``h`` varies: each search covers about
-   ``(2 R_s + w)^2`` with ``w < R_s`` whatever the other points' ``h``.
+   ``(2 R_s + w)^2`` with ``w < R_s`` whatever the other points' ``h``. One pass over the
+   points (:func:`gather_chunks`, in chunks of :data:`CHUNK` points, each writing into its own
+   room of the buffer; a chunk over its room is counted and gathered again into room of its
+   exact size): the entries of a point need not follow those of the point before.
 4. **Transposition** (serial, over the points in increasing slot): every marked entry ``(s, j)``
    adds ``s`` to ``j``'s extra list, so the extra lists are in increasing slot (reals, then
-   ghosts).
+   ghosts); the gather counts each point's marked entries, and a point without any (every
+   point where ``h`` is uniform) is skipped.
 5. **Merge** (parallel over rows): row ``i`` = the merge of its reals of ``A`` and its extra
    reals (both increasing), then the merge of its ghosts. The row holds exactly the points with
    ``|r_ij|^2 <= max(R2[i], R2[j])``, reals in increasing slot, then ghosts in increasing slot;
@@ -211,9 +215,25 @@ def cell_keys(g, x, y, r2, scratch):
 
 
 @njit(cache=True)
-def gather(s, n, g, pts, tabs, scratch, out, k0, write):
-    """Point ``s``'s own-radius gather (module docstring, 3): ``(reals, ghosts)`` kept, written
-    from ``out[k0]`` (reals first) when ``write``. ``pts = (x, y, R2)``, ``tabs = (reals',
+def _images(v, R, o, w, n, period):
+    """Whether a search of radius ``R`` around ``v`` on a periodic axis (cells of width ``w``
+    from ``o``, ``n`` of them) may meet a point whose separation the minimum image changes:
+    False when the cells it visits do not wrap and lie within less than half a period of ``v``
+    (margin ``1e-9``, above the rounding of a point's cell), so that :func:`min_image` would
+    return every separation unchanged."""
+    a = math.floor((v - R - o) / w)
+    b = math.floor((v + R - o) / w)
+    if a < 0 or b >= n:
+        return True
+    lim = 0.5 * period * (1.0 - 1e-9)
+    return not (v - (o + a * w) < lim and (o + (b + 1) * w) - v < lim)
+
+
+@njit(cache=True)
+def gather(s, n, g, pts, tabs, scratch, out, k0, lim):
+    """Point ``s``'s own-radius gather (module docstring, 3): ``(reals, ghosts, marked)`` kept,
+    written from ``out[k0]`` (reals first) while the position is below ``lim`` (counted beyond
+    it); ``marked``: the one-sided entries among them. ``pts = (x, y, R2)``, ``tabs = (reals',
     ghosts' tables)``."""
     xs, ys, r2s = pts
     tab_r, tab_g = tabs
@@ -224,50 +244,74 @@ def gather(s, n, g, pts, tabs, scratch, out, k0, write):
     base = g.off[lev]
     Lx = g.wx * (1 << g.kx)
     Ly = g.wy * (1 << g.ky)
+    # the minimum image only where it can differ from the plain separation
+    R = math.sqrt(ri2) * (1.0 + WIDEN)
+    px = g.px and _images(xi, R, g.ox, g.wx * (1 << lev), 1 << (g.kx - lev), Lx)
+    py = g.py and _images(yi, R, g.oy, g.wy * (1 << lev), 1 << (g.ky - lev), Ly)
     ghost = s >= n
     k = k0
     nr = 0
+    nm = 0
     for part in range(1 if ghost else 2):
         tab = tab_r if part == 0 else tab_g
         for c in range(m):
             key = keys[c]
             for j in range(tab[base + key], tab[base + key + 1]):
-                dx = min_image(xi - xs[j], Lx, g.px)
-                dy = min_image(yi - ys[j], Ly, g.py)
+                dx = xi - xs[j]
+                dy = yi - ys[j]
+                if px:
+                    dx = min_image(dx, Lx, True)
+                if py:
+                    dy = min_image(dy, Ly, True)
                 r2 = dx * dx + dy * dy
                 if r2 <= ri2 and j != s and (r2 > r2s[j] or not ghost):
-                    if write:
-                        one_sided = part == 0 and r2 > r2s[j]
+                    one_sided = part == 0 and r2 > r2s[j]
+                    if k < lim:
                         out[k] = -1 - j if one_sided else j
+                    nm += one_sided
                     k += 1
         if part == 0:
             nr = k - k0
-    return nr, k - k0 - nr
+    return nr, k - k0 - nr, nm
 
 
 @njit(parallel=True, cache=True)
-def gather_pass(n, g, pts, tabs, cnt_r, cnt_g, astart, out, write):
-    """:func:`gather` of every point (reals and ghosts) in chunks of :data:`CHUNK`; counts into
-    ``cnt_r``/``cnt_g``, or (``write``) entries into ``out`` from ``astart``."""
+def gather_chunks(n, g, pts, tabs, chunks, cstart, clim, cnt_r, cnt_g, cnt_m, astart, out):
+    """:func:`gather` of the points of the chunks ``chunks`` (of :data:`CHUNK` points each):
+    chunk ``chunks[q]`` written from ``out[cstart[q]]`` while below ``clim[q]`` (counted
+    beyond); per point the counts (reals, ghosts, marked) and ``astart`` (its first entry);
+    returns each chunk's
+    entries (a chunk over its room is to be gathered again)."""
     npts = cnt_r.shape[0]
-    nchunk = (npts + CHUNK - 1) // CHUNK
-    for c in prange(nchunk):
+    nq = chunks.shape[0]
+    used = np.zeros(nq, dtype=np.int64)
+    for q in prange(nq):
         scratch = np.empty(SCRATCH, dtype=np.int64)
+        c = chunks[q]
+        k = cstart[q]
+        lim = clim[q]
         for s in range(c * CHUNK, min(npts, (c + 1) * CHUNK)):
-            k0 = astart[s] if write else 0
-            a, b = gather(s, n, g, pts, tabs, scratch, out, k0, write)
+            astart[s] = k
+            a, b, c_m = gather(s, n, g, pts, tabs, scratch, out, k, lim)
             cnt_r[s] = a
             cnt_g[s] = b
+            cnt_m[s] = c_m
+            k += a + b
+        used[q] = k - cstart[q]
+    return used
 
 
 @njit(cache=True)
-def transpose(n, cnt_r, astart, A):
+def transpose(n, cnt_r, cnt_m, astart, A):
     """The extra lists (module docstring, 4): ``(estart, ext, ext_r)`` with row ``i``'s extras
-    ``ext[estart[i]:estart[i+1]]``, of which the first ``ext_r[i]`` are reals."""
+    ``ext[estart[i]:estart[i+1]]``, of which the first ``ext_r[i]`` are reals (``cnt_m``: the
+    marked entries of each point; the points without any are skipped)."""
     npts = cnt_r.shape[0]
     ext_r = np.zeros(n, dtype=np.int64)
     estart = np.zeros(n + 1, dtype=np.int64)
     for s in range(npts):
+        if cnt_m[s] == 0:
+            continue
         for k in range(astart[s], astart[s] + cnt_r[s]):
             v = A[k]
             if v < 0:
@@ -279,6 +323,8 @@ def transpose(n, cnt_r, astart, A):
     ext = np.empty(estart[n], dtype=np.int32)
     fill = estart[:n].copy()
     for s in range(npts):
+        if cnt_m[s] == 0:
+            continue
         for k in range(astart[s], astart[s] + cnt_r[s]):
             v = A[k]
             if v < 0:
