@@ -163,6 +163,13 @@ VARIABLES: dict[str, Variable] = _declare(
     ("L1_vphi", "velocity", "volume-weighted L1 error of the azimuthal velocity (Gresho vortex)"),
     ("gresho_angular_momentum_drift", "1", "max_t |L(t) - L(0)| / |L(0)|, L about the vortex centre"),
     ("square_shape_error", "1", "area of the particles on the wrong side of the square (by density) / its area"),
+    ("plate_period", "time", "oscillating plate: period of the tip's displacement from its zero crossings"),
+    ("plate_period_theory", "time", "oscillating plate: thin-plate theory's period of the first mode"),
+    ("plate_period_error", "1", "plate_period / plate_period_theory - 1"),
+    ("plate_amplitude", "length", "oscillating plate: largest |displacement| of the tip"),
+    ("plate_amplitude_theory", "length", "oscillating plate: v_tip / omega of thin-plate theory"),
+    ("plate_held_motion", "length", "largest distance a held (clamped) particle moved from its start"),
+    ("tip_displacement", "length", "tip displacement y of the oscillating plate"),
     # exact solutions of the 2D standard problems (Exact dataset)
     ("vr", "velocity", "radial velocity"),
     ("vphi", "velocity", "azimuthal velocity"),

@@ -12,7 +12,8 @@ back (and tested) against the dataset.
 - 2D (``dimension`` 2): maps of ``P`` and ``rho`` (particles coloured by value) and the profile
   the metrics use against the exact solution: ``P`` against ``x`` for a planar case (every
   particle) and for the impact's axis (the particles of the band ``|y| <= band``), ``rho``
-  against the distance ``r`` from the disc's centre for Noh.
+  against the distance ``r`` from the disc's centre for Noh; the oscillating plate's tip
+  displacement against time with thin-plate theory and its period.
 - Both: the conservation series as signed relative drifts ``(X(t) - X(0)) / max_t scale``
   (:func:`pipeline.metrics.drift_series`: momentum, its components and the angular momentum in
   2D, energy), and the time-step series where the run has one (a CFL-stepped run; a fixed-step
@@ -258,6 +259,10 @@ def draw_2d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, ex
             _map(fig, ax, snap, ds, q, out)
         axs[1, 2].set_axis_off()
     ax = axs[0, 2]
+    if getattr(getattr(config.case, "window", None), "kind", None) == "plate":
+        _draw_plate(ax, ds, config, out)
+        axs[-1, 2].set_axis_off()
+        return [axs[-1, 0], axs[-1, 1]]
     coord, values, cname, q = _profile_2d(snap, config)
     out["profile"], = ax.plot(coord, values, label="SPH", **_PARTICLES)
     if exact is not None and cname in exact.coords and q in exact:
@@ -272,6 +277,29 @@ def draw_2d(fig: Figure, snap: xr.Dataset, ds: xr.Dataset, config: RunConfig, ex
     ax.legend(fontsize=7)
     axs[-1, 2].set_axis_off()
     return [axs[-1, 0], axs[-1, 1]]
+
+
+def _draw_plate(ax, ds: xr.Dataset, config: RunConfig, out: dict[str, Any]) -> None:
+    """The oscillating plate: the tip's displacement against time (every snapshot), thin-plate
+    theory's ``A sin(omega t)`` and its period marked (dotted lines at ``T/2`` multiples)."""
+    from ..registry import exact_solution
+    from ..twod.metrics import tip_series
+
+    t_end = float(ds["time"].values[-1])
+    sol = exact_solution(config.case, t_end)
+    _, t, d = tip_series(ds, sol.tip)
+    out["profile"], = ax.plot(t, d, label="SPH tip", **_PARTICLES)
+    te = np.linspace(0.0, t_end, 801)
+    out["profile_exact"], = ax.plot(te, sol.displacement(te), "k-", lw=0.9, label="thin-plate theory")
+    k = 1
+    while 0.5 * k * sol.period <= t_end:
+        ax.axvline(0.5 * k * sol.period, color="0.6", ls=":", lw=0.8)
+        k += 1
+    ax.set_xlabel(_label(ds, "time", "t"))
+    ax.set_ylabel("tip displacement y" + ("" if ds["y"].attrs.get("units", "1") in ("1", "") else
+                                          f" [{ds['y'].attrs['units']}]"))
+    ax.set_title(f"plate tip; theory's period T = {sol.period:.4g} (dotted: T/2)", fontsize=9)
+    ax.legend(fontsize=7)
 
 
 def run_figure(ds: xr.Dataset, time: float | None = None) -> RunFigure:

@@ -123,6 +123,8 @@ def exact_states(case, t_end: float, points, dim: int = 1) -> dict[str, tuple[fl
         samples = [registry.exact_solution(case, t).sample(points) for t in (0.5 * t_end, t_end)]
     except Exception:  # no exact solution (or reference run) for this case: the initial state only
         return {}
+    if any("rho" not in smp or "e" not in smp for smp in samples):  # not a flow state (the plate's tip)
+        return {}
     found: dict[str, list[tuple[float, float]]] = {}  # material -> [(rho, c)]
     for smp in samples:
         mat = smp.get("material")

@@ -7,6 +7,12 @@
   rates are carried over to the next step (one evaluation per step);
 - ``paper`` (eqs. 28-31 as printed): both half kicks with ``f^k``.
 
+Held particles (docs/equations.md, held particles): the first ``iv[IV_HELD]`` particles of
+the original order (``Const.order[slot] < iv[IV_HELD]``) keep their velocity: after every
+rate evaluation :func:`hold` sets their acceleration to zero (only when the run has any, so
+that every other run is the same to the bit). They still take part in every sum; their density,
+energy (and stress) evolve.
+
 Time step: ``fixed`` (``dt``; the run's last step ``dt_last`` ends exactly at ``t_end``) or
 ``cfl``: ``dt = min_i min(C_cfl h_i / vsig_i, C_force sqrt(h_i / |a_i|))``, ``dt <= dt_max``,
 chosen before the first kick from the rates at the current state, shortened to land on the
@@ -25,7 +31,7 @@ from pipeline.sph.dimension import h_from_density
 from .kernel import NDIM
 from .rates import _finite, evaluate, first_failure
 from .state import (CFL, DT_INVALID, FIXED, FS_DT_LAST, FS_T, FS_T_END, FS_T_FAIL, FS_T_TARGET,
-                    IV_DIAG_ROWS, IV_FAIL_SLOT, IV_FAIL_STEP, IV_HAVE_RATES, IV_MAX_STEPS,
+                    IV_DIAG_ROWS, IV_FAIL_SLOT, IV_FAIL_STEP, IV_HAVE_RATES, IV_HELD, IV_MAX_STEPS,
                     IV_NSTEPS, IV_REBUILD, IV_STATUS, IV_STEP, IV_TARGET_STEP, KDK, NONFINITE, OK,
                     RHO_NONPOSITIVE, SCHEME_TRADITIONAL, State)
 
@@ -57,6 +63,17 @@ def diagnostics(st, cst, out, row):
     out[row, 5] = pa
     out[row, 6] = aa
     out[row, 7] = ea
+
+
+@njit(cache=True)
+def hold(rt, order, n_held):
+    """Zero the acceleration of the held particles (original index below ``n_held``)."""
+    if n_held <= 0:
+        return
+    for i in range(order.shape[0]):
+        if order[i] < n_held:
+            rt.dvx[i] = 0.0
+            rt.dvy[i] = 0.0
 
 
 @njit(parallel=True, cache=True)
@@ -189,6 +206,7 @@ def advance(params, stp, box, st, pred, cst, rt, nb, wk, ctl):
             if status != OK:
                 _fail(ctl, status, i1, step, t)
                 break
+            hold(rt, cst.order, iv[IV_HELD])
             iv[IV_HAVE_RATES] = 1
         dt, t_new = choose_dt(stp, rt, ctl, step, t)
         if not dt > 0.0:
@@ -202,6 +220,7 @@ def advance(params, stp, box, st, pred, cst, rt, nb, wk, ctl):
             status, i1, rb, nb, wk = evaluate(params, stp, box, ev, st, pred, cst, rt, nb, wk, iv[IV_REBUILD] != 0)
             if rb:
                 iv[IV_REBUILD] = 0
+            hold(rt, cst.order, iv[IV_HELD])
         if status == OK:
             _kick(st, cst.m, rt, half, trad, params.eta, wk.stat)
             status, i1 = first_failure(wk.stat, n)

@@ -59,6 +59,7 @@ IV_NSTEPS = 6        # steps of the whole run (fixed steps: its last step is ``F
 IV_STATUS = 7        # ``OK`` or the failure code
 IV_FAIL_SLOT = 8     # the failing particle's slot (-1: none)
 IV_FAIL_STEP = 9     # the step at which it failed
+IV_HELD = 10         # held particles: those whose original index (``Const.order``) is below it
 IV_LEN = 16
 #: ``Ctl.fs`` slots (float64)
 FS_T = 0             # time

@@ -28,7 +28,8 @@ equations; it is pair-antisymmetric (linear momentum), and its torque is
 conserved to round-off too, which the unnormalised gradient would not give.
 
 :func:`advance_strength` is :func:`pipeline.sph2d.integrate.advance` with the stress kicked
-beside the other state (:func:`kick_stress`: kdk's prediction ``S_p`` returned without
+beside the other state (held particles as there: :func:`pipeline.sph2d.integrate.hold`;
+:func:`kick_stress`: kdk's prediction ``S_p`` returned without
 accumulating ``eps_p``) and the von Mises radial return after each kick
 (:func:`pipeline.sph.strength.von_mises_return` with ``sqrt(3 J2)``, ``J2 = (S_xx^2 +
 S_yy^2 + S_zz^2)/2 + S_xy^2``). Without strength none of this is called.
@@ -46,12 +47,12 @@ from numba import njit, prange
 from pipeline.sph.strength import shear_modulus, von_mises_return, yield_stress
 from pipeline.sph.timestep import particle_step
 
-from .integrate import _kick, _kick_drift, choose_dt, diagnostics, _fail
+from .integrate import _kick, _kick_drift, choose_dt, diagnostics, _fail, hold
 from .kernel import INV_PI
 from .neighbours import list_valid, min_image, rebuild, refresh_ghosts
 from .rates import _finite, copy_ghost_pc, first_failure, pass_density, pass_force, prepare
 from .state import (CFL, DT_INVALID, FIXED, FS_T, FS_T_TARGET, IV_DIAG_ROWS, IV_HAVE_RATES,
-                    IV_MAX_STEPS, IV_REBUILD, IV_STATUS, IV_STEP, IV_TARGET_STEP, KDK, NONFINITE,
+                    IV_HELD, IV_MAX_STEPS, IV_REBUILD, IV_STATUS, IV_STEP, IV_TARGET_STEP, KDK, NONFINITE,
                     OK, PERIODIC, QC, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY, SCHEME_TRADITIONAL,
                     State)
 
@@ -460,6 +461,7 @@ def _step_strength(ctx, st, pred, cst, rt, nb, wk, ctl, ss, dt):
                                                    rt, nb, wk, iv[IV_REBUILD] != 0, ss)
         if rb:
             iv[IV_REBUILD] = 0
+        hold(rt, cst.order, iv[IV_HELD])
     if status == OK:
         _kick(st, cst.m, rt, half, trad, params.eta, wk.stat)
         kick_stress(ss, cst.material, rt.P, dt, False)
@@ -490,6 +492,7 @@ def advance_strength(params, stp, box, st, pred, cst, rt, nb, wk, ctl, ss):
             if status != OK:
                 _fail(ctl, status, i1, step, t)
                 break
+            hold(rt, cst.order, iv[IV_HELD])
             iv[IV_HAVE_RATES] = 1
         dt, t_new = choose_dt(stp, rt, ctl, step, t)
         if not dt > 0.0:

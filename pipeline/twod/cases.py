@@ -31,6 +31,21 @@
   spacing 1/64, ``t_end 2`` (4 sound crossings of the square); its exact solution is the
   initial state (advected with the regions' common velocity when they move).
 
+- ``plate-2d``: Gray, Monaghan and Swift's (2001) oscillating elastic plate (PySPH's
+  ``solid_mech/oscillating_plate.py``), SI units under the ``dimensionless`` label: a plate
+  ``[0, L) x [-H/2, H/2)`` with ``L = 0.2``, ``H = 0.02``, clamped by the held region
+  ``[-L/4, 0)`` of the same material at rest, spacing 0.002 (10 rows, 1,250 particles),
+  ``rho0 1000``, ``E = 2e6``, ``nu = 0.3975`` (``G = E/(2(1 + nu))``, ``K = E/(3(1 - 2 nu))``),
+  the barotropic EOS ``P = K (rho/rho0 - 1)`` (``Ma = 1/c0``, ``c0 = sqrt(K/rho0) = 57.03``),
+  strength ``elastic``, free everywhere; the plate starts in its first mode,
+  ``vy = V_f c0 f(x)`` (:func:`pipeline.twod.plate.mode_shape`, tip ``V_f c0``) with
+  ``V_f = 0.01`` (tip amplitude ``V_f c0 / omega = 0.023``, about ``H``: thin-plate theory
+  holds; PySPH's 0.05 bends the plate by half its length), ``t_end 0.51`` (two periods of
+  ``T = 0.2541``); scored on the tip's period against thin-plate theory (:mod:`pipeline.twod.plate`).
+  :func:`plate` takes ``v_f``, the spacing and the end time; another ``V_f`` is a study case
+  (``cases:``) with that ``vy``. Its runs need the cfl time step (the default fixed ``dt0``
+  is 10 times the stable step).
+
 Particle masses (``equal-mass``), which the paper does not give in 2D: the first region of each
 extruded case keeps its 1D equal-mass spacing ``m_1D / rho_1``, on a square lattice, so
 ``m_2D = rho_1 (m_1D / rho_1)^2`` (test1: 4e-6, test2: 1e-6, test3 and the impact:
@@ -41,6 +56,7 @@ extruded case keeps its 1D equal-mass spacing ``m_1D / rho_1``, on a square latt
 from __future__ import annotations
 
 import copy
+import math
 from typing import Any
 
 from ..oned import paper_cases as cases_1d
@@ -193,6 +209,34 @@ def square(spacing: float = 1.0 / 64.0, t_end: float = 2.0, vx: float = 0.0, vy:
     }
 
 
+def plate(v_f: float = 0.01, spacing: float = 0.002, t_end: float = 0.51, length: float = 0.2,
+          thickness: float = 0.02, E: float = 2.0e6, nu: float = 0.3975, rho0: float = 1000.0) -> dict[str, Any]:
+    """Gray, Monaghan and Swift's oscillating plate (module docstring): tip velocity ``v_f c0``."""
+    from .plate import moduli
+
+    K, G = moduli(E, nu)
+    c0 = math.sqrt(K / rho0)
+    half = 0.5 * thickness
+
+    def rect(x0, x1, **kw):
+        return {"shape": "rect", "x0": x0, "x1": x1, "y0": -half, "y1": half, "material": "plate",
+                "rho": rho0, **kw}
+
+    return {
+        "dimension": 2,
+        "description": f"Oscillating elastic plate (Gray, Monaghan & Swift 2001): L {length:g}, H {thickness:g}, "
+                       f"clamped on [-L/4, 0), E {E:g}, nu {nu:g}, first mode at tip speed {v_f:g} c0; SI units",
+        "materials": {"plate": {"eos": "barotropic", "rho0": rho0, "Ma": 1.0 / c0,
+                                "strength": {"model": "elastic", "G": G}}},
+        "regions": [rect(-0.25 * length, 0.0, held=True), rect(0.0, length, vy=v_f * c0, profile="plate")],
+        "t_end": t_end,
+        "spacing": spacing,
+        "mass": rho0 * spacing ** 2,
+        "boundaries": {"left": "free", "right": "free", "bottom": "free", "top": "free"},
+        "window": {"kind": "plate"},
+    }
+
+
 BUILTIN: dict[str, dict[str, Any]] = {
     "test1-2d": extrude("test1"),
     "test2-2d": extrude("test2"),
@@ -203,6 +247,7 @@ BUILTIN: dict[str, dict[str, Any]] = {
     "gresho-2d": gresho(),
     "square-2d": square(),
     "ep-piston-2d": extrude("ep-piston", 0.08, strength_cases.BUILTIN),
+    "plate-2d": plate(),
 }
 # test3's unit system: the 1D dict has no units key yet, so the extruded test3 sets it here
 BUILTIN["test3-2d"].setdefault("units", "cm-g-us")

@@ -42,10 +42,19 @@ The window says how a run of the case is scored and which exact solution it is s
 - ``square``: the dense last rectangle of a periodic box, against the initial state advected
   with the regions' common velocity; ``band``: the distance from the square's edges within which
   the pressure blip is taken.
+- ``plate`` (no parameters): the oscillating cantilever plate: the region with ``profile:
+  plate``, clamped at its left end ``x0`` by held regions, scored on its tip's period against
+  thin-plate theory (:mod:`pipeline.twod.plate`).
 
 A region may carry ``profile: gresho`` (an ideal gas with ``P`` its central pressure): the
 Gresho-Chan vortex about the region's centre, ``v_phi(r)`` added to ``(vx, vy)`` and
-``P(r) = P + p_gresho(r)`` (:mod:`pipeline.twod.vortex`).
+``P(r) = P + p_gresho(r)`` (:mod:`pipeline.twod.vortex`); or ``profile: plate`` (a rectangle):
+its ``vy`` scaled by the clamped-free plate's first mode shape along ``x`` from ``x0`` (0 there,
+1 at ``x1``: :func:`pipeline.twod.plate.mode_shape`).
+
+A region with ``held: true`` is held: its particles keep their initial velocity for the whole
+run (at rest: a clamp) while still taking part in every sum, their density, energy and stress
+evolving (docs/equations.md, held particles). The layouts put held particles first.
 """
 
 from __future__ import annotations
@@ -62,9 +71,10 @@ from ..config import (LAYOUTS, CaseQueries, ConfigError, Material, _where, as_ch
 from .particles import BOUNDARY_KINDS, SIDES, Box
 
 SHAPES = ("rect", "disc")
-WINDOW_KINDS = ("planar", "noh", "axis", "sedov", "gresho", "square")
-#: closed-form initial profiles a region may carry about its centre (pipeline.twod.vortex)
-PROFILES = ("gresho",)
+WINDOW_KINDS = ("planar", "noh", "axis", "sedov", "gresho", "square", "plate")
+#: closed-form initial profiles a region may carry (pipeline.twod.vortex about its centre; the
+#: plate's mode shape along it, pipeline.twod.plate)
+PROFILES = ("gresho", "plate")
 #: unit systems: dimensionless, or test3's cm, g, microsecond, Mbar
 UNIT_SYSTEMS = ("dimensionless", "cm-g-us")
 
@@ -100,9 +110,10 @@ class Region2D:
     P: float | None = None
     e: float | None = None
     profile: str | None = None
+    held: bool = False
 
     GEOMETRY = {"rect": ("x0", "x1", "y0", "y1"), "disc": ("cx", "cy", "r")}
-    STATE = ("material", "rho", "vx", "vy", "P", "e", "profile")
+    STATE = ("material", "rho", "vx", "vy", "P", "e", "profile", "held")
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
@@ -152,6 +163,8 @@ class Region2D:
         for k in ("P", "e", "profile"):
             if getattr(self, k) is not None:
                 d[k] = getattr(self, k)
+        if self.held:  # written only when set: a case without held regions keeps its run_id
+            d["held"] = True
         return d
 
     @classmethod
@@ -181,13 +194,22 @@ class Region2D:
             v_radial=as_float(data.get("v_radial", 0.0), _where(ctx, "v_radial")),
             P=_opt_float(data, "P", ctx), e=_opt_float(data, "e", ctx),
             profile=None if data.get("profile") is None else as_choice(data["profile"], _where(ctx, "profile"), PROFILES),
+            held=_as_bool(data.get("held", False), _where(ctx, "held")),
         )
         r = cls(shape=shape, **kw)
         if shape == "rect" and not (r.x1 > r.x0 and r.y1 > r.y0):
             raise ConfigError(f"{ctx}: need x1 > x0 and y1 > y0, got x [{r.x0:g}, {r.x1:g}], y [{r.y0:g}, {r.y1:g}]")
         if shape == "disc" and not r.r > 0.0:
             raise ConfigError(f"{_where(ctx, 'r')}: got {r.r!r}; allowed: a number > 0")
+        if r.profile == "plate" and (shape != "rect" or r.held):
+            raise ConfigError(f"{_where(ctx, 'profile')}: a plate profile needs a rect region that is not held")
         return r
+
+
+def _as_bool(value: Any, ctx: str) -> bool:
+    if not isinstance(value, bool):
+        raise ConfigError(f"{ctx}: got {value!r}; allowed: true or false")
+    return value
 
 
 # --------------------------------------------------------------------------------------------
@@ -207,7 +229,7 @@ class Window2D:
     r_factor: float | None = None
 
     PARAMS = {"planar": ("x",), "noh": ("r_max",), "axis": ("band",), "sedov": ("r_factor",),
-              "gresho": ("r_max",), "square": ("band",)}
+              "gresho": ("r_max",), "square": ("band",), "plate": ()}
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"kind": self.kind}
@@ -234,6 +256,8 @@ class Window2D:
             if not a < b:
                 raise ConfigError(f"{ctx}.x: expected [a, b] with a < b, got {list(x)}")
             return cls("planar", x=(a, b))
+        if not cls.PARAMS[kind]:
+            return cls(kind)
         key = cls.PARAMS[kind][0]
         if data.get(key) is None:
             raise ConfigError(f"{ctx}.{key}: missing; a {kind} window needs {key}")
@@ -258,7 +282,7 @@ def _check_state(case: "Case2D", i: int, r: Region2D) -> None:
             raise ConfigError(f"{ctx}.P: barotropic pressure follows from rho ({p:g}); got {r.P:g}")
     elif mat.eos != "barotropic" and r.P is None and r.e is None:
         raise ConfigError(f"{ctx}: give P or e for the {mat.eos} material {r.material!r}")
-    if r.profile is not None and (r.P is None or mat.eos != "ideal"):
+    if r.profile == "gresho" and (r.P is None or mat.eos != "ideal"):
         raise ConfigError(f"{ctx}.profile: a {r.profile} profile needs an ideal-gas region with P (its central pressure)")
 
 
@@ -275,6 +299,8 @@ class Case2D(CaseQueries):
     - ``blip_interface``: initial ``x`` of the material interface the blip metric follows.
     - ``mach_material``, ``t_end_by_mach``: as in 1D (test1's ``mach_ratio``).
     - ``units``: ``dimensionless`` or ``cm-g-us``.
+
+    :attr:`has_held`: whether any region is held (its runs then have an external force).
     """
 
     name: str
@@ -318,6 +344,12 @@ class Case2D(CaseQueries):
         except ValueError as err:
             raise ConfigError(f"{ctx}.{err}") from None
         self._check_inside(box, ctx)
+        if self.window is not None and self.window.kind == "plate":
+            plates = [r for r in self.regions if r.profile == "plate"]
+            if len(plates) != 1 or not any(r.held for r in self.regions):
+                raise ConfigError(f"{ctx}.window: a plate window needs one region with profile: plate and a held "
+                                  f"region (the clamp); got {len(plates)} plate regions, "
+                                  f"{sum(r.held for r in self.regions)} held")
         if self.mach_material is not None:
             names = sorted(m.name for m in self.materials)
             if self.mach_material not in names:
@@ -344,6 +376,11 @@ class Case2D(CaseQueries):
         ymin, ymax = (0.0, float(self.width)) if self.width is not None else (float(b[:, 2].min()), float(b[:, 3].max()))
         left, right, bottom, top = self.boundaries
         return Box(xmin, xmax, ymin, ymax, left=left, right=right, bottom=bottom, top=top)
+
+    @property
+    def has_held(self) -> bool:
+        """Whether a region is held (docs/equations.md, held particles)."""
+        return any(r.held for r in self.regions)
 
     @property
     def domain(self) -> tuple[float, float]:

@@ -48,6 +48,10 @@ Which solution a case has follows from its window (:class:`pipeline.twod.config.
     bounds, not estimates: the release waves from the corners travel through aluminium, slower
     than the light layer's signals that set ``s``.
 
+``plate``
+    :class:`PlateExact`: the oscillating plate's tip, ``A sin(omega t)`` of thin-plate theory
+    (:mod:`pipeline.twod.plate`); its coordinate is the time.
+
 ``sedov``, ``gresho``, ``square``
     :class:`SedovExact` (the similarity solution of :mod:`pipeline.twod.sedov` for the energy the
     hot last region holds above the ambient first one), :class:`GreshoExact` (the steady vortex of
@@ -234,8 +238,10 @@ def _finish(ds, case: Case2D, t: float, valid: float, coord: str):
     """The attributes and units every 2D Exact dataset carries."""
     units = UNITS[case.units]
     for name in ds.variables:
-        if name in ("x", "r"):
+        if name in ("x", "r", "tip_displacement"):
             ds[name].attrs["units"] = units["x"]
+        elif name == "t":
+            ds[name].attrs["units"] = units["t"]
         elif name in ("rho", "P", "e"):
             ds[name].attrs["units"] = units[name]
         elif name in ("v", "vr", "vphi"):
@@ -666,6 +672,72 @@ class SquareExact:
         return _finish(ds, self.case, self.t, self.valid_until, "x")
 
 
+class PlateExact:
+    """Thin-plate theory of the oscillating plate (:mod:`pipeline.twod.plate`): the tip's
+    displacement ``A sin(omega t)``, ``A = v_tip / omega``, of the region with ``profile:
+    plate`` (length ``x1 - x0`` from its clamped end, thickness ``y1 - y0``, ``rho0`` its
+    density); ``E`` and ``nu`` from the EOS's bulk modulus at ``rho`` (barotropic ``rho0 /
+    Ma^2``, polynomial ``K1``) and the material's shear modulus ``G``."""
+
+    coord = "t"
+    valid_until = math.inf
+
+    def __init__(self, case: Case2D, t: float) -> None:
+        from . import plate
+
+        self.case, self.t = case, float(t)
+        regs = [r for r in case.regions if r.profile == "plate"]
+        if len(regs) != 1:
+            raise _error(case, "a plate window needs exactly one region with profile: plate")
+        r = self.region = regs[0]
+        mat = case.material(r.material)
+        if mat.eos == "barotropic":
+            K = mat.param("rho0") / mat.param("Ma") ** 2
+        elif mat.eos == "polynomial":
+            K = mat.param("K1")
+        else:
+            raise _error(case, f"a plate window needs a barotropic or polynomial EOS (a bulk modulus); got {mat.eos}")
+        G = dict(mat.strength).get("G") if mat.has_strength else None
+        if G is None or not G > 0.0:
+            raise _error(case, f"a plate window needs a material with a shear modulus G > 0; {r.material!r} has none")
+        self.K, self.G = float(K), float(G)
+        self.E, self.nu = plate.elastic_constants(self.K, self.G)
+        self.length, self.thickness, self.rho0 = r.x1 - r.x0, r.y1 - r.y0, r.rho
+        self.omega = plate.omega(self.length, self.thickness, self.rho0, self.E, self.nu)
+        self.period = 2.0 * math.pi / self.omega
+        self.tip_speed = float(r.vy)
+        self.amplitude = self.tip_speed / self.omega
+        self.tip = (float(r.x1), 0.5 * (r.y0 + r.y1))
+        self.waves: list[dict[str, Any]] = []
+
+    @property
+    def domain(self) -> tuple[float, float]:
+        return (0.0, max(self.t, self.period))
+
+    def displacement(self, t) -> np.ndarray:
+        """The tip's displacement ``A sin(omega t)``."""
+        return self.amplitude * np.sin(self.omega * np.asarray(t, dtype=np.float64))
+
+    def sample(self, t) -> dict[str, np.ndarray]:
+        """``tip_displacement`` at times ``t``."""
+        return {"tip_displacement": self.displacement(t)}
+
+    def to_dataset(self, n: int = 5601):
+        import xarray as xr
+
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+            raise exact_1d.ExactError(f"n: got {n!r}; allowed: an integer >= 2")
+        t = np.linspace(*self.domain, int(n))
+        ds = xr.Dataset({"tip_displacement": ("t", self.displacement(t), {"long_name": "tip displacement y, thin-plate theory"})},
+                        coords={"t": ("t", t, {"long_name": "time"})})
+        ds.attrs.update({"domain": list(self.domain), "period": self.period, "omega": self.omega,
+                         "amplitude": self.amplitude, "E": self.E, "nu": self.nu, "waves": "[]",
+                         "materials": json.dumps([m.name for m in self.case.materials]),
+                         "description": "Oscillating plate: first mode, thin-plate theory in plane strain "
+                                        "(docs/equations.md)"})
+        return _finish(ds, self.case, self.t, self.valid_until, "t")
+
+
 # --------------------------------------------------------------------------------------------
 # Entry points
 # --------------------------------------------------------------------------------------------
@@ -673,7 +745,7 @@ class SquareExact:
 #: the exact solution of each window kind
 SOLUTIONS: dict[str, Callable[[Case2D, float], Any]] = {"planar": PlanarExact, "noh": NohExact, "axis": AxisExact,
                                                          "sedov": SedovExact, "gresho": GreshoExact,
-                                                         "square": SquareExact}
+                                                         "square": SquareExact, "plate": PlateExact}
 
 
 def _checked(case: Case2D) -> Case2D:
@@ -700,7 +772,7 @@ def valid_until(case: Case2D) -> float:
         return noh_valid_until(case)
     if case.window.kind == "axis":
         return min(release(case)["time"], exact_1d.valid_until(counterpart_1d(case)))
-    if case.window.kind in ("sedov", "gresho", "square"):
+    if case.window.kind in ("sedov", "gresho", "square", "plate"):
         return float(SOLUTIONS[case.window.kind](case, 0.0).valid_until)
     return exact_1d.valid_until(counterpart_1d(case))
 

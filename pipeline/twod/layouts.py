@@ -24,9 +24,11 @@
 
 A later region is cut out of every earlier one (its particles replace theirs). Particles are
 ordered by region, then by lattice column and row (``x`` major; CVT sites in ring order), so
-the same configuration always gives the same arrays. ``e`` comes from ``e``, or from ``P``
+the same configuration always gives the same arrays; the particles of held regions come first
+(``Particles2D.n_held`` of them), the others after, each in that order. ``e`` comes from ``e``, or from ``P``
 through :func:`pipeline.sph.eos.energy_from_pressure`, or is 0 (barotropic); a region with a
-``profile`` (the Gresho vortex) takes its velocity and pressure at each particle; the initial
+``profile`` (the Gresho vortex) takes its velocity and pressure at each particle (the plate:
+its ``vy`` times the mode shape, :func:`pipeline.twod.plate.mode_shape`); the initial
 smoothing length is ``h = eta (m / rho)^(1/2)``.
 """
 
@@ -123,6 +125,7 @@ def initial_particles(config: RunConfig) -> Particles2D:
     delta, mass = case.spacing / num.refine, case.mass / num.refine ** 2
     kinds, par = material_table(case.materials)
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ("x", "y", "vx", "vy", "rho", "e", "m", "material")}
+    held: list[np.ndarray] = []
     for i, region in enumerate(case.regions):
         x, y, area = region_points(region, num.layout, delta, mass)
         keep = np.ones(x.shape, dtype=bool)
@@ -134,8 +137,12 @@ def initial_particles(config: RunConfig) -> Particles2D:
                               f"(layout {num.layout}); allowed: a larger region or a finer spacing")
         vx, vy = region.velocity(x, y)
         e = np.full(x.size, _energy(case, region, kinds, par))
-        if region.profile is not None:
+        if region.profile == "gresho":
             vx, vy, e = _profiled(case, region, kinds, par, x, y, vx, vy)
+        elif region.profile == "plate":
+            from .plate import mode_shape
+            vy = region.vy * mode_shape(x - region.x0, region.x1 - region.x0)
+        held.append(np.full(x.size, region.held))
         parts["x"].append(x)
         parts["y"].append(y)
         parts["vx"].append(vx)
@@ -145,8 +152,13 @@ def initial_particles(config: RunConfig) -> Particles2D:
         parts["m"].append(region.rho * area)
         parts["material"].append(np.full(x.size, case.material_index(region.material), dtype=np.int64))
     arr = {k: np.concatenate(v) for k, v in parts.items()}
+    is_held = np.concatenate(held)
+    n_held = int(is_held.sum())
+    if n_held:  # held first, each group in region order (a case without any is untouched)
+        order = np.concatenate([np.flatnonzero(is_held), np.flatnonzero(~is_held)])
+        arr = {k: v[order] for k, v in arr.items()}
     h = h_from_density_array(NDIM, num.eta, arr["m"], arr["rho"])
     s_model, s_par = strength_table(case.materials)
     return Particles2D(h=h, mat_kind=kinds, mat_par=par, box=case.box,
                        material_names=tuple(m.name for m in case.materials),
-                       str_model=s_model, str_par=s_par, **arr)
+                       str_model=s_model, str_par=s_par, n_held=n_held, **arr)

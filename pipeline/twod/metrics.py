@@ -30,6 +30,23 @@ scale(t)``, :func:`pipeline.metrics.relative_drift`): ``momentum_drift`` (``mome
 not a conserved quantity of a box periodic in either axis (a particle wrapping round changes
 ``x vy - y vx`` by a period times its velocity; the periodic images exert torques), so for such a
 case ``angular_momentum_drift`` is NaN.
+
+``plate`` (the oscillating plate)
+    The tip: the particle nearest the plate region's free end ``(x1, (y0 + y1)/2)`` at
+    ``t = 0``; its displacement ``d(t) = y_tip(t) - y_tip(0)`` over every snapshot.
+    ``plate_period``: twice the mean spacing of the zero crossings of ``d`` (linearly
+    interpolated between snapshots, ``t = 0`` the first; :func:`pipeline.twod.plate.measured_period`;
+    NaN before half a period); ``plate_period_theory``: thin-plate theory's ``T``;
+    ``plate_period_error = plate_period / plate_period_theory - 1`` (signed);
+    ``plate_amplitude``: ``max |d|``, against ``plate_amplitude_theory = v_tip / omega``;
+    ``plate_held_motion``: the largest distance a held particle moved from its start (0: the
+    clamp holds). The L1 errors and the blip are NaN (no field is scored).
+
+A case with held particles (``held: true``, docs/equations.md) has an external force, the
+clamp's: its momentum and angular momentum are not conserved, so ``momentum_drift``,
+``momentum_y_drift`` and ``angular_momentum_drift`` are NaN and the record's ``note`` says why.
+(The clamp does no work, its particles being at rest, so ``energy_drift`` still measures
+conservation.)
 """
 
 from __future__ import annotations
@@ -46,9 +63,14 @@ from ..config import RunConfig
 #: the 2D scores beyond the 1D ones (:data:`pipeline.metrics.SCORES`)
 EXTRA_SCORES = ("momentum_y_drift", "angular_momentum_drift", "noh_central_density",
                 "noh_central_density_error", "sedov_shock_radius", "sedov_shock_radius_error",
-                "sedov_shock_offset_h", "L1_vphi", "gresho_angular_momentum_drift", "square_shape_error")
+                "sedov_shock_offset_h", "L1_vphi", "gresho_angular_momentum_drift", "square_shape_error",
+                "plate_period", "plate_period_theory", "plate_period_error", "plate_amplitude",
+                "plate_amplitude_theory", "plate_held_motion")
 #: every float score of a 2D run
 SCORES = m1.SCORES + EXTRA_SCORES
+#: the record's note of a run with held particles (module docstring)
+HELD_NOTE = ("held particles: an external force (the clamp), so the momentum and angular momentum "
+             "drifts are NaN")
 #: relative slack of "a snapshot time not after valid_until" (times are sums of steps)
 _TIME_TOL = 1e-9
 
@@ -123,6 +145,9 @@ def run_metrics(ds: xr.Dataset, exact: Any = None) -> dict[str, Any]:
     if m1.unscorable(ds, rec):
         return rec
     rec.update(drifts(ds, "periodic" in tuple(case.boundaries)))
+    if getattr(case, "has_held", False):
+        rec.update(momentum_drift=math.nan, momentum_y_drift=math.nan, angular_momentum_drift=math.nan)
+        rec["note"] = HELD_NOTE
     if case.window is None:
         rec["note"] = "the case has no window, so no exact solution"
         return rec
@@ -267,8 +292,41 @@ def _square(snap, m, config, exact, ds) -> dict[str, Any]:
     return out
 
 
+def tip_series(ds: xr.Dataset, tip: tuple[float, float]) -> tuple[int, np.ndarray, np.ndarray]:
+    """``(particle, t, d)``: the particle nearest ``tip`` at the first snapshot and its ``y``
+    displacement ``d = y(t) - y(0)`` at every snapshot."""
+    x0 = np.asarray(ds["x"].isel(time=0), dtype=float)
+    y0 = np.asarray(ds["y"].isel(time=0), dtype=float)
+    k = int(np.argmin((x0 - tip[0]) ** 2 + (y0 - tip[1]) ** 2))
+    y = np.asarray(ds["y"].isel(particle=k), dtype=float)
+    return k, np.asarray(ds["time"], dtype=float), y - y[0]
+
+
+def held_motion(ds: xr.Dataset, n_held: int) -> float:
+    """The largest distance any of the first ``n_held`` particles moved from its start."""
+    if n_held <= 0:
+        return math.nan
+    x = np.asarray(ds["x"].isel(particle=slice(0, n_held)), dtype=float)
+    y = np.asarray(ds["y"].isel(particle=slice(0, n_held)), dtype=float)
+    return float(np.max(np.hypot(x - x[0], y - y[0])))
+
+
+def _plate(snap, m, config, exact, ds) -> dict[str, Any]:
+    """The tip's period and amplitude against thin-plate theory, the clamp's motion (module
+    docstring)."""
+    from .layouts import initial_particles
+    from .plate import measured_period
+
+    _, t, d = tip_series(ds, exact.tip)
+    T = measured_period(t, d)
+    n_held = initial_particles(config).n_held
+    return {"n_scored": 1, "plate_period": T, "plate_period_theory": exact.period,
+            "plate_period_error": T / exact.period - 1.0, "plate_amplitude": float(np.max(np.abs(d))),
+            "plate_amplitude_theory": abs(exact.amplitude), "plate_held_motion": held_motion(ds, n_held)}
+
+
 #: the scorers of the standard problems' windows (the others: :func:`_errors`)
-STANDARD_SCORERS = {"sedov": _sedov, "gresho": _gresho, "square": _square}
+STANDARD_SCORERS = {"sedov": _sedov, "gresho": _gresho, "square": _square, "plate": _plate}
 
 
 def _errors(snap: xr.Dataset, m: np.ndarray, case, exact: Any, t: float) -> dict[str, Any]:

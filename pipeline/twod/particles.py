@@ -66,6 +66,8 @@ class Particles2D:
     ``str_model`` (int64 ``[M]``) / ``str_par`` (``[M, width]``) are the strength table
     (:func:`pipeline.config.strength_table`; default: no material has strength) and ``sxx,
     sxy, syy, eps_p`` the deviatoric stress and equivalent plastic strain (default zero).
+    ``n_held``: the first ``n_held`` particles are held (they keep their velocity:
+    docs/equations.md, held particles); 0 for none.
     """
 
     x: np.ndarray
@@ -87,6 +89,7 @@ class Particles2D:
     sxy: np.ndarray | None = None
     syy: np.ndarray | None = None
     eps_p: np.ndarray | None = None
+    n_held: int = 0
 
     FLOATS = ("x", "y", "vx", "vy", "rho", "e", "h", "m")
     STRESS = ("sxx", "sxy", "syy", "eps_p")
@@ -105,6 +108,9 @@ class Particles2D:
             raise ValueError(f"Particles2D: need at least 2 particles, got {n}")
         if self.material.min() < 0 or self.material.max() >= self.mat_kind.shape[0]:
             raise ValueError("Particles2D.material: index outside the material table")
+        if isinstance(self.n_held, bool) or not 0 <= int(self.n_held) <= n:
+            raise ValueError(f"Particles2D.n_held: got {self.n_held!r}; allowed: an integer from 0 to {n}")
+        self.n_held = int(self.n_held)
         if not self.material_names:
             self.material_names = tuple(f"material{k}" for k in range(self.mat_kind.shape[0]))
         else:

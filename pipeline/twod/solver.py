@@ -32,7 +32,7 @@ from ..sph import failures
 from ..sph.dimension import h_from_density_array
 from ..sph2d.kernel import NDIM
 from ..sph2d import state as S
-from ..sph2d.integrate import advance, diagnostics
+from ..sph2d.integrate import advance, diagnostics, hold
 from ..sph2d.neighbours import new_nbr, new_work
 from ..sph2d.rates import evaluate
 from ..sph2d import strength as _str
@@ -101,6 +101,7 @@ class Machine:
         self.wk = new_work(n, gcap)
         self.ctl = S.Ctl(np.zeros(S.FS_LEN), np.zeros(S.IV_LEN, dtype=np.int64), np.zeros(16),
                          np.zeros(16), np.zeros((16, len(S.DIAG_NAMES))))
+        self.ctl.iv[S.IV_HELD] = p.n_held
         #: the strength state (:mod:`pipeline.sph2d.strength`), None without strength
         art = (float(num.artificial_stress), float(num.artificial_stress_n), float(num.eta))
         self.ss = (_str.new_stress(p.str_model, p.str_par, p.sxx.copy(), p.sxy.copy(), p.syy.copy(),
@@ -157,9 +158,10 @@ class Machine:
             st, i1, _, self.nb, self.wk = _str.evaluate_strength(
                 (self.params, self.stp, self.box), self.st, (ss.sxx, ss.sxy, ss.syy), self.st,
                 self.pred, self.cst, self.rt, self.nb, self.wk, True, ss)
-            return int(st), int(i1)
-        st, i1, _, self.nb, self.wk = evaluate(self.params, self.stp, self.box, self.st, self.st,
-                                               self.pred, self.cst, self.rt, self.nb, self.wk, True)
+        else:
+            st, i1, _, self.nb, self.wk = evaluate(self.params, self.stp, self.box, self.st, self.st,
+                                                   self.pred, self.cst, self.rt, self.nb, self.wk, True)
+        hold(self.rt, self.cst.order, int(self.ctl.iv[S.IV_HELD]))
         return int(st), int(i1)
 
     def in_particle_order(self, a: np.ndarray) -> np.ndarray:
