@@ -42,3 +42,17 @@ groups:
     axes:
       scheme: [m, n, v, traditional]
       alpha_p: [0.0, 0.3, 1.0]
+  # Gray, Monaghan and Swift's oscillating plate (plate-2d: 1,250 particles, the clamp held),
+  # scored on its tip's period against thin-plate theory (T = 0.2541). t_end 0.32 holds the
+  # crossings at T/2 and T of the SPH plate at alpha_p 0 (its period is 0.30), the first one
+  # only at alpha_p 0.3 (whose mass flux relaxes the bending strain: twice the period);
+  # snapshots every 0.004 for the crossings. The schemes are one equation set here (one
+  # material, equal masses); alpha_p is what decides.
+  - name: plate-2d
+    case: plate-2d
+    t_end: 0.32
+    fixed:
+      snapshots: 81
+    axes:
+      scheme: [m, n, v, traditional]
+      alpha_p: [0.0, 0.3]

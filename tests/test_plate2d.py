@@ -151,3 +151,22 @@ def test_plate_period_against_thin_plate_theory(small_run):
     # amplitude v_tip / omega: the softer plate swings further, by about its period ratio
     ratio = rec["plate_amplitude"] / rec["plate_amplitude_theory"]
     assert ratio == pytest.approx(1.0 + rec["plate_period_error"], rel=0.1)
+
+
+def test_show_draws_the_tip_against_theory(small_run):
+    from pipeline.figures.run import run_figure
+
+    _, ds, _ = small_run
+    drawn = run_figure(ds)
+    t, d = drawn.artists["profile"].get_data()
+    assert np.asarray(t).size == ds.sizes["time"]
+    te, de = drawn.artists["profile_exact"].get_data()
+    assert np.max(np.abs(de)) == pytest.approx(0.0231, abs=2e-4)  # v_tip / omega over t <= 0.2 > T/4
+
+
+def test_exact_dataset_of_the_plate():
+    from pipeline.registry import exact_solution
+
+    ex = exact_solution(make_run("plate-2d").case, 0.3).to_dataset(101)
+    assert ex.attrs["period"] == pytest.approx(0.25406, abs=1e-5)
+    assert ex["tip_displacement"].values[0] == 0.0 and ex.attrs["coordinate"] == "t"

@@ -298,7 +298,7 @@ def _draw_plate(ax, ds: xr.Dataset, config: RunConfig, out: dict[str, Any]) -> N
     ax.set_xlabel(_label(ds, "time", "t"))
     ax.set_ylabel("tip displacement y" + ("" if ds["y"].attrs.get("units", "1") in ("1", "") else
                                           f" [{ds['y'].attrs['units']}]"))
-    ax.set_title(f"plate tip; theory's period T = {sol.period:.4g} (dotted: T/2)", fontsize=9)
+    ax.set_title(f"plate tip; theory T = {sol.period:.4g} (dotted: T/2)", fontsize=9)
     ax.legend(fontsize=7)
 
 
