@@ -283,11 +283,10 @@ def _draw_plate(ax, ds: xr.Dataset, config: RunConfig, out: dict[str, Any]) -> N
     """The oscillating plate: the tip's displacement against time (every snapshot), thin-plate
     theory's ``A sin(omega t)`` and its period marked (dotted lines at ``T/2`` multiples)."""
     from ..registry import exact_solution
-    from ..twod.metrics import tip_series
 
     t_end = float(ds["time"].values[-1])
     sol = exact_solution(config.case, t_end)
-    _, t, d = tip_series(ds, sol.tip)
+    _, t, d = sol.series(ds)
     out["profile"], = ax.plot(t, d, label="SPH tip", **_PARTICLES)
     te = np.linspace(0.0, t_end, 801)
     out["profile_exact"], = ax.plot(te, sol.displacement(te), "k-", lw=0.9, label="thin-plate theory")

@@ -718,6 +718,13 @@ class PlateExact:
         """The tip's displacement ``A sin(omega t)``."""
         return self.amplitude * np.sin(self.omega * np.asarray(t, dtype=np.float64))
 
+    def series(self, ds) -> tuple[int, np.ndarray, np.ndarray]:
+        """``(particle, t, d)``: the tip of a Run dataset of the case and its displacement
+        (:func:`pipeline.twod.plate.tip_series`)."""
+        from .plate import tip_series
+
+        return tip_series(ds, self.tip)
+
     def sample(self, t) -> dict[str, np.ndarray]:
         """``tip_displacement`` at times ``t``."""
         return {"tip_displacement": self.displacement(t)}

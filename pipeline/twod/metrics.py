@@ -292,16 +292,6 @@ def _square(snap, m, config, exact, ds) -> dict[str, Any]:
     return out
 
 
-def tip_series(ds: xr.Dataset, tip: tuple[float, float]) -> tuple[int, np.ndarray, np.ndarray]:
-    """``(particle, t, d)``: the particle nearest ``tip`` at the first snapshot and its ``y``
-    displacement ``d = y(t) - y(0)`` at every snapshot."""
-    x0 = np.asarray(ds["x"].isel(time=0), dtype=float)
-    y0 = np.asarray(ds["y"].isel(time=0), dtype=float)
-    k = int(np.argmin((x0 - tip[0]) ** 2 + (y0 - tip[1]) ** 2))
-    y = np.asarray(ds["y"].isel(particle=k), dtype=float)
-    return k, np.asarray(ds["time"], dtype=float), y - y[0]
-
-
 def held_motion(ds: xr.Dataset, n_held: int) -> float:
     """The largest distance any of the first ``n_held`` particles moved from its start."""
     if n_held <= 0:
@@ -317,7 +307,7 @@ def _plate(snap, m, config, exact, ds) -> dict[str, Any]:
     from .layouts import initial_particles
     from .plate import measured_period
 
-    _, t, d = tip_series(ds, exact.tip)
+    _, t, d = exact.series(ds)
     T = measured_period(t, d)
     n_held = initial_particles(config).n_held
     return {"n_scored": 1, "plate_period": T, "plate_period_theory": exact.period,

@@ -85,3 +85,13 @@ def measured_period(t: np.ndarray, d: np.ndarray) -> float:
     if z.size < 2:
         return math.nan
     return float(2.0 * (z[-1] - z[0]) / (z.size - 1))
+
+
+def tip_series(ds, tip: tuple[float, float]) -> tuple[int, np.ndarray, np.ndarray]:
+    """``(particle, t, d)`` of a Run dataset: the particle nearest ``tip`` at the first snapshot
+    and its ``y`` displacement ``d = y(t) - y(0)`` at every snapshot."""
+    x0 = np.asarray(ds["x"].isel(time=0), dtype=float)
+    y0 = np.asarray(ds["y"].isel(time=0), dtype=float)
+    k = int(np.argmin((x0 - tip[0]) ** 2 + (y0 - tip[1]) ** 2))
+    y = np.asarray(ds["y"].isel(particle=k), dtype=float)
+    return k, np.asarray(ds["time"], dtype=float), y - y[0]
