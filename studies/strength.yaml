@@ -7,15 +7,17 @@
 # aluminium layer), over the schemes, both layouts, alpha_p and Monaghan's artificial stress,
 # scored against its reference run (`pipeline reference layered-plate`, which `make strength`
 # builds first): does the mass flux still remove the interface blip where the density jumps?
-# Last, the piston in 2D (ep-piston-2d, plane strain, a periodic slab of 4,800 particles) over
-# the schemes and alpha_p, scored against the same exact solution along x.
+# Then the piston in 2D (ep-piston-2d, plane strain, a periodic slab of 4,800 particles) over
+# the schemes and alpha_p, scored against the same exact solution along x; and Gray, Monaghan
+# and Swift's oscillating plate (plate-2d) scored on its period against thin-plate theory.
 # The cases: pipeline/oned/strength_cases.py; the exact solution and the scores: docs/exact.md,
 # docs/equations.md (strength, metrics). Format: docs/sweep.md.
 name: strength
 description: >-
   Schemes x alpha_p {0, 0.3, 1} x alpha_v {0.5, 1} x refine {1, 2, 4} with timestep cfl on the
   elastic-plastic impacts ep-piston and flyer-cu; schemes x layouts x alpha_p x artificial
-  stress {0, 0.3} x refine {1, 2} on the layered plate; schemes x alpha_p on the piston in 2D.
+  stress {0, 0.3} x refine {1, 2} on the layered plate; schemes x alpha_p on the piston in 2D;
+  schemes x alpha_p {0, 0.3} on the oscillating plate in 2D.
 fixed:
   timestep: cfl
 groups:
@@ -46,8 +48,9 @@ groups:
   # scored on its tip's period against thin-plate theory (T = 0.2541). t_end 0.32 holds the
   # crossings at T/2 and T of the SPH plate at alpha_p 0 (its period is 0.30), the first one
   # only at alpha_p 0.3 (whose mass flux relaxes the bending strain: twice the period);
-  # snapshots every 0.004 for the crossings. The schemes are one equation set here (one
-  # material, equal masses); alpha_p is what decides.
+  # snapshots every 0.004 for the crossings. The m-, n- and v-schemes are one equation set
+  # here (one material, equal masses: the same period to 1e-13 at alpha_p 0), so alpha_p 0.3
+  # runs for m and traditional only; alpha_p is what decides. 6 runs of ~130 s each.
   - name: plate-2d
     case: plate-2d
     t_end: 0.32
@@ -56,3 +59,5 @@ groups:
     axes:
       scheme: [m, n, v, traditional]
       alpha_p: [0.0, 0.3]
+    exclude:
+      - {scheme: [n, v], alpha_p: 0.3}
