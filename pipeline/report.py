@@ -139,7 +139,7 @@ def _answer(st: _Study, figures: Sequence[str]) -> list[str]:
 
 #: the scores of the standard problems the report names a best setting for (smallest |value|)
 PROBLEM_SCORES = ("sedov_shock_offset_h", "L1_vphi", "gresho_angular_momentum_drift", "square_shape_error",
-                  "noh_central_density_error")
+                  "noh_central_density_error", "plate_period_error")
 #: a ratio of L1_P (mass flux on over off) below 1 - TIE is a win, above 1 + TIE a loss
 TIE = 0.05
 
