@@ -48,9 +48,10 @@ groups:
   # scored on its tip's period against thin-plate theory (T = 0.2541). t_end 0.32 holds the
   # crossings at T/2 and T of the SPH plate at alpha_p 0 (its period is 0.30), the first one
   # only at alpha_p 0.3 (whose mass flux relaxes the bending strain: twice the period);
-  # snapshots every 0.004 for the crossings. The m-, n- and v-schemes are one equation set
-  # here (one material, equal masses: the same period to 1e-13 at alpha_p 0), so alpha_p 0.3
-  # runs for m and traditional only; alpha_p is what decides. 6 runs of ~130 s each.
+  # snapshots every 0.004 for the crossings. The m- and n-schemes are one equation set here (one
+  # material, equal masses: the same period to 1e-13), the v-scheme within 0.3% of them (+18.7%,
+  # +18.9% at alpha_p 0; traditional +23.1%; every scheme +125% at alpha_p 0.3), so alpha_p 0.3
+  # runs for m and traditional only; alpha_p is what decides. 6 runs of ~130 s each (quiet).
   - name: plate-2d
     case: plate-2d
     t_end: 0.32
