@@ -168,6 +168,13 @@ VARIABLES: dict[str, Variable] = _declare(
     ("rings_fragments", "1", "fragments of the final snapshot (particles linked within window.link initial spacings)"),
     ("rings_largest_fragment", "1", "mass of the largest fragment of the final snapshot / total mass"),
     ("rings_fragments_max", "1", "most fragments of any snapshot (particles linked within window.link initial spacings)"),
+    ("plate_period", "time", "oscillating plate: period of the tip's displacement from its zero crossings"),
+    ("plate_period_theory", "time", "oscillating plate: thin-plate theory's period of the first mode"),
+    ("plate_period_error", "1", "plate_period / plate_period_theory - 1"),
+    ("plate_amplitude", "length", "oscillating plate: largest |displacement| of the tip"),
+    ("plate_amplitude_theory", "length", "oscillating plate: v_tip / omega of thin-plate theory"),
+    ("plate_held_motion", "length", "largest distance a held (clamped) particle moved from its start"),
+    ("tip_displacement", "length", "tip displacement y of the oscillating plate"),
     # exact solutions of the 2D standard problems (Exact dataset)
     ("vr", "velocity", "radial velocity"),
     ("vphi", "velocity", "azimuthal velocity"),

@@ -10,7 +10,8 @@
 # Last, the piston in 2D (ep-piston-2d, plane strain, a periodic slab of 4,800 particles) over
 # the schemes and alpha_p, scored against the same exact solution along x. Then the colliding
 # rubber rings in 2D (rings-2d) over the schemes, with and without the artificial stress: do they
-# bounce with it and fracture without it (the tensile instability)?
+# bounce with it and fracture without it (the tensile instability)? And Gray, Monaghan and
+# Swift's oscillating plate (plate-2d), scored on its period against thin-plate theory.
 # The cases: pipeline/oned/strength_cases.py; the exact solution and the scores: docs/exact.md,
 # docs/equations.md (strength, metrics). Format: docs/sweep.md.
 name: strength
@@ -18,7 +19,8 @@ description: >-
   Schemes x alpha_p {0, 0.3, 1} x alpha_v {0.5, 1} x refine {1, 2, 4} with timestep cfl on the
   elastic-plastic impacts ep-piston and flyer-cu; schemes x layouts x alpha_p x artificial
   stress {0, 0.3} x refine {1, 2} on the layered plate; schemes x alpha_p on the piston in 2D;
-  schemes x artificial stress {0, 0.3} on the colliding rubber rings in 2D.
+  schemes x artificial stress {0, 0.3} on the colliding rubber rings in 2D; schemes x alpha_p
+  {0, 0.3} on the oscillating plate in 2D.
 fixed:
   timestep: cfl
 groups:
@@ -57,3 +59,21 @@ groups:
       scheme: [m, n, v, traditional]
       alpha_p: [0.0, 0.3]
       artificial_stress: [0.0, 0.3]
+  # Gray, Monaghan and Swift's oscillating plate (plate-2d: 1,250 particles, the clamp held),
+  # scored on its tip's period against thin-plate theory (T = 0.2541). t_end 0.32 holds the
+  # crossings at T/2 and T of the SPH plate at alpha_p 0 (its period is 0.30), the first one
+  # only at alpha_p 0.3 (whose mass flux relaxes the bending strain: twice the period);
+  # snapshots every 0.004 for the crossings. The m- and n-schemes are one equation set here (one
+  # material, equal masses: the same period to 1e-13), the v-scheme within 0.3% of them (+18.7%,
+  # +18.9% at alpha_p 0; traditional +23.1%; every scheme +125% at alpha_p 0.3), so alpha_p 0.3
+  # runs for m and traditional only; alpha_p is what decides. 6 runs of ~130 s each (quiet).
+  - name: plate-2d
+    case: plate-2d
+    t_end: 0.32
+    fixed:
+      snapshots: 81
+    axes:
+      scheme: [m, n, v, traditional]
+      alpha_p: [0.0, 0.3]
+    exclude:
+      - {scheme: [n, v], alpha_p: 0.3}

@@ -48,10 +48,19 @@ The window says how a run of the case is scored and which exact solution it is s
   each body's centre-of-mass velocity at the end against its initial one (the bounce, a
   coefficient of restitution) and the fragments of the final snapshot, particles linked within
   ``link`` initial spacings (``spacing / refine``).
+- ``plate`` (no parameters): the oscillating cantilever plate: the region with ``profile:
+  plate``, clamped at its left end ``x0`` by held regions, scored on its tip's period against
+  thin-plate theory (:mod:`pipeline.twod.plate`).
 
 A region may carry ``profile: gresho`` (an ideal gas with ``P`` its central pressure): the
 Gresho-Chan vortex about the region's centre, ``v_phi(r)`` added to ``(vx, vy)`` and
-``P(r) = P + p_gresho(r)`` (:mod:`pipeline.twod.vortex`).
+``P(r) = P + p_gresho(r)`` (:mod:`pipeline.twod.vortex`); or ``profile: plate`` (a rectangle):
+its ``vy`` scaled by the clamped-free plate's first mode shape along ``x`` from ``x0`` (0 there,
+1 at ``x1``: :func:`pipeline.twod.plate.mode_shape`).
+
+A region with ``held: true`` is held: its particles keep their initial velocity for the whole
+run (at rest: a clamp) while still taking part in every sum, their density, energy and stress
+evolving (docs/equations.md, held particles). The layouts put held particles first.
 """
 
 from __future__ import annotations
@@ -70,9 +79,10 @@ from .particles import BOUNDARY_KINDS, SIDES, Box
 SHAPES = ("rect", "disc", "annulus")
 #: the shapes with a centre and a radius (``v_radial`` allowed; the disc lattice)
 ROUND = ("disc", "annulus")
-WINDOW_KINDS = ("planar", "noh", "axis", "sedov", "gresho", "square", "rings")
-#: closed-form initial profiles a region may carry about its centre (pipeline.twod.vortex)
-PROFILES = ("gresho",)
+WINDOW_KINDS = ("planar", "noh", "axis", "sedov", "gresho", "square", "rings", "plate")
+#: closed-form initial profiles a region may carry (pipeline.twod.vortex about its centre; the
+#: plate's mode shape along it, pipeline.twod.plate)
+PROFILES = ("gresho", "plate")
 #: unit systems: dimensionless, or test3's cm, g, microsecond, Mbar
 UNIT_SYSTEMS = ("dimensionless", "cm-g-us")
 
@@ -110,9 +120,10 @@ class Region2D:
     P: float | None = None
     e: float | None = None
     profile: str | None = None
+    held: bool = False
 
     GEOMETRY = {"rect": ("x0", "x1", "y0", "y1"), "disc": ("cx", "cy", "r"), "annulus": ("cx", "cy", "r_in", "r")}
-    STATE = ("material", "rho", "vx", "vy", "P", "e", "profile")
+    STATE = ("material", "rho", "vx", "vy", "P", "e", "profile", "held")
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
@@ -167,6 +178,8 @@ class Region2D:
         for k in ("P", "e", "profile"):
             if getattr(self, k) is not None:
                 d[k] = getattr(self, k)
+        if self.held:  # written only when set: a case without held regions keeps its run_id
+            d["held"] = True
         return d
 
     @classmethod
@@ -196,6 +209,7 @@ class Region2D:
             v_radial=as_float(data.get("v_radial", 0.0), _where(ctx, "v_radial")),
             P=_opt_float(data, "P", ctx), e=_opt_float(data, "e", ctx),
             profile=None if data.get("profile") is None else as_choice(data["profile"], _where(ctx, "profile"), PROFILES),
+            held=_as_bool(data.get("held", False), _where(ctx, "held")),
         )
         r = cls(shape=shape, **kw)
         if shape == "rect" and not (r.x1 > r.x0 and r.y1 > r.y0):
@@ -204,7 +218,15 @@ class Region2D:
             raise ConfigError(f"{_where(ctx, 'r')}: got {r.r!r}; allowed: a number > 0")
         if shape == "annulus" and not 0.0 < r.r_in < r.r:
             raise ConfigError(f"{_where(ctx, 'r_in')}: got {r.r_in!r}; allowed: 0 < r_in < r ({r.r:g})")
+        if r.profile == "plate" and (shape != "rect" or r.held):
+            raise ConfigError(f"{_where(ctx, 'profile')}: a plate profile needs a rect region that is not held")
         return r
+
+
+def _as_bool(value: Any, ctx: str) -> bool:
+    if not isinstance(value, bool):
+        raise ConfigError(f"{ctx}: got {value!r}; allowed: true or false")
+    return value
 
 
 # --------------------------------------------------------------------------------------------
@@ -225,7 +247,7 @@ class Window2D:
     link: float | None = None
 
     PARAMS = {"planar": ("x",), "noh": ("r_max",), "axis": ("band",), "sedov": ("r_factor",),
-              "gresho": ("r_max",), "square": ("band",), "rings": ("link",)}
+              "gresho": ("r_max",), "square": ("band",), "rings": ("link",), "plate": ()}
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"kind": self.kind}
@@ -252,6 +274,8 @@ class Window2D:
             if not a < b:
                 raise ConfigError(f"{ctx}.x: expected [a, b] with a < b, got {list(x)}")
             return cls("planar", x=(a, b))
+        if not cls.PARAMS[kind]:
+            return cls(kind)
         key = cls.PARAMS[kind][0]
         if data.get(key) is None:
             raise ConfigError(f"{ctx}.{key}: missing; a {kind} window needs {key}")
@@ -279,7 +303,7 @@ def _check_state(case: "Case2D", i: int, r: Region2D) -> None:
             raise ConfigError(f"{ctx}.P: barotropic pressure follows from rho ({p:g}); got {r.P:g}")
     elif mat.eos != "barotropic" and r.P is None and r.e is None:
         raise ConfigError(f"{ctx}: give P or e for the {mat.eos} material {r.material!r}")
-    if r.profile is not None and (r.P is None or mat.eos != "ideal"):
+    if r.profile == "gresho" and (r.P is None or mat.eos != "ideal"):
         raise ConfigError(f"{ctx}.profile: a {r.profile} profile needs an ideal-gas region with P (its central pressure)")
 
 
@@ -296,6 +320,8 @@ class Case2D(CaseQueries):
     - ``blip_interface``: initial ``x`` of the material interface the blip metric follows.
     - ``mach_material``, ``t_end_by_mach``: as in 1D (test1's ``mach_ratio``).
     - ``units``: ``dimensionless`` or ``cm-g-us``.
+
+    :attr:`has_held`: whether any region is held (its runs then have an external force).
     """
 
     name: str
@@ -339,6 +365,12 @@ class Case2D(CaseQueries):
         except ValueError as err:
             raise ConfigError(f"{ctx}.{err}") from None
         self._check_inside(box, ctx)
+        if self.window is not None and self.window.kind == "plate":
+            plates = [r for r in self.regions if r.profile == "plate"]
+            if len(plates) != 1 or not any(r.held for r in self.regions):
+                raise ConfigError(f"{ctx}.window: a plate window needs one region with profile: plate and a held "
+                                  f"region (the clamp); got {len(plates)} plate regions, "
+                                  f"{sum(r.held for r in self.regions)} held")
         if self.mach_material is not None:
             names = sorted(m.name for m in self.materials)
             if self.mach_material not in names:
@@ -365,6 +397,11 @@ class Case2D(CaseQueries):
         ymin, ymax = (0.0, float(self.width)) if self.width is not None else (float(b[:, 2].min()), float(b[:, 3].max()))
         left, right, bottom, top = self.boundaries
         return Box(xmin, xmax, ymin, ymax, left=left, right=right, bottom=bottom, top=top)
+
+    @property
+    def has_held(self) -> bool:
+        """Whether a region is held (docs/equations.md, held particles)."""
+        return any(r.held for r in self.regions)
 
     @property
     def domain(self) -> tuple[float, float]:
