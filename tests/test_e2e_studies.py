@@ -187,3 +187,49 @@ def test_figures_2d_on_the_small_2d_results(swept, cli_env, tmp_path):
         assert any(kind in name for name in pngs), (kind, pngs)
     text = (out / "README.md").read_text()
     assert text.startswith("#") and "2D" in text
+
+
+def test_solids_study_plate_and_rings_through_the_command_line(tmp_path, cli_env):
+    """Gray, Monaghan and Swift's two elastic problems as a user sweeps them from a study file:
+    the oscillating plate (held clamp, 5 rows) and the colliding rings (spacing 0.002), without
+    the mass flux, the rings with the artificial stress; sweep + aggregate + show exit 0 and the
+    summary carries the problems' own scores. The plate's period is the measured SPH one,
+    +22% over thin-plate theory at 5 rows (tests/test_plate2d.py; the bound here only
+    says it was measured and is not absurd), the rings bounce (restitution 0.70 measured at
+    this spacing, tests/test_rings2d.py) and stay two bodies."""
+    import yaml
+
+    from pipeline.twod import cases as cases_2d
+
+    study = {
+        "name": "solids",
+        "cases": {"plate-tiny": cases_2d.plate(spacing=0.004, t_end=0.2),
+                  "rings-tiny": cases_2d.rings(spacing=0.002)},
+        "groups": [
+            {"case": "plate-tiny", "t_end": 0.2, "fixed": {"timestep": "cfl", "alpha_p": 0.0, "snapshots": 51},
+             "axes": {"scheme": ["m"]}},
+            {"case": "rings-tiny", "t_end": "auto",
+             "fixed": {"timestep": "cfl", "alpha_p": 0.0, "artificial_stress": 0.3, "snapshots": 8},
+             "axes": {"scheme": ["m"]}},
+        ],
+    }
+    path = tmp_path / "solids.yaml"
+    path.write_text(yaml.safe_dump(study, sort_keys=False))
+    out = tmp_path / "solids"
+    r = cli("sweep", path, "--out", out, "--workers", 1, env=cli_env, timeout=600)
+    assert r.returncode == 0 and "2/2 runs ok" in r.stdout, r.stdout + r.stderr
+    agg = cli("aggregate", out, "--workers", 0, env=cli_env)
+    assert agg.returncode == 0, agg.stdout + agg.stderr
+    with xr.open_dataset(out / "summary.nc") as s:
+        plate = s.sel(problem="plate-tiny")
+        rings = s.sel(problem="rings-tiny")
+        err = float(plate["plate_period_error"].max())
+        assert 0.0 < err < 0.5, err
+        assert float(plate["plate_held_motion"].max()) == 0.0
+        assert float(rings["rings_restitution"].max()) > 0.5
+        assert float(rings["rings_fragments"].max()) == 2.0
+    for run in sorted((out / "runs").glob("*.nc")):
+        png = tmp_path / f"{run.stem}.png"
+        shown = cli("show", run, "--out", png, env=cli_env)
+        assert shown.returncode == 0, shown.stderr
+        assert png.stat().st_size > 1000
