@@ -59,14 +59,13 @@ groups:
       scheme: [m, n, v, traditional]
       alpha_p: [0.0, 0.3]
       artificial_stress: [0.0, 0.3]
-  # Gray, Monaghan and Swift's oscillating plate (plate-2d: 1,250 particles, the clamp held),
-  # scored on its tip's period against thin-plate theory (T = 0.2541). t_end 0.32 holds the
-  # crossings at T/2 and T of the SPH plate at alpha_p 0 (its period is 0.30), the first one
-  # only at alpha_p 0.3 (whose mass flux relaxes the bending strain: twice the period);
-  # snapshots every 0.004 for the crossings. The m- and n-schemes are one equation set here (one
-  # material, equal masses: the same period to 1e-13), the v-scheme within 0.3% of them (+18.7%,
-  # +18.9% at alpha_p 0; traditional +23.1%; every scheme +125% at alpha_p 0.3), so alpha_p 0.3
-  # runs for m and traditional only; alpha_p is what decides. 6 runs of ~130 s each (quiet).
+  # Gray, Monaghan and Swift's oscillating plate (plate-2d: 1,250 particles, the clamp held,
+  # tip amplitude a quarter of the thickness), scored on its tip's period against thin-plate
+  # theory (T = 0.2541). t_end 0.32 holds the crossings at T/2 and T of the SPH plate at
+  # alpha_p 0, the first one only at alpha_p 0.3 (whose mass flux relaxes the bending strain:
+  # twice the period); snapshots every 0.004 for the crossings. The m- and n-schemes are one
+  # equation set here (one material, equal masses: the same period to 1e-13), so alpha_p 0.3
+  # runs for m and traditional only. Measured: docs/equations.md, the oscillating plate.
   - name: plate-2d
     case: plate-2d
     t_end: 0.32
@@ -77,3 +76,15 @@ groups:
       alpha_p: [0.0, 0.3]
     exclude:
       - {scheme: [n, v], alpha_p: 0.3}
+  # The same plate at five times the amplitude (plate-2d-large, V_f 0.01: tip amplitude about
+  # the thickness): the SPH plate softens with the amplitude; does the artificial stress
+  # (against the tensile instability of the stretched surface) change that?
+  - name: plate-2d-large
+    case: plate-2d-large
+    t_end: 0.32
+    fixed:
+      snapshots: 81
+      alpha_p: 0.0
+    axes:
+      scheme: [m, traditional]
+      artificial_stress: [0.0, 0.3]

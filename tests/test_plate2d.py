@@ -85,13 +85,13 @@ def test_held_particles_come_first_and_start_at_rest():
     assert np.all(p.vx == 0.0) and np.all(p.vy[:250] == 0.0)
     c0 = math.sqrt(P.moduli(2.0e6, 0.3975)[0] / 1000.0)
     tip = np.argmax(p.x)
-    assert p.vy[tip] == pytest.approx(0.01 * c0 * P.mode_shape(0.199, 0.2), rel=1e-12)
+    assert p.vy[tip] == pytest.approx(0.002 * c0 * P.mode_shape(0.199, 0.2), rel=1e-12)  # V_f 0.002
 
 
 def test_a_case_without_held_regions_has_no_held_key_nor_held_particles():
     # ``held`` is written only when true: the built-ins' canonical dicts have no such key
     for name, data in BUILTIN.items():
-        if name == "plate-2d":
+        if name in ("plate-2d", "plate-2d-large"):
             continue
         assert '"held"' not in make_run(name).to_json()
     for name in ("test1-2d", "ep-piston-2d"):
@@ -142,15 +142,29 @@ def test_plate_period_against_thin_plate_theory(small_run):
     _, _, rec = small_run
     assert rec["plate_period_theory"] == pytest.approx(0.25406, abs=1e-5)
     # Measured at this resolution (5 rows, eta 1.2, alpha_p 0): +22% (the whole run to 0.8
-    # gives the same over 2.5 periods); at the study's (10 rows): +19%. The SPH plate is
-    # softer than thin-plate theory, by more at larger eta (docs/equations.md, the oscillating
-    # plate), so the bound is the measured bias with room: it fails if the clamp lets go (a
-    # free plate has no such mode), if the mass flux is on (+134% at alpha_p 0.3) or if the
-    # stress were lost (no restoring force: no crossing, NaN).
+    # gives the same over 2.5 periods; V_f 0.002 and 0.01 alike); at the study's (10 rows)
+    # +3.9% (test_plate_period_at_the_study_resolution). Five rows are too few for the
+    # bending (a free slab's flexural wave of 5 rows is 18% slow too, docs/equations.md, the
+    # oscillating plate), so the bound is the measured bias with room: it fails if the clamp
+    # lets go (a free plate has no such mode), if the mass flux is on (+134% at alpha_p 0.3)
+    # or if the stress were lost (no restoring force: no crossing, NaN).
     assert 0.10 < rec["plate_period_error"] < 0.30
     # amplitude v_tip / omega: the softer plate swings further, by about its period ratio
     ratio = rec["plate_amplitude"] / rec["plate_amplitude_theory"]
     assert ratio == pytest.approx(1.0 + rec["plate_period_error"], rel=0.1)
+
+
+def test_plate_period_at_the_study_resolution():
+    """The acceptance's 5%: at the study's spacing 0.002 (10 rows), the linear amplitude of the
+    case (V_f 0.002) and alpha_p 0, the m-scheme's period is within 5% of thin-plate theory
+    (measured +3.9%; +3.9% at V_f 0.001 too, so the amplitude is in the linear regime). The
+    run reaches the crossing at one period (t = 0.264 of the SPH plate)."""
+    from pipeline.twod.metrics import run_metrics
+    from pipeline.twod.solver import run_case
+
+    cfg = make_run("p", extra={"p": plate(t_end=0.28)}, timestep="cfl", alpha_p=0.0, snapshots=57)
+    rec = run_metrics(run_case(cfg, threads=2, progress=False))
+    assert abs(rec["plate_period_error"]) < 0.05, rec["plate_period_error"]
 
 
 def test_show_draws_the_tip_against_theory(small_run):
@@ -161,7 +175,8 @@ def test_show_draws_the_tip_against_theory(small_run):
     t, d = drawn.artists["profile"].get_data()
     assert np.asarray(t).size == ds.sizes["time"]
     te, de = drawn.artists["profile_exact"].get_data()
-    assert np.max(np.abs(de)) == pytest.approx(0.0231, abs=2e-4)  # v_tip / omega over t <= 0.2 > T/4
+    # v_tip / omega = 0.002 c0 / omega = 0.00461 (t <= 0.2 reaches past T/4)
+    assert np.max(np.abs(de)) == pytest.approx(0.00461, abs=4e-5)
 
 
 def test_exact_dataset_of_the_plate():

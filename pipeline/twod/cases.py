@@ -48,9 +48,13 @@
   the barotropic EOS ``P = K (rho/rho0 - 1)`` (``Ma = 1/c0``, ``c0 = sqrt(K/rho0) = 57.03``),
   strength ``elastic``, free everywhere; the plate starts in its first mode,
   ``vy = V_f c0 f(x)`` (:func:`pipeline.twod.plate.mode_shape`, tip ``V_f c0``) with
-  ``V_f = 0.01`` (tip amplitude ``V_f c0 / omega = 0.023``, about ``H``: thin-plate theory
-  holds; PySPH's 0.05 bends the plate by half its length), ``t_end 0.51`` (two periods of
-  ``T = 0.2541``); scored on the tip's period against thin-plate theory (:mod:`pipeline.twod.plate`).
+  ``V_f = 0.002`` (tip amplitude ``V_f c0 / omega = 0.0046``, a quarter of ``H``, surface
+  strain 0.4%: the linear regime thin-plate theory describes, where the SPH period no longer
+  depends on the amplitude), ``t_end 0.51`` (two periods of ``T = 0.2541``); scored on the
+  tip's period against thin-plate theory (:mod:`pipeline.twod.plate`).
+- ``plate-2d-large``: the same plate at ``V_f = 0.01`` (tip amplitude 0.023, about ``H``,
+  surface strain 2%; PySPH's 0.05 bends the plate by half its length): the SPH plate softens
+  with the amplitude (docs/equations.md, the oscillating plate).
   :func:`plate` takes ``v_f``, the spacing and the end time; another ``V_f`` is a study case
   (``cases:``) with that ``vy``. Its runs need the cfl time step (the default fixed ``dt0``
   is 10 times the stable step).
@@ -262,7 +266,7 @@ def rings(spacing: float = 0.0015, t_end: float = T_END_RINGS, r_in: float = 0.0
     }
 
 
-def plate(v_f: float = 0.01, spacing: float = 0.002, t_end: float = 0.51, length: float = 0.2,
+def plate(v_f: float = 0.002, spacing: float = 0.002, t_end: float = 0.51, length: float = 0.2,
           thickness: float = 0.02, E: float = 2.0e6, nu: float = 0.3975, rho0: float = 1000.0) -> dict[str, Any]:
     """Gray, Monaghan and Swift's oscillating plate (module docstring): tip velocity ``v_f c0``."""
     from .plate import moduli
@@ -302,6 +306,7 @@ BUILTIN: dict[str, dict[str, Any]] = {
     "ep-piston-2d": extrude("ep-piston", 0.08, strength_cases.BUILTIN),
     "rings-2d": rings(),
     "plate-2d": plate(),
+    "plate-2d-large": plate(v_f=0.01),
 }
 # test3's unit system: the 1D dict has no units key yet, so the extruded test3 sets it here
 BUILTIN["test3-2d"].setdefault("units", "cm-g-us")
