@@ -174,6 +174,9 @@ def test_show_draws_the_tip_against_theory(small_run):
     drawn = run_figure(ds)
     t, d = drawn.artists["profile"].get_data()
     assert np.asarray(t).size == ds.sizes["time"]
+    # the clamp is an external force: no momentum drift drawn, the energy's is
+    assert not any(k.startswith("drift_momentum") or k == "drift_angular_momentum" for k in drawn.artists)
+    assert any(k.startswith("drift_") for k in drawn.artists)
     te, de = drawn.artists["profile_exact"].get_data()
     # v_tip / omega = 0.002 c0 / omega = 0.00461 (t <= 0.2 reaches past T/4)
     assert np.max(np.abs(de)) == pytest.approx(0.00461, abs=4e-5)

@@ -115,20 +115,25 @@ def _title(ds: xr.Dataset, config: RunConfig, t: float, index: int) -> str:
     return "\n".join(parts)
 
 
-def _draw_drifts(ax, ds: xr.Dataset, out: dict[str, Any]) -> None:
-    """The signed relative drift of every conservation series the run has."""
+def _draw_drifts(ax, ds: xr.Dataset, out: dict[str, Any], held: bool = False) -> None:
+    """The signed relative drift of every conservation series the run has; with ``held``
+    particles (a clamp: an external force) the momentum series are not conserved quantities
+    and are left out, the energy still is (docs/equations.md, held particles)."""
     if "diag_time" not in ds.coords:
         ax.text(0.5, 0.5, "no conservation series", ha="center", va="center", transform=ax.transAxes)
         return
     t = np.asarray(ds["diag_time"], dtype=float)
     for name, scale, label in DRIFTS:
+        if held and "momentum" in name:
+            continue
         if name in ds and scale in ds:
             d = metrics.drift_series(ds[name].values, ds[scale].values)
             out[f"drift_{name}"], = ax.plot(t, d, lw=1.0, label=label)
     ax.axhline(0.0, color="0.7", lw=0.6, zorder=0)
     ax.set_xlabel(_label(ds, "diag_time", "t"))
     ax.set_ylabel(r"$(X(t) - X(0)) / \max_t$ scale")
-    ax.set_title("conservation (relative drift)", fontsize=9)
+    ax.set_title("conservation (relative drift)" + ("; momentum not conserved: held particles" if held else ""),
+                 fontsize=9)
     ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
     ax.legend(fontsize=7)
 
@@ -312,7 +317,7 @@ def run_figure(ds: xr.Dataset, time: float | None = None) -> RunFigure:
     fig = Figure(figsize=solver.figure_size, layout="constrained")
     out: dict[str, Any] = {}
     rest = registry.load(solver.run_figure)(fig, snap, ds, config, exact, out)
-    _draw_drifts(rest[0], ds, out)
+    _draw_drifts(rest[0], ds, out, held=getattr(config.case, "has_held", False))
     _draw_dt(rest[1], ds, out)
     title = _title(ds, config, t, index)
     notes = [note] if note else []
