@@ -55,6 +55,8 @@ groups:
   # rings with the artificial stress on (docs/equations.md, the colliding rings).
   - name: the colliding rubber rings, with and without the artificial stress
     case: rings-2d
+    fixed:
+      snapshots: 15  # rings_fragments_max looks at every snapshot: one each 25 us
     axes:
       scheme: [m, n, v, traditional]
       alpha_p: [0.0, 0.3]
