@@ -368,10 +368,12 @@ def _rings(snap, m, config, exact, ds) -> dict[str, Any]:
     count, label = fragments(g["x"], g["y"], link)
     out: dict[str, Any] = {"n_scored": int(np.sum(body >= 0)), "n_outside": int(np.sum(body < 0))}
     out.update(rings_scores(v0, v1, m, label, count))
-    # fragments touch and part again as they tumble: the most of any snapshot as well
+    # fragments touch and part again as they tumble: the most of any snapshot as well (the
+    # scored one counted above)
+    scored = int(np.flatnonzero(np.asarray(ds["time"]) == float(snap["time"]))[0])
     every = [fragments(np.asarray(ds["x"][k], float), np.asarray(ds["y"][k], float), link)[0]
-             for k in range(ds.sizes["time"])]
-    out["rings_fragments_max"] = float(max(every))
+             for k in range(ds.sizes["time"]) if k != scored]
+    out["rings_fragments_max"] = float(max(every + [count]))
     return out
 
 
