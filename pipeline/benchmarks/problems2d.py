@@ -198,6 +198,12 @@ def problem(name: str, cache_dir: str = CACHE_DIR) -> Problem:
     return Problem(name, p, dict(DISSIPATION, timestep="fixed", dt0=dt, snapshots=2), STEPS[name])
 
 
+def problem_size(name: str) -> int:
+    """The particle count of a lattice problem from its name (``lattice-1e6``: 10**6); 0 for
+    the others (all below 10**5)."""
+    return int(float(name.split("-", 1)[1])) if name.startswith("lattice-") else 0
+
+
 def h_range(p) -> float:
     """max h / min h of a state."""
     return float(p.h.max() / p.h.min())

@@ -8,8 +8,12 @@ The time of one measurement is the wall time of :func:`pipeline.twod.solver.run_
 the problem's timed steps (the set-up of the run, its first neighbour search, the rate
 evaluations, kicks, rebuilds, two snapshots and the dataset: what a user's run costs), divided
 by particles x steps; the median of ``repeats``; the process CPU time beside it (summed over
-threads). ``ns/pair`` divides the ns per particle-step by the neighbour-list entries per
-particle (each entry is one ordered pair, met by both rate passes). Memory: the growth of the
+threads). The same run of one step splits that into a set-up (ns per particle, once per run:
+the one-step run less one step) and the cost of a step (``per step``: the difference of the two
+runs over the steps between them), which is what a run of many steps pays per step: with the
+few steps of the large problems the whole-run figure is mostly set-up. ``ns/pair`` divides the
+ns per step by the neighbour-list entries per particle (each entry is one ordered pair, met by
+both rate passes). Memory: the growth of the
 peak resident set of a fresh process that sets up and runs the largest lattice, per particle.
 
 On a loaded machine absolute times are inflated; a speed claim is the ratio of an A/B run
@@ -40,12 +44,14 @@ def list_entries(solver, p, numerics) -> float:
     return float(mach.nb.info[1]) / p.n
 
 
-def time_run(solver, Numerics, prob: P2.Problem, threads: int, p=None) -> tuple[float, float]:
+def time_run(solver, Numerics, prob: P2.Problem, threads: int, p=None,
+             steps: int | None = None) -> tuple[float, float]:
     """``(wall, cpu)`` seconds per step of one run of ``prob`` with ``solver`` (a
-    :mod:`pipeline.twod.solver` module of any revision; ``p``: its Particles2D of the state)."""
+    :mod:`pipeline.twod.solver` module of any revision; ``p``: its Particles2D of the state)
+    over ``steps`` steps (default the problem's)."""
     num = Numerics(**prob.numerics)
     p = prob.particles if p is None else p
-    t_end = prob.steps * num.dt
+    t_end = (prob.steps if steps is None else steps) * num.dt
     t0, c0 = time.perf_counter(), time.process_time()
     ds = solver.run_particles(p, num, t_end, threads=threads, progress=False)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
@@ -53,6 +59,14 @@ def time_run(solver, Numerics, prob: P2.Problem, threads: int, p=None) -> tuple[
     if ds.attrs["status"] != "ok":
         raise RuntimeError(f"{prob.name}: {ds.attrs['failure']}")
     return wall / steps, cpu / steps
+
+
+def split_setup(run_ns: float, one_ns: float, steps: int) -> tuple[float, float]:
+    """``(set-up, per step)`` ns per particle from the whole run's ns per particle-step
+    (``steps`` steps) and the one-step run's ns per particle: ``T(S) = setup + S step`` and
+    ``T(1) = setup + step``."""
+    step = (run_ns * steps - one_ns) / (steps - 1)
+    return one_ns - step, step
 
 
 def memory_per_particle(n: int, steps: int = 4) -> float:
@@ -93,13 +107,16 @@ def bench_solver2d(repeats: int = 3, large: bool = False, problems=None, threads
         for th in threads:
             time_run(solver, Numerics, prob, th)  # warm-up of this size
             wall, cpu = zip(*(time_run(solver, Numerics, prob, th) for _ in range(reps)))
+            one = [time_run(solver, Numerics, prob, th, steps=1)[0] for _ in range(reps)]
             ns = statistics.median(wall) / prob.n * 1e9
+            setup, step = split_setup(ns, statistics.median(one) / prob.n * 1e9, prob.steps)
             rows.append({"bench": "solver2d", "problem": name, "n_particles": prob.n,
                          "h_range": P2.h_range(prob.particles), "threads": th, "steps": prob.steps,
                          "ns_per_particle_step": ns,
                          "cpu_ns_per_particle_step": statistics.median(cpu) / prob.n * 1e9,
-                         "entries_per_particle": entries, "ns_per_pair": ns / entries})
-    n_mem = 1_000_000 if large else 100_000
+                         "setup_ns_per_particle": setup, "step_ns_per_particle": step,
+                         "entries_per_particle": entries, "ns_per_pair": step / entries})
+    n_mem = 1_000_000 if (large or any(P2.problem_size(nm) >= 10**6 for nm in names)) else 100_000
     mem = memory_per_particle(n_mem)
     for r in rows:
         r["peak_bytes_per_particle"] = mem
@@ -110,16 +127,21 @@ def bench_solver2d(repeats: int = 3, large: bool = False, problems=None, threads
 
 def format_table(rows: list[dict], mem: float, n_mem: int) -> str:
     head = (f"{'problem':>12} {'particles':>9} {'h max/min':>9} {'threads':>7} {'steps':>5} "
-            f"{'ns/particle-step':>16} {'(CPU)':>9} {'entries':>7} {'ns/pair':>7} {'2 thr / 1':>9}")
+            f"{'ns/particle-step':>16} {'(CPU)':>9} {'set-up':>7} {'per step':>8} {'entries':>7} "
+            f"{'ns/pair':>7} {'2 thr / 1':>9}")
     lines = ["solver2d: m-scheme, all dissipation on, kdk, fixed step (goal <= "
              f"{GOAL_NS:g} ns on one thread at 1e5, <= 700 on noh-2d, blast within 1.5x of the "
              "lattice, 2 threads >= 1.8x, <= 1 KB/particle)", head, "-" * len(head)]
-    one = {r["problem"]: r["ns_per_particle_step"] for r in rows if r["threads"] == 1}
+    one = {r["problem"]: r["step_ns_per_particle"] for r in rows if r["threads"] == 1}
     for r in rows:
-        speed = one[r["problem"]] / r["ns_per_particle_step"] if r["problem"] in one else float("nan")
+        speed = one[r["problem"]] / r["step_ns_per_particle"] if r["problem"] in one else float("nan")
         lines.append(f"{r['problem']:>12} {r['n_particles']:>9} {r['h_range']:>9.1f} {r['threads']:>7} "
                      f"{r['steps']:>5} {r['ns_per_particle_step']:>16.1f} "
-                     f"{r['cpu_ns_per_particle_step']:>9.1f} {r['entries_per_particle']:>7.1f} "
+                     f"{r['cpu_ns_per_particle_step']:>9.1f} {r['setup_ns_per_particle']:>7.0f} "
+                     f"{r['step_ns_per_particle']:>8.1f} {r['entries_per_particle']:>7.1f} "
                      f"{r['ns_per_pair']:>7.1f} {speed:>9.2f}")
+    lines.append("ns/particle-step: the whole run (set-up included) over its steps; set-up: ns per "
+                 "particle once per run; per step: the cost of one more step (ns/pair and the "
+                 "2-thread speed-up are of it)")
     lines.append(f"peak memory of the {n_mem:.0e}-particle lattice: {mem:.0f} bytes per particle")
     return "\n".join(lines)

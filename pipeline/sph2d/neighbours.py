@@ -42,7 +42,7 @@ from .kernel import NDIM
 from .search import (CHUNK, build_tables, fine_key, gather_chunks, make_grid,  # noqa: F401
                      merge_rows, min_image, row_lengths, transpose)
 from .state import (FREE, INFO_CHUNK_CAP, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS,
-                    INFO_REBUILDS, OK, PERIODIC,
+                    INFO_REBUILDS, OK, PAIR_WIDTH, PERIODIC,
                     PERIOD_TOO_SMALL, Q_WIDTH, QC, QE, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY,
                     SCHEME_TRADITIONAL, WALL, Nbr2, Work2)
 
@@ -223,6 +223,29 @@ def build_rev(n, start, nbr, rev):
 
 
 @njit(cache=True)
+def _lower_rows(n, nb, pairs):
+    """``nb.lstart[i]``: the lower entries (the reals ``j < i``, the first entries of a row) of
+    the rows before ``i``, so that the upper entry ``k`` of row ``i`` (a real ``j > i`` or a
+    ghost) is pair ``k - lstart[i + 1]`` of the pair buffer; ``nb`` with ``pair`` grown to hold
+    every upper entry when ``pairs`` (the force pass of :mod:`.rates` uses it)."""
+    start = nb.start
+    nbr = nb.nbr
+    lstart = nb.lstart
+    lstart[0] = 0
+    for i in range(n):
+        k = start[i]
+        k1 = start[i + 1]
+        while k < k1 and nbr[k] < i:
+            k += 1
+        lstart[i + 1] = lstart[i] + (k - start[i])
+    need = start[n] - lstart[n]
+    if pairs and need > nb.pair.shape[0]:
+        nb = Nbr2(nb.start, nb.nbr, nb.rev, nb.w, nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href,
+                  nb.info, lstart, np.zeros((need + need // 32 + 64, PAIR_WIDTH)))
+    return nb
+
+
+@njit(cache=True)
 def new_work(n, gcap):
     """Work arrays for ``n`` real particles and up to ``gcap`` ghosts."""
     m = n + gcap
@@ -236,7 +259,8 @@ def new_nbr(n, cap, gcap):
     return Nbr2(np.zeros(n + 1, dtype=np.int64), np.zeros(cap, dtype=np.int32),
                 np.zeros(cap, dtype=np.int32), np.zeros(cap), np.zeros(gcap, dtype=np.int64),
                 np.zeros(gcap, dtype=np.int64), np.zeros(n), np.zeros(n), np.zeros(n),
-                np.zeros(8, dtype=np.int64))
+                np.zeros(8, dtype=np.int64), np.zeros(n + 1, dtype=np.int64),
+                np.zeros((0, PAIR_WIDTH)))
 
 
 @njit(cache=True)
@@ -250,7 +274,8 @@ def _ghosts(box, st, r, nb, wk, grid):
     while ng > nb.gsrc.shape[0] or n + ng > wk.Q.shape[0]:
         gcap = ng + ng // 4 + 16
         nb = Nbr2(nb.start, nb.nbr, nb.rev, nb.w, np.zeros(gcap, dtype=np.int64),
-                  np.zeros(gcap, dtype=np.int64), nb.xref, nb.yref, nb.href, nb.info)
+                  np.zeros(gcap, dtype=np.int64), nb.xref, nb.yref, nb.href, nb.info, nb.lstart,
+                  nb.pair)
         wk = new_work(n, gcap)
         ng = _select_ghosts(box, st.x, st.y, r, nb.gsrc, nb.gflip)
     nb.info[INFO_NGHOST] = ng
@@ -300,7 +325,8 @@ def _grown(nb, need):
     (the list is the largest array)."""
     cap = need + need // 32 + 64
     return Nbr2(nb.start, np.zeros(cap, dtype=np.int32), np.zeros(cap, dtype=np.int32),
-                np.zeros(cap), nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
+                np.zeros(cap), nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href, nb.info, nb.lstart,
+                nb.pair)
 
 
 @njit(cache=True)
@@ -337,7 +363,7 @@ def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
     cap = nb.info[INFO_CHUNK_CAP]
     if nchunk * cap > nb.rev.shape[0]:
         nb = Nbr2(nb.start, nb.nbr, np.zeros(nchunk * cap, dtype=np.int32), nb.w, nb.gsrc,
-                  nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
+                  nb.gflip, nb.xref, nb.yref, nb.href, nb.info, nb.lstart, nb.pair)
     chunks = np.arange(nchunk)
     cstart = chunks * cap
     used = gather_chunks(n, grid, pts, tabs, chunks, cstart, cstart + cap, cnt_r, cnt_g,
@@ -364,7 +390,7 @@ def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
             rev = np.zeros(end + end // 32 + 64, dtype=np.int32)
             rev[:nchunk * cap] = nb.rev[:nchunk * cap]
             nb = Nbr2(nb.start, nb.nbr, rev, nb.w, nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href,
-                      nb.info)
+                      nb.info, nb.lstart, nb.pair)
         gather_chunks(n, grid, pts, tabs, over, ostart, ostart + used[over], cnt_r, cnt_g,
                       cnt_m, astart, nb.rev)
     A = nb.rev
@@ -373,11 +399,11 @@ def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
     if total > nb.nbr.shape[0]:
         cap2 = total + total // 32 + 64  # the rev buffer (A) is replaced after the merge if short
         nb = Nbr2(nb.start, np.zeros(cap2, dtype=np.int32), A, np.zeros(cap2), nb.gsrc, nb.gflip,
-                  nb.xref, nb.yref, nb.href, nb.info)
+                  nb.xref, nb.yref, nb.href, nb.info, nb.lstart, nb.pair)
     merge_rows(n, cnt_r, cnt_g, astart, A, estart, ext, ext_r, nb.start, nb.nbr)
     if nb.rev.shape[0] < nb.nbr.shape[0]:
         nb = Nbr2(nb.start, nb.nbr, np.zeros(nb.nbr.shape[0], dtype=np.int32), nb.w, nb.gsrc,
-                  nb.gflip, nb.xref, nb.yref, nb.href, nb.info)
+                  nb.gflip, nb.xref, nb.yref, nb.href, nb.info, nb.lstart, nb.pair)
     return nb, total
 
 
@@ -405,6 +431,7 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
     wk.Q[:n, QH] = nb.href
     nb, total = _search(n, nb.info[INFO_NGHOST], grid, wk.Q, nb.href, rkeys, gkeys, rfac * rfac, nb)
     build_rev(n, nb.start, nb.nbr, nb.rev)
+    nb = _lower_rows(n, nb, prm.scheme != SCHEME_TRADITIONAL)
     nb.xref[:] = st.x
     nb.yref[:] = st.y
     nb.info[INFO_NPAIRS] = total

@@ -46,7 +46,7 @@ from pipeline.sph.timestep import particle_step
 
 from .kernel import INV_PI, NDIM
 from .neighbours import list_valid, min_image, rebuild, refresh_ghosts
-from .state import (QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
+from .state import (PAIR_WIDTH, PCOND, PHEAT, PRHO, PVS, PX, PY, QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
                     PERIODIC, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V,
                     WALL, WALL_CROSSED)
 
@@ -207,59 +207,79 @@ def _pressure_pair(scheme, grad_avg, ss, pci, pcj, ai, aj, r2, hi, hj, q2max):
     return ss * (pci + pcj) * g, g
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _pair_terms(params, own, Q, j, d, wij):
+    """The force-pass terms of the pair ``(i, j)`` in ``i``'s equations: ``(K, g, vdx, t_rho,
+    t_heat, t_cond, vsig_ij)``, ``K`` the pair force ``m_i dv_i += K (r_i - r_j)``, ``g`` the
+    traditional gradient factor, ``vdx = v_ij . r_ij``, the dissipation terms per unit partner
+    mass (:func:`pipeline.sph.dissipation.pair_dissipation`). ``own = (v_x, v_y, rho, e, P, c,
+    m, s, p, h, 1/h^2)`` of ``i``, ``d = (dx, dy, r^2)``, ``wij = (W_ij(h_i), W_ij(h_j))``."""
+    vxi, vyi, ri, ei, pi, ci, mi, si, pci, hi, ihi2 = own
+    dx, dy, r2 = d
+    wi, wj = wij
+    q2max = params.q_max * params.q_max
+    ihj2 = Q[j, QIH] * Q[j, QIH]
+    ai = wi * ihi2
+    aj = wj * ihj2
+    kp, g = _pressure_pair(params.scheme, params.grad_avg, si * Q[j, QSW], pci, Q[j, QPC], ai, aj,
+                           r2, hi, Q[j, QH], q2max)
+    vdx = (vxi - Q[j, QVX]) * dx + (vyi - Q[j, QVY]) * dy
+    mj = Q[j, QM]
+    # dissipation: rhat = r_ij / r, F = rhat . (G_ij(h_i) + G_ij(h_j))/2 = -(a_i + a_j) r,
+    # w = v_ij . rhat; the viscous force q_v w rhat = (q_v w / r) r_ij
+    cbar = 0.5 * (ci + Q[j, QC])
+    r, inv_r, inv_rc = pair_inverses(r2, 0.5 * (ri + Q[j, QRHO]), cbar)
+    w_ij = vdx * inv_r
+    t_rho, q_v, t_heat, t_cond, vs_ij = pair_dissipation(
+        params.alpha_p, params.alpha_v, params.beta_v, params.alpha_e, -(ai + aj) * r, w_ij, cbar, inv_rc,
+        limited_jump(pi - Q[j, QP], params.flux_limit, ri, ci, Q[j, QRHO], Q[j, QC]), ei - Q[j, QE])
+    kt = kp + (mi * mj) * (q_v * min(w_ij, 0.0) * inv_r)
+    return kt, g, vdx, t_rho, t_heat, t_cond, vs_ij
+
+
+@njit(cache=True, inline="always")
+def _own(Q, i):
+    """Particle ``i``'s scalars of :func:`_pair_terms`."""
+    return (Q[i, QVX], Q[i, QVY], Q[i, QRHO], Q[i, QE], Q[i, QP], Q[i, QC], Q[i, QM], Q[i, QSW],
+            Q[i, QPC], Q[i, QH], Q[i, QIH] * Q[i, QIH])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _partner_w(Q, k, j, r2, rev, w, n, q2max):
+    """``W_ij(h_j)`` of the entry ``k = (i, j)``: from ``j``'s row, or computed for a ghost
+    (which has no row)."""
+    if j < n:
+        return w[rev[k]]
+    ihj2 = Q[j, QIH] * Q[j, QIH]
+    q2j = r2 * ihj2
+    return math.exp(-q2j) * INV_PI * ihj2 if q2j <= q2max else 0.0
+
+
 @njit(cache=True, error_model="numpy")
 def _force_row(i, Q, start, nbr, rev, w, n, params, geo):
-    """Particle ``i``'s sums over its row: ``(m_i a_x, m_i a_y, mass flux, dissipative de,
-    traditional density sum, vsig_i)``. ``geo = (Lx, Ly, periodic x, periodic y)``."""
+    """Particle ``i``'s sums over its whole row (the traditional scheme): ``(m_i a_x, m_i a_y,
+    mass flux, dissipative de, traditional density sum, vsig_i)``. ``geo = (Lx, Ly, periodic x,
+    periodic y)``."""
     Lx, Ly, px, py = geo
-    scheme = params.scheme
     q2max = params.q_max * params.q_max
     xi = Q[i, QX]
     yi = Q[i, QY]
-    vxi = Q[i, QVX]
-    vyi = Q[i, QVY]
-    ri = Q[i, QRHO]
-    ei = Q[i, QE]
-    pi = Q[i, QP]
-    ci = Q[i, QC]
-    mi = Q[i, QM]
-    si = Q[i, QSW]
-    pci = Q[i, QPC]
-    hi = Q[i, QH]
-    ihi2 = Q[i, QIH] * Q[i, QIH]
+    own = _own(Q, i)
     kx = ky = flux = dde = trho = 0.0
-    vs = ci
+    vs = Q[i, QC]
     for k in range(start[i], start[i + 1]):
         j = nbr[k]
         dx = min_image(xi - Q[j, QX], Lx, px)
         dy = min_image(yi - Q[j, QY], Ly, py)
         r2 = dx * dx + dy * dy
         wi = w[k]
-        ihj2 = Q[j, QIH] * Q[j, QIH]
-        if j < n:
-            wj = w[rev[k]]
-        else:  # a ghost has no row: W_ij(h_j) here
-            q2j = r2 * ihj2
-            wj = math.exp(-q2j) * INV_PI * ihj2 if q2j <= q2max else 0.0
+        wj = _partner_w(Q, k, j, r2, rev, w, n, q2max)
         if wi == 0.0 and wj == 0.0:
             continue  # in the skin, outside both supports
-        ai = wi * ihi2
-        aj = wj * ihj2
-        kp, g = _pressure_pair(scheme, params.grad_avg, si * Q[j, QSW], pci, Q[j, QPC], ai, aj, r2,
-                               hi, Q[j, QH], q2max)
-        vdx = (vxi - Q[j, QVX]) * dx + (vyi - Q[j, QVY]) * dy
+        kt, g, vdx, t_rho, t_heat, t_cond, vs_ij = _pair_terms(params, own, Q, j, (dx, dy, r2), (wi, wj))
         mj = Q[j, QM]
         trho += mj * g * vdx
-        # dissipation: rhat = r_ij / r, F = rhat . (G_ij(h_i) + G_ij(h_j))/2 = -(a_i + a_j) r,
-        # w = v_ij . rhat; the viscous force q_v w rhat = (q_v w / r) r_ij
-        cbar = 0.5 * (ci + Q[j, QC])
-        r, inv_r, inv_rc = pair_inverses(r2, 0.5 * (ri + Q[j, QRHO]), cbar)
-        w_ij = vdx * inv_r
-        t_rho, q_v, t_heat, t_cond, vs_ij = pair_dissipation(
-            params.alpha_p, params.alpha_v, params.beta_v, params.alpha_e, -(ai + aj) * r, w_ij, cbar, inv_rc,
-            limited_jump(pi - Q[j, QP], params.flux_limit, ri, ci, Q[j, QRHO], Q[j, QC]), ei - Q[j, QE])
         flux += mj * t_rho
-        kt = kp + (mi * mj) * (q_v * min(w_ij, 0.0) * inv_r)
         kx += kt * dx
         ky += kt * dy
         dde += mj * (t_heat + t_cond)
@@ -267,9 +287,85 @@ def _force_row(i, Q, start, nbr, rev, w, n, params, geo):
     return kx, ky, flux, dde, trho, vs
 
 
+@njit(cache=True, error_model="numpy")
+def _pair_row(i, Q, lists, n, params, geo):
+    """The pairs of row ``i`` with its upper entries (reals ``j > i``, ghosts), each into its row
+    ``k - lstart[i + 1]`` of the pair buffer ``C`` (:data:`.state.PAIR_WIDTH` columns: ``i``'s
+    force x and y, ``t_rho``, ``t_heat``, ``t_cond``, ``vsig_ij``; zeros for a pair in the skin,
+    outside both supports). ``lists = (start, nbr, rev, w, lstart, C)``."""
+    Lx, Ly, px, py = geo
+    start, nbr, rev, w, lstart, C = lists
+    q2max = params.q_max * params.q_max
+    xi = Q[i, QX]
+    yi = Q[i, QY]
+    own = _own(Q, i)
+    base = lstart[i + 1]
+    for k in range(start[i] + (lstart[i + 1] - lstart[i]), start[i + 1]):
+        j = nbr[k]
+        u = k - base
+        dx = min_image(xi - Q[j, QX], Lx, px)
+        dy = min_image(yi - Q[j, QY], Ly, py)
+        r2 = dx * dx + dy * dy
+        wi = w[k]
+        wj = _partner_w(Q, k, j, r2, rev, w, n, q2max)
+        if wi == 0.0 and wj == 0.0:
+            for z in range(PAIR_WIDTH):
+                C[u, z] = 0.0
+            continue
+        kt, g, vdx, t_rho, t_heat, t_cond, vs_ij = _pair_terms(params, own, Q, j, (dx, dy, r2), (wi, wj))
+        C[u, PX] = kt * dx
+        C[u, PY] = kt * dy
+        C[u, PRHO] = t_rho
+        C[u, PHEAT] = t_heat
+        C[u, PCOND] = t_cond
+        C[u, PVS] = vs_ij
+
+
+@njit(cache=True, error_model="numpy")
+def _sum_row(i, Q, lists):
+    """Particle ``i``'s sums over its row from the pair buffer, in row order: ``(m_i a_x,
+    m_i a_y, mass flux, dissipative de, 0, vsig_i)``. A lower entry (``j < i``) reads the pair
+    ``(j, i)`` of ``j``'s row: its force, ``t_rho`` and ``t_cond`` are odd in ``i, j`` and
+    negated (exactly), the rest is symmetric, so every term is the number :func:`_force_row`
+    would compute, summed in the same order."""
+    start, nbr, rev, w, lstart, C = lists
+    kx = ky = flux = dde = 0.0
+    vs = Q[i, QC]
+    base = lstart[i + 1]
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        if j < i:
+            u = rev[k] - lstart[j + 1]
+            fx = -C[u, PX]
+            fy = -C[u, PY]
+            tr = -C[u, PRHO]
+            tc = -C[u, PCOND]
+        else:
+            u = k - base
+            fx = C[u, PX]
+            fy = C[u, PY]
+            tr = C[u, PRHO]
+            tc = C[u, PCOND]
+        mj = Q[j, QM]
+        flux += mj * tr
+        kx += fx
+        ky += fy
+        dde += mj * (C[u, PHEAT] + tc)
+        vs = max(vs, C[u, PVS])
+    return kx, ky, flux, dde, 0.0, vs
+
+
 @njit(parallel=True, cache=True, error_model="numpy")
 def pass_force(params, stp, box, nb, wk, rt, n):
-    """Forces, dissipation, totals, signal velocity and the CFL step of every real particle."""
+    """Forces, dissipation, totals, signal velocity and the CFL step of every real particle.
+
+    m, n and v: each pair once (pair symmetry). A first sweep over the rows computes the pairs
+    of every row with its upper entries into the pair buffer (:func:`_pair_row`), a second sums
+    every row in row order from it (:func:`_sum_row`), the results bit for bit those of the
+    whole-row loop (:func:`_force_row`), which the traditional scheme keeps (its gradient
+    ``own`` is not symmetric). Both sweeps are ``prange`` over rows, each pair written by one
+    row and each row summed in a fixed order by one thread: the result does not depend on the
+    number of threads."""
     Q = wk.Q
     stat = wk.stat
     start = nb.start
@@ -292,8 +388,15 @@ def pass_force(params, stp, box, nb, wk, rt, n):
     cfl_force = stp.cfl_force
     trad = params.scheme == SCHEME_TRADITIONAL
     geo = (box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC)
+    lists = (start, nbr, rev, w, nb.lstart, nb.pair)
+    if not trad:
+        for i in prange(n):
+            _pair_row(i, Q, lists, n, params, geo)
     for i in prange(n):
-        kx, ky, flux, dde, trho, vs = _force_row(i, Q, start, nbr, rev, w, n, params, geo)
+        if trad:
+            kx, ky, flux, dde, trho, vs = _force_row(i, Q, start, nbr, rev, w, n, params, geo)
+        else:
+            kx, ky, flux, dde, trho, vs = _sum_row(i, Q, lists)
         ri = Q[i, QRHO]
         hi = Q[i, QH]
         ax = kx / Q[i, QM]

@@ -17,7 +17,10 @@ Params      ``scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e flux_limi
 Box         ``xmin xmax ymin ymax left right bottom top`` (side codes ``FREE PERIODIC WALL``)
 Step        ``integrator timestep dt cfl cfl_force dt_max diag_every`` (``dt_max <= 0``: none)
 Nbr         neighbour list (:mod:`.neighbours`): ``start nbr rev w gsrc gflip xref yref href
-            info``
+            info``, then ``lstart`` (int64[N+1]: the lower entries, reals ``j < i``, of the
+            rows before each row) and ``pair`` (float64[upper entries, PAIR_WIDTH]: the force
+            pass's terms of each pair, computed once, :func:`.rates.pass_force`; empty for the
+            traditional scheme)
 Work        per-slot data over real particles then ghosts (``N + ghost capacity`` rows):
             ``Q[slot, column]`` (columns ``QX ...``, one 128-byte row per slot so that a
             partner's data is one or two cache lines), ``DW``, ``stat`` (int64), ``tmp``, ``itmp``
@@ -40,7 +43,7 @@ Rates = namedtuple("Rates", "drho dvx dvy de dh drho_s de_s om P c vsig dtc")
 Params = namedtuple("Params", "scheme grad_avg eta q_max alpha_p alpha_v beta_v alpha_e flux_limit skin")
 Box = namedtuple("Box", "xmin xmax ymin ymax left right bottom top")
 Step = namedtuple("Step", "integrator timestep dt cfl cfl_force dt_max diag_every")
-Nbr = namedtuple("Nbr", "start nbr rev w gsrc gflip xref yref href info")
+Nbr = namedtuple("Nbr", "start nbr rev w gsrc gflip xref yref href info lstart pair")
 Work = namedtuple("Work", "Q DW stat tmp itmp")
 Ctl = namedtuple("Ctl", "fs iv dts diag_t diag")
 #: the names pipeline/sph2d/neighbours.py still imports (it is being rewritten elsewhere):
@@ -96,6 +99,12 @@ from pipeline.sph.failures import (C2_NONPOSITIVE, DT_INVALID, H_NONPOSITIVE,  #
                                    NONFINITE, OK, PERIOD_SHORT, RHO_NONPOSITIVE, WALL_CROSSED)
 #: the name pipeline/sph2d/neighbours.py still imports
 PERIOD_TOO_SMALL = PERIOD_SHORT
+
+#: columns of Nbr.pair (one row per pair ``(i, j)``, ``j > i`` or a ghost): ``i``'s force
+#: ``K_ij (r_i - r_j)`` (x, y), the mass-flux, heating and conduction terms per unit partner
+#: mass, the pair's signal velocity
+PX, PY, PRHO, PHEAT, PCOND, PVS = range(6)
+PAIR_WIDTH = 6
 
 #: Nbr.info slots
 INFO_NGHOST = 0
