@@ -164,3 +164,31 @@ def test_walls_are_mirrors(scheme):
     for k in ("drho", "dvx", "dvy", "de", "omega"):
         assert _rel(a[k], b[k][:p.n]) < 1e-12, k
 
+
+
+@pytest.mark.parametrize("scheme", ("m", "n", "v"))
+@pytest.mark.parametrize("sides", (("wall",) * 4, ("periodic",) * 4))
+def test_pair_once_equals_the_whole_row_loop(scheme, sides):
+    """The force pass computes each pair once for m, n and v (a pair buffer, then every row
+    summed in row order from it); its rates equal bit for bit those of the loop over every
+    row's whole list (``_force_row``, which the traditional scheme runs): the same terms, the
+    lower side's negated exactly, summed in the same order. On a random set with a range of
+    ``h``, two materials and walls (ghosts) or periodic images. No tolerance: a reordered sum
+    or a term computed differently would change the last bits."""
+    from pipeline.sph2d import rates as R
+    from pipeline.sph2d.state import PERIODIC, QM
+    from pipeline.twod.solver import Machine
+    box = Box(-0.05, 1.05, -0.05, 1.05, *sides)
+    p = random_set(300, seed=11, box=box, two_materials=True)
+    mach = Machine(p, Numerics(scheme=scheme, **ALL_ON))
+    assert mach.evaluate()[0] == 0
+    n, Q, nb, rt = mach.n, mach.wk.Q, mach.nb, mach.rt
+    assert (sides[0] != "wall") or nb.info[0] > 0  # the walls made ghosts
+    b = mach.box
+    geo = (b.xmax - b.xmin, b.ymax - b.ymin, b.left == PERIODIC, b.bottom == PERIODIC)
+    for i in range(n):
+        kx, ky, flux, dde, _, vs = R._force_row(i, Q, nb.start, nb.nbr, nb.rev, nb.w, n,
+                                                mach.params, geo)
+        assert rt.dvx[i] == kx / Q[i, QM] and rt.dvy[i] == ky / Q[i, QM], i
+        assert rt.drho[i] == rt.drho_s[i] + flux and rt.de[i] == rt.de_s[i] + dde, i
+        assert rt.vsig[i] == vs, i

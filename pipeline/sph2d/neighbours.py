@@ -205,14 +205,19 @@ def refresh_ghosts(box, nb, wk, n):
 
 
 @njit(cache=True)
-def build_rev(n, start, nbr, rev):
+def build_rev(n, start, nbr, rev, lstart):
     """``rev[k]``: position of ``i`` in ``j``'s row for the entry ``k = (i, j)``; -1 for ghosts.
+    ``lstart[i]``: the lower entries (reals ``j < i``, the first entries of a row) of the rows
+    before ``i`` (:func:`_pair_room`).
 
     Row ``j`` lists its real partners in increasing slot and the list is symmetric, so the
     partners of ``j`` met in increasing ``i`` fill row ``j`` in order (serial: a bisection per
-    entry in parallel measured slower, ``pipeline bench --ab``)."""
+    entry in parallel measured slower, ``pipeline bench --ab``); when row ``i`` is reached, its
+    lower partners have all been met."""
     cursor = np.zeros(n, dtype=np.int64)
+    lstart[0] = 0
     for i in range(n):
+        lstart[i + 1] = lstart[i] + cursor[i]
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
             if j < n:
@@ -223,25 +228,14 @@ def build_rev(n, start, nbr, rev):
 
 
 @njit(cache=True)
-def _lower_rows(n, nb, pairs):
-    """``nb.lstart[i]``: the lower entries (the reals ``j < i``, the first entries of a row) of
-    the rows before ``i``, so that the upper entry ``k`` of row ``i`` (a real ``j > i`` or a
-    ghost) is pair ``k - lstart[i + 1]`` of the pair buffer; ``nb`` with ``pair`` grown to hold
-    every upper entry when ``pairs`` (the force pass of :mod:`.rates` uses it)."""
-    start = nb.start
-    nbr = nb.nbr
-    lstart = nb.lstart
-    lstart[0] = 0
-    for i in range(n):
-        k = start[i]
-        k1 = start[i + 1]
-        while k < k1 and nbr[k] < i:
-            k += 1
-        lstart[i + 1] = lstart[i] + (k - start[i])
-    need = start[n] - lstart[n]
+def _pair_room(n, nb, pairs):
+    """``nb`` with its pair buffer grown to hold every upper entry (reals ``j > i``, ghosts;
+    the upper entry ``k`` of row ``i`` is pair ``k - lstart[i + 1]``) when ``pairs`` (the force
+    pass of :mod:`.rates` uses it for m, n and v)."""
+    need = nb.start[n] - nb.lstart[n]
     if pairs and need > nb.pair.shape[0]:
         nb = Nbr2(nb.start, nb.nbr, nb.rev, nb.w, nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href,
-                  nb.info, lstart, np.zeros((need + need // 32 + 64, PAIR_WIDTH)))
+                  nb.info, nb.lstart, np.zeros((need + need // 32 + 64, PAIR_WIDTH)))
     return nb
 
 
@@ -430,8 +424,8 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
     wk.Q[:n, QY] = st.y
     wk.Q[:n, QH] = nb.href
     nb, total = _search(n, nb.info[INFO_NGHOST], grid, wk.Q, nb.href, rkeys, gkeys, rfac * rfac, nb)
-    build_rev(n, nb.start, nb.nbr, nb.rev)
-    nb = _lower_rows(n, nb, prm.scheme != SCHEME_TRADITIONAL)
+    build_rev(n, nb.start, nb.nbr, nb.rev, nb.lstart)
+    nb = _pair_room(n, nb, prm.scheme != SCHEME_TRADITIONAL)
     nb.xref[:] = st.x
     nb.yref[:] = st.y
     nb.info[INFO_NPAIRS] = total
