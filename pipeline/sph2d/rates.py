@@ -26,9 +26,12 @@ angular momentum are conserved to round-off.
 Passes: :func:`prepare` (h, EOS, weights, checks), :func:`pass_density` (the kernel values
 ``W_ij(h_i)`` of every row stored in ``Nbr.w``; Omega, the scheme's density rate, ``p_i``),
 :func:`pass_force` (forces, dissipation, signal velocity and the CFL step; ``W_ij(h_j)`` is
-read from ``j``'s row through ``rev``: one ``exp`` per ordered pair in all). Each is a
-``prange`` over particles, each particle summing over its row in the row's fixed order, so the
-result does not depend on the number of threads.
+read from ``j``'s row through ``rev``: one ``exp`` per ordered pair in all). For m, n and v
+the force pass computes each pair once (:func:`_pair_row`, into ``Nbr.pair``) and then sums
+every row from those terms (:func:`_sum_row`), bit for bit the whole-row loop
+(:func:`_force_row`) that the traditional scheme keeps. Each is a ``prange`` over particles,
+each particle summing over its row in the row's fixed order, so the result does not depend on
+the number of threads.
 """
 
 import math
