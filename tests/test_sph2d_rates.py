@@ -187,7 +187,7 @@ def test_pair_once_equals_the_whole_row_loop(scheme, sides):
     b = mach.box
     geo = (b.xmax - b.xmin, b.ymax - b.ymin, b.left == PERIODIC, b.bottom == PERIODIC)
     for i in range(n):
-        kx, ky, flux, dde, _, vs = R._force_row(i, Q, nb.start, nb.nbr, nb.rev, nb.w, n,
+        kx, ky, flux, dde, _, vs = R._force_row(i, Q, (nb.start, nb.nbr, nb.rev, nb.w), n,
                                                 mach.params, geo)
         assert rt.dvx[i] == kx / Q[i, QM] and rt.dvy[i] == ky / Q[i, QM], i
         assert rt.drho[i] == rt.drho_s[i] + flux and rt.de[i] == rt.de_s[i] + dde, i

@@ -248,35 +248,39 @@ def _own(Q, i):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _partner_w(Q, k, j, r2, rev, w, n, q2max):
-    """``W_ij(h_j)`` of the entry ``k = (i, j)``: from ``j``'s row, or computed for a ghost
-    (which has no row)."""
+def _entry(Q, xy, k, j, geo, lists, n, q2max):
+    """The entry ``k = (i, j)``: ``(dx, dy, r^2, W_ij(h_i), W_ij(h_j))`` with ``xy`` = ``i``'s
+    position; ``W_ij(h_j)`` from ``j``'s row, or computed for a ghost (which has no row)."""
+    Lx, Ly, px, py = geo
+    rev = lists[2]
+    w = lists[3]
+    dx = min_image(xy[0] - Q[j, QX], Lx, px)
+    dy = min_image(xy[1] - Q[j, QY], Ly, py)
+    r2 = dx * dx + dy * dy
     if j < n:
-        return w[rev[k]]
-    ihj2 = Q[j, QIH] * Q[j, QIH]
-    q2j = r2 * ihj2
-    return math.exp(-q2j) * INV_PI * ihj2 if q2j <= q2max else 0.0
+        wj = w[rev[k]]
+    else:
+        ihj2 = Q[j, QIH] * Q[j, QIH]
+        q2j = r2 * ihj2
+        wj = math.exp(-q2j) * INV_PI * ihj2 if q2j <= q2max else 0.0
+    return dx, dy, r2, w[k], wj
 
 
 @njit(cache=True, error_model="numpy")
-def _force_row(i, Q, start, nbr, rev, w, n, params, geo):
+def _force_row(i, Q, lists, n, params, geo):
     """Particle ``i``'s sums over its whole row (the traditional scheme): ``(m_i a_x, m_i a_y,
-    mass flux, dissipative de, traditional density sum, vsig_i)``. ``geo = (Lx, Ly, periodic x,
-    periodic y)``."""
-    Lx, Ly, px, py = geo
+    mass flux, dissipative de, traditional density sum, vsig_i)``. ``lists = (start, nbr, rev,
+    w, ...)`` (:class:`.state.Nbr`), ``geo = (Lx, Ly, periodic x, periodic y)``."""
+    start = lists[0]
+    nbr = lists[1]
     q2max = params.q_max * params.q_max
-    xi = Q[i, QX]
-    yi = Q[i, QY]
+    xy = (Q[i, QX], Q[i, QY])
     own = _own(Q, i)
     kx = ky = flux = dde = trho = 0.0
     vs = Q[i, QC]
     for k in range(start[i], start[i + 1]):
         j = nbr[k]
-        dx = min_image(xi - Q[j, QX], Lx, px)
-        dy = min_image(yi - Q[j, QY], Ly, py)
-        r2 = dx * dx + dy * dy
-        wi = w[k]
-        wj = _partner_w(Q, k, j, r2, rev, w, n, q2max)
+        dx, dy, r2, wi, wj = _entry(Q, xy, k, j, geo, lists, n, q2max)
         if wi == 0.0 and wj == 0.0:
             continue  # in the skin, outside both supports
         kt, g, vdx, t_rho, t_heat, t_cond, vs_ij = _pair_terms(params, own, Q, j, (dx, dy, r2), (wi, wj))
@@ -296,21 +300,15 @@ def _pair_row(i, Q, lists, n, params, geo):
     ``k - lstart[i + 1]`` of the pair buffer ``C`` (:data:`.state.PAIR_WIDTH` columns: ``i``'s
     force x and y, ``t_rho``, ``t_heat``, ``t_cond``, ``vsig_ij``; zeros for a pair in the skin,
     outside both supports). ``lists = (start, nbr, rev, w, lstart, C)``."""
-    Lx, Ly, px, py = geo
     start, nbr, rev, w, lstart, C = lists
     q2max = params.q_max * params.q_max
-    xi = Q[i, QX]
-    yi = Q[i, QY]
+    xy = (Q[i, QX], Q[i, QY])
     own = _own(Q, i)
     base = lstart[i + 1]
     for k in range(start[i] + (lstart[i + 1] - lstart[i]), start[i + 1]):
         j = nbr[k]
         u = k - base
-        dx = min_image(xi - Q[j, QX], Lx, px)
-        dy = min_image(yi - Q[j, QY], Ly, py)
-        r2 = dx * dx + dy * dy
-        wi = w[k]
-        wj = _partner_w(Q, k, j, r2, rev, w, n, q2max)
+        dx, dy, r2, wi, wj = _entry(Q, xy, k, j, geo, lists, n, q2max)
         if wi == 0.0 and wj == 0.0:
             for z in range(PAIR_WIDTH):
                 C[u, z] = 0.0
@@ -397,7 +395,7 @@ def pass_force(params, stp, box, nb, wk, rt, n):
             _pair_row(i, Q, lists, n, params, geo)
     for i in prange(n):
         if trad:
-            kx, ky, flux, dde, trho, vs = _force_row(i, Q, start, nbr, rev, w, n, params, geo)
+            kx, ky, flux, dde, trho, vs = _force_row(i, Q, lists, n, params, geo)
         else:
             kx, ky, flux, dde, trho, vs = _sum_row(i, Q, lists)
         ri = Q[i, QRHO]
