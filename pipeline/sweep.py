@@ -7,7 +7,9 @@
   clears what a killed writer left behind.
 - :func:`execute_run` is the task: it runs on a worker, re-creates the configuration from its
   canonical JSON (nothing is evaluated), runs the solver and writes ``DIR/runs/<run_id>.nc``
-  atomically *on the worker* (a filesystem shared by the client and every worker is assumed).
+  atomically *on the worker* (a filesystem shared by the client and every worker is assumed),
+  then scores the file there and caches its record in ``DIR/metrics/`` (:func:`prescore`: the
+  aggregation's own cache, so ``pipeline aggregate`` reads the scores back).
 - :func:`run_sweep` submits the tasks (longest first), collects them as they finish, keeps
   going past failures and shows progress. A physical blow-up is a result (status failed, written
   by the solver). A Python exception in a task is retried once by Dask (``retries=1``); if the
@@ -386,6 +388,7 @@ def execute_run(config_json: str, run_id: str, path: str, force: bool = False) -
 
     with dask.config.set(scheduler="synchronous"):
         write_dataset(ds, path)
+    prescore(path)
     return {
         "run_id": run_id,
         "status": str(ds.attrs.get("status", "")),
@@ -394,6 +397,27 @@ def execute_run(config_json: str, run_id: str, path: str, force: bool = False) -
         "skipped": False,
         "pid": os.getpid(),
     }
+
+
+def prescore(path: str | os.PathLike) -> bool:
+    """Score the run file just written at ``path`` and cache its record in ``DIR/metrics/``,
+    on the worker that wrote it: what ``pipeline aggregate`` would compute and cache (the same
+    :func:`pipeline.aggregate.score_run` of the file, the same key of its size, modification
+    time and scoring code), so the aggregation reads it back instead of starting a cluster to
+    score every run again. Never raises: a run that cannot be scored here is scored (or
+    reported) by the aggregation. ``True`` when the record was cached."""
+    from .aggregate import cache_key, score_run, write_cached
+
+    path = Path(path)
+    try:
+        key = cache_key(path)
+        rec = score_run(path)
+        if rec.pop("_error", False):
+            return False
+        write_cached(path.parent.parent / "metrics", path, key, rec)
+        return True
+    except Exception:  # e.g. an unwritable metrics/: the aggregation scores the run
+        return False
 
 
 def failed_dataset(config: RunConfig, reason: str) -> xr.Dataset:
@@ -556,11 +580,22 @@ class _Collector:
 
 def _submit(client: Any, order: Sequence[RunSpec], out: Path, force: bool) -> dict[Any, RunSpec]:
     """Submit the runs in ``order`` (highest priority first); futures to their runs."""
+    return _submit_many(client, [(spec, out) for spec in order], force)
+
+
+def _submit_many(client: Any, order: Sequence[tuple[RunSpec, Path]], force: bool) -> dict[Any, RunSpec]:
+    """Submit the runs in ``order`` (highest priority first), each into its study directory;
+    futures to their runs (in the order submitted)."""
     token = uuid.uuid4().hex[:8]
     futures = {}
-    for rank, spec in enumerate(order):
+    seen: set[str] = set()
+    for rank, (spec, out) in enumerate(order):
+        key = f"run-{spec.run_id}-{token}"
+        if key in seen:  # the same run in two studies of one sweep: two tasks, two files
+            key = f"{key}-{rank}"
+        seen.add(key)
         fut = client.submit(execute_run, spec.config.to_json(), spec.run_id, str(run_path(out, spec.run_id)), force,
-                            key=f"run-{spec.run_id}-{token}", retries=1, pure=False, priority=len(order) - rank)
+                            key=key, retries=1, pure=False, priority=len(order) - rank)
         futures[fut] = spec
     return futures
 
@@ -575,48 +610,94 @@ def run_sweep(study: Study, out: Path, client: Any, *, force: bool = False, retr
     ``DIR/study.yaml``, ``DIR/VERSION``, the run files and ``DIR/failures.log``.
     Ctrl-C (KeyboardInterrupt) cancels the queued runs and is re-raised after a summary line.
     """
+    return run_sweeps([SweepJob(study, out, planned, cost)], client, force=force, retry_failed=retry_failed,
+                      progress=progress, stream=stream, echo=echo)[0]
+
+
+@dataclass
+class SweepJob:
+    """One study of :func:`run_sweeps`: the study, its directory, its plan and cost model
+    (``None``: made by :func:`run_sweeps`)."""
+
+    study: Study
+    out: Path
+    planned: Plan | None = None
+    cost: CostModel | None = None
+
+
+def run_sweeps(jobs: Sequence[SweepJob], client: Any, *, force: bool = False, retry_failed: bool = False,
+               progress: str | None = None, stream: TextIO | None = None,
+               echo: Callable[[str], None] | None = None) -> list[SweepResult]:
+    """:func:`run_sweep` for several studies at once on one cluster: the runs of every study
+    are submitted together, longest first by each study's cost model (so no study waits for
+    another's last long run, and the workers start and warm up once); one
+    :class:`SweepResult` per study, in the order of ``jobs``. Each study's ``elapsed_s`` runs
+    from the submission to its own last result."""
     from distributed import as_completed
 
     started = time.time()
-    out = Path(out).resolve()  # workers may have another working directory
     echo = echo or (lambda s: print(s, flush=True))
-    p = planned if planned is not None else plan(study, out, force, retry_failed)
-    todo, skipped = p.todo, p.kept
-    result = SweepResult(total=len(p.runs), skipped=skipped,
-                         kept_blow_ups=sum(s not in p.rerun for s in p.blow_ups))
-    remove_temporaries(out, started)
-    prepare_directory(study, out)
-    log = FailureLog(out / "failures.log",
-                     f"{_dt.datetime.now().isoformat(timespec='seconds')} sweep {study.name} ({version_line()})")
-    cost = cost or CostModel()
+    jobs = [SweepJob(j.study, Path(j.out).resolve(), j.planned, j.cost) for j in jobs]  # workers may have another cwd
+    results: list[SweepResult] = []
+    collectors: list[_Collector] = []
+    order: list[tuple[RunSpec, int]] = []
+    predicted: dict[str, float] = {}
+    plans = []
+    for i, job in enumerate(jobs):
+        p = job.planned if job.planned is not None else plan(job.study, job.out, force, retry_failed)
+        plans.append(p)
+        results.append(SweepResult(total=len(p.runs), skipped=p.kept,
+                                   kept_blow_ups=sum(s not in p.rerun for s in p.blow_ups)))
+        remove_temporaries(job.out, started)
+        prepare_directory(job.study, job.out)
+        cost = job.cost or CostModel()
+        for spec in p.todo:
+            predicted[f"{i}:{spec.run_id}"] = cost.predict(spec.config)
+            order.append((spec, i))
     # longest first: the short runs fill the gaps at the end (the makespan of the cost model)
-    order = sorted(todo, key=lambda s: cost.predict(s.config), reverse=True)
+    order.sort(key=lambda si: predicted[f"{si[1]}:{si[0].run_id}"], reverse=True)
+    desc = "sweep " + "+".join(j.study.name for j in jobs)
+    bar = Progress(sum(r.total for r in results), sum(r.skipped for r in results), desc, progress, stream,
+                   work=sum(predicted.values()))
+    stamp = _dt.datetime.now().isoformat(timespec="seconds")
+    for i, job in enumerate(jobs):
+        log = FailureLog(job.out / "failures.log", f"{stamp} sweep {job.study.name} ({version_line()})")
+        own = {spec.run_id: predicted[f"{i}:{spec.run_id}"] for spec in plans[i].todo}
+        collectors.append(_Collector(results[i], job.out, log, bar, own))
     t0 = time.monotonic()
-    futures = _submit(client, order, out, force)
-    predicted = {spec.run_id: cost.predict(spec.config) for spec in order}
-    bar = Progress(result.total, skipped, f"sweep {study.name}", progress, stream, work=sum(predicted.values()))
-    collect = _Collector(result, out, log, bar, predicted)
+    futures = _submit_many(client, [(spec, jobs[i].out) for spec, i in order], force)
+    study_of = {fut: order[k][1] for k, fut in enumerate(futures)}
+    left = [len(p.todo) for p in plans]
     try:
         for fut in as_completed(list(futures)):
             spec = futures.pop(fut)
+            i = study_of[fut]
             if fut.status == "finished":
-                collect.finished(fut, spec)
+                collectors[i].finished(fut, spec)
             elif fut.status == "error":
-                collect.error(fut, spec)
+                collectors[i].error(fut, spec)
             # cancelled futures (another client cancelled them) are simply missing: rerun
+            left[i] -= 1
+            if not left[i]:
+                results[i].elapsed_s = time.monotonic() - t0
     except KeyboardInterrupt:
-        result.interrupted = True
         bar.close()
         try:
             client.cancel(list(futures))
         except Exception:  # pragma: no cover - the cluster may already be gone
             pass
-        result.elapsed_s = time.monotonic() - t0
-        # count on disk: a run may have finished after its result was last looked at
-        done = skipped + sum(run_status(run_path(out, s.run_id)) == "ok" for s in todo)
-        echo(f"interrupted: {done}/{result.total} runs of the study are done and kept; "
-             f"run the same command again to complete the study")
+        for i, job in enumerate(jobs):
+            results[i].interrupted = True
+            if left[i]:
+                results[i].elapsed_s = time.monotonic() - t0
+            # count on disk: a run may have finished after its result was last looked at
+            done = plans[i].kept + sum(run_status(run_path(job.out, s.run_id)) == "ok" for s in plans[i].todo)
+            which = f"the study {job.study.name}" if len(jobs) > 1 else "the study"
+            echo(f"interrupted: {done}/{results[i].total} runs of {which} are done and kept; "
+                 f"run the same command again to complete the study")
         raise
     bar.close()
-    result.elapsed_s = time.monotonic() - t0
-    return result
+    for i, r in enumerate(results):
+        if not plans[i].todo:
+            r.elapsed_s = 0.0
+    return results
