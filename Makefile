@@ -39,12 +39,13 @@ sweep: $(STAMP) $(CACHE_STAMP)
 	$(PY) -m pipeline sweep studies/sweep.yaml
 	$(PY) -m pipeline aggregate results/sweep
 
-## the 2D studies (planar cases, the impact, Noh) on the local Dask cluster, then their aggregation;
-## about 15 minutes on 2 cores at the studies' default resolutions (docs/sweep.md, 2D studies)
+## the 2D studies (planar cases, the impact, Noh) on one local Dask cluster (one start-up and warm-up,
+## their runs submitted together, longest first), then their aggregation in one process (the sweep
+## scored the runs already); docs/sweep.md, 2D studies, gives the measured time
 STUDIES_2D := planar2d impact2d noh2d
 sweep2d: $(STAMP) $(CACHE_STAMP)
-	for s in $(STUDIES_2D); do $(PY) -m pipeline sweep studies/$$s.yaml || exit $$?; done
-	for s in $(STUDIES_2D); do $(PY) -m pipeline aggregate results/$$s || exit $$?; done
+	$(PY) -m pipeline sweep $(STUDIES_2D:%=studies/%.yaml)
+	$(PY) -m pipeline aggregate $(STUDIES_2D:%=results/%)
 
 ## the 2D standard problems with exact solutions (Sedov-Taylor, Gresho-Chan, Saitoh-Makino's
 ## square, Noh): studies/standard2d.yaml and its aggregation (report: results/standard2d/report.md)

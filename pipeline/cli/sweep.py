@@ -1,10 +1,15 @@
-"""``pipeline sweep STUDY [--workers N] [--scheduler ADDRESS] [--out DIR] [--retry-failed] [--force] [--dry-run] [--max-memory SIZE]``.
+"""``pipeline sweep STUDY [STUDY ...] [--workers N] [--scheduler ADDRESS] [--out DIR] [--retry-failed] [--force] [--dry-run] [--max-memory SIZE]``.
 
 Expands a study file into runs (validating every run first: a bad study exits 2 with one line
 and writes nothing), keeps the runs whose file in ``DIR/runs/`` is a result (status ok, or a
 physical blow-up; ``--retry-failed`` reruns the blow-ups, ``--force`` everything), and runs the
 others (missing, incomplete, or raised) on a Dask cluster: by default a local one of N worker processes (one thread
 each, 127.0.0.1 only, Numba compiled once per worker), or the running cluster at ``--scheduler``.
+
+Several study files are swept by one cluster (started and warmed up once): their runs are
+submitted together, longest first, each into its own default directory ``results/<study name>``
+(``--out`` names one directory, so it takes one study); each study gets its own result line
+(``make sweep2d`` sweeps its three studies so).
 
 Before anything runs, the largest run's estimated memory is compared with the memory available
 (or ``--max-memory``): a study whose largest run would not fit exits 2 with one line
@@ -29,11 +34,13 @@ from ..config import WORKERS, ConfigError
 from ..io import check_writable
 from .. import memory, registry
 from ..study import default_out, load_study
-from ..sweep import CostModel, finished_samples, format_duration, plan, remove_temporaries, run_sweep
+from ..sweep import CostModel, SweepJob, finished_samples, format_duration, plan, remove_temporaries, run_sweeps
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("study", metavar="STUDY", help="study file (YAML), e.g. studies/sweep.yaml")
+    parser.add_argument("study", metavar="STUDY", nargs="+",
+                        help="study file (YAML), e.g. studies/sweep.yaml; several: one cluster runs them all "
+                             "(each into its own results/<study name>)")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
                         help=f"worker processes of the local cluster (one thread each; default {WORKERS})")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
@@ -69,31 +76,21 @@ def _largest(runs, max_memory: str | None) -> tuple[str, object]:
             f"{memory.format_bytes(registry.memory_bytes(big))} of memory ({source} {memory.format_bytes(limit)})"), big
 
 
-def main(args: argparse.Namespace) -> int:
-    if args.workers is not None and args.workers < 1:
-        raise ConfigError(f"--workers: got {args.workers}; allowed: an integer >= 1")
-    study = load_study(args.study)  # validates every run configuration; nothing written yet
-    out = Path(args.out) if args.out else default_out(study)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {out}: exists and is not a directory; allowed: a directory (created if missing)")
-    check_writable(out / "runs" / "study.probe")
-    workers = args.workers if args.workers is not None else WORKERS
-    started = time.time()  # temporaries older than this (by TEMPORARY_AGE_S) are removed
-
+def _plan_study(study, out: Path, args: argparse.Namespace, workers: int):
+    """``(SweepJob, largest run's config or None)``: the study's plan printed (and with
+    ``--dry-run`` its cost per case and estimate)."""
     p = plan(study, out, args.force, args.retry_failed)
     todo = p.todo
-    cases = study.axes["case"]
     flag = " (--force: all)" if args.force else (" (--retry-failed: blow-ups too)" if args.retry_failed else "")
     print(f"study {study.name} ({study.path}): {p.counts()}{flag}; results in {out}")
     beyond = [s for s in p.runs if s.config.t_end > valid_until_or_inf(s) * (1 + 1e-12)]
     if beyond:
         print(f"note: {len(beyond)} runs end after the time the solution that scores them holds "
               f"(valid_until of the case's solver); their final state is not scored against it")
-
     line, big = _largest(todo, args.max_memory)
     model = CostModel.calibrate(finished_samples(out))
     if args.dry_run:
-        for case in cases:
+        for case in study.axes["case"]:
             sel = [s for s in p.runs if s.config.case.name == case]
             left = [s for s in todo if s.config.case.name == case]
             steps = sum(model.work(s.config) for s in left)
@@ -101,7 +98,35 @@ def main(args: argparse.Namespace) -> int:
         print(_estimate(todo, out, workers, model))
         if line:
             print(line)
-    if big is not None:  # the largest run must fit, or nothing starts (--dry-run says so too)
+    return SweepJob(study, out, p, model), big
+
+
+def main(args: argparse.Namespace) -> int:
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError(f"--workers: got {args.workers}; allowed: an integer >= 1")
+    paths = list(args.study) if isinstance(args.study, (list, tuple)) else [args.study]
+    if len(paths) > 1 and args.out:
+        raise ConfigError("--out: names one study directory; allowed with one STUDY only (several studies "
+                          "go to their default directories, results/<study name>)")
+    studies = [load_study(path) for path in paths]  # validates every run configuration; nothing written yet
+    outs = [Path(args.out) if args.out else default_out(study) for study in studies]
+    if len({o.resolve() for o in outs}) < len(outs):
+        raise ConfigError("STUDY: two studies of one sweep have the same name (and directory); allowed: "
+                          "studies of different names")
+    for out in outs:
+        if out.exists() and not out.is_dir():
+            raise ConfigError(f"--out {out}: exists and is not a directory; allowed: a directory (created if missing)")
+        check_writable(out / "runs" / "study.probe")
+    workers = args.workers if args.workers is not None else WORKERS
+    started = time.time()  # temporaries older than this (by TEMPORARY_AGE_S) are removed
+
+    jobs, bigs = [], []
+    for study, out in zip(studies, outs):
+        job, big = _plan_study(study, out, args, workers)
+        jobs.append(job)
+        if big is not None:
+            bigs.append(big)
+    for big in bigs:  # the largest run must fit, or nothing starts (--dry-run says so too)
         memory.check(big, args.max_memory, what="the largest run")
     if args.dry_run:
         return 0
@@ -109,24 +134,34 @@ def main(args: argparse.Namespace) -> int:
     if args.scheduler and args.workers is not None:
         print("note: --workers applies to a local cluster; the cluster at --scheduler uses its own workers",
               file=sys.stderr)
-    if not todo:
-        remove_temporaries(out, started)
+    if not any(j.planned.todo for j in jobs):
+        for out in outs:
+            remove_temporaries(out, started)
         print("nothing to run: every run of the study has a result (--retry-failed reruns the blow-ups, "
               "--force every run)")
         return 0
 
-    client, cluster = connect(args.scheduler, workers, dimensions={s.config.case.dimension for s in todo})
+    for job in jobs:
+        if not job.planned.todo:  # another study of this sweep has runs to do; this one none
+            remove_temporaries(job.out, started)
+            print(f"study {job.study.name}: nothing to run, every run has a result")
+    jobs = [j for j in jobs if j.planned.todo]
+    dims = {s.config.case.dimension for j in jobs for s in j.planned.todo}
+    client, cluster = connect(args.scheduler, workers, dimensions=dims)
     try:
         n = len(client.scheduler_info().get("workers", {}))
         where = args.scheduler or client.scheduler.address
         print(f"cluster: {where}, {n} workers; {dashboard_line(client)}", flush=True)
-        result = run_sweep(study, out, client, force=args.force, planned=p, cost=model)
+        results = run_sweeps(jobs, client, force=args.force)
     finally:
         disconnect(client, cluster)
-    print(result.line(study.name))
-    if result.failed or result.errors:
-        print(f"failures: {out / 'failures.log'}")
-    return 1 if result.errors else 0
+    errors = False
+    for job, result in zip(jobs, results):
+        print(result.line(job.study.name))
+        if result.failed or result.errors:
+            print(f"failures: {job.out / 'failures.log'}")
+        errors = errors or bool(result.errors)
+    return 1 if errors else 0
 
 
 def valid_until_or_inf(spec) -> float:
