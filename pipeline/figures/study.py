@@ -26,7 +26,7 @@ from matplotlib.figure import Figure
 from .. import metrics
 from ..config import SCHEMES
 from ..study import case_view, heatmap_stem
-from .common import save
+from .common import save, save_many
 
 
 def _reduce_min(da: xr.DataArray, keep: Sequence[str]) -> xr.DataArray:
@@ -474,12 +474,11 @@ def study_figures(summary: xr.Dataset, rows=None) -> dict[str, Figure]:
 
 
 def draw_study_figures(summary: xr.Dataset, outdir: Path | str, rows=None) -> list[Path]:
-    """Draw and save every applicable study figure into ``outdir`` (PNG and PDF); with the
+    """Draw and save every applicable study figure into ``outdir`` (PNG and PDF; in
+    parallel processes, :func:`pipeline.figures.common.save_many`); with the
     colliding rings among the runs of ``rows`` (in ``outdir/../runs``), their maps
     (``rings_maps``)."""
-    paths: list[Path] = []
-    for stem, fig in study_figures(summary, rows).items():
-        paths += save(fig, Path(outdir) / stem)
+    paths = save_many([(fig, Path(outdir) / stem) for stem, fig in study_figures(summary, rows).items()])
     runs = rings_runs(rows or [], Path(outdir).parent / "runs")
     if runs:
         paths += save(rings_maps(runs), Path(outdir) / "rings_maps")
