@@ -382,3 +382,40 @@ axes: {alpha_v: [0.0, 0.5, 1.0, 2.0]}
     final = mtimes(tmp_path)
     assert {a for a in by_alpha if final[by_alpha[a].run_id] != after[by_alpha[a].run_id]} == {0.0}
     assert run_state(path[0.0]) == "blow-up"
+
+
+def test_two_studies_on_one_cluster_each_in_its_directory_scored_as_they_finish(tmp_path, cluster):
+    """run_sweeps: two studies' runs submitted together (the same run in both: two tasks, two
+    files), one result per study; every run file's scores cached by its worker, so the
+    aggregation scores nothing and gives the records it would have computed itself."""
+    from pipeline import aggregate as agg
+    from pipeline.sweep import SweepJob, run_sweeps
+
+    c, client = cluster
+    a = loads_study("""
+name: first
+case: test1
+t_end: 0.01
+fixed: {layout: equal-spacing}
+axes: {scheme: [m, n]}
+""", "first.yaml")
+    b = loads_study("""
+name: second
+case: test1
+t_end: 0.01
+fixed: {layout: equal-spacing, scheme: n}
+axes: {alpha_p: [0.3, 0.0]}
+""", "second.yaml")
+    shared = {s.run_id for s in a.runs()} & {s.run_id for s in b.runs()}
+    assert len(shared) == 1  # the n-scheme at the default alpha_p 0.3 is in both
+    res = run_sweeps([SweepJob(a, tmp_path / "a"), SweepJob(b, tmp_path / "b")], client,
+                     progress="none", echo=lambda s: None)
+    assert [(r.total, r.ok, r.failed, r.errors) for r in res] == [(2, 2, 0, 0), (2, 2, 0, 0)]
+    for study, out in ((a, tmp_path / "a"), (b, tmp_path / "b")):
+        assert results(out) == {s.run_id: "ok" for s in study.runs()}
+        assert sorted(p.stem for p in (out / "metrics").glob("*.json")) == sorted(s.run_id for s in study.runs())
+        cached = agg.collect(out)
+        assert (cached.n_cached, cached.n_scored) == (2, 0)
+        for rec, path in zip(cached.records, sorted((out / "runs").glob("*.nc"))):
+            fresh = agg.score_run(path)
+            assert agg._to_json(rec) == agg._to_json(fresh)
