@@ -14,7 +14,8 @@ runs over the steps between them), which is what a run of many steps pays per st
 few steps of the large problems the whole-run figure is mostly set-up. ``ns/pair`` divides the
 ns per step by the neighbour-list entries per particle (each entry is one ordered pair, met by
 both rate passes). Memory: the growth of the
-peak resident set of a fresh process that sets up and runs the largest lattice, per particle.
+peak resident set of a fresh process that sets up and runs the largest lattice, per particle
+(the peak is reset after the warm-up, whose compilation on a cold cache has a peak of its own).
 
 On a loaded machine absolute times are inflated; a speed claim is the ratio of an A/B run
 (``pipeline bench --ab REV``, :mod:`.ab`), measured side by side in one process.
@@ -78,7 +79,16 @@ def memory_per_particle(n: int, steps: int = 4) -> float:
         "from pipeline.config import Numerics\n"
         "from pipeline.twod import solver\n"
         "solver.warmup()\n"
+        "try:  # the peak from here on (the warm-up may have compiled, a peak of its own)\n"
+        "    open('/proc/self/clear_refs', 'w').write('5')\n"
+        "    HWM = True\n"
+        "except OSError:\n"
+        "    HWM = False\n"
         "def rss():\n"
+        "    if HWM:\n"
+        "        for line in open('/proc/self/status'):\n"
+        "            if line.startswith('VmHWM:'):\n"
+        "                return int(line.split()[1]) * 1024\n"
         "    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024\n"
         "def now():\n"
         "    import resource as r\n"

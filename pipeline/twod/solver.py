@@ -164,6 +164,16 @@ class Machine:
         hold(self.rt, self.cst.order, int(self.ctl.iv[S.IV_HELD]))
         return int(st), int(i1)
 
+    def release(self) -> None:
+        """Drop what only the time loop reads (the neighbour list and the pair buffer but their
+        ``info``, the work arrays, the prediction, the rates): the run's last snapshot and its
+        dataset are then written beside the state alone, not beside the list (a run's peak
+        memory). The machine advances no further."""
+        nb, none = self.nb, np.zeros(0)
+        self.nb = nb._replace(start=none, nbr=none, rev=none, w=none, xref=none, yref=none,
+                              href=none, lstart=none, pair=none)
+        self.wk = self.pred = self.rt = None
+
     def in_particle_order(self, a: np.ndarray) -> np.ndarray:
         out = np.empty_like(a)
         out[self.cst.order] = a
@@ -374,7 +384,8 @@ class _Run:
         ckpt.save(self.ck_path, arrays, {"key": self.ck_key, "times": self.times, "next": nxt})
 
     def chunk(self, index: int) -> bool:
-        """Advance to snapshot ``index``; ``False`` when the run failed."""
+        """Advance to snapshot ``index``; ``False`` when the run failed. The last snapshot
+        (or the failure's) is taken after :meth:`Machine.release`."""
         mach = self.mach
         step_target, t_target = self.targets[index]
         iv, fs = mach.ctl.iv, mach.ctl.fs
@@ -390,6 +401,8 @@ class _Run:
             if iv[S.IV_STATUS] != S.OK:
                 self.fail()
                 return False
+        if index == len(self.targets) - 1:
+            mach.release()
         mach.record_diag(float(fs[S.FS_T]))
         self.take(float(fs[S.FS_T]))
         return True
@@ -401,6 +414,7 @@ class _Run:
         self.status = "failed"
         self.failure = (f"{_reason(mach, int(iv[S.IV_STATUS]), int(iv[S.IV_FAIL_SLOT]))} "
                         f"at t={t_fail:.6g} (step {int(iv[S.IV_FAIL_STEP])})")
+        mach.release()
         finite = all(np.all(np.isfinite(getattr(mach.st, k))) for k in S.State._fields)
         if finite and t_fail > self.times[-1]:
             self.take(t_fail)
