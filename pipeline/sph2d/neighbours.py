@@ -42,7 +42,7 @@ from .kernel import NDIM
 from .search import (CHUNK, build_tables, fine_key, gather_chunks, make_grid,  # noqa: F401
                      merge_rows, min_image, row_lengths, transpose)
 from .state import (FREE, INFO_CHUNK_CAP, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS,
-                    INFO_REBUILDS, OK, PAIR_WIDTH, PERIODIC,
+                    INFO_REBUILDS, OK, PAIR_ONCE_MAX, PAIR_WIDTH, PERIODIC,
                     PERIOD_TOO_SMALL, Q_WIDTH, QC, QE, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY,
                     SCHEME_TRADITIONAL, WALL, Nbr2, Work2)
 
@@ -225,6 +225,13 @@ def build_rev(n, start, nbr, rev, lstart):
                 cursor[j] += 1
             else:
                 rev[k] = -1
+
+
+@njit(cache=True)
+def pair_once(scheme, n):
+    """Whether the force pass computes each pair once through the pair buffer (m, n and v up to
+    :data:`.state.PAIR_ONCE_MAX` particles; :func:`.rates.pass_force`)."""
+    return scheme != SCHEME_TRADITIONAL and n <= PAIR_ONCE_MAX
 
 
 @njit(cache=True)
@@ -425,7 +432,7 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
     wk.Q[:n, QH] = nb.href
     nb, total = _search(n, nb.info[INFO_NGHOST], grid, wk.Q, nb.href, rkeys, gkeys, rfac * rfac, nb)
     build_rev(n, nb.start, nb.nbr, nb.rev, nb.lstart)
-    nb = _pair_room(n, nb, prm.scheme != SCHEME_TRADITIONAL)
+    nb = _pair_room(n, nb, pair_once(prm.scheme, n))
     nb.xref[:] = st.x
     nb.yref[:] = st.y
     nb.info[INFO_NPAIRS] = total

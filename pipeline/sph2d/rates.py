@@ -29,7 +29,8 @@ Passes: :func:`prepare` (h, EOS, weights, checks), :func:`pass_density` (the ker
 read from ``j``'s row through ``rev``: one ``exp`` per ordered pair in all). For m, n and v
 the force pass computes each pair once (:func:`_pair_row`, into ``Nbr.pair``) and then sums
 every row from those terms (:func:`_sum_row`), bit for bit the whole-row loop
-(:func:`_force_row`) that the traditional scheme keeps. Each is a ``prange`` over particles,
+(:func:`_force_row`) that the traditional scheme and runs over :data:`.state.PAIR_ONCE_MAX`
+particles keep. Each is a ``prange`` over particles,
 each particle summing over its row in the row's fixed order, so the result does not depend on
 the number of threads.
 """
@@ -48,7 +49,7 @@ from pipeline.sph.schemes import (force_coefficient, scheme_density_rate, scheme
 from pipeline.sph.timestep import particle_step
 
 from .kernel import INV_PI, NDIM
-from .neighbours import list_valid, min_image, rebuild, refresh_ghosts
+from .neighbours import list_valid, min_image, pair_once, rebuild, refresh_ghosts
 from .state import (PAIR_WIDTH, PCOND, PHEAT, PRHO, PVS, PX, PY, QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
                     PERIODIC, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V,
                     WALL, WALL_CROSSED)
@@ -360,11 +361,13 @@ def _sum_row(i, Q, lists):
 def pass_force(params, stp, box, nb, wk, rt, n):
     """Forces, dissipation, totals, signal velocity and the CFL step of every real particle.
 
-    m, n and v: each pair once (pair symmetry). A first sweep over the rows computes the pairs
+    m, n and v up to :data:`.state.PAIR_ONCE_MAX` particles (:func:`.neighbours.pair_once`):
+    each pair once (pair symmetry). A first sweep over the rows computes the pairs
     of every row with its upper entries into the pair buffer (:func:`_pair_row`), a second sums
     every row in row order from it (:func:`_sum_row`), the results bit for bit those of the
     whole-row loop (:func:`_force_row`), which the traditional scheme keeps (its gradient
-    ``own`` is not symmetric). Both sweeps are ``prange`` over rows, each pair written by one
+    ``own`` is not symmetric), as do larger runs (the buffer's memory buys nothing there).
+    Both sweeps are ``prange`` over rows, each pair written by one
     row and each row summed in a fixed order by one thread: the result does not depend on the
     number of threads."""
     Q = wk.Q
@@ -388,13 +391,14 @@ def pass_force(params, stp, box, nb, wk, rt, n):
     cfl = stp.cfl
     cfl_force = stp.cfl_force
     trad = params.scheme == SCHEME_TRADITIONAL
+    once = pair_once(params.scheme, n)
     geo = (box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC)
     lists = (start, nbr, rev, w, nb.lstart, nb.pair)
-    if not trad:
+    if once:
         for i in prange(n):
             _pair_row(i, Q, lists, n, params, geo)
     for i in prange(n):
-        if trad:
+        if not once:
             kx, ky, flux, dde, trho, vs = _force_row(i, Q, lists, n, params, geo)
         else:
             kx, ky, flux, dde, trho, vs = _sum_row(i, Q, lists)
