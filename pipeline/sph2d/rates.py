@@ -269,7 +269,8 @@ def _entry(Q, xy, k, j, geo, lists, n, q2max):
 
 @njit(cache=True, error_model="numpy")
 def _force_row(i, Q, lists, n, params, geo):
-    """Particle ``i``'s sums over its whole row (the traditional scheme): ``(m_i a_x, m_i a_y,
+    """Particle ``i``'s sums over its whole row (the traditional scheme, and m, n, v beyond
+    :data:`.state.PAIR_ONCE_MAX` particles): ``(m_i a_x, m_i a_y,
     mass flux, dissipative de, traditional density sum, vsig_i)``. ``lists = (start, nbr, rev,
     w, ...)`` (:class:`.state.Nbr`), ``geo = (Lx, Ly, periodic x, periodic y)``."""
     start = lists[0]
