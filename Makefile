@@ -4,21 +4,14 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
-export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export MPLBACKEND := Agg
 
 .PHONY: venv test test-fast sweep smoke figures convergence bench golden golden2d clean standard sweep2d figures2d standard2d strength paper2d
 
 venv: $(STAMP)
 
-# Numba's cache does not notice an edit to a jitted helper in another file (it is keyed on each
-# file's own content): clear it whenever any file of the Numba layer is newer than the cache.
-SPH_SOURCES := $(wildcard pipeline/sph/*.py pipeline/sph1d/*.py pipeline/sph2d/*.py)
-CACHE_STAMP := $(NUMBA_CACHE_DIR)/.sources
-$(CACHE_STAMP): $(SPH_SOURCES)
-	rm -rf $(NUMBA_CACHE_DIR)
-	mkdir -p $(NUMBA_CACHE_DIR)
-	touch $@
+# Numba's cache (.numba_cache/numba-<digest of the Numba layer's sources>) is chosen by the
+# package itself on import (pipeline/numba_cache.py), for make and for direct calls alike.
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -27,15 +20,15 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 ## run the whole test suite (what CI runs)
-test: $(STAMP) $(CACHE_STAMP)
+test: $(STAMP)
 	$(PY) -m pytest -q
 
 ## the fast tier only (no Dask clusters, no end-to-end sweeps)
-test-fast: $(STAMP) $(CACHE_STAMP)
+test-fast: $(STAMP)
 	$(PY) -m pytest -q -m "not slow"
 
 ## the main job: the default study on a local Dask cluster, then aggregation
-sweep: $(STAMP) $(CACHE_STAMP)
+sweep: $(STAMP)
 	$(PY) -m pipeline sweep studies/sweep.yaml
 	$(PY) -m pipeline aggregate results/sweep
 
@@ -43,23 +36,23 @@ sweep: $(STAMP) $(CACHE_STAMP)
 ## their runs submitted together, longest first), then their aggregation in one process (the sweep
 ## scored the runs already); docs/sweep.md, 2D studies, gives the measured time
 STUDIES_2D := planar2d impact2d noh2d
-sweep2d: $(STAMP) $(CACHE_STAMP)
+sweep2d: $(STAMP)
 	$(PY) -m pipeline sweep $(STUDIES_2D:%=studies/%.yaml)
 	$(PY) -m pipeline aggregate $(STUDIES_2D:%=results/%)
 
 ## the 2D standard problems with exact solutions (Sedov-Taylor, Gresho-Chan, Saitoh-Makino's
 ## square, Noh): studies/standard2d.yaml and its aggregation (report: results/standard2d/report.md)
-standard2d: $(STAMP) $(CACHE_STAMP)
+standard2d: $(STAMP)
 	$(PY) -m pipeline sweep studies/standard2d.yaml
 	$(PY) -m pipeline aggregate results/standard2d
 
 ## a study of a few seconds, for a first look
-smoke: $(STAMP) $(CACHE_STAMP)
+smoke: $(STAMP)
 	$(PY) -m pipeline sweep studies/smoke.yaml
 	$(PY) -m pipeline aggregate results/smoke
 
 ## the paper's figures 1-6 and the figures beyond the paper (convergence included)
-figures: $(STAMP) $(CACHE_STAMP)
+figures: $(STAMP)
 	$(PY) -m pipeline sweep studies/paper.yaml
 	$(PY) -m pipeline sweep studies/convergence.yaml
 	$(PY) -m pipeline aggregate results/convergence
@@ -70,7 +63,7 @@ figures: $(STAMP) $(CACHE_STAMP)
 ## results/figures/2d/README.md. From scratch about 20 min on 2 shared cores (Noh at refine 2 and
 ## test2's equal-mass lattice of ~11,000 particles dominate); a second call only redraws (~1 min)
 FIGURES2D_STUDIES := figures2d match1d
-figures2d: $(STAMP) $(CACHE_STAMP)
+figures2d: $(STAMP)
 	for s in $(FIGURES2D_STUDIES); do $(PY) -m pipeline sweep studies/$$s.yaml || exit $$?; done
 	for s in $(FIGURES2D_STUDIES); do $(PY) -m pipeline aggregate results/$$s || exit $$?; done
 	$(PY) -m pipeline figures --2d
@@ -78,27 +71,27 @@ figures2d: $(STAMP) $(CACHE_STAMP)
 ## test1 in 2D at the paper's own spacing 1/400 (studies/paper2d.yaml, 32 runs) and its 1D
 ## counterpart (studies/paper2d-1d.yaml), then their 2D answer in results/figures/2d-paper/
 PAPER2D_STUDIES := paper2d paper2d-1d
-paper2d: $(STAMP) $(CACHE_STAMP)
+paper2d: $(STAMP)
 	for s in $(PAPER2D_STUDIES); do $(PY) -m pipeline sweep studies/$$s.yaml || exit $$?; done
 	for s in $(PAPER2D_STUDIES); do $(PY) -m pipeline aggregate results/$$s || exit $$?; done
 	$(PY) -m pipeline figures --2d --planar-dir results/paper2d --match-dir results/paper2d-1d \
 	  --impact-dir results/paper2d --noh-dir results/paper2d --standard-dir results/paper2d \
 	  --out results/figures/2d-paper
 
-convergence: $(STAMP) $(CACHE_STAMP)
+convergence: $(STAMP)
 	$(PY) -m pipeline sweep studies/convergence.yaml
 	$(PY) -m pipeline aggregate results/convergence
 
 ## the standard problems (Toro's tests, water-air, Noh, Woodward-Colella, impacts) with the CFL
 ## step: wc-blast's reference run first when missing, then the study and its aggregation
-standard: $(STAMP) $(CACHE_STAMP)
+standard: $(STAMP)
 	$(PY) -m pipeline reference wc-blast --if-missing
 	$(PY) -m pipeline sweep studies/standard.yaml
 	$(PY) -m pipeline aggregate results/standard
 
 ## elastic-plastic strength (1D): schemes x alpha_p x alpha_v x refine on ep-piston and flyer-cu,
 ## then layered-plate's reference run when missing and schemes x layouts x alpha_p x artificial stress on it
-strength: $(STAMP) $(CACHE_STAMP)
+strength: $(STAMP)
 	$(PY) -m pipeline reference layered-plate --if-missing
 	$(PY) -m pipeline sweep studies/strength.yaml
 	$(PY) -m pipeline aggregate results/strength
@@ -106,17 +99,17 @@ strength: $(STAMP) $(CACHE_STAMP)
 ## speed: ns per particle-step (1D schemes; 2D lattice, Noh, a blast with a tenfold range of h, the
 ## impact, 1 and 2 threads, memory per particle), exact-solution time, sweep throughput, strength's
 ## cost; `make bench AB=REV`: the working tree against git revision REV instead, side by side (ratios)
-bench: $(STAMP) $(CACHE_STAMP)
+bench: $(STAMP)
 	$(PY) -m pipeline bench $(if $(AB),--ab $(AB))
 
 ## regenerate tests/golden/golden_1d.npz: deliberately, only when a change of results is intended
-golden: $(STAMP) $(CACHE_STAMP)
+golden: $(STAMP)
 	$(PY) -m tests.golden.make_golden
 
 ## regenerate tests/golden/golden_2d.npz (the 2D runs): deliberately, as `make golden`
-golden2d: $(STAMP) $(CACHE_STAMP)
+golden2d: $(STAMP)
 	$(PY) -m tests.golden.make_golden2d
 
 clean:
-	rm -rf $(NUMBA_CACHE_DIR) .pytest_cache
+	rm -rf .numba_cache .pytest_cache
 	find . -name __pycache__ -type d -prune -exec rm -rf {} +

@@ -7,3 +7,9 @@ depart from the printed paper, are in ``docs/equations.md``; the layout of the c
 """
 
 __version__ = "0.1.0"
+
+# before anything imports numba: its cache keyed on the Numba layer's sources (stale machine code
+# of an edited helper in another file otherwise survives; pipeline/numba_cache.py)
+from pipeline import numba_cache as _numba_cache  # noqa: E402
+
+_numba_cache.configure()

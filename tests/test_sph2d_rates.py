@@ -192,3 +192,20 @@ def test_pair_once_equals_the_whole_row_loop(scheme, sides):
         assert rt.dvx[i] == kx / Q[i, QM] and rt.dvy[i] == ky / Q[i, QM], i
         assert rt.drho[i] == rt.drho_s[i] + flux and rt.de[i] == rt.de_s[i] + dde, i
         assert rt.vsig[i] == vs, i
+
+
+def test_the_memory_estimate_covers_the_pair_buffer():
+    """The sweep's memory guard (pipeline/twod/cost.py) adds MEMORY_PAIR_BUFFER per particle to
+    an m, n or v run that keeps each pair's terms: the buffer (``Nbr.pair`` and ``lstart``) a
+    real run allocates fits in it, and is no less than half of it (an estimate far above the
+    arrays would refuse runs the machine can hold). The traditional scheme has no buffer."""
+    from pipeline.benchmarks.solver2d import lattice
+    from pipeline.twod import cost
+    from pipeline.twod.solver import Machine
+    sizes = {}
+    for scheme in ("m", "traditional"):
+        mach = Machine(lattice(40), Numerics(scheme=scheme, **ALL_ON))
+        assert mach.evaluate()[0] == 0
+        sizes[scheme] = (mach.nb.pair.nbytes + mach.nb.lstart.nbytes) / mach.n
+    assert sizes["traditional"] <= 16  # an empty buffer and lstart (1 int64 per particle)
+    assert 0.5 * cost.MEMORY_PAIR_BUFFER <= sizes["m"] <= cost.MEMORY_PAIR_BUFFER, sizes

@@ -12,7 +12,9 @@ particles (a typo of a million-particle disc is answered at once).
   with ``h = eta Delta`` per region, the compression in 2D (``h ~ rho^-1/2``), the exact
   solution sampled along its coordinate (``x``; ``r`` for Noh), and a disc's inflow speed
   ``-v_radial`` as an approach speed.
-- memory: ``MEMORY_BASE + n (MEMORY_PER_PARTICLE + snapshots MEMORY_PER_SNAPSHOT)`` bytes.
+- memory: ``MEMORY_BASE + n (MEMORY_PER_PARTICLE + snapshots MEMORY_PER_SNAPSHOT)`` bytes, plus
+  ``n MEMORY_PAIR_BUFFER`` for a run whose force pass keeps each pair's terms (m, n and v up to
+  :data:`pipeline.sph2d.state.PAIR_ONCE_MAX` particles).
 
 ``STEP_FACTOR`` and the memory constants were measured (docs/sweep.md, "Estimates", "Memory").
 """
@@ -35,6 +37,10 @@ STEP_FACTOR = 1.2
 MEMORY_BASE = 300e6
 MEMORY_PER_PARTICLE = 1300.0
 MEMORY_PER_SNAPSHOT = 90.0
+#: the pair buffer of the pair-once force pass (``Nbr.pair``, 6 float64 per pair, and
+#: ``lstart``): the solver bench's peak at 1e5 particles with it less that without it, 2,658 -
+#: 1,570 = 1,088 bytes per particle (docs/solver.md, "2D memory"), rounded up
+MEMORY_PAIR_BUFFER = 1100.0
 #: seconds per particle-step by time-step mode before finished runs calibrate it: the CPU time
 #: per particle-step of one run per case and layout of studies/planar2d.yaml, noh2d.yaml and
 #: impact2d.yaml (1.6-9.5 us; test2-2d's equal-mass lattice the dearest), weighted by the
@@ -78,7 +84,13 @@ def step_count(config: RunConfig) -> float:
 def memory_bytes(config: RunConfig) -> float:
     """Peak memory of the run (bytes; the module's measured constants)."""
     n = particle_count(config)
-    return MEMORY_BASE + n * (MEMORY_PER_PARTICLE + config.numerics.snapshots * MEMORY_PER_SNAPSHOT)
+    per = MEMORY_PER_PARTICLE + config.numerics.snapshots * MEMORY_PER_SNAPSHOT
+    if config.numerics.scheme != "traditional":
+        from ..sph2d.state import PAIR_ONCE_MAX  # imports numba: only when asked
+
+        if n <= PAIR_ONCE_MAX:
+            per += MEMORY_PAIR_BUFFER
+    return MEMORY_BASE + n * per
 
 
 def cost_class(config: RunConfig) -> str:

@@ -37,7 +37,6 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 FIXTURE = Path(__file__).resolve().parent / "golden_2d.npz"
-os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache"))
 
 #: per-particle arrays of the last snapshot
 FIELDS = ("x", "y", "vx", "vy", "rho", "P", "e", "h", "c")
