@@ -168,13 +168,18 @@ def test_walls_are_mirrors(scheme):
 
 @pytest.mark.parametrize("scheme", ("m", "n", "v"))
 @pytest.mark.parametrize("sides", (("wall",) * 4, ("periodic",) * 4))
-def test_pair_once_equals_the_whole_row_loop(scheme, sides):
+@pytest.mark.parametrize("rows", (0, 1, 7, 64))
+def test_pair_once_equals_the_whole_row_loop(scheme, sides, rows):
     """The force pass computes each pair once for m, n and v (a pair buffer, then every row
     summed in row order from it); its rates equal bit for bit those of the loop over every
     row's whole list (``_force_row``, which the traditional scheme runs): the same terms, the
-    lower side's negated exactly, summed in the same order. On a random set with a range of
-    ``h``, two materials and walls (ghosts) or periodic images. No tolerance: a reordered sum
-    or a term computed differently would change the last bits."""
+    lower side's negated exactly, summed in the same order. ``rows = 0``: the one buffer of
+    every pair (runs up to PAIR_ONCE_MAX particles); else blocks of ``rows`` rows, a pair
+    computed once within a block and by both rows across blocks (larger runs), on the test's
+    two threads and on one. On a random set with a range of ``h``, two materials and walls
+    (ghosts) or periodic images. No tolerance: a reordered sum or a term computed differently
+    would change the last bits."""
+    import numba
     from pipeline.sph2d import rates as R
     from pipeline.sph2d.state import PERIODIC, QM
     from pipeline.twod.solver import Machine
@@ -186,6 +191,19 @@ def test_pair_once_equals_the_whole_row_loop(scheme, sides):
     assert (sides[0] != "wall") or nb.info[0] > 0  # the walls made ghosts
     b = mach.box
     geo = (b.xmax - b.xmin, b.ymax - b.ymin, b.left == PERIODIC, b.bottom == PERIODIC)
+    if rows:
+        args = (mach.params, mach.stp, mach.box, nb, mach.wk, rt, n, rows)
+        R.pass_force(*args)
+        two = [a.copy() for a in rt]
+        threads = numba.get_num_threads()
+        numba.set_num_threads(1)
+        try:
+            for a in (rt.dvx, rt.dvy, rt.drho, rt.de, rt.vsig):
+                a[:] = np.nan
+            R.pass_force(*args)
+        finally:
+            numba.set_num_threads(threads)
+        assert all(np.array_equal(a, b) for a, b in zip(two, rt)), "the thread count changed a rate"
     for i in range(n):
         kx, ky, flux, dde, _, vs = R._force_row(i, Q, (nb.start, nb.nbr, nb.rev, nb.w), n,
                                                 mach.params, geo)

@@ -27,10 +27,10 @@ Passes: :func:`prepare` (h, EOS, weights, checks), :func:`pass_density` (the ker
 ``W_ij(h_i)`` of every row stored in ``Nbr.w``; Omega, the scheme's density rate, ``p_i``),
 :func:`pass_force` (forces, dissipation, signal velocity and the CFL step; ``W_ij(h_j)`` is
 read from ``j``'s row through ``rev``: one ``exp`` per ordered pair in all). For m, n and v
-the force pass computes each pair once (:func:`_pair_row`, into ``Nbr.pair``) and then sums
-every row from those terms (:func:`_sum_row`), bit for bit the whole-row loop
-(:func:`_force_row`) that the traditional scheme and runs over :data:`.state.PAIR_ONCE_MAX`
-particles keep. Each is a ``prange`` over particles,
+the force pass computes each pair once (:func:`_pair_row`, into ``Nbr.pair``; beyond
+:data:`.state.PAIR_ONCE_MAX` particles, within blocks of rows and a small buffer per thread)
+and then sums every row from those terms (:func:`_sum_row`), bit for bit the whole-row loop
+(:func:`_force_row`) that the traditional scheme keeps. Each is a ``prange`` over particles,
 each particle summing over its row in the row's fixed order, so the result does not depend on
 the number of threads.
 """
@@ -38,7 +38,7 @@ the number of threads.
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import get_num_threads, njit, prange
 
 # the pair physics of every dimension (pipeline.sph: dimension, schemes, dissipation, timestep)
 from pipeline.sph.dimension import h_rate, omega_from_sum, smoothing_length
@@ -50,7 +50,7 @@ from pipeline.sph.timestep import particle_step
 
 from .kernel import INV_PI, NDIM
 from .neighbours import list_valid, min_image, pair_once, rebuild, refresh_ghosts
-from .state import (PAIR_WIDTH, PCOND, PHEAT, PRHO, PVS, PX, PY, QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
+from .state import (BLOCK_ROWS, PAIR_WIDTH, PCOND, PHEAT, PRHO, PVS, PX, PY, QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
                     PERIODIC, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V,
                     WALL, WALL_CROSSED)
 
@@ -269,8 +269,7 @@ def _entry(Q, xy, k, j, geo, lists, n, q2max):
 
 @njit(cache=True, error_model="numpy")
 def _force_row(i, Q, lists, n, params, geo):
-    """Particle ``i``'s sums over its whole row (the traditional scheme, and m, n, v beyond
-    :data:`.state.PAIR_ONCE_MAX` particles): ``(m_i a_x, m_i a_y,
+    """Particle ``i``'s sums over its whole row (the traditional scheme): ``(m_i a_x, m_i a_y,
     mass flux, dissipative de, traditional density sum, vsig_i)``. ``lists = (start, nbr, rev,
     w, ...)`` (:class:`.state.Nbr`), ``geo = (Lx, Ly, periodic x, periodic y)``."""
     start = lists[0]
@@ -297,18 +296,27 @@ def _force_row(i, Q, lists, n, params, geo):
 
 
 @njit(cache=True, error_model="numpy")
-def _pair_row(i, Q, lists, n, params, geo):
-    """The pairs of row ``i`` with its upper entries (reals ``j > i``, ghosts), each into its row
-    ``k - lstart[i + 1]`` of the pair buffer ``C`` (:data:`.state.PAIR_WIDTH` columns: ``i``'s
-    force x and y, ``t_rho``, ``t_heat``, ``t_cond``, ``vsig_ij``; zeros for a pair in the skin,
-    outside both supports). ``lists = (start, nbr, rev, w, lstart, C)``."""
-    start, nbr, rev, w, lstart, C = lists
+def _pair_row(i, a, Q, lists, n, params, geo, C, compact):
+    """The pairs of row ``i`` that its own row computes, each into its row of the pair buffer
+    ``C`` (:data:`.state.PAIR_WIDTH` columns: ``i``'s force x and y, ``t_rho``, ``t_heat``,
+    ``t_cond``, ``vsig_ij``; zeros for a pair in the skin, outside both supports): the upper
+    entries (reals ``j > i``, ghosts) and the lower ones before the block, ``j < a`` (the
+    first entries of the row: it lists its partners in increasing slot). ``compact``: one block
+    of all rows (``a = 0``), the upper entry ``k`` in the buffer's row ``k - lstart[i + 1]``;
+    else the block of rows from ``a``, the entry ``k`` in the buffer's row ``k - start[a]``
+    (a per-thread buffer, :func:`pass_force`). ``lists = (start, nbr, rev, w, lstart)``."""
+    start = lists[0]
+    nbr = lists[1]
+    lstart = lists[4]
     q2max = params.q_max * params.q_max
     xy = (Q[i, QX], Q[i, QY])
     own = _own(Q, i)
-    base = lstart[i + 1]
-    for k in range(start[i] + (lstart[i + 1] - lstart[i]), start[i + 1]):
+    base = lstart[i + 1] if compact else start[a]
+    k0 = start[i] + (lstart[i + 1] - lstart[i]) if compact else start[i]
+    for k in range(k0, start[i + 1]):
         j = nbr[k]
+        if a <= j < i:
+            continue  # the lower entries of the block: the partner's row computes them
         u = k - base
         dx, dy, r2, wi, wj = _entry(Q, xy, k, j, geo, lists, n, q2max)
         if wi == 0.0 and wj == 0.0:
@@ -325,20 +333,23 @@ def _pair_row(i, Q, lists, n, params, geo):
 
 
 @njit(cache=True, error_model="numpy")
-def _sum_row(i, Q, lists):
-    """Particle ``i``'s sums over its row from the pair buffer, in row order: ``(m_i a_x,
-    m_i a_y, mass flux, dissipative de, 0, vsig_i)``. A lower entry (``j < i``) reads the pair
-    ``(j, i)`` of ``j``'s row: its force, ``t_rho`` and ``t_cond`` are odd in ``i, j`` and
-    negated (exactly), the rest is symmetric, so every term is the number :func:`_force_row`
-    would compute, summed in the same order."""
-    start, nbr, rev, w, lstart, C = lists
+def _sum_row(i, a, Q, lists, C, compact):
+    """Particle ``i``'s sums over its row from the pair buffer of :func:`_pair_row`, in row
+    order: ``(m_i a_x, m_i a_y, mass flux, dissipative de, 0, vsig_i)``. A lower entry of the
+    block (``a <= j < i``) reads the pair ``(j, i)`` of ``j``'s row: its force, ``t_rho`` and
+    ``t_cond`` are odd in ``i, j`` and negated (exactly), the rest is symmetric, so every term
+    is the number :func:`_force_row` would compute, summed in the same order."""
+    start = lists[0]
+    nbr = lists[1]
+    rev = lists[2]
+    lstart = lists[4]
     kx = ky = flux = dde = 0.0
     vs = Q[i, QC]
-    base = lstart[i + 1]
+    base = lstart[i + 1] if compact else start[a]
     for k in range(start[i], start[i + 1]):
         j = nbr[k]
-        if j < i:
-            u = rev[k] - lstart[j + 1]
+        if a <= j < i:
+            u = rev[k] - (lstart[j + 1] if compact else base)
             fx = -C[u, PX]
             fy = -C[u, PY]
             tr = -C[u, PRHO]
@@ -359,24 +370,28 @@ def _sum_row(i, Q, lists):
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
-def pass_force(params, stp, box, nb, wk, rt, n):
+def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
     """Forces, dissipation, totals, signal velocity and the CFL step of every real particle.
 
-    m, n and v up to :data:`.state.PAIR_ONCE_MAX` particles (:func:`.neighbours.pair_once`):
-    each pair once (pair symmetry). A first sweep over the rows computes the pairs
-    of every row with its upper entries into the pair buffer (:func:`_pair_row`), a second sums
-    every row in row order from it (:func:`_sum_row`), the results bit for bit those of the
-    whole-row loop (:func:`_force_row`), which the traditional scheme keeps (its gradient
-    ``own`` is not symmetric), as do larger runs (the buffer's memory buys nothing there).
-    Both sweeps are ``prange`` over rows, each pair written by one
-    row and each row summed in a fixed order by one thread: the result does not depend on the
-    number of threads."""
+    m, n and v compute each pair once where both its rows are summed from one buffer
+    (:func:`_pair_row`, then :func:`_sum_row`; pair symmetry), the results bit for bit those
+    of the whole-row loop (:func:`_force_row`), which the traditional scheme keeps (its
+    gradient ``own`` is not symmetric):
+
+    - up to :data:`.state.PAIR_ONCE_MAX` particles, one buffer of every pair (``Nbr.pair``):
+      a ``prange`` over the rows fills it, a second sums every row;
+    - beyond, blocks of :data:`.state.BLOCK_ROWS` consecutive rows (a patch of the plane: the
+      slots are in cell order), each thread running its share of the blocks in order with its
+      own buffer of one block: a pair within a block is computed once, a pair across two
+      blocks by both (on the lattice 43 % of a row's entries are read, not computed). The
+      block sums go through the rate arrays to the loop that finishes every particle.
+      ``rows > 0`` asks for blocks of that many rows at any size (tests, benchmarks).
+
+    Each row is summed in a fixed order by one thread: the result depends neither on the
+    number of threads nor on the block size."""
     Q = wk.Q
     stat = wk.stat
     start = nb.start
-    nbr = nb.nbr
-    rev = nb.rev
-    w = nb.w
     drho = rt.drho
     dvx = rt.dvx
     dvy = rt.dvy
@@ -392,17 +407,44 @@ def pass_force(params, stp, box, nb, wk, rt, n):
     cfl = stp.cfl
     cfl_force = stp.cfl_force
     trad = params.scheme == SCHEME_TRADITIONAL
-    once = pair_once(params.scheme, n)
+    blocks = not trad and (rows > 0 or not pair_once(params.scheme, n))
+    once = not trad and not blocks
+    if rows <= 0:
+        rows = BLOCK_ROWS
     geo = (box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC)
-    lists = (start, nbr, rev, w, nb.lstart, nb.pair)
+    lists = (start, nb.nbr, nb.rev, nb.w, nb.lstart)
+    C = nb.pair
     if once:
         for i in prange(n):
-            _pair_row(i, Q, lists, n, params, geo)
+            _pair_row(i, 0, Q, lists, n, params, geo, C, True)
+    elif blocks:  # each row's sums into the rate arrays, finished below
+        nblk = (n + rows - 1) // rows
+        cap = 1
+        for blk in range(nblk):
+            cap = max(cap, start[min(n, (blk + 1) * rows)] - start[blk * rows])
+        nt = min(get_num_threads(), nblk)
+        Cs = np.empty((nt, cap, PAIR_WIDTH))
+        for t in prange(nt):
+            Ct = Cs[t]
+            for blk in range(t * nblk // nt, (t + 1) * nblk // nt):
+                a = blk * rows
+                b = min(n, a + rows)
+                for i in range(a, b):
+                    _pair_row(i, a, Q, lists, n, params, geo, Ct, False)
+                for i in range(a, b):
+                    kx, ky, flux, dde, trho, vs = _sum_row(i, a, Q, lists, Ct, False)
+                    dvx[i] = kx
+                    dvy[i] = ky
+                    drho[i] = flux
+                    de[i] = dde
+                    vsig[i] = vs
     for i in prange(n):
-        if not once:
-            kx, ky, flux, dde, trho, vs = _force_row(i, Q, lists, n, params, geo)
+        if blocks:
+            kx, ky, flux, dde, trho, vs = dvx[i], dvy[i], drho[i], de[i], 0.0, vsig[i]
+        elif once:
+            kx, ky, flux, dde, trho, vs = _sum_row(i, 0, Q, lists, C, True)
         else:
-            kx, ky, flux, dde, trho, vs = _sum_row(i, Q, lists)
+            kx, ky, flux, dde, trho, vs = _force_row(i, Q, lists, n, params, geo)
         ri = Q[i, QRHO]
         hi = Q[i, QH]
         ax = kx / Q[i, QM]

@@ -111,6 +111,10 @@ PAIR_WIDTH = 6
 #: whole runs gained 12-15 % on impact-2d (16,896 particles) and the small 2D workload but
 #: nothing at 1e5, where the buffer would only add memory
 PAIR_ONCE_MAX = 50_000
+#: beyond PAIR_ONCE_MAX, the force pass computes each pair once within blocks of this many
+#: consecutive rows (a buffer per thread of one block's entries, 2 MB at 44 entries per row;
+#: :func:`.rates.pass_force`), chosen by measurement (docs/solver.md, each pair once)
+BLOCK_ROWS = 1024
 
 #: Nbr.info slots
 INFO_NGHOST = 0
