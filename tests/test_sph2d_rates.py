@@ -181,7 +181,7 @@ def test_pair_once_equals_the_whole_row_loop(scheme, sides, rows):
     would change the last bits."""
     import numba
     from pipeline.sph2d import rates as R
-    from pipeline.sph2d.state import PERIODIC, QM
+    from pipeline.sph2d.state import INFO_THREADS, PERIODIC, QM
     from pipeline.twod.solver import Machine
     box = Box(-0.05, 1.05, -0.05, 1.05, *sides)
     p = random_set(300, seed=11, box=box, two_materials=True)
@@ -197,6 +197,7 @@ def test_pair_once_equals_the_whole_row_loop(scheme, sides, rows):
         two = [a.copy() for a in rt]
         threads = numba.get_num_threads()
         numba.set_num_threads(1)
+        nb.info[INFO_THREADS] = 1  # as the solver sets it: one share of the blocks
         try:
             for a in (rt.dvx, rt.dvy, rt.drho, rt.de, rt.vsig):
                 a[:] = np.nan

@@ -38,7 +38,7 @@ the number of threads.
 import math
 
 import numpy as np
-from numba import get_num_threads, njit, prange
+from numba import njit, prange
 
 # the pair physics of every dimension (pipeline.sph: dimension, schemes, dissipation, timestep)
 from pipeline.sph.dimension import h_rate, omega_from_sum, smoothing_length
@@ -50,7 +50,7 @@ from pipeline.sph.timestep import particle_step
 
 from .kernel import INV_PI, NDIM
 from .neighbours import list_valid, min_image, pair_once, rebuild, refresh_ghosts
-from .state import (BLOCK_ROWS, PAIR_WIDTH, PCOND, PHEAT, PRHO, PVS, PX, PY, QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
+from .state import (BLOCK_ROWS, INFO_THREADS, PAIR_WIDTH, PCOND, PHEAT, PRHO, PVS, PX, PY, QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
                     PERIODIC, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V,
                     WALL, WALL_CROSSED)
 
@@ -382,7 +382,8 @@ def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
       a ``prange`` over the rows fills it, a second sums every row;
     - beyond, blocks of :data:`.state.BLOCK_ROWS` consecutive rows (a patch of the plane: the
       slots are in cell order), each thread running its share of the blocks in order with its
-      own buffer of one block: a pair within a block is computed once, a pair across two
+      own buffer of one block (as many shares as ``Nbr.info[INFO_THREADS]`` says threads
+      run): a pair within a block is computed once, a pair across two
       blocks by both (on the lattice 43 % of a row's entries are read, not computed). The
       block sums go through the rate arrays to the loop that finishes every particle.
       ``rows > 0`` asks for blocks of that many rows at any size (tests, benchmarks).
@@ -422,7 +423,7 @@ def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
         cap = 1
         for blk in range(nblk):
             cap = max(cap, start[min(n, (blk + 1) * rows)] - start[blk * rows])
-        nt = min(get_num_threads(), nblk)
+        nt = max(1, min(nb.info[INFO_THREADS], nblk))
         Cs = np.empty((nt, cap, PAIR_WIDTH))
         for t in prange(nt):
             Ct = Cs[t]

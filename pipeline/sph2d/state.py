@@ -122,6 +122,11 @@ INFO_NPAIRS = 1
 INFO_REBUILDS = 2
 INFO_FAIL_AXIS = 3
 INFO_CHUNK_CAP = 4  # room per gather chunk at the next rebuild (neighbours._search)
+#: the thread count the Python caller runs the kernels with (pipeline.twod.solver.Machine sets
+#: it before each call; 0, unset, counts as 1): the force pass's share of blocks per thread
+#: (Numba's get_num_threads in a kernel would keep it, and its callers, out of the cache).
+#: Results do not depend on it.
+INFO_THREADS = 5
 INFO_LEN = 8
 
 #: columns of the diagnostics rows (Ctl.diag)

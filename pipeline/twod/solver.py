@@ -22,6 +22,7 @@ from typing import Any, Callable
 
 import numpy as np
 import xarray as xr
+from numba import get_num_threads
 
 from ..config import (ConfigError, GRADIENT_AVERAGE_CODE, INTEGRATORS, SCHEME_CODE, TIMESTEPS,
                       Numerics)
@@ -143,6 +144,7 @@ class Machine:
     def advance(self, max_steps: int) -> None:
         self.ensure(max_steps)
         self.ctl.iv[S.IV_MAX_STEPS] = max_steps
+        self.nb.info[S.INFO_THREADS] = get_num_threads()
         if self.ss is not None:
             self.nb, self.wk = _str.advance_strength(self.params, self.stp, self.box, self.st,
                                                      self.pred, self.cst, self.rt, self.nb, self.wk,
@@ -153,6 +155,7 @@ class Machine:
 
     def evaluate(self) -> tuple[int, int]:
         """Rates at the current state (a fresh neighbour list); ``(status, slot)``."""
+        self.nb.info[S.INFO_THREADS] = get_num_threads()
         if self.ss is not None:
             ss = self.ss
             st, i1, _, self.nb, self.wk = _str.evaluate_strength(
