@@ -376,6 +376,7 @@ def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
         if used[c] > cap:
             nover += 1
     nb.info[INFO_CHUNK_CAP] = big + big // 16 + 16
+    room = nchunk * nb.info[INFO_CHUNK_CAP]  # the gather rooms of the next rebuild
     if nover > 0:
         over = np.empty(nover, dtype=np.int64)
         ostart = np.empty(nover, dtype=np.int64)
@@ -388,7 +389,9 @@ def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
                 end += used[c]
                 q += 1
         if end > nb.rev.shape[0]:
-            rev = np.zeros(end + end // 32 + 64, dtype=np.int32)
+            # room for the next rebuild's chunks too: else that rebuild replaces this buffer
+            # while the callers still hold it (two at the peak)
+            rev = np.zeros(max(end + end // 32 + 64, room), dtype=np.int32)
             rev[:nchunk * cap] = nb.rev[:nchunk * cap]
             nb = Nbr2(nb.start, nb.nbr, rev, nb.w, nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href,
                       nb.info, nb.lstart, nb.pair)
@@ -398,8 +401,10 @@ def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
     estart, ext, ext_r = transpose(n, cnt_r, cnt_m, astart, A)
     total = row_lengths(n, cnt_r, cnt_g, estart, nb.start)
     if total > nb.nbr.shape[0]:
-        cap2 = total + total // 32 + 64  # the rev buffer (A) is replaced after the merge if short
-        nb = Nbr2(nb.start, np.zeros(cap2, dtype=np.int32), A, np.zeros(cap2), nb.gsrc, nb.gflip,
+        # the rev buffer (A) is replaced after the merge if short; ``w`` by :func:`rebuild`, once
+        # this function's temporaries are freed (a lower peak)
+        cap2 = total + total // 32 + 64
+        nb = Nbr2(nb.start, np.zeros(cap2, dtype=np.int32), A, nb.w, nb.gsrc, nb.gflip,
                   nb.xref, nb.yref, nb.href, nb.info, nb.lstart, nb.pair)
     merge_rows(n, cnt_r, cnt_g, astart, A, estart, ext, ext_r, nb.start, nb.nbr)
     if nb.rev.shape[0] < nb.nbr.shape[0]:
@@ -431,6 +436,9 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
     wk.Q[:n, QY] = st.y
     wk.Q[:n, QH] = nb.href
     nb, total = _search(n, nb.info[INFO_NGHOST], grid, wk.Q, nb.href, rkeys, gkeys, rfac * rfac, nb)
+    if nb.w.shape[0] < nb.nbr.shape[0]:
+        nb = Nbr2(nb.start, nb.nbr, nb.rev, np.zeros(nb.nbr.shape[0]), nb.gsrc, nb.gflip,
+                  nb.xref, nb.yref, nb.href, nb.info, nb.lstart, nb.pair)
     build_rev(n, nb.start, nb.nbr, nb.rev, nb.lstart)
     nb = _pair_room(n, nb, pair_once(prm.scheme, n))
     nb.xref[:] = st.x

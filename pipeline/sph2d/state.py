@@ -106,8 +106,8 @@ PERIOD_TOO_SMALL = PERIOD_SHORT
 PX, PY, PRHO, PHEAT, PCOND, PVS = range(6)
 PAIR_WIDTH = 6
 #: the force pass computes each pair once (through Nbr.pair, about 1.1 KB per particle) for m, n
-#: and v up to this many particles, and runs every row's whole list beyond (the same bits either
-#: way): measured side by side against the whole-row loop (docs/solver.md, each pair once),
+#: and v up to this many particles, and within blocks of rows beyond (BLOCK_ROWS; the same bits
+#: either way): measured side by side against the whole-row loop (docs/solver.md, each pair once),
 #: whole runs gained 12-15 % on impact-2d (16,896 particles) and the small 2D workload but
 #: nothing at 1e5, where the buffer would only add memory
 PAIR_ONCE_MAX = 50_000
