@@ -11,7 +11,10 @@ by particles x steps; the median of ``repeats``; the process CPU time beside it 
 threads). The same run of one step splits that into a set-up (ns per particle, once per run:
 the one-step run less one step) and the cost of a step (``per step``: the difference of the two
 runs over the steps between them), which is what a run of many steps pays per step: with the
-few steps of the large problems the whole-run figure is mostly set-up. ``ns/pair`` divides the
+few steps of the large problems the whole-run figure is mostly set-up. The thread counts
+alternate within each repeat, and the 2-thread speed-up is the median of the per-step ratios of
+each repeat (side by side, as the A/B mode measures), not a ratio of two medians taken minutes
+apart. ``ns/pair`` divides the
 ns per step by the neighbour-list entries per particle (each entry is one ordered pair, met by
 both rate passes). Memory: the growth of the
 peak resident set of a fresh process that sets up and runs the largest lattice, per particle
@@ -116,16 +119,29 @@ def bench_solver2d(repeats: int = 3, large: bool = False, problems=None, threads
         reps = repeats if prob.n < 10**6 else 1
         for th in threads:
             time_run(solver, Numerics, prob, th)  # warm-up of this size
-            wall, cpu = zip(*(time_run(solver, Numerics, prob, th) for _ in range(reps)))
-            one = [time_run(solver, Numerics, prob, th, steps=1)[0] for _ in range(reps)]
-            ns = statistics.median(wall) / prob.n * 1e9
-            setup, step = split_setup(ns, statistics.median(one) / prob.n * 1e9, prob.steps)
+        # the thread counts alternate within each repeat, so that a 2-thread speed-up is the
+        # median of ratios measured side by side, not a ratio of two noisy medians
+        wall = {th: [] for th in threads}
+        cpu = {th: [] for th in threads}
+        one = {th: [] for th in threads}
+        for _ in range(reps):
+            for th in threads:
+                w, c = time_run(solver, Numerics, prob, th)
+                wall[th].append(w)
+                cpu[th].append(c)
+                one[th].append(time_run(solver, Numerics, prob, th, steps=1)[0])
+        per = {th: [split_setup(w / prob.n * 1e9, o / prob.n * 1e9, prob.steps)[1]
+                    for w, o in zip(wall[th], one[th])] for th in threads}
+        for th in threads:
+            ns = statistics.median(wall[th]) / prob.n * 1e9
+            setup, step = split_setup(ns, statistics.median(one[th]) / prob.n * 1e9, prob.steps)
             rows.append({"bench": "solver2d", "problem": name, "n_particles": prob.n,
                          "h_range": P2.h_range(prob.particles), "threads": th, "steps": prob.steps,
                          "ns_per_particle_step": ns,
-                         "cpu_ns_per_particle_step": statistics.median(cpu) / prob.n * 1e9,
+                         "cpu_ns_per_particle_step": statistics.median(cpu[th]) / prob.n * 1e9,
                          "setup_ns_per_particle": setup, "step_ns_per_particle": step,
-                         "entries_per_particle": entries, "ns_per_pair": step / entries})
+                         "entries_per_particle": entries, "ns_per_pair": step / entries,
+                         "speedup": statistics.median(a / b for a, b in zip(per[threads[0]], per[th]))})
     n_mem = 1_000_000 if (large or any(P2.problem_size(nm) >= 10**6 for nm in names)) else 100_000
     mem = memory_per_particle(n_mem)
     for r in rows:
@@ -142,16 +158,16 @@ def format_table(rows: list[dict], mem: float, n_mem: int) -> str:
     lines = ["solver2d: m-scheme, all dissipation on, kdk, fixed step (goal <= "
              f"{GOAL_NS:g} ns on one thread at 1e5, <= 700 on noh-2d, blast within 1.5x of the "
              "lattice, 2 threads >= 1.8x, <= 1 KB/particle)", head, "-" * len(head)]
-    one = {r["problem"]: r["step_ns_per_particle"] for r in rows if r["threads"] == 1}
     for r in rows:
-        speed = one[r["problem"]] / r["step_ns_per_particle"] if r["problem"] in one else float("nan")
+        speed = r["speedup"]
         lines.append(f"{r['problem']:>12} {r['n_particles']:>9} {r['h_range']:>9.1f} {r['threads']:>7} "
                      f"{r['steps']:>5} {r['ns_per_particle_step']:>16.1f} "
                      f"{r['cpu_ns_per_particle_step']:>9.1f} {r['setup_ns_per_particle']:>7.0f} "
                      f"{r['step_ns_per_particle']:>8.1f} {r['entries_per_particle']:>7.1f} "
                      f"{r['ns_per_pair']:>7.1f} {speed:>9.2f}")
     lines.append("ns/particle-step: the whole run (set-up included) over its steps; set-up: ns per "
-                 "particle once per run; per step: the cost of one more step (ns/pair and the "
-                 "2-thread speed-up are of it)")
+                 "particle once per run; per step: the cost of one more step (ns/pair is of it); 2 thr / 1: "
+                 "the median over the repeats of the per-step ratio, the thread counts alternated "
+                 "within each repeat")
     lines.append(f"peak memory of the {n_mem:.0e}-particle lattice: {mem:.0f} bytes per particle")
     return "\n".join(lines)
