@@ -166,14 +166,15 @@ def test_walls_are_mirrors(scheme):
 
 
 
-@pytest.mark.parametrize("scheme", ("m", "n", "v"))
+@pytest.mark.parametrize("scheme", ("m", "n", "v", "traditional", "traditional-hbar"))
 @pytest.mark.parametrize("sides", (("wall",) * 4, ("periodic",) * 4))
 @pytest.mark.parametrize("rows", (0, 1, 7, 64))
 def test_pair_once_equals_the_whole_row_loop(scheme, sides, rows):
     """The force pass computes each pair once for m, n and v (a pair buffer, then every row
     summed in row order from it); its rates equal bit for bit those of the loop over every
     row's whole list (``_force_row``, which the traditional scheme runs): the same terms, the
-    lower side's negated exactly, summed in the same order. ``rows = 0``: the one buffer of
+    lower side's negated exactly, summed in the same order (the traditional scheme with the
+    ``mean`` and ``hbar`` gradients too, its density sum included). ``rows = 0``: the one buffer of
     every pair (runs up to PAIR_ONCE_MAX particles); else blocks of ``rows`` rows, a pair
     computed once within a block and by both rows across blocks (larger runs), on the test's
     two threads and on one. On a random set with a range of ``h``, two materials and walls
@@ -185,7 +186,8 @@ def test_pair_once_equals_the_whole_row_loop(scheme, sides, rows):
     from pipeline.twod.solver import Machine
     box = Box(-0.05, 1.05, -0.05, 1.05, *sides)
     p = random_set(300, seed=11, box=box, two_materials=True)
-    mach = Machine(p, Numerics(scheme=scheme, **ALL_ON))
+    grad = "hbar" if scheme.endswith("-hbar") else "mean"
+    mach = Machine(p, Numerics(scheme=scheme.split("-")[0], gradient_average=grad, **ALL_ON))
     assert mach.evaluate()[0] == 0
     n, Q, nb, rt = mach.n, mach.wk.Q, mach.nb, mach.rt
     assert (sides[0] != "wall") or nb.info[0] > 0  # the walls made ghosts
@@ -206,25 +208,32 @@ def test_pair_once_equals_the_whole_row_loop(scheme, sides, rows):
             numba.set_num_threads(threads)
         assert all(np.array_equal(a, b) for a, b in zip(two, rt)), "the thread count changed a rate"
     for i in range(n):
-        kx, ky, flux, dde, _, vs = R._force_row(i, Q, (nb.start, nb.nbr, nb.rev, nb.w), n,
-                                                mach.params, geo)
+        kx, ky, flux, dde, trho, vs = R._force_row(i, Q, (nb.start, nb.nbr, nb.rev, nb.w), n,
+                                                   mach.params, geo)
+        if scheme.startswith("traditional"):
+            assert rt.drho_s[i] == -trho, i
         assert rt.dvx[i] == kx / Q[i, QM] and rt.dvy[i] == ky / Q[i, QM], i
         assert rt.drho[i] == rt.drho_s[i] + flux and rt.de[i] == rt.de_s[i] + dde, i
         assert rt.vsig[i] == vs, i
 
 
 def test_the_memory_estimate_covers_the_pair_buffer():
-    """The sweep's memory guard (pipeline/twod/cost.py) adds MEMORY_PAIR_BUFFER per particle to
-    an m, n or v run that keeps each pair's terms: the buffer (``Nbr.pair`` and ``lstart``) a
-    real run allocates fits in it, and is no less than half of it (an estimate far above the
-    arrays would refuse runs the machine can hold). The traditional scheme has no buffer."""
+    """The sweep's memory guard (pipeline/twod/cost.py) adds MEMORY_PAIR_COLUMN per particle and
+    column to a run that keeps each pair's terms (6 columns for m, n, v; 8 for traditional with
+    the ``mean`` or ``hbar`` gradient): the buffer (``Nbr.pair`` and ``lstart``) a real run
+    allocates fits in it, and is no less than half of it (an estimate far above the arrays would
+    refuse runs the machine can hold). The traditional scheme with ``own`` has no buffer."""
     from pipeline.benchmarks.solver2d import lattice
+    from pipeline.sph2d.state import PAIR_WIDTH, PAIR_WIDTH_TRAD
     from pipeline.twod import cost
     from pipeline.twod.solver import Machine
-    sizes = {}
-    for scheme in ("m", "traditional"):
-        mach = Machine(lattice(40), Numerics(scheme=scheme, **ALL_ON))
+    for scheme, grad, columns in (("m", "mean", PAIR_WIDTH), ("traditional", "mean", PAIR_WIDTH_TRAD),
+                                  ("traditional", "own", 0)):
+        mach = Machine(lattice(40), Numerics(scheme=scheme, gradient_average=grad, **ALL_ON))
         assert mach.evaluate()[0] == 0
-        sizes[scheme] = (mach.nb.pair.nbytes + mach.nb.lstart.nbytes) / mach.n
-    assert sizes["traditional"] <= 16  # an empty buffer and lstart (1 int64 per particle)
-    assert 0.5 * cost.MEMORY_PAIR_BUFFER <= sizes["m"] <= cost.MEMORY_PAIR_BUFFER, sizes
+        size = (mach.nb.pair.nbytes + mach.nb.lstart.nbytes) / mach.n
+        if columns == 0:
+            assert size <= 16, (scheme, grad)  # an empty buffer and lstart (1 int64 per particle)
+        else:
+            est = cost.MEMORY_PAIR_COLUMN * columns
+            assert 0.5 * est <= size <= est, (scheme, grad, size, est)

@@ -42,7 +42,7 @@ from .kernel import NDIM
 from .search import (CHUNK, build_tables, fine_key, gather_chunks, make_grid,  # noqa: F401
                      merge_rows, min_image, row_lengths, transpose)
 from .state import (FREE, INFO_CHUNK_CAP, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS,
-                    INFO_REBUILDS, OK, PAIR_ONCE_MAX, PAIR_WIDTH, PERIODIC,
+                    GRAD_OWN, INFO_REBUILDS, OK, PAIR_ONCE_MAX, PAIR_WIDTH, PAIR_WIDTH_TRAD, PERIODIC,
                     PERIOD_TOO_SMALL, Q_WIDTH, QC, QE, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY,
                     SCHEME_TRADITIONAL, WALL, Nbr2, Work2)
 
@@ -228,21 +228,36 @@ def build_rev(n, start, nbr, rev, lstart):
 
 
 @njit(cache=True)
-def pair_once(scheme, n):
-    """Whether the force pass computes each pair once through the pair buffer (m, n and v up to
-    :data:`.state.PAIR_ONCE_MAX` particles; :func:`.rates.pass_force`)."""
-    return scheme != SCHEME_TRADITIONAL and n <= PAIR_ONCE_MAX
+def pair_symmetric(scheme, grad_avg):
+    """Whether a pair's force-pass terms are the same numbers from both sides (odd terms
+    exactly negated): every scheme but the traditional one with the non-conservative ``own``
+    gradient."""
+    return scheme != SCHEME_TRADITIONAL or grad_avg != GRAD_OWN
 
 
 @njit(cache=True)
-def _pair_room(n, nb, pairs):
+def pair_width(scheme):
+    """Columns of the pair buffer: :data:`.state.PAIR_WIDTH`, two more for traditional."""
+    return PAIR_WIDTH_TRAD if scheme == SCHEME_TRADITIONAL else PAIR_WIDTH
+
+
+@njit(cache=True)
+def pair_once(scheme, grad_avg, n):
+    """Whether the force pass computes each pair once through the one pair buffer (symmetric
+    pair terms, :func:`pair_symmetric`, up to :data:`.state.PAIR_ONCE_MAX` particles;
+    :func:`.rates.pass_force`)."""
+    return pair_symmetric(scheme, grad_avg) and n <= PAIR_ONCE_MAX
+
+
+@njit(cache=True)
+def _pair_room(n, nb, pairs, width):
     """``nb`` with its pair buffer grown to hold every upper entry (reals ``j > i``, ghosts;
-    the upper entry ``k`` of row ``i`` is pair ``k - lstart[i + 1]``) when ``pairs`` (the force
-    pass of :mod:`.rates` uses it for m, n and v)."""
+    the upper entry ``k`` of row ``i`` is pair ``k - lstart[i + 1]``) of ``width`` columns
+    when ``pairs`` (:func:`pair_once`)."""
     need = nb.start[n] - nb.lstart[n]
-    if pairs and need > nb.pair.shape[0]:
+    if pairs and (need > nb.pair.shape[0] or nb.pair.shape[1] != width):
         nb = Nbr2(nb.start, nb.nbr, nb.rev, nb.w, nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href,
-                  nb.info, nb.lstart, np.zeros((need + need // 32 + 64, PAIR_WIDTH)))
+                  nb.info, nb.lstart, np.zeros((need + need // 32 + 64, width)))
     return nb
 
 
@@ -440,7 +455,7 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
         nb = Nbr2(nb.start, nb.nbr, nb.rev, np.zeros(nb.nbr.shape[0]), nb.gsrc, nb.gflip,
                   nb.xref, nb.yref, nb.href, nb.info, nb.lstart, nb.pair)
     build_rev(n, nb.start, nb.nbr, nb.rev, nb.lstart)
-    nb = _pair_room(n, nb, pair_once(prm.scheme, n))
+    nb = _pair_room(n, nb, pair_once(prm.scheme, prm.grad_avg, n), pair_width(prm.scheme))
     nb.xref[:] = st.x
     nb.yref[:] = st.y
     nb.info[INFO_NPAIRS] = total

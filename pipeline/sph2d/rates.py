@@ -26,11 +26,11 @@ angular momentum are conserved to round-off.
 Passes: :func:`prepare` (h, EOS, weights, checks), :func:`pass_density` (the kernel values
 ``W_ij(h_i)`` of every row stored in ``Nbr.w``; Omega, the scheme's density rate, ``p_i``),
 :func:`pass_force` (forces, dissipation, signal velocity and the CFL step; ``W_ij(h_j)`` is
-read from ``j``'s row through ``rev``: one ``exp`` per ordered pair in all). For m, n and v
-the force pass computes each pair once (:func:`_pair_row`, into ``Nbr.pair``; beyond
+read from ``j``'s row through ``rev``: one ``exp`` per ordered pair in all). The force pass
+computes each pair once (:func:`_pair_row`, into ``Nbr.pair``; beyond
 :data:`.state.PAIR_ONCE_MAX` particles, within blocks of rows and a small buffer per thread)
 and then sums every row from those terms (:func:`_sum_row`), bit for bit the whole-row loop
-(:func:`_force_row`) that the traditional scheme keeps. Each is a ``prange`` over particles,
+(:func:`_force_row`) that the traditional scheme with the ``own`` gradient keeps. Each is a ``prange`` over particles,
 each particle summing over its row in the row's fixed order, so the result does not depend on
 the number of threads.
 """
@@ -49,8 +49,8 @@ from pipeline.sph.schemes import (force_coefficient, scheme_density_rate, scheme
 from pipeline.sph.timestep import particle_step
 
 from .kernel import INV_PI, NDIM
-from .neighbours import list_valid, min_image, pair_once, rebuild, refresh_ghosts
-from .state import (BLOCK_ROWS, INFO_THREADS, PAIR_WIDTH, PCOND, PHEAT, PRHO, PVS, PX, PY, QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
+from .neighbours import list_valid, min_image, pair_once, pair_symmetric, pair_width, rebuild, refresh_ghosts
+from .state import (BLOCK_ROWS, INFO_THREADS, PAIR_WIDTH, PCOND, PG, PVDX, PHEAT, PRHO, PVS, PX, PY, QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
                     PERIODIC, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V,
                     WALL, WALL_CROSSED)
 
@@ -269,7 +269,8 @@ def _entry(Q, xy, k, j, geo, lists, n, q2max):
 
 @njit(cache=True, error_model="numpy")
 def _force_row(i, Q, lists, n, params, geo):
-    """Particle ``i``'s sums over its whole row (the traditional scheme): ``(m_i a_x, m_i a_y,
+    """Particle ``i``'s sums over its whole row (traditional with ``own``, and the reference of
+    the tests): ``(m_i a_x, m_i a_y,
     mass flux, dissipative de, traditional density sum, vsig_i)``. ``lists = (start, nbr, rev,
     w, ...)`` (:class:`.state.Nbr`), ``geo = (Lx, Ly, periodic x, periodic y)``."""
     start = lists[0]
@@ -313,6 +314,8 @@ def _pair_row(i, a, Q, lists, n, params, geo, C, compact):
     own = _own(Q, i)
     base = lstart[i + 1] if compact else start[a]
     k0 = start[i] + (lstart[i + 1] - lstart[i]) if compact else start[i]
+    width = C.shape[1]
+    trad = width > PAIR_WIDTH
     for k in range(k0, start[i + 1]):
         j = nbr[k]
         if a <= j < i:
@@ -320,7 +323,7 @@ def _pair_row(i, a, Q, lists, n, params, geo, C, compact):
         u = k - base
         dx, dy, r2, wi, wj = _entry(Q, xy, k, j, geo, lists, n, q2max)
         if wi == 0.0 and wj == 0.0:
-            for z in range(PAIR_WIDTH):
+            for z in range(width):
                 C[u, z] = 0.0
             continue
         kt, g, vdx, t_rho, t_heat, t_cond, vs_ij = _pair_terms(params, own, Q, j, (dx, dy, r2), (wi, wj))
@@ -330,6 +333,9 @@ def _pair_row(i, a, Q, lists, n, params, geo, C, compact):
         C[u, PHEAT] = t_heat
         C[u, PCOND] = t_cond
         C[u, PVS] = vs_ij
+        if trad:
+            C[u, PG] = g
+            C[u, PVDX] = vdx
 
 
 @njit(cache=True, error_model="numpy")
@@ -369,14 +375,34 @@ def _sum_row(i, a, Q, lists, C, compact):
     return kx, ky, flux, dde, 0.0, vs
 
 
+@njit(cache=True, error_model="numpy")
+def _trad_density_row(i, a, Q, lists, C, compact):
+    """The traditional scheme's density sum ``sum_j m_j g v_ij . r_ij`` of row ``i`` from the
+    pair buffer's two extra columns (both factors symmetric in ``i, j``), in row order: the
+    number :func:`_force_row` sums (a loop of its own, so that the m, n and v sums carry no
+    scheme test per entry)."""
+    start = lists[0]
+    nbr = lists[1]
+    rev = lists[2]
+    lstart = lists[4]
+    trho = 0.0
+    base = lstart[i + 1] if compact else start[a]
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        u = rev[k] - (lstart[j + 1] if compact else base) if a <= j < i else k - base
+        trho += Q[j, QM] * C[u, PG] * C[u, PVDX]
+    return trho
+
+
 @njit(parallel=True, cache=True, error_model="numpy")
 def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
     """Forces, dissipation, totals, signal velocity and the CFL step of every real particle.
 
-    m, n and v compute each pair once where both its rows are summed from one buffer
-    (:func:`_pair_row`, then :func:`_sum_row`; pair symmetry), the results bit for bit those
-    of the whole-row loop (:func:`_force_row`), which the traditional scheme keeps (its
-    gradient ``own`` is not symmetric):
+    Every scheme computes each pair once where both its rows are summed from one buffer
+    (:func:`_pair_row`, then :func:`_sum_row`, and for traditional its density sum
+    :func:`_trad_density_row`; pair symmetry), the results bit for bit those of the whole-row
+    loop (:func:`_force_row`), which only the traditional scheme with the ``own`` gradient
+    keeps (not symmetric, :func:`.neighbours.pair_symmetric`):
 
     - up to :data:`.state.PAIR_ONCE_MAX` particles, one buffer of every pair (``Nbr.pair``):
       a ``prange`` over the rows fills it, a second sums every row;
@@ -408,8 +434,9 @@ def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
     cfl = stp.cfl
     cfl_force = stp.cfl_force
     trad = params.scheme == SCHEME_TRADITIONAL
-    blocks = not trad and (rows > 0 or not pair_once(params.scheme, n))
-    once = not trad and not blocks
+    sym = pair_symmetric(params.scheme, params.grad_avg)
+    blocks = sym and (rows > 0 or not pair_once(params.scheme, params.grad_avg, n))
+    once = sym and not blocks
     if rows <= 0:
         rows = BLOCK_ROWS
     geo = (box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC)
@@ -424,7 +451,7 @@ def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
         for blk in range(nblk):
             cap = max(cap, start[min(n, (blk + 1) * rows)] - start[blk * rows])
         nt = max(1, min(nb.info[INFO_THREADS], nblk))
-        Cs = np.empty((nt, cap, PAIR_WIDTH))
+        Cs = np.empty((nt, cap, pair_width(params.scheme)))
         for t in prange(nt):
             Ct = Cs[t]
             for blk in range(t * nblk // nt, (t + 1) * nblk // nt):
@@ -434,16 +461,21 @@ def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
                     _pair_row(i, a, Q, lists, n, params, geo, Ct, False)
                 for i in range(a, b):
                     kx, ky, flux, dde, trho, vs = _sum_row(i, a, Q, lists, Ct, False)
+                    if trad:
+                        trho = _trad_density_row(i, a, Q, lists, Ct, False)
                     dvx[i] = kx
                     dvy[i] = ky
                     drho[i] = flux
                     de[i] = dde
+                    dh[i] = trho
                     vsig[i] = vs
     for i in prange(n):
         if blocks:
-            kx, ky, flux, dde, trho, vs = dvx[i], dvy[i], drho[i], de[i], 0.0, vsig[i]
+            kx, ky, flux, dde, trho, vs = dvx[i], dvy[i], drho[i], de[i], dh[i], vsig[i]
         elif once:
             kx, ky, flux, dde, trho, vs = _sum_row(i, 0, Q, lists, C, True)
+            if trad:
+                trho = _trad_density_row(i, 0, Q, lists, C, True)
         else:
             kx, ky, flux, dde, trho, vs = _force_row(i, Q, lists, n, params, geo)
         ri = Q[i, QRHO]

@@ -105,6 +105,10 @@ PERIOD_TOO_SMALL = PERIOD_SHORT
 #: mass, the pair's signal velocity
 PX, PY, PRHO, PHEAT, PCOND, PVS = range(6)
 PAIR_WIDTH = 6
+#: and for the traditional scheme two more (symmetric in ``i, j``): its gradient factor ``g``
+#: (``Gbar_ij = -g (r_i - r_j)``) and ``v_ij . r_ij``, its density sum's terms
+PG, PVDX = 6, 7
+PAIR_WIDTH_TRAD = 8
 #: the force pass computes each pair once (through Nbr.pair, about 1.1 KB per particle) for m, n
 #: and v up to this many particles, and within blocks of rows beyond (BLOCK_ROWS; the same bits
 #: either way): measured side by side against the whole-row loop (docs/solver.md, each pair once),

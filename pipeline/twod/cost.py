@@ -13,8 +13,9 @@ particles (a typo of a million-particle disc is answered at once).
   solution sampled along its coordinate (``x``; ``r`` for Noh), and a disc's inflow speed
   ``-v_radial`` as an approach speed.
 - memory: ``MEMORY_BASE + n (MEMORY_PER_PARTICLE + snapshots MEMORY_PER_SNAPSHOT)`` bytes, plus
-  ``n MEMORY_PAIR_BUFFER`` for a run whose force pass keeps each pair's terms (m, n and v up to
-  :data:`pipeline.sph2d.state.PAIR_ONCE_MAX` particles).
+  ``n columns MEMORY_PAIR_COLUMN`` for a run whose force pass keeps each pair's terms (every
+  scheme but traditional with the ``own`` gradient, up to
+  :data:`pipeline.sph2d.state.PAIR_ONCE_MAX` particles; 6 columns, 8 for traditional).
 
 ``STEP_FACTOR`` and the memory constants were measured (docs/sweep.md, "Estimates", "Memory").
 """
@@ -37,10 +38,11 @@ STEP_FACTOR = 1.2
 MEMORY_BASE = 300e6
 MEMORY_PER_PARTICLE = 1300.0
 MEMORY_PER_SNAPSHOT = 90.0
-#: the pair buffer of the pair-once force pass (``Nbr.pair``, 6 float64 per pair, and
-#: ``lstart``): the solver bench's peak at 1e5 particles with it less that without it, 2,658 -
-#: 1,570 = 1,088 bytes per particle (docs/solver.md, "2D memory"), rounded up
-MEMORY_PAIR_BUFFER = 1100.0
+#: the pair buffer of the pair-once force pass (``Nbr.pair``, 6 float64 per pair for m, n, v,
+#: 8 for traditional, and ``lstart``), per column: the solver bench's peak at 1e5 particles
+#: with the 6 columns less that without them, 2,658 - 1,570 = 1,088 bytes per particle
+#: (docs/solver.md, "2D memory"), over 6, rounded up
+MEMORY_PAIR_COLUMN = 190.0
 #: seconds per particle-step by time-step mode before finished runs calibrate it: the CPU time
 #: per particle-step of one run per case and layout of studies/planar2d.yaml, noh2d.yaml and
 #: impact2d.yaml (1.6-9.5 us; test2-2d's equal-mass lattice the dearest), weighted by the
@@ -85,11 +87,12 @@ def memory_bytes(config: RunConfig) -> float:
     """Peak memory of the run (bytes; the module's measured constants)."""
     n = particle_count(config)
     per = MEMORY_PER_PARTICLE + config.numerics.snapshots * MEMORY_PER_SNAPSHOT
-    if config.numerics.scheme != "traditional":
-        from ..sph2d.state import PAIR_ONCE_MAX  # imports numba: only when asked
+    num = config.numerics
+    if num.scheme != "traditional" or num.gradient_average != "own":
+        from ..sph2d.state import PAIR_ONCE_MAX, PAIR_WIDTH, PAIR_WIDTH_TRAD  # imports numba
 
         if n <= PAIR_ONCE_MAX:
-            per += MEMORY_PAIR_BUFFER
+            per += MEMORY_PAIR_COLUMN * (PAIR_WIDTH_TRAD if num.scheme == "traditional" else PAIR_WIDTH)
     return MEMORY_BASE + n * per
 
 
