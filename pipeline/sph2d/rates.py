@@ -394,6 +394,15 @@ def _trad_density_row(i, a, Q, lists, C, compact):
     return trho
 
 
+@njit(cache=True)
+def _block_cap(start, n, rows):
+    """Entries of the largest block of ``rows`` rows: the rows of a per-thread buffer."""
+    cap = 1
+    for blk in range((n + rows - 1) // rows):
+        cap = max(cap, start[min(n, (blk + 1) * rows)] - start[blk * rows])
+    return cap
+
+
 @njit(parallel=True, cache=True, error_model="numpy")
 def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
     """Forces, dissipation, totals, signal velocity and the CFL step of every real particle.
@@ -447,9 +456,7 @@ def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
             _pair_row(i, 0, Q, lists, n, params, geo, C, True)
     elif blocks:  # each row's sums into the rate arrays, finished below
         nblk = (n + rows - 1) // rows
-        cap = 1
-        for blk in range(nblk):
-            cap = max(cap, start[min(n, (blk + 1) * rows)] - start[blk * rows])
+        cap = _block_cap(start, n, rows)
         nt = max(1, min(nb.info[INFO_THREADS], nblk))
         Cs = np.empty((nt, cap, pair_width(params.scheme)))
         for t in prange(nt):
