@@ -109,8 +109,9 @@ PAIR_WIDTH = 6
 #: (``Gbar_ij = -g (r_i - r_j)``) and ``v_ij . r_ij``, its density sum's terms
 PG, PVDX = 6, 7
 PAIR_WIDTH_TRAD = 8
-#: the force pass computes each pair once (through Nbr.pair, about 1.1 KB per particle) for m, n
-#: and v up to this many particles, and within blocks of rows beyond (BLOCK_ROWS; the same bits
+#: the force pass computes each pair once (through Nbr.pair, about 1.1 KB per particle) for every
+#: scheme but traditional with the ``own`` gradient (neighbours.pair_symmetric) up to this many
+#: particles, and within blocks of rows beyond (BLOCK_ROWS; the same bits
 #: either way): measured side by side against the whole-row loop (docs/solver.md, each pair once),
 #: whole runs gained 12-15 % on impact-2d (16,896 particles) and the small 2D workload but
 #: nothing at 1e5, where the buffer would only add memory

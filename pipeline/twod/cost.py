@@ -13,9 +13,9 @@ particles (a typo of a million-particle disc is answered at once).
   solution sampled along its coordinate (``x``; ``r`` for Noh), and a disc's inflow speed
   ``-v_radial`` as an approach speed.
 - memory: ``MEMORY_BASE + n (MEMORY_PER_PARTICLE + snapshots MEMORY_PER_SNAPSHOT)`` bytes, plus
-  ``n columns MEMORY_PAIR_COLUMN`` for a run whose force pass keeps each pair's terms (every
-  scheme but traditional with the ``own`` gradient, up to
-  :data:`pipeline.sph2d.state.PAIR_ONCE_MAX` particles; 6 columns, 8 for traditional).
+  ``n columns MEMORY_PAIR_COLUMN`` for a run whose force pass keeps each pair's terms (the
+  solver's own rule: :func:`pipeline.sph2d.neighbours.pair_once`, its columns
+  :func:`pipeline.sph2d.neighbours.pair_width`).
 
 ``STEP_FACTOR`` and the memory constants were measured (docs/sweep.md, "Estimates", "Memory").
 """
@@ -88,11 +88,13 @@ def memory_bytes(config: RunConfig) -> float:
     n = particle_count(config)
     per = MEMORY_PER_PARTICLE + config.numerics.snapshots * MEMORY_PER_SNAPSHOT
     num = config.numerics
-    if num.scheme != "traditional" or num.gradient_average != "own":
-        from ..sph2d.state import PAIR_ONCE_MAX, PAIR_WIDTH, PAIR_WIDTH_TRAD  # imports numba
+    # the solver's own rule of the pair buffer (whether it exists at this size, its columns)
+    from ..config import GRADIENT_AVERAGE_CODE, SCHEME_CODE
+    from ..sph2d.neighbours import pair_once, pair_width  # imports numba
 
-        if n <= PAIR_ONCE_MAX:
-            per += MEMORY_PAIR_COLUMN * (PAIR_WIDTH_TRAD if num.scheme == "traditional" else PAIR_WIDTH)
+    scheme, grad = int(SCHEME_CODE[num.scheme]), int(GRADIENT_AVERAGE_CODE[num.gradient_average])
+    if pair_once(scheme, grad, n):
+        per += MEMORY_PAIR_COLUMN * pair_width(scheme)
     return MEMORY_BASE + n * per
 
 
