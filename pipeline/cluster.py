@@ -21,32 +21,44 @@ from distributed import Client, LocalCluster, WorkerPlugin
 from . import registry
 from .config import WORKERS, ConfigError
 
-#: solver dimensions whose kernels this process has compiled (a worker: those of its studies)
-_WARMED: set[int] = set()
+#: what this process has compiled: ``(dimension, strength)`` per solver warm-up it ran (a
+#: worker: those of its studies; ``(d, True)`` includes the kernels of ``(d, False)``)
+_WARMED: set[tuple[int, bool]] = set()
 _WARMUPS = 0  # how many warm-ups this process ran (tests check: once per worker and solver)
 
 
-def warmup(dimensions: Iterable[int] = (1,)) -> None:
+def warmup(dimensions: Iterable[int] = (1,), strength: Iterable[int] = ()) -> None:
     """Compile (or load from the Numba cache) the kernels of the solvers of ``dimensions``,
+    the strength path only for the dimensions in ``strength`` (the sweep's runs with a
+    material with strength: on a cold cache it is about a third of a solver's compilation),
     each once per process: a second call (a plugin registered again by a second sweep on a
-    cluster whose workers already have it) does nothing."""
+    cluster whose workers already have it) does nothing, and one that adds strength compiles
+    only that."""
     global _WARMUPS
-    for dim in sorted(set(dimensions)):
-        if dim in _WARMED:
+    strong = set(strength)
+    for dim in sorted(set(dimensions) | strong):
+        key = (dim, dim in strong)
+        if key in _WARMED or (dim, True) in _WARMED:
             continue
-        registry.load(registry.solver_for(dim).warmup)()
-        _WARMED.add(dim)
+        registry.load(registry.solver_for(dim).warmup)(strength=key[1])
+        _WARMED.add(key)
         _WARMUPS += 1
 
 
 def warmup_count() -> int:
-    """Number of warm-ups run in this process (a worker's is 1 per solver it runs)."""
+    """Number of warm-ups run in this process (a worker's is 1 per solver it runs, 2 when a
+    later sweep adds the strength path)."""
     return _WARMUPS
 
 
+def warmed() -> list[tuple[int, bool]]:
+    """What this process has warmed, sorted: ``(dimension, with strength)`` (tests)."""
+    return sorted(_WARMED)
+
+
 class WarmupPlugin(WorkerPlugin):
-    """Runs :func:`warmup` for ``dimensions`` once per worker process, before the worker
-    accepts tasks.
+    """Runs :func:`warmup` for ``dimensions`` (with the strength path for those in
+    ``strength``) once per worker process, before the worker accepts tasks.
 
     ``idempotent``: registering it again on a worker that has it (a second sweep on the same
     cluster) does nothing. The compilation runs in a thread so the worker's event loop keeps
@@ -55,12 +67,14 @@ class WarmupPlugin(WorkerPlugin):
 
     idempotent = True
 
-    def __init__(self, dimensions: Iterable[int] = (1,)) -> None:
+    def __init__(self, dimensions: Iterable[int] = (1,), strength: Iterable[int] = ()) -> None:
         self.dimensions = tuple(sorted(set(dimensions)))
-        self.name = "pipeline-warmup-" + "-".join(str(d) for d in self.dimensions)
+        self.strength = tuple(sorted(set(strength)))
+        self.name = "pipeline-warmup-" + "-".join(str(d) for d in self.dimensions) + "".join(
+            f"-strength{d}" for d in self.strength)
 
     async def setup(self, worker: Any) -> None:
-        await asyncio.to_thread(warmup, self.dimensions)
+        await asyncio.to_thread(warmup, self.dimensions, self.strength)
 
 
 class IgnoreInterruptPlugin(WorkerPlugin):
@@ -77,11 +91,12 @@ class IgnoreInterruptPlugin(WorkerPlugin):
 
 
 def local_cluster(n_workers: int = WORKERS, *, warmup: bool = True, dimensions: Iterable[int] = (1,),
-                  **kwargs: Any) -> LocalCluster:
+                  strength: Iterable[int] = (), **kwargs: Any) -> LocalCluster:
     """A ``distributed.LocalCluster`` on 127.0.0.1 only (scheduler, workers, nannies and the
     dashboard), ``n_workers`` processes of one thread each, with :class:`WarmupPlugin` for the
-    solvers of ``dimensions`` (``warmup=False`` skips it, e.g. for aggregation, which runs no
-    solver) and :class:`IgnoreInterruptPlugin` (Ctrl-C is the driver's to handle)."""
+    solvers of ``dimensions`` and the strength paths of ``strength`` (``warmup=False`` skips
+    it, e.g. for aggregation, which runs no solver) and :class:`IgnoreInterruptPlugin` (Ctrl-C
+    is the driver's to handle)."""
     if isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1:
         raise ConfigError(f"--workers: got {n_workers!r}; allowed: an integer >= 1")
     options: dict[str, Any] = dict(
@@ -94,7 +109,7 @@ def local_cluster(n_workers: int = WORKERS, *, warmup: bool = True, dimensions: 
     )
     plugins = {IgnoreInterruptPlugin()}
     if warmup:
-        plugins.add(WarmupPlugin(dimensions))
+        plugins.add(WarmupPlugin(dimensions, strength))
     options["plugins"] = plugins
     options.update(kwargs)
     return LocalCluster(**options)
@@ -112,7 +127,7 @@ def _client_of(scheduler: str) -> Client:
 
 
 def connect(scheduler: str | None = None, workers: int = WORKERS, *, warmup: bool = True,
-            dimensions: Iterable[int] = (1,)):
+            dimensions: Iterable[int] = (1,), strength: Iterable[int] = ()):
     """``(client, cluster)``: a new :func:`local_cluster` of ``workers`` processes (cluster
     returned so the caller closes it), or a client of the running scheduler at ``scheduler``
     (an address such as ``tcp://127.0.0.1:8786``, or a scheduler JSON file; cluster ``None``).
@@ -120,9 +135,9 @@ def connect(scheduler: str | None = None, workers: int = WORKERS, *, warmup: boo
     if scheduler:
         client = _client_of(scheduler)
         if warmup:
-            client.register_plugin(WarmupPlugin(dimensions))
+            client.register_plugin(WarmupPlugin(dimensions, strength))
         return client, None
-    cluster = local_cluster(workers, warmup=warmup, dimensions=dimensions)
+    cluster = local_cluster(workers, warmup=warmup, dimensions=dimensions, strength=strength)
     try:
         client = Client(cluster)
     except BaseException:

@@ -27,7 +27,8 @@ class Solver:
     - ``run``: ``(config: RunConfig, **kw) -> xr.Dataset`` (the Run dataset)
     - ``exact``: ``(case, t: float) -> exact solution`` (``.sample``, ``.to_dataset``, ...)
     - ``metrics``: ``(ds: xr.Dataset, exact=None) -> dict`` (the scores of one Run dataset)
-    - ``warmup``: ``() -> None`` (compile every kernel; once per process or Dask worker)
+    - ``warmup``: ``(strength: bool = True) -> None`` (compile every kernel, the strength path
+      only with ``strength``; once per process or Dask worker)
     - ``case_from_dict``: ``(name: str, data: Mapping) -> case``
     - ``valid_until``: ``(case) -> float``, the time up to which what scores the case's runs
       holds (``math.inf``: no limit, e.g. a reference run scores it); raises

@@ -20,7 +20,7 @@ import xarray as xr
 from pipeline import __version__
 from pipeline.config import RunConfig
 from pipeline.io import run_status
-from pipeline.cluster import warmup_count
+from pipeline.cluster import warmed, warmup_count
 from pipeline.study import load_study, loads_study
 from pipeline.sweep import run_sweep
 
@@ -240,6 +240,8 @@ def test_sweep_on_a_separately_started_dask_cluster(tmp_path, cli_env):
             assert results(out) == {s.run_id: "ok" for s in load_study(SMOKE).runs()}
             # Numba was warmed up once in each worker process, not once per task
             assert sorted(client.run(warmup_count).values()) == [1, 1]
+            # ...and without the strength path: no run of the smoke study has strength
+            assert [tuple(map(tuple, v)) for v in client.run(warmed).values()] == [((1, False),)] * 2
             assert all(w.startswith("tcp://127.0.0.1:") for w in client.scheduler_info()["workers"])
     finally:
         for p in reversed(procs):
@@ -419,3 +421,28 @@ axes: {alpha_p: [0.3, 0.0]}
         for rec, path in zip(cached.records, sorted((out / "runs").glob("*.nc"))):
             fresh = agg.score_run(path)
             assert agg._to_json(rec) == agg._to_json(fresh)
+
+
+def test_warmup_compiles_the_strength_path_only_for_the_dimensions_that_need_it(monkeypatch):
+    """:func:`pipeline.cluster.warmup` asks each solver for its strength path only when the
+    sweep has runs with strength in that dimension (on a cold cache that path is about a
+    third of a solver's compilation), and a later sweep that needs it adds only that."""
+    from pipeline import cluster, registry
+    calls = []
+    monkeypatch.setattr(cluster, "_WARMED", set())
+    monkeypatch.setattr(cluster, "_WARMUPS", 0)
+    monkeypatch.setattr(registry, "load", lambda ref: lambda strength: calls.append((ref, strength)))
+    one, two = registry.solver_for(1).warmup, registry.solver_for(2).warmup
+    cluster.warmup((2,))
+    assert calls == [(two, False)]
+    cluster.warmup((2,))  # the same need again: nothing
+    assert calls == [(two, False)]
+    cluster.warmup((2,), strength=(2,))  # a later sweep with strength in 2D
+    assert calls == [(two, False), (two, True)]
+    cluster.warmup((2,), strength=(2,))
+    cluster.warmup((2,))  # (2, True) includes the hydrodynamics
+    assert calls == [(two, False), (two, True)]
+    cluster.warmup((1, 2), strength=(1,))
+    assert calls == [(two, False), (two, True), (one, True)]
+    assert cluster.warmed() == [(1, True), (2, False), (2, True)]
+    assert cluster.warmup_count() == 3

@@ -146,8 +146,10 @@ def main(args: argparse.Namespace) -> int:
             remove_temporaries(job.out, started)
             print(f"study {job.study.name}: nothing to run, every run has a result")
     jobs = [j for j in jobs if j.planned.todo]
-    dims = {s.config.case.dimension for j in jobs for s in j.planned.todo}
-    client, cluster = connect(args.scheduler, workers, dimensions=dims)
+    todo = [s.config.case for j in jobs for s in j.planned.todo]
+    dims = {case.dimension for case in todo}
+    strong = {case.dimension for case in todo if any(m.has_strength for m in case.materials)}
+    client, cluster = connect(args.scheduler, workers, dimensions=dims, strength=strong)
     try:
         n = len(client.scheduler_info().get("workers", {}))
         where = args.scheduler or client.scheduler.address

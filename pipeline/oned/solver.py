@@ -542,10 +542,12 @@ def _warmup_particles() -> Particles:
                      mat_par=par, material_names=("baro", "ideal", "poly"))
 
 
-def warmup() -> None:
+def warmup(strength: bool = True) -> None:
     """Compile (or load from the cache) every kernel on a tiny problem: all schemes, both
     integrators, every traditional gradient average (mean, hbar, own: the same compiled code,
-    since the option is an integer argument), all EOS kinds, and the short last step."""
+    since the option is an integer argument), all EOS kinds, and the short last step; with
+    ``strength`` also the strength path (a sweep without strength skips it,
+    :func:`pipeline.cluster.warmup`)."""
     from ..cases import make_run
     p = _warmup_particles()
     x = p.x
@@ -560,6 +562,8 @@ def warmup() -> None:
                                t_end=2.5e-4, snapshots=2)
                 run_case(cfg, particles=p, progress=False)
                 evaluate_rates(cfg, p)
+    if not strength:
+        return
     # the strength path (its own rates function and the stress update), on two steps of
     # ep-piston: a sweep's first run with strength then does not compile it inside its task
     for integrator in INTEGRATORS:

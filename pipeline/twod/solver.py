@@ -593,11 +593,13 @@ def warmup_particles(nx: int = 8, ny: int = 6, boundaries: dict | None = None) -
                        material_names=("baro", "ideal", "poly"))
 
 
-def warmup() -> None:
+def warmup(strength: bool = True) -> None:
     """Compile (or load from the cache) every 2D kernel: each scheme, integrator and time-step
     rule on a tiny periodic/walled lattice (the options are integer codes: one compilation),
-    and the strength path (:mod:`pipeline.sph2d.strength`) on two steps of ``ep-piston-2d``,
-    so that a sweep's first run with strength does not compile it inside its task."""
+    and with ``strength`` the strength path (:mod:`pipeline.sph2d.strength`) on two steps of
+    ``ep-piston-2d``, so that a sweep's first run with strength does not compile it inside its
+    task. A sweep without strength skips it (:func:`pipeline.cluster.warmup`): on a cold
+    Numba cache the strength path is about a third of the compilation."""
     from ..cases import make_run
     from ..sph2d import reference
     p = warmup_particles()
@@ -610,6 +612,8 @@ def warmup() -> None:
                                snapshots=2, alpha_e=0.5)
                 run_particles(p, num, 2e-3, threads=1, progress=False)
         evaluate_rates(p, Numerics(scheme=scheme), threads=1)
+    if not strength:
+        return
     for integrator in INTEGRATORS:
         for timestep in TIMESTEPS:
             cfg = make_run("ep-piston-2d", integrator=integrator, timestep=timestep, snapshots=2)
