@@ -20,6 +20,8 @@ def _bench(*args):
 
 @pytest.mark.parametrize("args, what", [
     (("--only", "solver2d", "--problems", "lattice-7"), "--problems: got 'lattice-7'"),
+    (("--only", "passes", "--problems", "lattice-1e5,lattice-7"), "--problems: got 'lattice-7'"),
+    (("--only", "passes,nope"), "--only: got 'nope'"),
     (("--ab", "HEAD", "--workloads", "2d-blast,2d-nope"), "workload: got '2d-nope'"),
 ])
 def test_bad_bench_options_are_one_line_errors(args, what):

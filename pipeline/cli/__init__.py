@@ -23,7 +23,7 @@ COMMANDS = {
     "sweep": "expand a study file into runs and execute them on a Dask cluster",
     "aggregate": "score a study's runs against the exact solutions: summary.nc, summary.csv, report.md, figures",
     "figures": "draw the paper's figures 1-6 and the figures beyond the paper",
-    "bench": "speed benchmarks: solver ns per particle-step (1D, 2D), exact-solution time, sweep throughput; --ab REV",
+    "bench": "speed benchmarks: solver ns per particle-step (1D, 2D), exact-solution time, sweep throughput; --only passes: each 2D pass alone; --ab REV",
     "reference": "build the converged reference run of a case without an exact solution (and its convergence check)",
 }
 
