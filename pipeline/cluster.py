@@ -10,7 +10,9 @@ solvers a study needs once, before it accepts tasks (:class:`WarmupPlugin`, thro
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import logging
+import os
 import signal
 import threading
 from pathlib import Path
@@ -40,9 +42,42 @@ def warmup(dimensions: Iterable[int] = (1,), strength: Iterable[int] = ()) -> No
         key = (dim, dim in strong)
         if key in _WARMED or (dim, True) in _WARMED:
             continue
-        registry.load(registry.solver_for(dim).warmup)(strength=key[1])
+        with cache_lock():
+            registry.load(registry.solver_for(dim).warmup)(strength=key[1])
         _WARMED.add(key)
         _WARMUPS += 1
+
+
+#: the lock file of the warm-ups, in the (keyed) Numba cache directory
+LOCK_NAME = ".warmup.lock"
+
+
+@contextlib.contextmanager
+def cache_lock():
+    """One warm-up at a time per Numba cache directory, across processes (an exclusive
+    ``flock`` on :data:`LOCK_NAME` there; nothing where ``fcntl`` or the directory is missing).
+
+    Two processes compiling the same kernels into one cache at once (a new cluster's workers
+    on a cold cache) is a race in Numba: each names a function's internal symbols from a
+    process-wide counter, so entries written by two processes can disagree and a process that
+    loads a mix aborts in LLVM (numba/numba#10128, #4807; here it aborted a process whose
+    warm-up ran side by side with another in a different order). With the lock the first
+    worker compiles and the others then load its entries: the same wall time, since the
+    compilation of each worker was the same work on the other core."""
+    directory = os.environ.get("NUMBA_CACHE_DIR")
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        fcntl = None
+    if fcntl is None or not directory or not os.path.isdir(directory):
+        yield
+        return
+    with open(os.path.join(directory, LOCK_NAME), "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
 
 
 def warmup_count() -> int:

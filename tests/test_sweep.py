@@ -446,3 +446,27 @@ def test_warmup_compiles_the_strength_path_only_for_the_dimensions_that_need_it(
     assert calls == [(two, False), (two, True), (one, True)]
     assert cluster.warmed() == [(1, True), (2, False), (2, True)]
     assert cluster.warmup_count() == 3
+
+
+def test_a_warm_up_holds_the_lock_of_the_numba_cache_against_other_processes(tmp_path, monkeypatch):
+    """A new cluster's workers warm up one at a time (:func:`pipeline.cluster.cache_lock`, an
+    exclusive flock in the Numba cache directory): Numba's cache is not safe for two processes
+    compiling into it at once. While one process's warm-up runs, another cannot take the lock;
+    after it, it can."""
+    from pipeline import cluster, registry
+    lock = tmp_path / cluster.LOCK_NAME
+    probe = ("import fcntl, sys\nf = open(sys.argv[1], 'a')\n"
+             "try:\n    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)\nexcept BlockingIOError:\n    sys.exit(3)\n")
+
+    def other_process_can_lock() -> bool:
+        code = subprocess.run([sys.executable, "-c", probe, str(lock)], timeout=60).returncode
+        assert code in (0, 3), code
+        return code == 0
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(cluster, "_WARMED", set())
+    seen = []
+    monkeypatch.setattr(registry, "load", lambda ref: lambda strength: seen.append(other_process_can_lock()))
+    cluster.warmup((1,))
+    assert seen == [False]  # locked while the solver's warm-up ran
+    assert other_process_can_lock()  # and released after it
