@@ -22,6 +22,7 @@ from distributed import Client, LocalCluster, WorkerPlugin
 
 from . import registry
 from .config import WORKERS, ConfigError
+from .numba_cache import sources_stamp
 
 #: what this process has compiled: ``(dimension, strength)`` per solver warm-up it ran (a
 #: worker: those of its studies; ``(d, True)`` includes the kernels of ``(d, False)``)
@@ -42,10 +43,46 @@ def warmup(dimensions: Iterable[int] = (1,), strength: Iterable[int] = ()) -> No
         key = (dim, dim in strong)
         if key in _WARMED or (dim, True) in _WARMED:
             continue
-        with cache_lock():
-            registry.load(registry.solver_for(dim).warmup)(strength=key[1])
+        run = registry.load(registry.solver_for(dim).warmup)
+        cold = not _warm(key)
+        if cold:  # the first warm-up of these files here: one process at a time compiles
+            with cache_lock():
+                cold = not _warm(key)  # another process may have finished it meanwhile
+                if cold:
+                    run(strength=key[1])
+                    marker = warm_marker(key)
+                    if marker is not None:
+                        tmp = marker.with_name(f"{marker.name}.{os.getpid()}.tmp")
+                        tmp.write_text(sources_stamp())
+                        os.replace(tmp, marker)
+        if not cold:  # the cache holds every kernel of this warm-up: loads only, side by side
+            run(strength=key[1])
         _WARMED.add(key)
         _WARMUPS += 1
+
+
+def warm_marker(key: tuple[int, bool]) -> Path | None:
+    """The file that says a warm-up of ``key = (dimension, strength)`` has completed into the
+    (keyed) Numba cache directory; it holds :func:`pipeline.numba_cache.sources_stamp` of the
+    files it compiled, so that later warm-ups of the same files only load. ``None`` without a
+    cache directory."""
+    directory = os.environ.get("NUMBA_CACHE_DIR")
+    if not directory or not os.path.isdir(directory):
+        return None
+    return Path(directory) / f".warmed-{key[0]}d{'-strength' if key[1] else ''}"
+
+
+def _warm(key: tuple[int, bool]) -> bool:
+    """Whether a warm-up of ``key`` (or of its dimension with strength, which includes it) has
+    completed into this cache for the files as they are now."""
+    stamp = None
+    for k in {key, (key[0], True)}:
+        marker = warm_marker(k)
+        if marker is not None and marker.is_file():
+            stamp = stamp or sources_stamp()
+            if marker.read_text() == stamp:
+                return True
+    return False
 
 
 #: the lock file of the warm-ups, in the (keyed) Numba cache directory
@@ -63,7 +100,9 @@ def cache_lock():
     loads a mix aborts in LLVM (numba/numba#10128, #4807; here it aborted a process whose
     warm-up ran side by side with another in a different order). With the lock the first
     worker compiles and the others then load its entries: the same wall time, since the
-    compilation of each worker was the same work on the other core."""
+    compilation of each worker was the same work on the other core. Only a cold warm-up takes
+    it (:func:`warm_marker`): on a warm cache the workers of a large cluster load side by side
+    instead of one after the other."""
     directory = os.environ.get("NUMBA_CACHE_DIR")
     try:
         import fcntl

@@ -48,6 +48,22 @@ def sources_digest(package: Path) -> str:
     return h.hexdigest()[:16]
 
 
+def sources_stamp(package: Path | None = None) -> str:
+    """What Numba's own cache index checks of the Numba layer's files: a digest of each
+    ``.py`` file's path, modification time and size (the files of :func:`sources_digest`). A
+    checkout that rewrites a file with the same contents keeps the keyed directory but makes
+    Numba recompile that file's functions; the warm-up marks
+    (:func:`pipeline.cluster.warm_marker`) hold this stamp to tell."""
+    package = Path(__file__).resolve().parent if package is None else Path(package)
+    files = sorted(package.rglob("*.py"))
+    layer = {p.parent for p in files if b"njit" in p.read_bytes()}
+    h = hashlib.sha256()
+    for path in (p for p in files if p.parent in layer):
+        st = path.stat()
+        h.update(f"{path.relative_to(package).as_posix()}\0{st.st_mtime_ns}\0{st.st_size}\0".encode())
+    return h.hexdigest()[:16]
+
+
 def _default_root(package: Path) -> Path:
     checkout = package.parent / ".numba_cache"
     if os.access(package.parent, os.W_OK):

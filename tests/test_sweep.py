@@ -448,12 +448,13 @@ def test_warmup_compiles_the_strength_path_only_for_the_dimensions_that_need_it(
     assert cluster.warmup_count() == 3
 
 
-def test_a_warm_up_holds_the_lock_of_the_numba_cache_against_other_processes(tmp_path, monkeypatch):
-    """A new cluster's workers warm up one at a time (:func:`pipeline.cluster.cache_lock`, an
-    exclusive flock in the Numba cache directory): Numba's cache is not safe for two processes
-    compiling into it at once. While one process's warm-up runs, another cannot take the lock;
-    after it, it can."""
-    from pipeline import cluster, registry
+def test_a_cold_warm_up_holds_the_lock_of_the_numba_cache_against_other_processes(tmp_path, monkeypatch):
+    """A new cluster's workers warm up one at a time on a cold cache
+    (:func:`pipeline.cluster.cache_lock`, an exclusive flock in the Numba cache directory):
+    Numba's cache is not safe for two processes compiling into it at once. While one process's
+    warm-up runs, another cannot take the lock; after it, it can; and once a warm-up of the
+    same files has completed, the next ones do not take it."""
+    from pipeline import cluster, numba_cache, registry
     lock = tmp_path / cluster.LOCK_NAME
     probe = ("import fcntl, sys\nf = open(sys.argv[1], 'a')\n"
              "try:\n    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)\nexcept BlockingIOError:\n    sys.exit(3)\n")
@@ -470,3 +471,14 @@ def test_a_warm_up_holds_the_lock_of_the_numba_cache_against_other_processes(tmp
     cluster.warmup((1,))
     assert seen == [False]  # locked while the solver's warm-up ran
     assert other_process_can_lock()  # and released after it
+    # the warm-up left its mark: a later one of the same files (a worker of a large cluster on
+    # a warm cache) only loads, without the lock, side by side with the others
+    assert cluster.warm_marker((1, False)).read_text() == numba_cache.sources_stamp()
+    monkeypatch.setattr(cluster, "_WARMED", set())
+    cluster.warmup((1,))
+    assert seen == [False, True]
+    # a mark of other files (a checkout that rewrote them: Numba recompiles) counts for nothing
+    cluster.warm_marker((1, False)).write_text("0123456789abcdef")
+    monkeypatch.setattr(cluster, "_WARMED", set())
+    cluster.warmup((1,))
+    assert seen == [False, True, False]
