@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -33,12 +34,24 @@ PREFIX = "numba-"
 KEEP = 4
 
 
+#: a line that decorates a function for Numba: what makes a file part of the Numba layer (the
+#: mere word, as in this module, does not: editing the pipeline's own modules beside it, the
+#: cluster, the sweep, the configuration, then no longer discards the whole cache)
+_JITTED = re.compile(rb"^[ \t]*@(?:numba\.)?(?:njit|jit|vectorize|guvectorize|stencil|cfunc)\b", re.M)
+
+
+def numba_layer(files: dict[Path, bytes]) -> set[Path]:
+    """The directories of ``files`` (path -> contents) that hold a function decorated for
+    Numba (:data:`_JITTED`)."""
+    return {p.parent for p, data in files.items() if _JITTED.search(data)}
+
+
 def sources_digest(package: Path) -> str:
     """A digest (16 hex digits) of the path and contents of every ``.py`` file in each directory
     of ``package`` that holds a jitted function (every file there: the named tuples and codes the
     kernels compile in live beside them), in sorted path order."""
     files = {p: p.read_bytes() for p in package.rglob("*.py")}
-    layer = {p.parent for p, data in files.items() if b"njit" in data}
+    layer = numba_layer(files)
     h = hashlib.sha256()
     for path in sorted(p for p in files if p.parent in layer):
         h.update(path.relative_to(package).as_posix().encode())
@@ -56,7 +69,7 @@ def sources_stamp(package: Path | None = None) -> str:
     (:func:`pipeline.cluster.warm_marker`) hold this stamp to tell."""
     package = Path(__file__).resolve().parent if package is None else Path(package)
     files = sorted(package.rglob("*.py"))
-    layer = {p.parent for p in files if b"njit" in p.read_bytes()}
+    layer = numba_layer({p: p.read_bytes() for p in files})
     h = hashlib.sha256()
     for path in (p for p in files if p.parent in layer):
         st = path.stat()

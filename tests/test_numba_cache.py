@@ -121,3 +121,31 @@ def test_the_package_sets_the_keyed_directory_on_import():
                          env=env, capture_output=True, text=True, check=True, cwd=ROOT)
     expected = numba_cache.keyed_dir(ROOT / "pipeline", {})
     assert Path(out.stdout.strip()) == expected
+
+
+def test_the_numba_layer_holds_every_jitted_function_of_the_package():
+    """The key covers the directories of :func:`pipeline.numba_cache.numba_layer` only, so a
+    jitted function outside them would run stale after an edit. Import every module of the
+    package and find each Numba dispatcher (however it was made: decorator or call): its file's
+    directory is in the layer. And the package's own top-level modules (the cluster, the sweep,
+    the configuration) are not, since none of them jits anything."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    import pipeline
+    from numba.core.dispatcher import Dispatcher
+
+    package = Path(pipeline.__file__).resolve().parent
+    layer = numba_cache.numba_layer({p: p.read_bytes() for p in package.rglob("*.py")})
+    found = set()
+    for info in pkgutil.walk_packages(pipeline.__path__, "pipeline."):
+        if info.name.startswith("pipeline.__main__"):
+            continue
+        module = importlib.import_module(info.name)
+        for obj in vars(module).values():
+            if isinstance(obj, Dispatcher):
+                found.add(Path(inspect.getfile(obj.py_func)).resolve().parent)
+    assert found, "no Numba dispatcher found: the scan is broken"
+    assert found <= layer, sorted(str(p) for p in found - layer)
+    assert package not in layer

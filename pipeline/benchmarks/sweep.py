@@ -17,8 +17,9 @@ import time
 from pathlib import Path
 from typing import Any, Sequence
 
+from ..cluster import connect, disconnect
 from ..io import iter_runs, open_run
-from ..study import Study, connect, disconnect
+from ..study import Study
 
 
 def bench_study(n_runs: int = 40) -> Study:
