@@ -37,7 +37,7 @@ KEEP = 4
 #: a line that decorates a function for Numba: what makes a file part of the Numba layer (the
 #: mere word, as in this module, does not: editing the pipeline's own modules beside it, the
 #: cluster, the sweep, the configuration, then no longer discards the whole cache)
-_JITTED = re.compile(rb"^[ \t]*@(?:numba\.)?(?:njit|jit|vectorize|guvectorize|stencil|cfunc)\b", re.M)
+_JITTED = re.compile(rb"^[ \t]*@(?:numba\.)?(?:njit|jit|vectorize|guvectorize|stencil|cfunc|register_jitable)\b", re.M)
 
 
 def numba_layer(files: dict[Path, bytes]) -> set[Path]:

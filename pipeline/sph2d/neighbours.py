@@ -42,9 +42,9 @@ from .kernel import NDIM
 from .search import (CHUNK, build_tables, fine_key, gather_chunks, make_grid,  # noqa: F401
                      merge_rows, min_image, row_lengths, transpose)
 from .state import (FREE, INFO_CHUNK_CAP, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS,
-                    GRAD_OWN, INFO_REBUILDS, OK, PAIR_ONCE_MAX, PAIR_WIDTH, PAIR_WIDTH_TRAD, PERIODIC,
+                    INFO_REBUILDS, OK, PAIR_WIDTH, PERIODIC,
                     PERIOD_TOO_SMALL, Q_WIDTH, QC, QE, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY,
-                    SCHEME_TRADITIONAL, WALL, Nbr2, Work2)
+                    SCHEME_TRADITIONAL, WALL, Nbr2, Work2, pair_once, pair_width)
 
 
 @njit(cache=True)
@@ -225,28 +225,6 @@ def build_rev(n, start, nbr, rev, lstart):
                 cursor[j] += 1
             else:
                 rev[k] = -1
-
-
-@njit(cache=True)
-def pair_symmetric(scheme, grad_avg):
-    """Whether a pair's force-pass terms are the same numbers from both sides (odd terms
-    exactly negated): every scheme but the traditional one with the non-conservative ``own``
-    gradient."""
-    return scheme != SCHEME_TRADITIONAL or grad_avg != GRAD_OWN
-
-
-@njit(cache=True)
-def pair_width(scheme):
-    """Columns of the pair buffer: :data:`.state.PAIR_WIDTH`, two more for traditional."""
-    return PAIR_WIDTH_TRAD if scheme == SCHEME_TRADITIONAL else PAIR_WIDTH
-
-
-@njit(cache=True)
-def pair_once(scheme, grad_avg, n):
-    """Whether the force pass computes each pair once through the one pair buffer (symmetric
-    pair terms, :func:`pair_symmetric`, up to :data:`.state.PAIR_ONCE_MAX` particles;
-    :func:`.rates.pass_force`)."""
-    return pair_symmetric(scheme, grad_avg) and n <= PAIR_ONCE_MAX
 
 
 @njit(cache=True)

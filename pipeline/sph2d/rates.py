@@ -49,8 +49,8 @@ from pipeline.sph.schemes import (force_coefficient, scheme_density_rate, scheme
 from pipeline.sph.timestep import particle_step
 
 from .kernel import INV_PI, NDIM
-from .neighbours import list_valid, min_image, pair_once, pair_symmetric, pair_width, rebuild, refresh_ghosts
-from .state import (BLOCK_ROWS, INFO_THREADS, PAIR_WIDTH, PCOND, PG, PVDX, PHEAT, PRHO, PVS, PX, PY, QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
+from .neighbours import list_valid, min_image, rebuild, refresh_ghosts
+from .state import (pair_once, pair_symmetric, pair_width, BLOCK_ROWS, INFO_THREADS, PAIR_WIDTH, PCOND, PG, PVDX, PHEAT, PRHO, PVS, PX, PY, QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
                     PERIODIC, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V,
                     WALL, WALL_CROSSED)
 
@@ -411,7 +411,7 @@ def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
     (:func:`_pair_row`, then :func:`_sum_row`, and for traditional its density sum
     :func:`_trad_density_row`; pair symmetry), the results bit for bit those of the whole-row
     loop (:func:`_force_row`), which only the traditional scheme with the ``own`` gradient
-    keeps (not symmetric, :func:`.neighbours.pair_symmetric`):
+    keeps (not symmetric, :func:`.state.pair_symmetric`):
 
     - up to :data:`.state.PAIR_ONCE_MAX` particles, one buffer of every pair (``Nbr.pair``):
       a ``prange`` over the rows fills it, a second sums every row;

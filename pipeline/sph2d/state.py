@@ -36,6 +36,8 @@ The names are the 1D layer's (:mod:`pipeline.sph1d.state`) wherever the quantity
 
 from collections import namedtuple
 
+from numba.extending import register_jitable
+
 State = namedtuple("State", "x y vx vy rho e h")
 Pred = namedtuple("Pred", "vx vy rho e h")
 Const = namedtuple("Const", "m material order mat_kind mat_par")
@@ -110,7 +112,7 @@ PAIR_WIDTH = 6
 PG, PVDX = 6, 7
 PAIR_WIDTH_TRAD = 8
 #: the force pass computes each pair once (through Nbr.pair, about 1.1 KB per particle) for every
-#: scheme but traditional with the ``own`` gradient (neighbours.pair_symmetric) up to this many
+#: scheme but traditional with the ``own`` gradient (pair_symmetric) up to this many
 #: particles, and within blocks of rows beyond (BLOCK_ROWS; the same bits
 #: either way): measured side by side against the whole-row loop (docs/solver.md, each pair once),
 #: whole runs gained 12-15 % on impact-2d (16,896 particles) and the small 2D workload but
@@ -120,6 +122,30 @@ PAIR_ONCE_MAX = 50_000
 #: consecutive rows (a buffer per thread of one block's entries, 2 MB at 44 entries per row;
 #: :func:`.rates.pass_force`), chosen by measurement (docs/solver.md, each pair once)
 BLOCK_ROWS = 1024
+
+
+# the pair buffer's rule: plain Python (the sweep's memory guard, pipeline/twod/cost.py, calls it
+# without compiling anything) that the kernels compile in (numba's register_jitable)
+@register_jitable
+def pair_symmetric(scheme, grad_avg):
+    """Whether a pair's force-pass terms are the same numbers from both sides (odd terms
+    exactly negated): every scheme but the traditional one with the non-conservative ``own``
+    gradient."""
+    return scheme != SCHEME_TRADITIONAL or grad_avg != GRAD_OWN
+
+
+@register_jitable
+def pair_width(scheme):
+    """Columns of the pair buffer: :data:`PAIR_WIDTH`, two more for traditional."""
+    return PAIR_WIDTH_TRAD if scheme == SCHEME_TRADITIONAL else PAIR_WIDTH
+
+
+@register_jitable
+def pair_once(scheme, grad_avg, n):
+    """Whether the force pass computes each pair once through the one pair buffer (symmetric
+    pair terms, :func:`pair_symmetric`, up to :data:`PAIR_ONCE_MAX` particles;
+    :func:`.rates.pass_force`)."""
+    return pair_symmetric(scheme, grad_avg) and n <= PAIR_ONCE_MAX
 
 #: Nbr.info slots
 INFO_NGHOST = 0

@@ -14,8 +14,8 @@ particles (a typo of a million-particle disc is answered at once).
   ``-v_radial`` as an approach speed.
 - memory: ``MEMORY_BASE + n (MEMORY_PER_PARTICLE + snapshots MEMORY_PER_SNAPSHOT)`` bytes, plus
   ``n columns MEMORY_PAIR_COLUMN`` for a run whose force pass keeps each pair's terms (the
-  solver's own rule: :func:`pipeline.sph2d.neighbours.pair_once`, its columns
-  :func:`pipeline.sph2d.neighbours.pair_width`).
+  solver's own rule: :func:`pipeline.sph2d.state.pair_once`, its columns
+  :func:`pipeline.sph2d.state.pair_width`).
 
 ``STEP_FACTOR`` and the memory constants were measured (docs/sweep.md, "Estimates", "Memory").
 """
@@ -90,7 +90,7 @@ def memory_bytes(config: RunConfig) -> float:
     num = config.numerics
     # the solver's own rule of the pair buffer (whether it exists at this size, its columns)
     from ..config import GRADIENT_AVERAGE_CODE, SCHEME_CODE
-    from ..sph2d.neighbours import pair_once, pair_width  # imports numba
+    from ..sph2d.state import pair_once, pair_width  # imports numba, compiles nothing
 
     scheme, grad = int(SCHEME_CODE[num.scheme]), int(GRADIENT_AVERAGE_CODE[num.gradient_average])
     if pair_once(scheme, grad, n):
