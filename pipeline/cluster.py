@@ -44,18 +44,14 @@ def warmup(dimensions: Iterable[int] = (1,), strength: Iterable[int] = ()) -> No
         if key in _WARMED or (dim, True) in _WARMED:
             continue
         run = registry.load(registry.solver_for(dim).warmup)
-        cold = not _warm(key)
-        if cold:  # the first warm-up of these files here: one process at a time compiles
+        compiled = False
+        if not _warm(key):  # the first warm-up of these files here: one process at a time compiles
             with cache_lock():
-                cold = not _warm(key)  # another process may have finished it meanwhile
-                if cold:
+                if not _warm(key):  # (another process may have finished it meanwhile)
                     run(strength=key[1])
-                    marker = warm_marker(key)
-                    if marker is not None:
-                        tmp = marker.with_name(f"{marker.name}.{os.getpid()}.tmp")
-                        tmp.write_text(sources_stamp())
-                        os.replace(tmp, marker)
-        if not cold:  # the cache holds every kernel of this warm-up: loads only, side by side
+                    _mark(key)
+                    compiled = True
+        if not compiled:  # the cache holds every kernel of this warm-up: loads only, side by side
             run(strength=key[1])
         _WARMED.add(key)
         _WARMUPS += 1
@@ -70,6 +66,15 @@ def warm_marker(key: tuple[int, bool]) -> Path | None:
     if not directory or not os.path.isdir(directory):
         return None
     return Path(directory) / f".warmed-{key[0]}d{'-strength' if key[1] else ''}"
+
+
+def _mark(key: tuple[int, bool]) -> None:
+    """Write the mark of a completed warm-up of ``key`` (atomically)."""
+    marker = warm_marker(key)
+    if marker is not None:
+        tmp = marker.with_name(f"{marker.name}.{os.getpid()}.tmp")
+        tmp.write_text(sources_stamp())
+        os.replace(tmp, marker)
 
 
 def _warm(key: tuple[int, bool]) -> bool:

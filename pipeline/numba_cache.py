@@ -46,32 +46,35 @@ def numba_layer(files: dict[Path, bytes]) -> set[Path]:
     return {p.parent for p, data in files.items() if _JITTED.search(data)}
 
 
-def sources_digest(package: Path) -> str:
-    """A digest (16 hex digits) of the path and contents of every ``.py`` file in each directory
-    of ``package`` that holds a jitted function (every file there: the named tuples and codes the
-    kernels compile in live beside them), in sorted path order."""
-    files = {p: p.read_bytes() for p in package.rglob("*.py")}
+def layer_files(package: Path) -> dict[Path, bytes]:
+    """Every ``.py`` file (path -> contents, in sorted path order) of each directory of
+    ``package`` that holds a jitted function (:func:`numba_layer`; every file there: the named
+    tuples and codes the kernels compile in live beside them)."""
+    files = {p: p.read_bytes() for p in sorted(package.rglob("*.py"))}
     layer = numba_layer(files)
+    return {p: data for p, data in files.items() if p.parent in layer}
+
+
+def sources_digest(package: Path) -> str:
+    """A digest (16 hex digits) of the path and contents of every file of :func:`layer_files`."""
     h = hashlib.sha256()
-    for path in sorted(p for p in files if p.parent in layer):
+    for path, data in layer_files(package).items():
         h.update(path.relative_to(package).as_posix().encode())
         h.update(b"\0")
-        h.update(files[path])
+        h.update(data)
         h.update(b"\0")
     return h.hexdigest()[:16]
 
 
 def sources_stamp(package: Path | None = None) -> str:
     """What Numba's own cache index checks of the Numba layer's files: a digest of each
-    ``.py`` file's path, modification time and size (the files of :func:`sources_digest`). A
-    checkout that rewrites a file with the same contents keeps the keyed directory but makes
-    Numba recompile that file's functions; the warm-up marks
-    (:func:`pipeline.cluster.warm_marker`) hold this stamp to tell."""
+    file's path, modification time and size (the files of :func:`layer_files`). A checkout
+    that rewrites a file with the same contents keeps the keyed directory but makes Numba
+    recompile that file's functions; the warm-up marks (:func:`pipeline.cluster.warm_marker`)
+    hold this stamp to tell."""
     package = Path(__file__).resolve().parent if package is None else Path(package)
-    files = sorted(package.rglob("*.py"))
-    layer = numba_layer({p: p.read_bytes() for p in files})
     h = hashlib.sha256()
-    for path in (p for p in files if p.parent in layer):
+    for path in layer_files(package):
         st = path.stat()
         h.update(f"{path.relative_to(package).as_posix()}\0{st.st_mtime_ns}\0{st.st_size}\0".encode())
     return h.hexdigest()[:16]
