@@ -55,6 +55,11 @@ from .state import (pair_once, pair_symmetric, pair_width, BLOCK_ROWS, INFO_THRE
                     WALL, WALL_CROSSED)
 
 
+#: rows per block of the density pass's two phases (:func:`pass_density`; measured on the
+#: 1e5 lattice and noh-2d: 64, 256 and 1,024 rows within 3 %, 64 the fastest)
+DENSITY_ROWS = 64
+
+
 @njit(cache=True)
 def _finite(a):
     return a - a == 0.0
@@ -129,55 +134,91 @@ def prepare(params, box, ev, cst, wk):
                         stat[i] = C2_NONPOSITIVE
 
 
-@njit(parallel=True, cache=True, error_model="numpy")
-def pass_density(params, box, nb, wk, rt, n):
-    """Store ``W_ij(h_i)`` for every row entry; Omega, ``drho|scheme`` (not traditional), ``p_i``."""
-    Q = wk.Q
-    DW = wk.DW
-    start = nb.start
-    nbr = nb.nbr
-    w = nb.w
-    om = rt.om
-    drho_s = rt.drho_s
-    scheme = params.scheme
-    q2max = params.q_max * params.q_max
-    Lx = box.xmax - box.xmin
-    Ly = box.ymax - box.ymin
-    px = box.left == PERIODIC
-    py = box.bottom == PERIODIC
-    for i in prange(n):
+@njit(cache=True, error_model="numpy")
+def _density_geometry(a, b, Q, start, nbr, geo, S):
+    """The rows ``a .. b-1`` of the density pass's first phase: for each entry ``u`` (counted
+    from ``start[a]``), ``q^2 = r^2/h_i^2``, ``1/h_i^2``, ``s_j`` and ``v_ij . r_ij`` into the
+    columns of ``S`` (float64[4, entries]); the partner's data gathered, nothing else."""
+    Lx, Ly, px, py = geo
+    k0 = start[a]
+    for i in range(a, b):
         xi = Q[i, QX]
         yi = Q[i, QY]
         vxi = Q[i, QVX]
         vyi = Q[i, QVY]
         ihi = Q[i, QIH]
         ihi2 = ihi * ihi
-        acc_om = 0.0
-        acc_rho = 0.0
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
             dx = min_image(xi - Q[j, QX], Lx, px)
             dy = min_image(yi - Q[j, QY], Ly, py)
-            q2 = (dx * dx + dy * dy) * ihi2
-            wv = 0.0
-            if q2 <= q2max:
-                wv = math.exp(-q2) * INV_PI * ihi2
-            w[k] = wv
-            sw = Q[j, QSW] * wv
-            acc_om += sw * (2.0 * q2 - 2.0)
-            acc_rho += sw * ((vxi - Q[j, QVX]) * dx + (vyi - Q[j, QVY]) * dy)
-        r = Q[i, QRHO]
-        if scheme == SCHEME_TRADITIONAL:
-            o = 1.0
-            drho_s[i] = 0.0
-        else:
-            # sum_j s_j dW_ij(h_i)/dh with the self term s_i W(0, h_i) (0 - 2) / h_i
-            dsum = (acc_om - 2.0 * Q[i, QSW] * INV_PI * ihi2) * ihi
-            o = omega_from_sum(NDIM, Q[i, QH], r, DW[i], dsum)
-            # G_ij(h_i) = -2 W_ij(h_i)/h_i^2 (r_i - r_j): the factor -2/h_i^2 with d_i/Omega_i
-            drho_s[i] = scheme_density_rate(DW[i], o, -2.0 * ihi2) * acc_rho
-        om[i] = o
-        Q[i, QPC] = force_coefficient(scheme, Q[i, QP], r, o, Q[i, QM])
+            u = k - k0
+            S[0, u] = (dx * dx + dy * dy) * ihi2
+            S[1, u] = ihi2
+            S[2, u] = Q[j, QSW]
+            S[3, u] = (vxi - Q[j, QVX]) * dx + (vyi - Q[j, QVY]) * dy
+
+
+@njit(cache=True, error_model="numpy")
+def _density_terms(S, m, w, k0, q2max):
+    """The second phase, a loop over contiguous columns: ``W_ij(h_i)`` into ``w[k0 + u]``, and
+    the entry's terms of Omega's sum and of the density rate in place of ``s_j`` and
+    ``v_ij . r_ij``: ``s_j W (2 q^2 - 2)`` and ``s_j W v_ij . r_ij``."""
+    for u in range(m):
+        q2 = S[0, u]
+        wv = 0.0
+        if q2 <= q2max:
+            wv = math.exp(-q2) * INV_PI * S[1, u]
+        w[k0 + u] = wv
+        sw = S[2, u] * wv
+        S[2, u] = sw * (2.0 * q2 - 2.0)
+        S[3, u] = sw * S[3, u]
+
+
+@njit(parallel=True, cache=True, error_model="numpy")
+def pass_density(params, box, nb, wk, rt, n):
+    """Store ``W_ij(h_i)`` for every row entry; Omega, ``drho|scheme`` (not traditional), ``p_i``.
+
+    By blocks of :data:`DENSITY_ROWS` rows in two phases, the partners' data gathered first
+    (:func:`_density_geometry`), the kernel and the terms then computed in a loop without
+    gathers (:func:`_density_terms`); each row's sums are then taken in row order: the numbers
+    of one loop doing all three, 0.72-0.84x its time (the ``exp`` calls no longer stall the
+    gathers)."""
+    Q = wk.Q
+    DW = wk.DW
+    start = nb.start
+    om = rt.om
+    drho_s = rt.drho_s
+    scheme = params.scheme
+    q2max = params.q_max * params.q_max
+    geo = (box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC)
+    for blk in prange((n + DENSITY_ROWS - 1) // DENSITY_ROWS):
+        a = blk * DENSITY_ROWS
+        b = min(n, a + DENSITY_ROWS)
+        k0 = start[a]
+        S = np.empty((4, start[b] - k0))
+        _density_geometry(a, b, Q, start, nb.nbr, geo, S)
+        _density_terms(S, start[b] - k0, nb.w, k0, q2max)
+        for i in range(a, b):
+            ihi = Q[i, QIH]
+            ihi2 = ihi * ihi
+            acc_om = 0.0
+            acc_rho = 0.0
+            for k in range(start[i] - k0, start[i + 1] - k0):
+                acc_om += S[2, k]
+                acc_rho += S[3, k]
+            r = Q[i, QRHO]
+            if scheme == SCHEME_TRADITIONAL:
+                o = 1.0
+                drho_s[i] = 0.0
+            else:
+                # sum_j s_j dW_ij(h_i)/dh with the self term s_i W(0, h_i) (0 - 2) / h_i
+                dsum = (acc_om - 2.0 * Q[i, QSW] * INV_PI * ihi2) * ihi
+                o = omega_from_sum(NDIM, Q[i, QH], r, DW[i], dsum)
+                # G_ij(h_i) = -2 W_ij(h_i)/h_i^2 (r_i - r_j): the factor -2/h_i^2 with d_i/Omega_i
+                drho_s[i] = scheme_density_rate(DW[i], o, -2.0 * ihi2) * acc_rho
+            om[i] = o
+            Q[i, QPC] = force_coefficient(scheme, Q[i, QP], r, o, Q[i, QM])
 
 
 @njit(cache=True)
@@ -212,43 +253,46 @@ def _pressure_pair(scheme, grad_avg, ss, pci, pcj, ai, aj, r2, hi, hj, q2max):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _pair_terms(params, own, Q, j, d, wij):
+def _pair_terms(params, own, oth, d, wij):
     """The force-pass terms of the pair ``(i, j)`` in ``i``'s equations: ``(K, g, vdx, t_rho,
     t_heat, t_cond, vsig_ij)``, ``K`` the pair force ``m_i dv_i += K (r_i - r_j)``, ``g`` the
     traditional gradient factor, ``vdx = v_ij . r_ij``, the dissipation terms per unit partner
     mass (:func:`pipeline.sph.dissipation.pair_dissipation`). ``own = (v_x, v_y, rho, e, P, c,
-    m, s, p, h, 1/h^2)`` of ``i``, ``d = (dx, dy, r^2)``, ``wij = (W_ij(h_i), W_ij(h_j))``."""
+    m, s, p, h, 1/h^2)`` of ``i`` and ``oth`` the same of ``j`` (:func:`_own`), ``d = (dx, dy,
+    r^2)``, ``wij = (W_ij(h_i), W_ij(h_j))``. Scalars only: a function that Numba inlines into
+    its caller's IR (``inline="always"``) and that takes an array adds an atomic reference-count
+    increment and decrement at every call, here every pair (12 % of the force pass, measured)."""
     vxi, vyi, ri, ei, pi, ci, mi, si, pci, hi, ihi2 = own
+    vxj, vyj, rj, ej, pj, cj, mj, sj, pcj, hj, ihj2 = oth
     dx, dy, r2 = d
     wi, wj = wij
     q2max = params.q_max * params.q_max
-    ihj2 = Q[j, QIH] * Q[j, QIH]
     ai = wi * ihi2
     aj = wj * ihj2
-    kp, g = _pressure_pair(params.scheme, params.grad_avg, si * Q[j, QSW], pci, Q[j, QPC], ai, aj,
-                           r2, hi, Q[j, QH], q2max)
-    vdx = (vxi - Q[j, QVX]) * dx + (vyi - Q[j, QVY]) * dy
-    mj = Q[j, QM]
+    kp, g = _pressure_pair(params.scheme, params.grad_avg, si * sj, pci, pcj, ai, aj,
+                           r2, hi, hj, q2max)
+    vdx = (vxi - vxj) * dx + (vyi - vyj) * dy
     # dissipation: rhat = r_ij / r, F = rhat . (G_ij(h_i) + G_ij(h_j))/2 = -(a_i + a_j) r,
     # w = v_ij . rhat; the viscous force q_v w rhat = (q_v w / r) r_ij
-    cbar = 0.5 * (ci + Q[j, QC])
-    r, inv_r, inv_rc = pair_inverses(r2, 0.5 * (ri + Q[j, QRHO]), cbar)
+    cbar = 0.5 * (ci + cj)
+    r, inv_r, inv_rc = pair_inverses(r2, 0.5 * (ri + rj), cbar)
     w_ij = vdx * inv_r
     t_rho, q_v, t_heat, t_cond, vs_ij = pair_dissipation(
         params.alpha_p, params.alpha_v, params.beta_v, params.alpha_e, -(ai + aj) * r, w_ij, cbar, inv_rc,
-        limited_jump(pi - Q[j, QP], params.flux_limit, ri, ci, Q[j, QRHO], Q[j, QC]), ei - Q[j, QE])
+        limited_jump(pi - pj, params.flux_limit, ri, ci, rj, cj), ei - ej)
     kt = kp + (mi * mj) * (q_v * min(w_ij, 0.0) * inv_r)
     return kt, g, vdx, t_rho, t_heat, t_cond, vs_ij
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _own(Q, i):
-    """Particle ``i``'s scalars of :func:`_pair_terms`."""
+    """Particle ``i``'s scalars of :func:`_pair_terms`. Like :func:`_entry`, a plain call that
+    LLVM inlines: no reference counting of ``Q`` in the pair loops (:func:`_pair_terms`)."""
     return (Q[i, QVX], Q[i, QVY], Q[i, QRHO], Q[i, QE], Q[i, QP], Q[i, QC], Q[i, QM], Q[i, QSW],
             Q[i, QPC], Q[i, QH], Q[i, QIH] * Q[i, QIH])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _entry(Q, xy, k, j, geo, lists, n, q2max):
     """The entry ``k = (i, j)``: ``(dx, dy, r^2, W_ij(h_i), W_ij(h_j))`` with ``xy`` = ``i``'s
     position; ``W_ij(h_j)`` from ``j``'s row, or computed for a ghost (which has no row)."""
@@ -285,7 +329,7 @@ def _force_row(i, Q, lists, n, params, geo):
         dx, dy, r2, wi, wj = _entry(Q, xy, k, j, geo, lists, n, q2max)
         if wi == 0.0 and wj == 0.0:
             continue  # in the skin, outside both supports
-        kt, g, vdx, t_rho, t_heat, t_cond, vs_ij = _pair_terms(params, own, Q, j, (dx, dy, r2), (wi, wj))
+        kt, g, vdx, t_rho, t_heat, t_cond, vs_ij = _pair_terms(params, own, _own(Q, j), (dx, dy, r2), (wi, wj))
         mj = Q[j, QM]
         trho += mj * g * vdx
         flux += mj * t_rho
@@ -326,7 +370,7 @@ def _pair_row(i, a, Q, lists, n, params, geo, C, compact):
             for z in range(width):
                 C[u, z] = 0.0
             continue
-        kt, g, vdx, t_rho, t_heat, t_cond, vs_ij = _pair_terms(params, own, Q, j, (dx, dy, r2), (wi, wj))
+        kt, g, vdx, t_rho, t_heat, t_cond, vs_ij = _pair_terms(params, own, _own(Q, j), (dx, dy, r2), (wi, wj))
         C[u, PX] = kt * dx
         C[u, PY] = kt * dy
         C[u, PRHO] = t_rho
