@@ -182,7 +182,7 @@ def pass_density(params, box, nb, wk, rt, n):
     By blocks of :data:`DENSITY_ROWS` rows in two phases, the partners' data gathered first
     (:func:`_density_geometry`), the kernel and the terms then computed in a loop without
     gathers (:func:`_density_terms`); each row's sums are then taken in row order: the numbers
-    of one loop doing all three, 0.72-0.84x its time (the ``exp`` calls no longer stall the
+    of one loop doing all three, 0.64-0.79x its time (the ``exp`` calls no longer stall the
     gathers)."""
     Q = wk.Q
     DW = wk.DW
