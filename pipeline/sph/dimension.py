@@ -21,7 +21,7 @@ from numba import njit
 from .schemes import SCHEME_TRADITIONAL
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def h_from_density(dim, eta, m, rho):
     """``eta (m / rho)^(1/dim)``; ``m``, ``rho`` scalars or arrays (1D: ``eta m / rho``)."""
     if dim == 1:
@@ -31,7 +31,7 @@ def h_from_density(dim, eta, m, rho):
     return eta * np.cbrt(m / rho)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def smoothing_length(dim, scheme, eta, m, rho, h):
     """The smoothing length a rate evaluation uses: :func:`h_from_density` for m, n, v; the
     evolved ``h`` for traditional."""
@@ -40,14 +40,14 @@ def smoothing_length(dim, scheme, eta, m, rho, h):
     return h_from_density(dim, eta, m, rho)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def omega_from_sum(dim, h, rho, d_i, dsum):
     """``Omega_i = 1 + h_i / (dim rho_i) d_i dsum`` with ``dsum = sum_j s_j dW_ij(h_i)/dh``
     (self term included)."""
     return 1.0 + h / (dim * rho) * d_i * dsum
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def h_rate(dim, h, rho, drho):
     """``dh/dt = -h / (dim rho) drho/dt`` (traditional; ``drho`` the total density rate, so
     that ``h^dim rho`` stays ``eta^dim m`` as for the other schemes)."""

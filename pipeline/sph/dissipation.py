@@ -49,7 +49,7 @@ def flux_limit(mass_flux: str) -> float:
     return float(FLUX_LIMIT) if mass_flux == "limited" else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def limited_jump(dP, flux_limit, rho_i, c_i, rho_j, c_j):
     """The pressure jump ``dP = P_i - P_j`` the mass flux of the pair acts on.
 
@@ -75,13 +75,13 @@ def limited_jump(dP, flux_limit, rho_i, c_i, rho_j, c_j):
     return d
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def signal_velocity(cbar, beta_v, w):
     """``vsig_ij = cbar - beta_v min(w, 0) / 2`` (``cbar`` for a receding pair)."""
     return cbar - 0.5 * beta_v * min(w, 0.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pair_dissipation(alpha_p, alpha_v, beta_v, alpha_e, F, w, cbar, inv_rc, dP, de_ij):
     """Per-unit-partner-mass pair terms ``(t_rho, q_v, t_heat, t_cond, vsig_ij)``.
 

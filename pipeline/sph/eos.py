@@ -52,7 +52,7 @@ _BRACKET_STEPS = 200
 _NEWTON_STEPS = 200
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _mg_params(par):
     """Mie-Gruneisen's row as a tuple ``(rho0, C0, S, Gamma0)``. The helpers take parameters
     as tuples of floats, never the row array: passing an array into a nested call costs
@@ -61,7 +61,7 @@ def _mg_params(par):
     return (par[0], par[1], par[2], par[3])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _till_params(par):
     """Tillotson's row as a tuple ``(rho0, A, B, a, b, alpha, beta, e0, e_iv, e_cv)``."""
     return (par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7], par[8], par[9])
@@ -72,7 +72,7 @@ def _till_params(par):
 # --------------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _mg_hugoniot(q, rho):
     """``(eta, P_H, dP_H/deta, inside)``: ``eta = 1 - rho0/rho``,
     ``P_H = rho0 C0^2 eta/(1 - S eta)^2``, ``dP_H/deta = rho0 C0^2 (1 + S eta)/(1 - S eta)^3``;
@@ -89,7 +89,7 @@ def _mg_hugoniot(q, rho):
     return eta, ph, dph, den > 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _mie_gruneisen(q, rho, e):
     """``(P, (dP/drho)_e, (dP/de)_rho, inside)`` of the Mie-Gruneisen EOS.
 
@@ -109,14 +109,14 @@ def _mie_gruneisen(q, rho, e):
 # --------------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _till_omega(q, rho, e):
     """``omega = e/(e0 eta^2) + 1``, ``eta = rho/rho0``."""
     eta = rho / q[0]
     return e / (q[7] * eta * eta) + 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _till_compressed(q, rho, e):
     """``P_c = (a + b/omega) rho e + A mu + B mu^2`` and its partial derivatives:
     ``dP_c/drho = (a + b/omega) e + 2 b e (omega - 1)/omega^2 + (A + 2 B mu)/rho0`` (since
@@ -130,7 +130,7 @@ def _till_compressed(q, rho, e):
     return p, dp_drho, rho * (a + b / (om * om))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _till_expanded(q, rho, e):
     """``P_e = a rho e + Q exp(-alpha z^2)``, ``Q = b rho e/omega + A mu exp(-beta z)``,
     ``z = rho0/rho - 1`` (``dz/drho = -rho0/rho^2``), and its partial derivatives:
@@ -152,7 +152,7 @@ def _till_expanded(q, rho, e):
     return p, dp_drho, rho * (a + b * e2 / (om * om))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _tillotson(q, rho, e):
     """``(P, (dP/drho)_e, (dP/de)_rho)`` of the Tillotson EOS.
 
@@ -174,7 +174,7 @@ def _tillotson(q, rho, e):
     return p, (wi * pe_r + wc * pc_r) / d, (wi * pe_e + wc * pc_e + pe - pc) / d
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _till_bracket(q, rho, p):
     """``(lo, hi)`` with ``P(rho, lo) <= p <= P(rho, hi)``, searched outwards from ``e = 0``.
 
@@ -205,7 +205,7 @@ def _till_bracket(q, rho, p):
     return math.nan, math.nan
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _tillotson_energy(q, rho, p):
     """``e`` with ``P_Tillotson(rho, e) = p``: a bracket (:func:`_till_bracket`), then Newton
     steps on ``dP/de`` kept inside the bracket (a bisection wherever Newton leaves it), to full
@@ -240,7 +240,7 @@ def _tillotson_energy(q, rho, p):
 # --------------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pressure(kind, par, rho, e):
     """Pressure ``P(rho, e)`` of one material (formulas in the module docstring)."""
     if kind == BAROTROPIC:
@@ -258,7 +258,7 @@ def pressure(kind, par, rho, e):
         return _tillotson(_till_params(par), rho, e)[0]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sound_speed2(kind, par, rho, e):
     """Squared isentropic sound speed ``(dP/drho)_e + P/rho^2 (dP/de)_rho``
     (:data:`OUT_OF_DOMAIN` outside an EOS's domain)."""
@@ -289,7 +289,7 @@ def sound_speed2(kind, par, rho, e):
         return dp_drho + p / (rho * rho) * dp_de
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def energy_from_pressure(kind, par, rho, p):
     """Specific internal energy with ``P(rho, e) = p`` (barotropic: ``e`` is free, returns 0).
 
@@ -313,7 +313,7 @@ def energy_from_pressure(kind, par, rho, p):
         return _tillotson_energy(_till_params(par), rho, p)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def max_density(kind, par):
     """The largest density inside the EOS's domain (``inf`` but for Mie-Gruneisen with
     ``S > 1``: ``rho0 S/(S - 1)``, where ``eta = 1/S``)."""
@@ -322,7 +322,7 @@ def max_density(kind, par):
     return math.inf
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fill(kind, row, k, material, rho, e, p_out, c2_out):
     """The particle loop of :func:`eval_material` for one kind (a constant at each call site,
     so that the compiled loop holds that kind's formulas only)."""
@@ -332,7 +332,7 @@ def _fill(kind, row, k, material, rho, e, p_out, c2_out):
             c2_out[i] = sound_speed2(kind, row, rho[i], e[i])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def eval_material(kind, row, k, material, rho, e, p_out, c2_out):
     """``P`` and ``c^2`` of every particle ``i`` with ``material[i] == k`` (EOS ``kind``,
     parameter row ``row``), into ``p_out``, ``c2_out``.
@@ -355,7 +355,7 @@ def eval_material(kind, row, k, material, rho, e, p_out, c2_out):
         _fill(TILLOTSON, row, k, material, rho, e, p_out, c2_out)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def eval_eos(material, mat_kind, mat_par, rho, e, p_out, c2_out):
     """Fill ``p_out`` and ``c2_out`` for every particle from its material's EOS."""
     for i in range(rho.shape[0]):

@@ -61,7 +61,7 @@ GRAD_HBAR = 1
 GRAD_OWN = 2  # not the documented form: each particle's own h, not momentum-conserving (docstring)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def scheme_weights(scheme, m_i, rho_i):
     """``(d_i, s_i)`` of the module docstring's table."""
     if scheme == SCHEME_N:
@@ -71,7 +71,7 @@ def scheme_weights(scheme, m_i, rho_i):
     return 1.0, m_i
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def force_coefficient(scheme, P_i, rho_i, om_i, m_i):
     """``p_i`` of the module docstring's table (``om_i``: Omega_i, 1 for traditional)."""
     if scheme == SCHEME_TRADITIONAL:
@@ -84,7 +84,7 @@ def force_coefficient(scheme, P_i, rho_i, om_i, m_i):
     return P_i / om_i
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def scheme_density_rate(d_i, om_i, s):
     """``drho_i/dt|scheme = d_i / Omega_i * s`` with ``s = sum_j s_j v_ij . G_ij(h_i)``; a
     constant factor of the gradient may be passed in ``s`` or multiplied after (2D passes
@@ -92,7 +92,7 @@ def scheme_density_rate(d_i, om_i, s):
     return d_i / om_i * s
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def scheme_energy_rate(P_i, rho_i, drho_s):
     """``de_i/dt|scheme = P_i / rho_i^2 drho_i/dt|scheme``."""
     return P_i / (rho_i * rho_i) * drho_s

@@ -51,7 +51,7 @@ MODEL_STEINBERG_GUINAN = 2
 MODEL_ELASTIC = 3
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def shear_modulus(model, par, P):
     """``G`` of one material at pressure ``P`` (``par``: its row of the strength table)."""
     if model == MODEL_NONE:
@@ -61,7 +61,7 @@ def shear_modulus(model, par, P):
     return par[0]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def yield_stress(model, par, P, eps_p):
     """``Y`` of one material at pressure ``P`` and plastic strain ``eps_p`` (inf: no strength)."""
     if model == MODEL_NONE or model == MODEL_ELASTIC:
@@ -72,7 +72,7 @@ def yield_stress(model, par, P, eps_p):
     return par[1]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def von_mises_return(s_eq, y, g):
     """The radial return of every dimension: ``(f, d_eps_p)`` for the equivalent stress
     ``s_eq = sqrt(3 J2)`` of a trial state, yield ``Y`` and shear modulus ``G``: the trial
@@ -83,7 +83,7 @@ def von_mises_return(s_eq, y, g):
     return 1.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def longitudinal_speed(rho, material, model, spar, P, c, vsig):
     """``c_i -> sqrt(c_i^2 + 4 G_i/(3 rho_i))`` (and ``vsig = c``), after the EOS phase."""
     for i in range(rho.shape[0]):
@@ -93,14 +93,14 @@ def longitudinal_speed(rho, material, model, spar, P, c, vsig):
         vsig[i] = c[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def stress_coefficients(scheme, rho, m, P, om, sxx, pc):
     """The force coefficient of ``P_i - S_i`` (after :func:`.rates.force_coefficients`)."""
     for i in range(rho.shape[0]):
         pc[i] = force_coefficient(scheme, P[i] - sxx[i], rho[i], om[i], m[i])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def stress_rates(rho, material, model, spar, P, drho_s, de_s, de, sxx, dsxx):
     """Stress work in ``de`` and ``de_s``, and ``dS/dt = -(4/3) G drho|scheme / rho``."""
     for i in range(rho.shape[0]):
@@ -112,7 +112,7 @@ def stress_rates(rho, material, model, spar, P, drho_s, de_s, de, sxx, dsxx):
         dsxx[i] = -4.0 / 3.0 * shear_modulus(model[k], spar[k], P[i]) * drho_s[i] / r
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def radial_return(material, model, spar, P, sxx, eps_p, accumulate):
     """Von Mises return ``|S| <= 2Y/3`` in place; with ``accumulate`` the returned part adds
     ``|dS|/(2G)`` to ``eps_p`` (the equivalent plastic strain of uniaxial strain)."""
@@ -127,7 +127,7 @@ def radial_return(material, model, spar, P, sxx, eps_p, accumulate):
             sxx[i] = s_new
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def kick_stress(stren, material, P, dt, pred):
     """Half kick ``S += dt/2 dS`` and return (accumulating ``eps_p``); with ``pred`` also the
     kdk prediction ``S_p = S + dt/2 dS``, returned without accumulating."""
@@ -142,7 +142,7 @@ def kick_stress(stren, material, P, dt, pred):
         radial_return(material, stren.model, stren.par, P, sp, stren.eps_p, False)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def yield_ratio(material, model, spar, P, sxx, eps_p, out):
     """``out_i = sqrt(3 J2)/Y = 3|S_i|/(2 Y_i)`` (0 for a material without strength)."""
     for i in range(sxx.shape[0]):
@@ -153,7 +153,7 @@ def yield_ratio(material, model, spar, P, sxx, eps_p, out):
             out[i] = 1.5 * abs(sxx[i]) / yield_stress(model[k], spar[k], P[i], eps_p[i])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def artificial_stress(params, state, m, rates, work, pairs, sxx):
     """Monaghan's artificial stress on ``rates.dv`` (``m dv``, before the division by ``m``)
     and ``rates.de``: the module docstring's pair sums over the CSR pair list

@@ -21,7 +21,7 @@ DT_FLOOR = 1e-12
 DT_STRETCH = 1e-9
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cfl_step(params, h, rates):
     """The cfl step of the formula above (``params.dt_max`` is ``inf`` when unset)."""
     vsig, dv = rates.vsig, rates.dv
@@ -32,7 +32,7 @@ def cfl_step(params, h, rates):
     return dt
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def particle_step(c_cfl, c_force, h, vsig, acc):
     """One particle's cfl step ``min(C_cfl h / vsig, C_force sqrt(h / |a|))`` (the second
     only where ``|a| > 0``); ``acc = |a|`` (every dimension: 2D passes the vector's norm)."""
@@ -42,7 +42,7 @@ def particle_step(c_cfl, c_force, h, vsig, acc):
     return d
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def step_to(dt, t, t_stop):
     """``(dt, last)``: ``dt`` shortened (or stretched by at most ``DT_STRETCH``) so that a step
     from ``t`` ends exactly at ``t_stop`` when it would reach it."""

@@ -36,7 +36,7 @@ from .state import (CFL, DT_INVALID, FIXED, FS_DT_LAST, FS_T, FS_T_END, FS_T_FAI
                     RHO_NONPOSITIVE, SCHEME_TRADITIONAL, State)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def diagnostics(st, cst, out, row):
     """``out[row]`` = the columns of :data:`.state.DIAG_NAMES`."""
     px = py = am = ke = ie = pa = aa = ea = 0.0
@@ -65,7 +65,7 @@ def diagnostics(st, cst, out, row):
     out[row, 7] = ea
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def hold(rt, order, n_held):
     """Zero the acceleration of the held particles (original index below ``n_held``)."""
     if n_held <= 0:
@@ -76,7 +76,7 @@ def hold(rt, order, n_held):
             rt.dvy[i] = 0.0
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def _kick_drift(st, pred, rt, half, dt, trad, kdk, stat):
     """First half kick, drift, and (kdk) the state predicted to the next step."""
     x = st.x
@@ -116,7 +116,7 @@ def _kick_drift(st, pred, rt, half, dt, trad, kdk, stat):
         stat[i] = OK if (_finite(x[i]) and _finite(y[i])) else NONFINITE
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def _kick(st, m, rt, half, trad, eta, stat):
     """Second half kick; ``h = eta (m/rho)^(1/2)`` for m, n, v; the state checks."""
     x = st.x
@@ -149,7 +149,7 @@ def _kick(st, m, rt, half, trad, eta, stat):
         stat[i] = s
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def choose_dt(stp, rt, ctl, step, t):
     """``(dt, t after the step)`` under the fixed or CFL rule (module docstring)."""
     fs = ctl.fs
@@ -173,7 +173,7 @@ def choose_dt(stp, rt, ctl, step, t):
     return dt, t + dt
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fail(ctl, status, slot, step, t):
     ctl.iv[IV_STATUS] = status
     ctl.iv[IV_FAIL_SLOT] = slot
@@ -181,7 +181,7 @@ def _fail(ctl, status, slot, step, t):
     ctl.fs[FS_T_FAIL] = t
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance(params, stp, box, st, pred, cst, rt, nb, wk, ctl):
     """Advance until the target (step or time) or ``iv[IV_MAX_STEPS]`` steps; returns
     ``(nb, wk)`` (grown buffers). A failure stops with ``iv[IV_STATUS] != OK``; the arrays then

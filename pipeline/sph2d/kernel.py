@@ -21,7 +21,7 @@ INV_PI = 1.0 / math.pi
 NDIM = 2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def kernel_w(r, h, q_max):
     """``W(r, h) = exp(-(r/h)^2) / (pi h^2)`` for ``r <= q_max h``, else 0."""
     q2 = (r / h) * (r / h)
@@ -30,7 +30,7 @@ def kernel_w(r, h, q_max):
     return math.exp(-q2) * INV_PI / (h * h)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def kernel_grad(dx, dy, h, q_max):
     """``grad_i W_ij(h) = -2 (r_i - r_j) / h^2 W`` with ``(dx, dy) = r_i - r_j``."""
     w = kernel_w(math.sqrt(dx * dx + dy * dy), h, q_max)
@@ -38,14 +38,14 @@ def kernel_grad(dx, dy, h, q_max):
     return f * dx, f * dy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def kernel_dwdh(r, h, q_max):
     """``dW/dh = W (2 q^2 - 2) / h`` with ``q = r/h``."""
     q = r / h
     return kernel_w(r, h, q_max) * (2.0 * q * q - NDIM) / h
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def kernel_wq2(q2, inv_h2, q2_max):
     """``W`` from ``q^2`` and ``1/h^2`` (the inline form of the pair loops): 0 beyond ``q2_max``."""
     if q2 > q2_max:

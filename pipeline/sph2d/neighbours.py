@@ -47,7 +47,7 @@ from .state import (FREE, INFO_CHUNK_CAP, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAI
                     SCHEME_TRADITIONAL, WALL, Nbr2, Work2, pair_once, pair_width)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def counting_sort(keys, ncell, perm, cstart):
     """Stable sort of ``keys`` (in ``[0, ncell)``): ``perm`` (slot -> old index), ``cstart``."""
     cstart[:] = 0
@@ -62,7 +62,7 @@ def counting_sort(keys, ncell, perm, cstart):
         fill[c] += 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def permute(a, perm, tmp):
     """``a[:] = a[perm]`` in place through ``tmp`` (same dtype, at least as long)."""
     n = perm.shape[0]
@@ -71,7 +71,7 @@ def permute(a, perm, tmp):
     a[:n] = tmp[:n]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _wrap(v, lo, period):
     if v < lo or v >= lo + period:
         v = lo + (v - lo) % period
@@ -80,7 +80,7 @@ def _wrap(v, lo, period):
     return v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _wrap_and_h(prm, box, ev, cst, href):
     """Wrap periodic coordinates in place; ``href`` = the rebuild's ``h``; returns ``max h``."""
     n = ev.x.shape[0]
@@ -98,7 +98,7 @@ def _wrap_and_h(prm, box, ev, cst, href):
     return hmax
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _sort_reals(st, pred, cst, href, grid, wk):
     """Re-sort the real particles by fine Morton key; permute the state, the prediction and the
     constants; returns the sorted keys."""
@@ -118,7 +118,7 @@ def _sort_reals(st, pred, cst, href, grid, wk):
     return keys
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _mirror(v, flip, lo_bit, lo, hi):
     """Coordinate ``v`` mirrored by the wall bits of ``flip`` (``lo_bit``: the low wall's bit)."""
     if flip & lo_bit:
@@ -128,7 +128,7 @@ def _mirror(v, flip, lo_bit, lo, hi):
     return v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _wall_distance(box, x, y, i, side):
     """Distance of point ``(x[i], y[i])`` to wall side 0 left, 1 right, 2 bottom, 3 top."""
     if side == 0:
@@ -140,7 +140,7 @@ def _wall_distance(box, x, y, i, side):
     return box.ymax - y[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _reach(box, x, y, r):
     """For each side, ``max_i (R_i - d_i)`` over the reals (``d_i``: distance to that side): how
     far beyond the wall a real particle's own search reaches."""
@@ -151,7 +151,7 @@ def _reach(box, x, y, r):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _select_ghosts(box, x, y, r, gsrc, gflip):
     """Fill ``gsrc``/``gflip`` with the mirror ghosts (module docstring); return their count,
     which may exceed the capacity (then only counted). ``r``: the search radii ``R_i``."""
@@ -176,7 +176,7 @@ def _select_ghosts(box, x, y, r, gsrc, gflip):
     return ng
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ghost_positions(box, x, y, nb, Q, n, ng):
     """Ghost positions ``Q[n+g, QX], Q[n+g, QY]`` mirrored from their sources."""
     for g in range(ng):
@@ -186,7 +186,7 @@ def ghost_positions(box, x, y, nb, Q, n, ng):
         Q[n + g, QY] = _mirror(y[s], f >> 2, 1, box.ymin, box.ymax)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def refresh_ghosts(box, nb, wk, n):
     """Every per-slot quantity of the ghosts from their sources: positions and velocities
     mirrored (normal component reversed), the rest copied (every column of ``Q`` but ``p``)."""
@@ -204,7 +204,7 @@ def refresh_ghosts(box, nb, wk, n):
             Q[j, col] = Q[s, col]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def build_rev(n, start, nbr, rev, lstart):
     """``rev[k]``: position of ``i`` in ``j``'s row for the entry ``k = (i, j)``; -1 for ghosts.
     ``lstart[i]``: the lower entries (reals ``j < i``, the first entries of a row) of the rows
@@ -227,7 +227,7 @@ def build_rev(n, start, nbr, rev, lstart):
                 rev[k] = -1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _pair_room(n, nb, pairs, width):
     """``nb`` with its pair buffer grown to hold every upper entry (reals ``j > i``, ghosts;
     the upper entry ``k`` of row ``i`` is pair ``k - lstart[i + 1]``) of ``width`` columns
@@ -239,7 +239,7 @@ def _pair_room(n, nb, pairs, width):
     return nb
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def new_work(n, gcap):
     """Work arrays for ``n`` real particles and up to ``gcap`` ghosts."""
     m = n + gcap
@@ -247,7 +247,7 @@ def new_work(n, gcap):
                  np.zeros(m, dtype=np.int64))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def new_nbr(n, cap, gcap):
     """An empty neighbour list for ``n`` particles, ``cap`` entries and ``gcap`` ghosts."""
     return Nbr2(np.zeros(n + 1, dtype=np.int64), np.zeros(cap, dtype=np.int32),
@@ -257,7 +257,7 @@ def new_nbr(n, cap, gcap):
                 np.zeros((0, PAIR_WIDTH)))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _ghosts(box, st, r, nb, wk, grid):
     """Select the ghosts (growing the buffers when needed), sort them by fine key, place them in
     the work arrays; returns ``(sorted ghost keys, nb, wk)``."""
@@ -289,7 +289,7 @@ def _ghosts(box, st, r, nb, wk, grid):
     return keys, nb, wk
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _extent(v, lo_wall, hi_wall, lo, hi, periodic, R):
     """The grid's span on one axis: the period, else the particles' extent widened by ``R``
     beyond a wall (where the ghosts lie)."""
@@ -304,7 +304,7 @@ def _extent(v, lo_wall, hi_wall, lo, hi, periodic, R):
     return a, b
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _make_grid(box, st, R, r_min):
     px = box.left == PERIODIC
     py = box.bottom == PERIODIC
@@ -313,7 +313,7 @@ def _make_grid(box, st, R, r_min):
     return make_grid(ax, bx, ay, by, px, py, r_min, st.x.shape[0])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _grown(nb, need):
     """``nb`` with list buffers (``nbr``, ``rev``, ``w``) for ``need`` entries and a small margin
     (the list is the largest array)."""
@@ -323,7 +323,7 @@ def _grown(nb, need):
                 nb.pair)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
     """The list (:mod:`.search`): ``(nb, entries)`` with the buffers grown when needed.
 
@@ -406,7 +406,7 @@ def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
     return nb, total
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rebuild(prm, box, ev, st, pred, cst, nb, wk):
     """Wrap, re-sort, ghosts and list (module docstring); returns ``(status, nb, wk)`` with the
     buffers grown when needed. ``ev`` is the evaluation state (``ev.x is st.x``)."""
@@ -441,7 +441,7 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
     return OK, nb, wk
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def list_valid(prm, ev, cst, nb):
     """Whether the list still holds every interacting pair (module docstring)."""
     q_max = prm.q_max

@@ -60,19 +60,19 @@ from .state import (pair_once, pair_symmetric, pair_width, BLOCK_ROWS, INFO_THRE
 DENSITY_ROWS = 64
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _finite(a):
     return a - a == 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _outside(box, x, y):
     """Whether ``(x, y)`` lies beyond a wall side of the box."""
     return ((box.left == WALL and x < box.xmin) or (box.right == WALL and x > box.xmax)
             or (box.bottom == WALL and y < box.ymin) or (box.top == WALL and y > box.ymax))
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def prepare(params, box, ev, cst, wk):
     """Copy the evaluation state into the work arrays; ``h``, ``1/h``, weights, ``P`` and ``c``.
 
@@ -96,11 +96,11 @@ def prepare(params, box, ev, cst, wk):
     n = x.shape[0]
     for i in prange(n):
         s = OK
-        if not (_finite(x[i]) and _finite(y[i]) and _finite(vx[i]) and _finite(vy[i])
-                and _finite(rho[i]) and _finite(e[i]) and _finite(hs[i])):
+        if _finite(rho[i]) and not rho[i] > 0.0:
+            s = RHO_NONPOSITIVE  # first: a density of 0 makes h infinite, which is its effect
+        elif not (_finite(x[i]) and _finite(y[i]) and _finite(vx[i]) and _finite(vy[i])
+                  and _finite(rho[i]) and _finite(e[i]) and _finite(hs[i])):
             s = NONFINITE
-        elif not rho[i] > 0.0:
-            s = RHO_NONPOSITIVE
         elif _outside(box, x[i], y[i]):
             s = WALL_CROSSED
         h = smoothing_length(NDIM, scheme, eta, m[i], rho[i], hs[i]) if s == OK else 1.0
@@ -221,7 +221,7 @@ def pass_density(params, box, nb, wk, rt, n):
             Q[i, QPC] = force_coefficient(scheme, Q[i, QP], r, o, Q[i, QM])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pair_inverses(r2, rbar, cbar):
     """``(r, 1/r, 1/(rhobar cbar))`` of a pair with one division (``1/r = 0`` at ``r = 0``):
     the geometry the shared pair terms (:func:`pipeline.sph.dissipation.pair_dissipation`)
@@ -232,7 +232,7 @@ def pair_inverses(r2, rbar, cbar):
     return r, inv * rc, inv * r
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _pressure_pair(scheme, grad_avg, ss, pci, pcj, ai, aj, r2, hi, hj, q2max):
     """``(K_p, g)``: the pressure force ``m_i dv_i += K_p (r_i - r_j)`` and, for traditional,
     ``g`` with ``Gbar_ij = -g (r_i - r_j)``. ``ss = s_i s_j``."""
@@ -284,7 +284,7 @@ def _pair_terms(params, own, oth, d, wij):
     return kt, g, vdx, t_rho, t_heat, t_cond, vs_ij
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _own(Q, i):
     """Particle ``i``'s scalars of :func:`_pair_terms`. Like :func:`_entry`, a plain call that
     LLVM inlines: no reference counting of ``Q`` in the pair loops (:func:`_pair_terms`)."""
@@ -438,7 +438,7 @@ def _trad_density_row(i, a, Q, lists, C, compact):
     return trho
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _block_cap(start, n, rows):
     """Entries of the largest block of ``rows`` rows: the rows of a per-thread buffer."""
     cap = 1
@@ -550,7 +550,7 @@ def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
             stat[i] = NONFINITE
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def first_failure(stat, n):
     """``(status, particle)`` of the first failing slot, or ``(OK, -1)``."""
     for i in range(n):
@@ -559,7 +559,7 @@ def first_failure(stat, n):
     return OK, -1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def copy_ghost_pc(nb, wk, n):
     """The ghosts' force coefficients (``p``) from their sources, after :func:`pass_density`."""
     Q = wk.Q
@@ -567,7 +567,7 @@ def copy_ghost_pc(nb, wk, n):
         Q[n + g, QPC] = Q[nb.gsrc[g], QPC]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def evaluate(params, stp, box, ev, st, pred, cst, rt, nb, wk, force):
     """Rates at the state ``ev`` (positions of ``st``; the rest ``st`` or ``pred``).
 

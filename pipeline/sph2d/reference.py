@@ -13,7 +13,7 @@ from .rates import scheme_weights
 from .state import SCHEME_TRADITIONAL
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _sums(scheme, x, y, m, rho, h, q_max, est, dsum):
     n = x.shape[0]
     q2max = q_max * q_max
@@ -33,7 +33,7 @@ def _sums(scheme, x, y, m, rho, h, q_max, est, dsum):
         dsum[i] = d_i * dh
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def density_estimate(scheme, x, y, m, rho, h, q_max):
     """``d_i sum_j s_j W_ij(h_i)`` (self term included): m/traditional ``sum_j m_j W``, n
     ``m_i sum_j W``, v ``rho_i sum_j V_j W``."""
@@ -43,7 +43,7 @@ def density_estimate(scheme, x, y, m, rho, h, q_max):
     return est
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def omega(scheme, x, y, m, rho, h, q_max):
     """``Omega_i = 1 + h_i/(2 rho_i) d_i sum_j s_j dW_ij(h_i)/dh`` (1 for traditional)."""
     n = x.shape[0]

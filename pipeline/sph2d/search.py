@@ -59,7 +59,7 @@ CHUNK = 64
 WIDEN = 1e-9
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def min_image(d, period, periodic):
     """The minimum-image separation along one axis (``|d| < 1.5 period`` assumed)."""
     if periodic:
@@ -71,7 +71,7 @@ def min_image(d, period, periodic):
     return d
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _spread(v):
     """The low 16 bits of ``v`` spread to the even bits."""
     v &= 0xFFFF
@@ -82,7 +82,7 @@ def _spread(v):
     return v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def morton(cx, cy, kx, ky):
     """The Morton key of cell ``(cx, cy)`` of a ``2^kx x 2^ky`` grid (module docstring)."""
     m = min(kx, ky)
@@ -92,7 +92,7 @@ def morton(cx, cy, kx, ky):
     return low | (high << (2 * m))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _bits(extent, target):
     """The largest ``k`` with ``extent / 2^k >= target`` (0 when none), at most 30."""
     k = 0
@@ -101,7 +101,7 @@ def _bits(extent, target):
     return k
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def make_grid(lo_x, hi_x, lo_y, hi_y, px, py, r_min, n):
     """The fine grid over ``[lo_x, hi_x] x [lo_y, hi_y]`` (module docstring, 1)."""
     ex = max(hi_x - lo_x, 1e-300)
@@ -126,7 +126,7 @@ def make_grid(lo_x, hi_x, lo_y, hi_y, px, py, r_min, n):
     return Grid2(lo_x, lo_y, ex / (1 << kx), ey / (1 << ky), kx, ky, top, off, px, py)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def fine_key(g, x, y):
     """The fine Morton key of the point ``(x, y)`` (clamped into the grid)."""
     cx = min(max(int(math.floor((x - g.ox) / g.wx)), 0), (1 << g.kx) - 1)
@@ -134,7 +134,7 @@ def fine_key(g, x, y):
     return morton(cx, cy, g.kx, g.ky)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def build_tables(g, keys, lo, hi, tab):
     """``tab[off[L] + c]``: the first of the slots ``lo..hi-1`` (sorted by fine key ``keys``)
     whose level-``L`` key is at least ``c`` (a cell's slots: ``tab[.. c] .. tab[.. c + 1]``)."""
@@ -148,7 +148,7 @@ def build_tables(g, keys, lo, hi, tab):
             tab[base + c] = s
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def level_of(g, r2):
     """The lowest level whose cells are at least ``R / 2`` wide (``R^2 = r2``), or the top."""
     w = min(g.wx, g.wy)
@@ -159,7 +159,7 @@ def level_of(g, r2):
     return lev
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _axis_range(v, R, o, w, n, periodic):
     """``(first, count, wrap)``: the cells ``first .. first + count - 1`` of a level (``n`` per
     axis, width ``w``) covering ``[v - R, v + R]``; ``wrap``: indices are taken modulo ``n``."""
@@ -174,7 +174,7 @@ def _axis_range(v, R, o, w, n, periodic):
     return a, b - a + 1, False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _insertion_sort(a, m):
     for i in range(1, m):
         v = a[i]
@@ -185,7 +185,7 @@ def _insertion_sort(a, m):
         a[j + 1] = v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cell_keys(g, x, y, r2, scratch):
     """The level and the sorted level keys of the cells a search of radius ``sqrt(r2)`` around
     ``(x, y)`` visits; ``(level, keys, count)`` (``keys`` is ``scratch`` when it is large
@@ -214,7 +214,7 @@ def cell_keys(g, x, y, r2, scratch):
     return lev, keys, m
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _images(v, R, o, w, n, period):
     """Whether a search of radius ``R`` around ``v`` on a periodic axis (cells of width ``w``
     from ``o``, ``n`` of them) may meet a point whose separation the minimum image changes:
@@ -229,7 +229,7 @@ def _images(v, R, o, w, n, period):
     return not (v - (o + a * w) < lim and (o + (b + 1) * w) - v < lim)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def gather(s, n, g, pts, tabs, scratch, out, k0, lim):
     """Point ``s``'s own-radius gather (module docstring, 3): ``(reals, ghosts, marked)`` kept,
     written from ``out[k0]`` (reals first) while the position is below ``lim`` (counted beyond
@@ -275,7 +275,7 @@ def gather(s, n, g, pts, tabs, scratch, out, k0, lim):
     return nr, k - k0 - nr, nm
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def gather_chunks(n, g, pts, tabs, chunks, cstart, clim, cnt_r, cnt_g, cnt_m, astart, out):
     """:func:`gather` of the points of the chunks ``chunks`` (of :data:`CHUNK` points each):
     chunk ``chunks[q]`` written from ``out[cstart[q]]`` while below ``clim[q]`` (counted
@@ -301,7 +301,7 @@ def gather_chunks(n, g, pts, tabs, chunks, cstart, clim, cnt_r, cnt_g, cnt_m, as
     return used
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def transpose(n, cnt_r, cnt_m, astart, A):
     """The extra lists (module docstring, 4): ``(estart, ext, ext_r)`` with row ``i``'s extras
     ``ext[estart[i]:estart[i+1]]``, of which the first ``ext_r[i]`` are reals (``cnt_m``: the
@@ -334,7 +334,7 @@ def transpose(n, cnt_r, cnt_m, astart, A):
     return estart, ext, ext_r
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _merge(a, a0, a1, b, b0, b1, out, k):
     """Merge the increasing runs ``|a[a0:a1]|`` (marked entries decoded) and ``b[b0:b1]`` into
     ``out[k:]``; returns the next ``k``."""
@@ -352,7 +352,7 @@ def _merge(a, a0, a1, b, b0, b1, out, k):
     return k
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def merge_rows(n, cnt_r, cnt_g, astart, A, estart, ext, ext_r, start, nbr):
     """Row ``i`` of the list (module docstring, 5) into ``nbr[start[i]:start[i+1]]``."""
     for i in prange(n):
@@ -362,7 +362,7 @@ def merge_rows(n, cnt_r, cnt_g, astart, A, estart, ext, ext_r, start, nbr):
         _merge(A, a0 + cnt_r[i], a0 + cnt_r[i] + cnt_g[i], ext, e0 + ext_r[i], estart[i + 1], nbr, k)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def row_lengths(n, cnt_r, cnt_g, estart, start):
     """``start`` (CSR offsets of the rows) from the counts; returns the number of entries."""
     start[0] = 0

@@ -77,14 +77,14 @@ def new_stress(model, par, sxx, sxy, syy, eps_p, art=(0.0, 4.0, 1.2)):
                    sxx, sxy, syy, eps_p, *z, np.array(art, dtype=np.float64))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def j2_plane(sxx, sxy, syy):
     """``J2 = S : S / 2`` of a plane-strain deviator (``S_zz = -(S_xx + S_yy)``)."""
     szz = -(sxx + syy)
     return 0.5 * (sxx * sxx + syy * syy + szz * szz) + sxy * sxy
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def longitudinal_speed(ss, cst, wk, n):
     """``Q[i, QC] = sqrt(c_i^2 + 4 G_i/(3 rho_i))`` (after :func:`.rates.prepare`)."""
     Q = wk.Q
@@ -163,7 +163,7 @@ def pass_strain(box, nb, wk, ss, TS, n):
         TS[i, 3] = v * (sxy * bxy + syy * byy)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mirror_sign(flip):
     """The sign of a tensor's off-diagonal terms on a ghost: -1 when its mirror flags ``flip``
     (``nb.gflip``: bits 0-1 the x mirrors, 2-3 the y mirrors) hold one axis's mirror and not
@@ -171,7 +171,7 @@ def mirror_sign(flip):
     return -1.0 if ((flip & 3) != 0) != ((flip & 12) != 0) else 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ghost_stress(nb, TS, n):
     """The ghosts' ``T`` from their sources: ``R T R`` for the mirror ``R`` (off-diagonal
     terms reversed when the ghost went through one x mirror and no y mirror, or the reverse)."""
@@ -184,7 +184,7 @@ def ghost_stress(nb, TS, n):
         TS[n + g, 3] = TS[s, 3]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def artificial_tensor(eps, rho, sxx, sxy, syy):
     """``(R_xx, R_xy, R_yy)``: Gray, Monaghan and Swift's (2001) artificial stress of the stress
     ``sigma = (sxx, sxy, syy)``: in its principal axes ``R'_a = eps sigma'_a/rho^2`` where the
@@ -203,7 +203,7 @@ def artificial_tensor(eps, rho, sxx, sxy, syy):
     return r1 * c * c + r2 * sn * sn, (r1 - r2) * sn * c, r1 * sn * sn + r2 * c * c
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def artificial_stresses(ss, es, wk, nb, n):
     """``RS[slot] = (R_xx, R_xy, R_yy)`` of every slot at the evaluation stress (ghosts: the
     mirror rule of :func:`ghost_stress`); an empty array when the artificial stress is off."""
@@ -281,7 +281,7 @@ def _stress_row(i, Q, start, nbr, rev, w, TS, n, q2max, geo, RS, art):
     return fx, fy, work
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _hooke(g, sxx, sxy, syy, lxx, lxy, lyx, lyy):
     """``(dS_xx, dS_xy, dS_yy)``: ``2 G (D - tr D/3) + W S - S W`` (module docstring)."""
     third = (lxx + lyy) / 3.0
@@ -346,7 +346,7 @@ def pass_stress(params, stp, box, nb, wk, rt, cst, ss, ES, n):
             stat[i] = NONFINITE
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def follow_sort(old_order, new_order, ss):
     """Re-sort the stress state after a rebuild: slot ``i`` now holds the particle
     ``new_order[i]``, which was in the slot ``inv[new_order[i]]`` (``inv`` of ``old_order``)."""
@@ -361,7 +361,7 @@ def follow_sort(old_order, new_order, ss):
         a[:] = tmp
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def evaluate_strength(ctx, ev, es, st, pred, cst, rt, nb, wk, force, ss):
     """:func:`pipeline.sph2d.rates.evaluate` with the strength passes; ``ctx = (params, stp,
     box)``, ``es = (S_xx, S_xy, S_yy)`` the evaluation stress (the state's or kdk's
@@ -398,7 +398,7 @@ def evaluate_strength(ctx, ev, es, st, pred, cst, rt, nb, wk, force, ss):
     return status, i1, rebuilt, nb, wk
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _return(model, par, P, eps_p, i, a, accumulate):
     """Von Mises return of particle ``i``'s deviator ``a = (sxx, sxy, syy)`` arrays in place."""
     sxx, sxy, syy = a
@@ -413,7 +413,7 @@ def _return(model, par, P, eps_p, i, a, accumulate):
             eps_p[i] += dep
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def kick_stress(ss, material, P, dt, pred):
     """Half kick ``S += dt/2 dS`` and return (accumulating ``eps_p``); with ``pred`` also the
     kdk prediction ``S_p = S + dt/2 dS``, returned without accumulating."""
@@ -443,7 +443,7 @@ def kick_stress(ss, material, P, dt, pred):
             _return(model[k], par[k], P[i], eps_p, i, (pxx, pxy, pyy), False)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _step_strength(ctx, st, pred, cst, rt, nb, wk, ctl, ss, dt):
     """One step after the rates at the current state are known: ``(status, slot, nb, wk)``."""
     params, stp, box = ctx
@@ -469,7 +469,7 @@ def _step_strength(ctx, st, pred, cst, rt, nb, wk, ctl, ss, dt):
     return status, i1, nb, wk
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance_strength(params, stp, box, st, pred, cst, rt, nb, wk, ctl, ss):
     """:func:`pipeline.sph2d.integrate.advance` with the stress kicked beside the state."""
     fs = ctl.fs
