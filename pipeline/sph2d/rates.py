@@ -66,6 +66,12 @@ def _finite(a):
 
 
 @njit(cache=True, error_model="numpy")
+def box_geometry(box):
+    """``geo`` of the row loops: ``(Lx, Ly, periodic in x, periodic in y)``."""
+    return box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC
+
+
+@njit(cache=True, error_model="numpy")
 def _outside(box, x, y):
     """Whether ``(x, y)`` lies beyond a wall side of the box."""
     return ((box.left == WALL and x < box.xmin) or (box.right == WALL and x > box.xmax)
@@ -191,7 +197,7 @@ def pass_density(params, box, nb, wk, rt, n):
     drho_s = rt.drho_s
     scheme = params.scheme
     q2max = params.q_max * params.q_max
-    geo = (box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC)
+    geo = box_geometry(box)
     for blk in prange((n + DENSITY_ROWS - 1) // DENSITY_ROWS):
         a = blk * DENSITY_ROWS
         b = min(n, a + DENSITY_ROWS)
@@ -492,7 +498,7 @@ def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
     once = sym and not blocks
     if rows <= 0:
         rows = BLOCK_ROWS
-    geo = (box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC)
+    geo = box_geometry(box)
     lists = (start, nb.nbr, nb.rev, nb.w, nb.lstart)
     C = nb.pair
     if once:

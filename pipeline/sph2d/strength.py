@@ -50,10 +50,10 @@ from pipeline.sph.timestep import particle_step
 from .integrate import _kick, _kick_drift, choose_dt, diagnostics, _fail, hold
 from .kernel import INV_PI
 from .neighbours import list_valid, min_image, rebuild, refresh_ghosts
-from .rates import _finite, copy_ghost_pc, first_failure, pass_density, pass_force, prepare
+from .rates import _finite, box_geometry, copy_ghost_pc, first_failure, pass_density, pass_force, prepare
 from .state import (CFL, DT_INVALID, FIXED, FS_T, FS_T_TARGET, IV_DIAG_ROWS, IV_HAVE_RATES,
                     IV_HELD, IV_MAX_STEPS, IV_REBUILD, IV_STATUS, IV_STEP, IV_TARGET_STEP, KDK, NONFINITE,
-                    OK, PERIODIC, QC, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY, SCHEME_TRADITIONAL,
+                    OK, QC, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY, SCHEME_TRADITIONAL,
                     State)
 
 #: the strength state of a 2D run: the strength table ``model par`` (per material), the
@@ -139,7 +139,7 @@ def pass_strain(box, nb, wk, ss, TS, n):
     lxy = ss.lxy
     lyx = ss.lyx
     lyy = ss.lyy
-    geo = (box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC)
+    geo = box_geometry(box)
     for i in prange(n):
         nxx, nxy, nyy, kxx, kxy, kyx, kyy = _strain_row(i, Q, start, nbr, w, geo)
         det = nxx * nyy - nxy * nxy
@@ -325,7 +325,7 @@ def pass_stress(params, stp, box, nb, wk, rt, cst, ss, ES, n):
     cfl = stp.cfl
     cfl_force = stp.cfl_force
     q2max = params.q_max * params.q_max
-    geo = (box.xmax - box.xmin, box.ymax - box.ymin, box.left == PERIODIC, box.bottom == PERIODIC)
+    geo = box_geometry(box)
     for i in prange(n):
         fx, fy, art_work = _stress_row(i, Q, start, nbr, rev, w, TS, n, q2max, geo, RS, art)
         mi = Q[i, QM]
