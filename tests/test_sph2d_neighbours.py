@@ -30,18 +30,24 @@ def _images(box, x, y):
     return [o for o in out[1:]]
 
 
-def _check(mach, box):
-    """Every interacting pair (real-real by the minimum image, real-ghost by brute-force
-    mirrors) is in the row, and every row entry is within the skin radius."""
+def _missing(mach, box, at=None):
+    """The interacting pairs the list lacks: real-real by the minimum image, real-ghost by
+    brute-force mirrors, ``(i, j)`` or ``(i, source, mirror)``. At the rebuild's state (``at``
+    None: its positions and ``h``) every row entry must also lie within the skin radius (it
+    raises otherwise); ``at = (x, y, h)`` a later state of the same slots, for the validity
+    test (the list then holds more than it needs)."""
     nb, n = mach.nb, mach.n
-    x, y = mach.wk.Q[:n, 0].copy(), mach.wk.Q[:n, 1].copy()
-    h = mach.nb.href
+    if at is None:
+        x, y, h = mach.wk.Q[:n, 0].copy(), mach.wk.Q[:n, 1].copy(), mach.nb.href
+    else:
+        x, y, h = at
     q = mach.params.q_max
     order = mach.cst.order
     ng = int(nb.info[0])
     ghosts = {(int(order[s]), int(f)): g for g, (s, f) in enumerate(zip(nb.gsrc[:ng], nb.gflip[:ng]))}
     assert len(ghosts) == ng  # no ghost twice
     images = _images(box, x, y)
+    missing = []
     for i in range(n):
         row = nb.nbr[nb.start[i]:nb.start[i + 1]]
         assert len(set(row.tolist())) == row.size  # no pair twice
@@ -56,21 +62,30 @@ def _check(mach, box):
         r2 = dx * dx + dy * dy
         hm = np.maximum(h[i], h)
         need = set(np.nonzero((r2 <= (q * hm) ** 2) & (np.arange(n) != i))[0].tolist())
-        allowed = set(np.nonzero(r2 <= (q * (1 + SKIN) * hm) ** 2 * (1 + 1e-12))[0].tolist())
         got = set(reals.tolist())
-        assert need <= got <= allowed, i
+        missing += [(i, j) for j in sorted(need - got)]
+        if at is None:
+            allowed = set(np.nonzero(r2 <= (q * (1 + SKIN) * hm) ** 2 * (1 + 1e-12))[0].tolist())
+            assert got <= allowed, i
         # ghosts: every interacting image is listed (found by source and mirror)
         listed = {int(j) - n for j in row[row >= n]}
         for gx, gy, src, f in images:
             r2g = (x[i] - gx) ** 2 + (y[i] - gy) ** 2
             hit = np.nonzero(r2g <= (q * np.maximum(h[i], h[src])) ** 2)[0]
-            for s in hit:
-                assert ghosts.get((int(order[s]), int(f[s]))) in listed, (i, s, f[s])
+            missing += [(i, int(s), int(f[s])) for s in hit
+                        if ghosts.get((int(order[s]), int(f[s]))) not in listed]
         # rev: the same pair seen from the partner's row
         for k in range(nb.start[i], nb.start[i + 1]):
             j = nb.nbr[k]
             if j < n:
                 assert nb.nbr[nb.rev[k]] == i
+    return missing
+
+
+def _check(mach, box, at=None):
+    """The list holds every interacting pair (:func:`_missing`)."""
+    missing = _missing(mach, box, at)
+    assert not missing, missing[:5]
 
 
 @pytest.mark.parametrize("sides", [
@@ -121,9 +136,77 @@ def test_list_follows_moving_particles():
     mach.advance(40)
     assert c.iv[S.IV_STATUS] == S.OK and mach.nb.info[S.INFO_REBUILDS] >= 2  # rebuilt along the way
     from pipeline.sph2d.neighbours import list_valid
-    assert list_valid(mach.params, mach.st, mach.cst, mach.nb)
+    assert list_valid(mach.params, mach.box, mach.st, mach.cst, mach.nb)
     mach.evaluate()
     _check(mach, box)
+
+
+def _h_now(mach):
+    """Each slot's smoothing length at the machine's state (the rule the passes use)."""
+    from pipeline.sph.dimension import smoothing_length
+    st, prm, m = mach.st, mach.params, mach.cst.m
+    return np.array([smoothing_length(2, prm.scheme, prm.eta, m[i], st.rho[i], st.h[i])
+                     for i in range(mach.n)])
+
+
+@pytest.mark.parametrize("sides, shift, valid", [
+    (("periodic",) * 4, (1.0, 0.6), True),
+    (("free",) * 4, (-0.8, 1.0), True),
+    (("wall", "wall", "periodic", "periodic"), (0.0, 1.0), True),   # along the walls
+    (("wall", "wall", "periodic", "periodic"), (1.0, 0.0), False),  # towards a wall
+    (("periodic", "periodic", "free", "wall"), (0.0, 1.0), False),
+])
+def test_a_common_displacement_keeps_the_list_but_not_towards_a_wall(sides, shift, valid):
+    """Every particle moved by the same vector, an h long (seven times the 0.15 h a particle
+    may move on its own): the list stays valid and holds every pair, on any axis without a
+    wall. Towards a wall it is not valid, and indeed it lacks pairs: the ghosts of the
+    particles that came within reach of the wall (why the common displacement is 0 across a
+    wall)."""
+    from pipeline.sph2d.neighbours import list_valid
+    box = Box(0.0, 1.0, 0.0, 1.0, *sides)
+    mach = Machine(random_set(300, seed=5, box=box), Numerics())
+    assert mach.evaluate() == (0, -1)
+    hmin = mach.nb.href.min()
+    mach.st.x[:] += shift[0] * hmin
+    mach.st.y[:] += shift[1] * hmin
+    assert list_valid(mach.params, mach.box, mach.st, mach.cst, mach.nb) == valid
+    missing = _missing(mach, box, at=(mach.st.x, mach.st.y, _h_now(mach)))
+    assert (not missing) == valid, missing[:5]
+
+
+@pytest.mark.parametrize("sides", [("periodic",) * 4, ("wall", "wall", "periodic", "periodic"),
+                                   ("free", "wall", "free", "wall")])
+def test_every_state_the_test_accepts_is_held_by_the_list(sides):
+    """Random displacements (with a common drift) and a random growth of h (densities
+    lowered), scaled to the largest the test accepts (bisection: the test is monotone in the
+    scale), on eight random sets per box: the list holds every pair interacting at that state,
+    ghosts included; a little beyond, the test refuses it."""
+    from pipeline.sph2d.neighbours import list_valid
+    box = Box(0.0, 1.0, 0.0, 1.0, *sides)
+    for seed in range(8):
+        mach = Machine(random_set(300, seed=100 + seed, box=box), Numerics())
+        assert mach.evaluate() == (0, -1)
+        st, n, h0 = mach.st, mach.n, mach.nb.href.copy()
+        rng = np.random.default_rng(seed)
+        x0, y0, rho0 = st.x.copy(), st.y.copy(), st.rho.copy()
+        drift = np.where([box.left != "wall", box.bottom != "wall"], rng.normal(0, 1, 2), 0.0)
+        dx = h0 * (rng.normal(0, 0.2, n) + drift[0])
+        dy = h0 * (rng.normal(0, 0.2, n) + drift[1])
+        grow = rng.uniform(0.0, 0.1, n) * (rng.uniform(0, 1, n) < 0.3)  # h_i (1 + t grow_i)
+
+        def at(t):
+            st.x[:], st.y[:] = x0 + t * dx, y0 + t * dy
+            st.rho[:] = rho0 / (1 + t * grow) ** 2  # h = eta (m/rho)^(1/2)
+            return list_valid(mach.params, mach.box, st, mach.cst, mach.nb)
+
+        lo, hi = 0.0, 8.0
+        assert at(lo) and not at(hi)
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if at(mid) else (lo, mid)
+        assert not at(1.001 * lo)
+        assert at(lo)
+        _check(mach, box, at=(st.x, st.y, _h_now(mach)))
 
 
 def test_period_too_small_is_a_failed_run():

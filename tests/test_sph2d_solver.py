@@ -39,8 +39,8 @@ def test_thread_count_does_not_change_the_result():
     """1 and 2 threads give bit-identical datasets (each particle sums its row in a fixed order)."""
     p = _wavy()
     num = Numerics(scheme="n", timestep="cfl", cfl=0.05, alpha_e=0.5, snapshots=3)
-    a = solver.run_particles(p, num, 0.05, threads=1, progress=False)
-    b = solver.run_particles(p, num, 0.05, threads=2, progress=False)
+    a = solver.run_particles(p, num, 0.1, threads=1, progress=False)
+    b = solver.run_particles(p, num, 0.1, threads=2, progress=False)
     assert a.attrs["status"] == b.attrs["status"] == "ok"
     assert a.attrs["neighbour_rebuilds"] >= 3 and a.attrs["n_steps"] >= 15
     _same(a, b)

@@ -138,14 +138,14 @@ def time_passes(m, threads: int, calls: int = CALLS) -> dict[str, float]:
     from ..sph2d import state as S
     m.nb.info[S.INFO_THREADS] = threads  # as Machine.advance sets it: pass_force's blocks
     ev, n = eval_state(m), m.n
-    if not NB.list_valid(m.params, ev, m.cst, m.nb):
+    if not NB.list_valid(m.params, m.box, ev, m.cst, m.nb):
         raise RuntimeError("passes: the list is not valid at the evaluation state")
     out = {
         "prepare": median_call(lambda: R.prepare(m.params, m.box, ev, m.cst, m.wk), calls),
         "refresh_ghosts": median_call(lambda: NB.refresh_ghosts(m.box, m.nb, m.wk, n), calls),
         "pass_density": median_call(lambda: R.pass_density(m.params, m.box, m.nb, m.wk, m.rt, n), calls),
         "pass_force": median_call(lambda: R.pass_force(m.params, m.stp, m.box, m.nb, m.wk, m.rt, n), calls),
-        "list_valid": median_call(lambda: NB.list_valid(m.params, ev, m.cst, m.nb), calls),
+        "list_valid": median_call(lambda: NB.list_valid(m.params, m.box, ev, m.cst, m.nb), calls),
     }
     I.hold(m.rt, m.cst.order, int(m.ctl.iv[S.IV_HELD]))  # as after every evaluation
     return out

@@ -25,10 +25,19 @@ Rebuild (:func:`rebuild`), done when the list is no longer valid or when asked:
    ``j`` is in ``i``'s row exactly when ``i`` is in ``j``'s: ``rev[k]`` is the position of
    ``i`` in ``j``'s row for the entry ``k = (i, j)`` (-1 for a ghost ``j``).
 
-Validity (:func:`list_valid`): with ``d_i`` the displacement since the rebuild and ``dh_i`` the
-growth of ``h_i``, the list holds every pair within ``q_max max(h_i, h_j)`` (and every ghost
-that could be) while ``d_i + q_max dh_i <= q_max skin h_i^0 / 2`` for every particle, since
-then ``d_i + d_j + q_max max(dh_i, dh_j) <= q_max skin max(h_i^0, h_j^0)``.
+Validity (:func:`list_valid`): with ``d_i`` the displacement since the rebuild, ``U`` any
+common displacement, ``dh_i = max(0, h_i - h_i^0)`` the growth of ``h_i`` and ``H =
+max(h_i^0, h_j^0)``, a pair ``(i, j)`` that was not listed (``|r_ij^0| > q_max (1 + skin) H``)
+is now at ``|r_ij| >= |r_ij^0| - |d_i - U| - |d_j - U|``; it cannot interact
+(``|r_ij| > q_max max(h_i, h_j)``) while ``|d_i - U| + |d_j - U| + q_max max(dh_i, dh_j) <=
+q_max skin H``. With ``a_i = |d_i - U| / h_i^0`` and ``g_i = q_max dh_i / h_i^0``, that holds
+for every pair when ``max_i a_i + max_i (a_i + g_i) <= q_max skin``: the test, passed with
+``U = 0`` or with ``U`` the middle of the range of the displacements along each axis without a
+wall (a flow that moves as a whole keeps its list) and 0 along an axis with a wall (a ghost
+moves by the mirror image ``M d_j`` of its source's displacement, and ``|M d_j - U| = |d_j -
+U|`` only when ``M U = U``). The ghosts not made at the rebuild were out of every real's reach
+(step 3), so the same bound covers them. Periodic coordinates are wrapped at rebuilds only, so
+``d_i`` is continuous.
 """
 
 import math
@@ -442,15 +451,40 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
 
 
 @njit(cache=True, error_model="numpy")
-def list_valid(prm, ev, cst, nb):
-    """Whether the list still holds every interacting pair (module docstring)."""
+def _mid_shift(a, ref):
+    """The middle of the range of ``a - ref``: the common displacement along a non-wall axis."""
+    lo = math.inf
+    hi = -math.inf
+    for i in range(a.shape[0]):
+        d = a[i] - ref[i]
+        lo = min(lo, d)
+        hi = max(hi, d)
+    return 0.5 * (lo + hi) if lo <= hi else 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def list_valid(prm, box, ev, cst, nb):
+    """Whether the list still holds every interacting pair (module docstring, Validity): the
+    test with the common displacement ``U`` or with ``U = 0``, whichever accepts."""
     q_max = prm.q_max
-    lim = 0.5 * q_max * prm.skin
+    budget = q_max * prm.skin
+    ux = 0.0 if box.left == WALL or box.right == WALL else _mid_shift(ev.x, nb.xref)
+    uy = 0.0 if box.bottom == WALL or box.top == WALL else _mid_shift(ev.y, nb.yref)
+    a_max = 0.0  # max_i a_i, a_i = |d_i - U| / h_i^0
+    b_max = 0.0  # max_i a_i + g_i, g_i = q_max max(0, h_i - h_i^0) / h_i^0
+    a0_max = 0.0  # the same with U = 0
+    b0_max = 0.0
     for i in range(ev.x.shape[0]):
         h = smoothing_length(NDIM, prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i])
         dx = ev.x[i] - nb.xref[i]
         dy = ev.y[i] - nb.yref[i]
-        d = math.sqrt(dx * dx + dy * dy) + q_max * max(0.0, h - nb.href[i])
-        if not d <= lim * nb.href[i]:
+        g = q_max * max(0.0, h - nb.href[i]) / nb.href[i]
+        a0 = math.sqrt(dx * dx + dy * dy) / nb.href[i]
+        a = math.sqrt((dx - ux) * (dx - ux) + (dy - uy) * (dy - uy)) / nb.href[i]
+        if not (a + g <= budget or a0 + g <= budget):  # spent by this particle alone (or NaN)
             return False
-    return True
+        a_max = max(a_max, a)
+        b_max = max(b_max, a + g)
+        a0_max = max(a0_max, a0)
+        b0_max = max(b0_max, a0 + g)
+    return a_max + b_max <= budget or a0_max + b0_max <= budget

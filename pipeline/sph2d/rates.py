@@ -585,7 +585,7 @@ def evaluate(params, stp, box, ev, st, pred, cst, rt, nb, wk, force):
     status, i1 = first_failure(wk.stat, n)
     if status != OK:
         return status, i1, False, nb, wk
-    rebuilt = force or not list_valid(params, ev, cst, nb)
+    rebuilt = force or not list_valid(params, box, ev, cst, nb)
     if rebuilt:
         status, nb, wk = rebuild(params, box, ev, st, pred, cst, nb, wk)
         if status != OK:

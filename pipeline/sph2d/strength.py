@@ -372,7 +372,7 @@ def evaluate_strength(ctx, ev, es, st, pred, cst, rt, nb, wk, force, ss):
     status, i1 = first_failure(wk.stat, n)
     if status != OK:
         return status, i1, False, nb, wk
-    rebuilt = force or not list_valid(params, ev, cst, nb)
+    rebuilt = force or not list_valid(params, box, ev, cst, nb)
     if rebuilt:
         old = cst.order.copy()
         status, nb, wk = rebuild(params, box, ev, st, pred, cst, nb, wk)
