@@ -451,15 +451,25 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
 
 
 @njit(cache=True, error_model="numpy")
-def _mid_shift(a, ref):
-    """The middle of the range of ``a - ref``: the common displacement along a non-wall axis."""
-    lo = math.inf
-    hi = -math.inf
-    for i in range(a.shape[0]):
-        d = a[i] - ref[i]
-        lo = min(lo, d)
-        hi = max(hi, d)
-    return 0.5 * (lo + hi) if lo <= hi else 0.0
+def _common_shift(box, ev, nb):
+    """``U``: the middle of the range of the displacements along each axis without a wall,
+    0 along an axis with one (module docstring, Validity)."""
+    fx = not (box.left == WALL or box.right == WALL)
+    fy = not (box.bottom == WALL or box.top == WALL)
+    if not (fx or fy):
+        return 0.0, 0.0
+    lx = ly = math.inf
+    hx = hy = -math.inf
+    for i in range(ev.x.shape[0]):
+        dx = ev.x[i] - nb.xref[i]
+        dy = ev.y[i] - nb.yref[i]
+        lx = min(lx, dx)
+        hx = max(hx, dx)
+        ly = min(ly, dy)
+        hy = max(hy, dy)
+    ux = 0.5 * (lx + hx) if fx and lx <= hx else 0.0
+    uy = 0.5 * (ly + hy) if fy and ly <= hy else 0.0
+    return ux, uy
 
 
 @njit(cache=True, error_model="numpy")
@@ -468,19 +478,22 @@ def list_valid(prm, box, ev, cst, nb):
     test with the common displacement ``U`` or with ``U = 0``, whichever accepts."""
     q_max = prm.q_max
     budget = q_max * prm.skin
-    ux = 0.0 if box.left == WALL or box.right == WALL else _mid_shift(ev.x, nb.xref)
-    uy = 0.0 if box.bottom == WALL or box.top == WALL else _mid_shift(ev.y, nb.yref)
+    ux, uy = _common_shift(box, ev, nb)
+    shifted = ux != 0.0 or uy != 0.0
     a_max = 0.0  # max_i a_i, a_i = |d_i - U| / h_i^0
     b_max = 0.0  # max_i a_i + g_i, g_i = q_max max(0, h_i - h_i^0) / h_i^0
     a0_max = 0.0  # the same with U = 0
     b0_max = 0.0
     for i in range(ev.x.shape[0]):
         h = smoothing_length(NDIM, prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i])
+        inv = 1.0 / nb.href[i]
         dx = ev.x[i] - nb.xref[i]
         dy = ev.y[i] - nb.yref[i]
-        g = q_max * max(0.0, h - nb.href[i]) / nb.href[i]
-        a0 = math.sqrt(dx * dx + dy * dy) / nb.href[i]
-        a = math.sqrt((dx - ux) * (dx - ux) + (dy - uy) * (dy - uy)) / nb.href[i]
+        g = q_max * max(0.0, h - nb.href[i]) * inv
+        a0 = math.sqrt(dx * dx + dy * dy) * inv
+        a = a0
+        if shifted:
+            a = math.sqrt((dx - ux) * (dx - ux) + (dy - uy) * (dy - uy)) * inv
         if not (a + g <= budget or a0 + g <= budget):  # spent by this particle alone (or NaN)
             return False
         a_max = max(a_max, a)
