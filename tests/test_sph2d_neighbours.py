@@ -174,6 +174,31 @@ def test_a_common_displacement_keeps_the_list_but_not_towards_a_wall(sides, shif
     assert (not missing) == valid, missing[:5]
 
 
+def _largest_accepted(mach, fx, fy, grow, hi):
+    """Move the machine's particles to ``r_0 + t f`` with ``h_i`` grown by ``1 + t grow_i``
+    (densities lowered) for the largest ``t`` in ``(0, hi)`` the validity test accepts
+    (bisection: the test is monotone in ``t``); asserts that it refuses ``hi`` and
+    ``1.001 t``. Returns the mover ``at(t)``, with ``at.t`` the ``t`` found (the state left there)."""
+    from pipeline.sph2d.neighbours import list_valid
+    st = mach.st
+    x0, y0, rho0 = st.x.copy(), st.y.copy(), st.rho.copy()
+
+    def at(t):
+        st.x[:], st.y[:] = x0 + t * fx, y0 + t * fy
+        st.rho[:] = rho0 / (1 + t * grow) ** 2  # h = eta (m/rho)^(1/2)
+        return list_valid(mach.params, mach.box, st, mach.cst, mach.nb)
+
+    lo, top = 0.0, hi
+    assert at(lo) and not at(top)
+    for _ in range(40):
+        mid = 0.5 * (lo + top)
+        lo, top = (mid, top) if at(mid) else (lo, mid)
+    assert not at(1.001 * lo)
+    assert at(lo)
+    at.t = lo
+    return at
+
+
 @pytest.mark.parametrize("sides", [("periodic",) * 4, ("wall", "wall", "periodic", "periodic"),
                                    ("free", "wall", "free", "wall")])
 def test_every_state_the_test_accepts_is_held_by_the_list(sides):
@@ -181,32 +206,142 @@ def test_every_state_the_test_accepts_is_held_by_the_list(sides):
     lowered), scaled to the largest the test accepts (bisection: the test is monotone in the
     scale), on eight random sets per box: the list holds every pair interacting at that state,
     ghosts included; a little beyond, the test refuses it."""
-    from pipeline.sph2d.neighbours import list_valid
     box = Box(0.0, 1.0, 0.0, 1.0, *sides)
     for seed in range(8):
         mach = Machine(random_set(300, seed=100 + seed, box=box), Numerics())
         assert mach.evaluate() == (0, -1)
         st, n, h0 = mach.st, mach.n, mach.nb.href.copy()
         rng = np.random.default_rng(seed)
-        x0, y0, rho0 = st.x.copy(), st.y.copy(), st.rho.copy()
         drift = np.where([box.left != "wall", box.bottom != "wall"], rng.normal(0, 1, 2), 0.0)
         dx = h0 * (rng.normal(0, 0.2, n) + drift[0])
         dy = h0 * (rng.normal(0, 0.2, n) + drift[1])
         grow = rng.uniform(0.0, 0.1, n) * (rng.uniform(0, 1, n) < 0.3)  # h_i (1 + t grow_i)
-
-        def at(t):
-            st.x[:], st.y[:] = x0 + t * dx, y0 + t * dy
-            st.rho[:] = rho0 / (1 + t * grow) ** 2  # h = eta (m/rho)^(1/2)
-            return list_valid(mach.params, mach.box, st, mach.cst, mach.nb)
-
-        lo, hi = 0.0, 8.0
-        assert at(lo) and not at(hi)
-        for _ in range(40):
-            mid = 0.5 * (lo + hi)
-            lo, hi = (mid, hi) if at(mid) else (lo, mid)
-        assert not at(1.001 * lo)
-        assert at(lo)
+        _largest_accepted(mach, dx, dy, grow, 8.0)
         _check(mach, box, at=(st.x, st.y, _h_now(mach)))
+
+
+def _smooth_field(rng, box, x, y):
+    """A smooth random displacement field of unit scale: along each axis an affine term (a
+    sine of the period on a periodic axis) in each coordinate, times ``x`` or ``1 - x`` for
+    each wall across the axis (no particle can cross it), plus a little noise."""
+    def term(v, periodic):
+        if periodic:
+            return np.sin(2 * np.pi * v + rng.uniform(0, 2 * np.pi))
+        return v - 0.5
+
+    px, py = box.left == "periodic", box.bottom == "periodic"
+    out = []
+    for v, pv, w, pw, walls in ((x, px, y, py, (box.left, box.right)),
+                                (y, py, x, px, (box.bottom, box.top))):
+        a, b = rng.normal(0, 1, 2)
+        d = a * term(v, pv) + b * term(w, pw)
+        d *= v if walls[0] == "wall" else 1.0
+        d *= 1.0 - v if walls[1] == "wall" else 1.0
+        out.append(d + rng.normal(0, 0.01, x.size))
+    return out
+
+
+@pytest.mark.parametrize("sides, shear", [
+    (("free",) * 4, False),
+    (("free", "free", "periodic", "periodic"), False),
+    (("wall", "free", "periodic", "periodic"), True),
+])
+def test_a_flow_moving_apart_smoothly_keeps_the_list(sides, shear):
+    """A uniform expansion (or a shear along a wall) that carries the particles several h
+    apart from end to end, neighbours moving together: no single ``U`` bounds it, so the
+    global test refuses; the local test (a ``U`` per block of cells) accepts, and the list
+    does hold every interacting pair, ghosts included."""
+    from pipeline.sph2d.neighbours import _global_valid, list_valid
+    box = Box(0.0, 1.0, 0.0, 1.0, *sides)
+    mach = Machine(random_set(1500, seed=9, box=box), Numerics())
+    assert mach.evaluate() == (0, -1)
+    st, k = mach.st, 0.02  # displacements k (r - r_c): 0.6 h from end to end of 30 h
+    if shear:
+        st.y[:] += k * st.x  # along the wall, 0 at it
+    else:
+        st.x[:] += k * (st.x - 0.5)
+        if box.bottom != "periodic":
+            st.y[:] += k * (st.y - 0.5)
+    assert not _global_valid(mach.params, mach.box, st, mach.cst, mach.nb)
+    assert list_valid(mach.params, mach.box, st, mach.cst, mach.nb)
+    _check(mach, box, at=(st.x, st.y, _h_now(mach)))
+
+
+@pytest.mark.parametrize("sides", [("free",) * 4, ("periodic",) * 4,
+                                   ("free", "free", "periodic", "periodic"),
+                                   ("wall", "wall", "periodic", "periodic"),
+                                   ("free", "wall", "free", "wall")])
+def test_every_state_the_local_test_accepts_is_held_by_the_list(sides):
+    """Smooth random displacement fields (several h from end to end, so that only the local
+    test can accept them) with a random growth of h, scaled by bisection to the largest state
+    the test accepts, on four random sets per box: the list holds every pair interacting there,
+    ghosts included, and a little beyond the test refuses. (With 1,500 particles the local
+    test accepts 1.1-3.4 times the displacements the global one does.)"""
+    from pipeline.sph2d.neighbours import _global_valid
+    box = Box(0.0, 1.0, 0.0, 1.0, *sides)
+    local = 0
+    for seed in range(4):
+        mach = Machine(random_set(1500, seed=200 + seed, box=box), Numerics())
+        assert mach.evaluate() == (0, -1)
+        st, n = mach.st, mach.n
+        rng = np.random.default_rng(seed)
+        fx, fy = _smooth_field(rng, box, st.x.copy(), st.y.copy())
+        grow = rng.uniform(0.0, 0.3, n) * (rng.uniform(0, 1, n) < 0.3)
+        _largest_accepted(mach, fx, fy, grow, 1.0)
+        local += not _global_valid(mach.params, mach.box, st, mach.cst, mach.nb)
+        _check(mach, box, at=(st.x, st.y, _h_now(mach)))
+    assert local >= 3  # the local test decided (the global one refuses those states)
+
+
+def _two_clumps():
+    """1,500 particles in ``[0, 1]^2`` and 375 as dense in ``[2.5, 3] x [0, 0.5]``, on free
+    sides, all with the same mass and density (so the same ``h``)."""
+    import dataclasses
+    box = Box(-1.0, 4.0, -1.0, 2.0, "free", "free", "free", "free")
+    a, b = random_set(1500, seed=41, box=box), random_set(375, seed=42, box=box, spread=0.5)
+    b.x += 2.5
+    for q in (a, b):  # one h for all (the largest h sets the local cells)
+        q.rho[:], q.m[:] = 1.0, 1.0 / 1500
+    fields = ("x", "y", "vx", "vy", "rho", "e", "h", "m", "material", "sxx", "sxy", "syy", "eps_p")
+    cat = {f: np.concatenate([getattr(a, f), getattr(b, f)]) for f in fields}
+    return box, dataclasses.replace(a, **cat)
+
+
+def test_the_local_test_is_tight_for_pairs_pushed_together():
+    """The worst case of the local test: pairs just beyond the skin radius at the rebuild (one
+    h for all, so that the cells are no wider than the pairs need), pushed straight at each
+    other, farther apart from one another than a block of cells, while a distant clump moves
+    away as a whole (so that no single ``U`` serves: the global test refuses). The largest push
+    the test accepts (bisection) leaves the list complete; pushing 10 % further brings a pair
+    inside the support (a pair within 0.5 % of the skin radius, pushed 1.1 x 0.3 h: so the
+    test's bound is within 10 % of tight, and a bound looser by more fails here)."""
+    from pipeline.sph2d.neighbours import _global_valid
+    box, p = _two_clumps()
+    mach = Machine(p, Numerics())
+    assert mach.evaluate() == (0, -1)
+    st, n, h0, q = mach.st, mach.n, mach.nb.href, mach.params.q_max
+    x0, y0 = st.x.copy(), st.y.copy()
+    fx, fy = np.zeros(n), np.zeros(n)
+    fx[x0 > 2.0] = 5.0  # the far clump, away from the first one
+    pairs = []
+    for i in np.argsort((x0 - 0.5) ** 2 + (y0 - 0.5) ** 2):  # from the centre outwards
+        if x0[i] > 1.0 or any(np.hypot(x0[i] - x0[a], y0[i] - y0[a]) < 0.4 for a, _ in pairs):
+            continue
+        H = np.maximum(h0[i], h0)
+        r = np.hypot(x0 - x0[i], y0 - y0[i]) / (q * (1 + SKIN) * H)
+        r[(r <= 1.0) | (x0 > 1.0)] = np.inf
+        j = int(np.argmin(r))
+        if r[j] < 1.005 and max(abs(x0[i] - 0.5), abs(y0[i] - 0.5)) < 0.4:
+            e = np.array([x0[j] - x0[i], y0[j] - y0[i]]) / np.hypot(x0[j] - x0[i], y0[j] - y0[i])
+            fx[i], fy[i], fx[j], fy[j] = e[0] * H[j], e[1] * H[j], -e[0] * H[j], -e[1] * H[j]
+            pairs.append((i, j))
+    assert len(pairs) >= 5
+
+    at = _largest_accepted(mach, fx, fy, np.zeros(n), 1.0)
+    assert at.t > 0.0 and not _global_valid(mach.params, mach.box, st, mach.cst, mach.nb)
+    _check(mach, box, at=(st.x, st.y, h0))
+    at(1.1 * at.t)
+    assert _missing(mach, box, at=(st.x, st.y, h0))
 
 
 def test_period_too_small_is_a_failed_run():

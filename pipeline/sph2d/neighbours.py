@@ -38,6 +38,17 @@ moves by the mirror image ``M d_j`` of its source's displacement, and ``|M d_j -
 U|`` only when ``M U = U``). The ghosts not made at the rebuild were out of every real's reach
 (step 3), so the same bound covers them. Periodic coordinates are wrapped at rebuilds only, so
 ``d_i`` is continuous.
+
+``U`` may differ from pair to pair, so when that global test refuses, a local one
+(:func:`_local_valid`) tries a ``U`` per block: cells at least ``w = q_max max_i h_i`` wide over
+the current positions (the period on a periodic axis), so that a pair interacting now lies in
+two cells adjacent along each axis, hence in some block of 2 x 2 cells. Each block takes the
+test above over its own particles with its own ``U_B``, the middle of the range of their
+displacements. Across a wall, ``U_B`` has no normal component in the first and last two blocks:
+a real particle interacts with a ghost of ``s`` only when both lie within ``w`` of the wall, in
+the first cell (the second at rounding), and ``s`` is the ghost's partner in the bound. A flow
+whose parts move apart while neighbours move together (a release into vacuum, a shear) keeps
+its list.
 """
 
 import math
@@ -473,9 +484,9 @@ def _common_shift(box, ev, nb):
 
 
 @njit(cache=True, error_model="numpy")
-def list_valid(prm, box, ev, cst, nb):
-    """Whether the list still holds every interacting pair (module docstring, Validity): the
-    test with the common displacement ``U`` or with ``U = 0``, whichever accepts."""
+def _global_valid(prm, box, ev, cst, nb):
+    """The test with one ``U`` for every pair: the common displacement or 0, whichever accepts
+    (module docstring, Validity)."""
     q_max = prm.q_max
     budget = q_max * prm.skin
     ux, uy = _common_shift(box, ev, nb)
@@ -501,3 +512,153 @@ def list_valid(prm, box, ev, cst, nb):
         a0_max = max(a0_max, a0)
         b0_max = max(b0_max, a0 + g)
     return a_max + b_max <= budget or a0_max + b0_max <= budget
+
+
+#: cells of the local test (:func:`_local_valid`) are at least this much wider than the
+#: largest support, so that rounding in a cell index cannot separate an interacting pair by
+#: two cells
+_CELL_MARGIN = 1e-9
+
+
+@njit(cache=True, error_model="numpy")
+def _local_axis(v, lo, hi, periodic, w, cap):
+    """One axis of the local test's cells, at least ``w`` wide: ``(origin, width, count)``;
+    the period on a periodic axis, else the particles' range (at most ``cap`` cells)."""
+    if periodic:
+        a, b = lo, hi
+    else:
+        a, b = v.min(), v.max()
+    nc = max(1, min(cap, int((b - a) / (w * (1.0 + _CELL_MARGIN)))))
+    return a, (b - a) / nc, nc
+
+
+@njit(cache=True, error_model="numpy")
+def _cell(v, origin, width, nc, period):
+    """The cell index of coordinate ``v`` on one axis (wrapped when ``period > 0``)."""
+    u = v - origin
+    if period > 0.0:
+        u = u % period
+    return min(nc - 1, max(0, int(u / width)))
+
+
+@njit(cache=True, error_model="numpy")
+def _cells_of(box, ev, grid):
+    """Each particle's local cell (``ny`` rows of ``nx``; positions finite)."""
+    ox, wx, nx, oy, wy, ny = grid
+    px = box.xmax - box.xmin if box.left == PERIODIC else 0.0
+    py = box.ymax - box.ymin if box.bottom == PERIODIC else 0.0
+    cell = np.empty(ev.x.shape[0], dtype=np.int64)
+    for i in range(ev.x.shape[0]):
+        cell[i] = _cell(ev.y[i], oy, wy, ny, py) * nx + _cell(ev.x[i], ox, wx, nx, px)
+    return cell
+
+
+@njit(cache=True, error_model="numpy")
+def _blocks_of(c, nc, periodic):
+    """The blocks (of two consecutive cells along one axis, numbered by their first cell) that
+    hold cell ``c``; -1: none."""
+    if nc <= 2:
+        return 0, -1
+    if periodic:
+        return (c - 1) % nc, c
+    return (c - 1 if c >= 1 else -1), (c if c <= nc - 2 else -1)
+
+
+@njit(cache=True, error_model="numpy")
+def _particle_blocks(c, nx, ny, perx, pery):
+    """The (up to four) blocks of 2 x 2 cells that hold cell ``c``; -1: none."""
+    y0, y1 = _blocks_of(c // nx, ny, pery)
+    x0, x1 = _blocks_of(c % nx, nx, perx)
+    return (y0 * nx + x0 if y0 >= 0 and x0 >= 0 else -1,
+            y0 * nx + x1 if y0 >= 0 and x1 >= 0 else -1,
+            y1 * nx + x0 if y1 >= 0 and x0 >= 0 else -1,
+            y1 * nx + x1 if y1 >= 0 and x1 >= 0 else -1)
+
+
+@njit(cache=True, error_model="numpy")
+def _block_shifts(box, ev, nb, cell, nx, ny):
+    """``U_B`` of every block of 2 x 2 cells (``[block, 2]``, blocks numbered as cells): the
+    middle of the range of its displacements along each axis, 0 across a wall in the first and
+    last two blocks (module docstring, Validity)."""
+    rng = np.empty((nx * ny, 4))
+    rng[:, 0] = math.inf
+    rng[:, 2] = math.inf
+    rng[:, 1] = -math.inf
+    rng[:, 3] = -math.inf
+    perx = box.left == PERIODIC
+    pery = box.bottom == PERIODIC
+    for i in range(ev.x.shape[0]):
+        dx = ev.x[i] - nb.xref[i]
+        dy = ev.y[i] - nb.yref[i]
+        for b in _particle_blocks(cell[i], nx, ny, perx, pery):
+            if b >= 0:
+                rng[b, 0] = min(rng[b, 0], dx)
+                rng[b, 1] = max(rng[b, 1], dx)
+                rng[b, 2] = min(rng[b, 2], dy)
+                rng[b, 3] = max(rng[b, 3], dy)
+    U = np.zeros((nx * ny, 2))
+    for by in range(ny):
+        pin_y = (box.bottom == WALL and by <= 1) or (box.top == WALL and by >= ny - 3)
+        for bx in range(nx):
+            pin_x = (box.left == WALL and bx <= 1) or (box.right == WALL and bx >= nx - 3)
+            b = by * nx + bx
+            if rng[b, 0] <= rng[b, 1]:
+                U[b, 0] = 0.0 if pin_x else 0.5 * (rng[b, 0] + rng[b, 1])
+                U[b, 1] = 0.0 if pin_y else 0.5 * (rng[b, 2] + rng[b, 3])
+    return U
+
+
+@njit(cache=True, error_model="numpy")
+def _blocks_valid(prm, box, ev, cst, nb, cell, nx, ny):
+    """The test of every block with its own ``U_B``: ``max a_i + max (a_i + g_i) <= q_max
+    skin`` over the block's particles."""
+    U = _block_shifts(box, ev, nb, cell, nx, ny)
+    acc = np.zeros((nx * ny, 2))  # max a_i, max a_i + g_i
+    perx = box.left == PERIODIC
+    pery = box.bottom == PERIODIC
+    q_max = prm.q_max
+    budget = q_max * prm.skin
+    for i in range(ev.x.shape[0]):
+        h = smoothing_length(NDIM, prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i])
+        inv = 1.0 / nb.href[i]
+        g = q_max * max(0.0, h - nb.href[i]) * inv
+        dx = ev.x[i] - nb.xref[i]
+        dy = ev.y[i] - nb.yref[i]
+        for b in _particle_blocks(cell[i], nx, ny, perx, pery):
+            if b >= 0:
+                a = math.sqrt((dx - U[b, 0]) ** 2 + (dy - U[b, 1]) ** 2) * inv
+                if not (a + g <= budget):  # spent by this particle alone (or NaN)
+                    return False
+                acc[b, 0] = max(acc[b, 0], a)
+                acc[b, 1] = max(acc[b, 1], a + g)
+    for b in range(nx * ny):
+        if not (acc[b, 0] + acc[b, 1] <= budget):
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _local_valid(prm, box, ev, cst, nb):
+    """The test with a ``U`` of each block of 2 x 2 cells at least ``q_max max h`` wide over
+    the current positions (module docstring, Validity): a flow whose parts move apart (a
+    release into vacuum) keeps its list while neighbours move together."""
+    n = ev.x.shape[0]
+    hmax = 0.0
+    for i in range(n):
+        hmax = max(hmax, smoothing_length(NDIM, prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i]))
+    w = prm.q_max * hmax
+    if not (w > 0.0 and math.isfinite(w) and np.isfinite(ev.x).all() and np.isfinite(ev.y).all()):
+        return False
+    cap = 2 * n + 2  # at most about 4 n cells: a far particle only makes them coarser
+    ox, wx, nx = _local_axis(ev.x, box.xmin, box.xmax, box.left == PERIODIC, w, cap)
+    cap = max(1, min(cap, (4 * n + 16) // nx))
+    oy, wy, ny = _local_axis(ev.y, box.ymin, box.ymax, box.bottom == PERIODIC, w, cap)
+    cell = _cells_of(box, ev, (ox, wx, nx, oy, wy, ny))
+    return _blocks_valid(prm, box, ev, cst, nb, cell, nx, ny)
+
+
+@njit(cache=True, error_model="numpy")
+def list_valid(prm, box, ev, cst, nb):
+    """Whether the list still holds every interacting pair (module docstring, Validity): the
+    test with one ``U`` for all pairs, else the local test with a ``U`` per block of cells."""
+    return _global_valid(prm, box, ev, cst, nb) or _local_valid(prm, box, ev, cst, nb)
