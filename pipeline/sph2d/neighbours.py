@@ -609,9 +609,9 @@ def _block_shifts(box, ev, nb, cell, nx, ny):
 
 
 @njit(cache=True, error_model="numpy")
-def _blocks_valid(prm, box, ev, cst, nb, cell, nx, ny):
+def _blocks_valid(prm, box, ev, nb, hnow, cell, nx, ny):
     """The test of every block with its own ``U_B``: ``max a_i + max (a_i + g_i) <= q_max
-    skin`` over the block's particles."""
+    skin`` over the block's particles (``hnow``: each particle's ``h`` now)."""
     U = _block_shifts(box, ev, nb, cell, nx, ny)
     acc = np.zeros((nx * ny, 2))  # max a_i, max a_i + g_i
     perx = box.left == PERIODIC
@@ -619,9 +619,8 @@ def _blocks_valid(prm, box, ev, cst, nb, cell, nx, ny):
     q_max = prm.q_max
     budget = q_max * prm.skin
     for i in range(ev.x.shape[0]):
-        h = smoothing_length(NDIM, prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i])
         inv = 1.0 / nb.href[i]
-        g = q_max * max(0.0, h - nb.href[i]) * inv
+        g = q_max * max(0.0, hnow[i] - nb.href[i]) * inv
         dx = ev.x[i] - nb.xref[i]
         dy = ev.y[i] - nb.yref[i]
         for b in _particle_blocks(cell[i], nx, ny, perx, pery):
@@ -643,18 +642,22 @@ def _local_valid(prm, box, ev, cst, nb):
     the current positions (module docstring, Validity): a flow whose parts move apart (a
     release into vacuum) keeps its list while neighbours move together."""
     n = ev.x.shape[0]
+    hnow = np.empty(n)
     hmax = 0.0
+    finite = True
     for i in range(n):
-        hmax = max(hmax, smoothing_length(NDIM, prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i]))
+        hnow[i] = smoothing_length(NDIM, prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i])
+        hmax = max(hmax, hnow[i])
+        finite = finite and math.isfinite(ev.x[i]) and math.isfinite(ev.y[i])
     w = prm.q_max * hmax
-    if not (w > 0.0 and math.isfinite(w) and np.isfinite(ev.x).all() and np.isfinite(ev.y).all()):
+    if not (finite and w > 0.0 and math.isfinite(w)):
         return False
     cap = 2 * n + 2  # at most about 4 n cells: a far particle only makes them coarser
     ox, wx, nx = _local_axis(ev.x, box.xmin, box.xmax, box.left == PERIODIC, w, cap)
     cap = max(1, min(cap, (4 * n + 16) // nx))
     oy, wy, ny = _local_axis(ev.y, box.ymin, box.ymax, box.bottom == PERIODIC, w, cap)
     cell = _cells_of(box, ev, (ox, wx, nx, oy, wy, ny))
-    return _blocks_valid(prm, box, ev, cst, nb, cell, nx, ny)
+    return _blocks_valid(prm, box, ev, nb, hnow, cell, nx, ny)
 
 
 @njit(cache=True, error_model="numpy")
