@@ -43,8 +43,11 @@ def warmup(dimensions: Iterable[int] = (1,), strength: Iterable[int] = ()) -> No
         key = (dim, dim in strong)
         if key in _WARMED or (dim, True) in _WARMED:
             continue
-        run = registry.load(registry.solver_for(dim).warmup)
+        solver = registry.solver_for(dim)
+        run = registry.load(solver.warmup)
         compiled = False
+        if not _warm(key) and solver.warmup_parts:
+            _compile_parts(key, registry.load(solver.warmup_parts)())
         if not _warm(key):  # the first warm-up of these files here: one process at a time compiles
             with cache_lock():
                 if not _warm(key):  # (another process may have finished it meanwhile)
@@ -57,32 +60,69 @@ def warmup(dimensions: Iterable[int] = (1,), strength: Iterable[int] = ()) -> No
         _WARMUPS += 1
 
 
-def warm_marker(key: tuple[int, bool]) -> Path | None:
-    """The file that says a warm-up of ``key = (dimension, strength)`` has completed into the
-    (keyed) Numba cache directory; it holds :func:`pipeline.numba_cache.sources_stamp` of the
-    files it compiled, so that later warm-ups of the same files only load. ``None`` without a
-    cache directory."""
+def _compile_parts(key: tuple[int, bool], parts) -> None:
+    """Compile a cold warm-up's parts (``Solver.warmup_parts``: ``(name, call)`` pairs) into the
+    cache, the processes of a new cluster side by side.
+
+    The first part (what the others share) is compiled by one process, the others waiting for
+    it. Of the others, which compile disjoint sets of cached kernels, each process first takes
+    those whose lock is free (``flock`` without waiting), then waits for the rest, compiling any
+    part it then finds unmarked (its process died): on two workers, one compiles ``passes`` while
+    the other compiles ``search``. Each part holds a lock of its own and :func:`cache_lock` shared,
+    so the parts run side by side with each other but never beside a warm-up that holds it
+    (another solver's, which may compile the same shared kernels). No two processes compile one
+    kernel at once (the race of :func:`cache_lock`). The parts are the hydrodynamics, marked per
+    dimension whatever ``key``'s strength. Without a cache directory they are skipped (nothing
+    would be kept)."""
+    if warm_marker(key) is None or not parts:
+        return
+    dim = (key[0], False)
+    (name0, first), rest = parts[0], parts[1:]
+    _compile_part(dim, name0, first)
+    for wait in (False, True):
+        for name, call in rest:
+            if not _warm(dim, name):
+                _compile_part(dim, name, call, wait)
+
+
+def _compile_part(dim: tuple[int, bool], name: str, call, wait: bool = True) -> None:
+    """Compile the part ``name`` unless marked, holding its own lock (``wait`` false: only when
+    free) and :func:`cache_lock` shared (every part, the first too: a process waiting for the
+    exclusive lock would wait while another holds it shared for a later part, and the parts
+    would run one after the other)."""
+    with cache_lock(shared=True), cache_lock(f"{dim[0]}d-{name}", wait) as held:
+        if held and not _warm(dim, name):
+            call()
+            _mark(dim, name)
+
+
+def warm_marker(key: tuple[int, bool], part: str = "") -> Path | None:
+    """The file that says a warm-up of ``key = (dimension, strength)`` (or its ``part``,
+    :func:`_compile_parts`) has completed into the (keyed) Numba cache directory; it holds
+    :func:`pipeline.numba_cache.sources_stamp` of the files it compiled, so that later warm-ups
+    of the same files only load. ``None`` without a cache directory."""
     directory = os.environ.get("NUMBA_CACHE_DIR")
     if not directory or not os.path.isdir(directory):
         return None
-    return Path(directory) / f".warmed-{key[0]}d{'-strength' if key[1] else ''}"
+    return Path(directory) / (f".warmed-{key[0]}d{'-strength' if key[1] else ''}"
+                              + (f"-part-{part}" if part else ""))
 
 
-def _mark(key: tuple[int, bool]) -> None:
-    """Write the mark of a completed warm-up of ``key`` (atomically)."""
-    marker = warm_marker(key)
+def _mark(key: tuple[int, bool], part: str = "") -> None:
+    """Write the mark of a completed warm-up of ``key`` (or of its ``part``), atomically."""
+    marker = warm_marker(key, part)
     if marker is not None:
         tmp = marker.with_name(f"{marker.name}.{os.getpid()}.tmp")
         tmp.write_text(sources_stamp())
         os.replace(tmp, marker)
 
 
-def _warm(key: tuple[int, bool]) -> bool:
-    """Whether a warm-up of ``key`` (or of its dimension with strength, which includes it) has
-    completed into this cache for the files as they are now."""
+def _warm(key: tuple[int, bool], part: str = "") -> bool:
+    """Whether a warm-up of ``key`` (or of its dimension with strength, which includes it), or
+    its ``part``, has completed into this cache for the files as they are now."""
     stamp = None
     for k in {key, (key[0], True)}:
-        marker = warm_marker(k)
+        marker = warm_marker(k, part)
         if marker is not None and marker.is_file():
             stamp = stamp or sources_stamp()
             if marker.read_text() == stamp:
@@ -95,7 +135,7 @@ LOCK_NAME = ".warmup.lock"
 
 
 @contextlib.contextmanager
-def cache_lock():
+def cache_lock(part: str = "", wait: bool = True, shared: bool = False):
     """One warm-up at a time per Numba cache directory, across processes (an exclusive
     ``flock`` on :data:`LOCK_NAME` there; nothing where ``fcntl`` or the directory is missing).
 
@@ -107,19 +147,30 @@ def cache_lock():
     worker compiles and the others then load its entries: the same wall time, since the
     compilation of each worker was the same work on the other core. Only a cold warm-up takes
     it (:func:`warm_marker`): on a warm cache the workers of a large cluster load side by side
-    instead of one after the other."""
+    instead of one after the other.
+
+    ``part``: the lock of that part of a warm-up instead (:func:`_compile_parts`); with ``wait``
+    false the lock is only taken when free; ``shared``: taken shared (``LOCK_SH``: beside other
+    shared holders, never beside an exclusive one). Yields whether it is held (always true
+    where there is no locking)."""
     directory = os.environ.get("NUMBA_CACHE_DIR")
     try:
         import fcntl
     except ImportError:  # pragma: no cover - not POSIX
         fcntl = None
     if fcntl is None or not directory or not os.path.isdir(directory):
-        yield
+        yield True
         return
-    with open(os.path.join(directory, LOCK_NAME), "a") as f:
-        fcntl.flock(f, fcntl.LOCK_EX)
+    name = LOCK_NAME if not part else f".warmup-{part}.lock"
+    with open(os.path.join(directory, name), "a") as f:
         try:
-            yield
+            mode = fcntl.LOCK_SH if shared else fcntl.LOCK_EX
+            fcntl.flock(f, mode if wait else mode | fcntl.LOCK_NB)
+        except BlockingIOError:
+            yield False
+            return
+        try:
+            yield True
         finally:
             fcntl.flock(f, fcntl.LOCK_UN)
 

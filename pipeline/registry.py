@@ -29,6 +29,10 @@ class Solver:
     - ``metrics``: ``(ds: xr.Dataset, exact=None) -> dict`` (the scores of one Run dataset)
     - ``warmup``: ``(strength: bool = True) -> None`` (compile every kernel, the strength path
       only with ``strength``; once per process or Dask worker)
+    - ``warmup_parts``: ``() -> ((name, () -> None), ...)`` or ``""`` (none): a cold warm-up in
+      parts, the first before the others, the others compiling disjoint sets of cached kernels,
+      so that the processes of a new cluster take them side by side before ``warmup``
+      (:func:`pipeline.cluster.warmup`)
     - ``case_from_dict``: ``(name: str, data: Mapping) -> case``
     - ``valid_until``: ``(case) -> float``, the time up to which what scores the case's runs
       holds (``math.inf``: no limit, e.g. a reference run scores it); raises
@@ -90,6 +94,7 @@ class Solver:
     figure_size: tuple[float, float]
     scores: str
     execution: tuple[str, ...] = ()
+    warmup_parts: str = ""
 
 
 #: the registered solvers by dimension
@@ -133,6 +138,7 @@ SOLVERS: dict[int, Solver] = {
         cost_class="pipeline.twod.cost:cost_class",
         s_per_particle_step="pipeline.twod.cost:s_per_particle_step",
         execution=("threads", "checkpoint_dir", "checkpoint"),
+        warmup_parts="pipeline.twod.solver:warmup_parts",
         run_figure="pipeline.figures.run:draw_2d",
         sample_rates="pipeline.twod.solver:sample_rates",
         run_variables=("x", "y", "vx", "vy", "rho", "P", "e"),

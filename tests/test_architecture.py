@@ -84,7 +84,7 @@ def test_every_registry_entry_resolves_and_is_documented(dim):
     for f in dataclasses.fields(solver):
         value = getattr(solver, f.name)
         assert f"`{f.name}`" in PAGE, f"docs/architecture.md does not name the registry entry {f.name}"
-        if isinstance(value, str):
+        if isinstance(value, str) and (value or f.name != "warmup_parts"):  # optional entry
             assert registry.load(value) is not None, value
 
 

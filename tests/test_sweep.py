@@ -431,7 +431,8 @@ def test_warmup_compiles_the_strength_path_only_for_the_dimensions_that_need_it(
     calls = []
     monkeypatch.setattr(cluster, "_WARMED", set())
     monkeypatch.setattr(cluster, "_WARMUPS", 0)
-    monkeypatch.setattr(registry, "load", lambda ref: lambda strength: calls.append((ref, strength)))
+    monkeypatch.setattr(registry, "load", lambda ref: (lambda: ()) if ref.endswith(":warmup_parts")
+                        else lambda strength: calls.append((ref, strength)))
     one, two = registry.solver_for(1).warmup, registry.solver_for(2).warmup
     cluster.warmup((2,))
     assert calls == [(two, False)]
@@ -467,7 +468,8 @@ def test_a_cold_warm_up_holds_the_lock_of_the_numba_cache_against_other_processe
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(cluster, "_WARMED", set())
     seen = []
-    monkeypatch.setattr(registry, "load", lambda ref: lambda strength: seen.append(other_process_can_lock()))
+    monkeypatch.setattr(registry, "load", lambda ref: (lambda: ()) if ref.endswith(":warmup_parts")
+                        else lambda strength: seen.append(other_process_can_lock()))
     cluster.warmup((1,))
     assert seen == [False]  # locked while the solver's warm-up ran
     assert other_process_can_lock()  # and released after it

@@ -88,7 +88,8 @@ def permute(a, perm, tmp):
     n = perm.shape[0]
     for i in range(n):
         tmp[i] = a[perm[i]]
-    a[:n] = tmp[:n]
+    for i in range(n):  # a loop, not ``a[:n] = tmp[:n]``: no shape check to compile (its error
+        a[i] = tmp[i]   # message code took 3 s of a cold compile)
 
 
 @njit(cache=True, error_model="numpy")
@@ -405,7 +406,8 @@ def _search(n, ng, grid, Q, href, rkeys, gkeys, r2fac, nb):
             # room for the next rebuild's chunks too: else that rebuild replaces this buffer
             # while the callers still hold it (two at the peak)
             rev = np.zeros(max(end + end // 32 + 64, room), dtype=np.int32)
-            rev[:nchunk * cap] = nb.rev[:nchunk * cap]
+            for k in range(nchunk * cap):
+                rev[k] = nb.rev[k]
             nb = Nbr2(nb.start, nb.nbr, rev, nb.w, nb.gsrc, nb.gflip, nb.xref, nb.yref, nb.href,
                       nb.info, nb.lstart, nb.pair)
         gather_chunks(n, grid, pts, tabs, over, ostart, ostart + used[over], cnt_r, cnt_g,
@@ -445,17 +447,19 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
     grid = _make_grid(box, st, R, rfac * nb.href.min())
     rkeys = _sort_reals(st, pred, cst, nb.href, grid, wk)
     gkeys, nb, wk = _ghosts(box, st, rfac * nb.href, nb, wk, grid)
-    wk.Q[:n, QX] = st.x
-    wk.Q[:n, QY] = st.y
-    wk.Q[:n, QH] = nb.href
+    for i in range(n):
+        wk.Q[i, QX] = st.x[i]
+        wk.Q[i, QY] = st.y[i]
+        wk.Q[i, QH] = nb.href[i]
     nb, total = _search(n, nb.info[INFO_NGHOST], grid, wk.Q, nb.href, rkeys, gkeys, rfac * rfac, nb)
     if nb.w.shape[0] < nb.nbr.shape[0]:
         nb = Nbr2(nb.start, nb.nbr, nb.rev, np.zeros(nb.nbr.shape[0]), nb.gsrc, nb.gflip,
                   nb.xref, nb.yref, nb.href, nb.info, nb.lstart, nb.pair)
     build_rev(n, nb.start, nb.nbr, nb.rev, nb.lstart)
     nb = _pair_room(n, nb, pair_once(prm.scheme, prm.grad_avg, n), pair_width(prm.scheme))
-    nb.xref[:] = st.x
-    nb.yref[:] = st.y
+    for i in range(n):
+        nb.xref[i] = st.x[i]
+        nb.yref[i] = st.y[i]
     nb.info[INFO_NPAIRS] = total
     nb.info[INFO_REBUILDS] += 1
     return OK, nb, wk

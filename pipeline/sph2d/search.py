@@ -260,9 +260,9 @@ def gather(s, n, g, pts, tabs, scratch, out, k0, lim):
                 dx = xi - xs[j]
                 dy = yi - ys[j]
                 if px:
-                    dx = min_image(dx, Lx, True)
+                    dx = min_image(dx, Lx, px)
                 if py:
-                    dy = min_image(dy, Ly, True)
+                    dy = min_image(dy, Ly, py)
                 r2 = dx * dx + dy * dy
                 if r2 <= ri2 and j != s and (r2 > r2s[j] or not ghost):
                     one_sided = part == 0 and r2 > r2s[j]

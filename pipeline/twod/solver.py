@@ -33,9 +33,13 @@ from ..sph import failures
 from ..sph.dimension import h_from_density_array
 from ..sph2d.kernel import NDIM
 from ..sph2d import state as S
+from ..sph2d import integrate as _integ
+from ..sph2d import neighbours as _nbrs
+from ..sph2d import rates as _rates
 from ..sph2d.integrate import advance, diagnostics, hold
-from ..sph2d.neighbours import new_nbr, new_work
+from ..sph2d.neighbours import list_valid, new_nbr, new_work, rebuild, refresh_ghosts
 from ..sph2d.rates import evaluate
+from ..sph2d.search import min_image
 from ..sph2d import strength as _str
 from . import checkpoint as ckpt
 from .particles import BOUNDARY_KINDS, SIDES, Particles2D
@@ -591,6 +595,60 @@ def warmup_particles(nx: int = 8, ny: int = 6, boundaries: dict | None = None) -
                        e=np.ones(n), h=1.2 * np.sqrt(m / rho), m=m, material=mat, mat_kind=kinds,
                        mat_par=par, box=Box(0.0, 1.0, 0.0, ny * dx, **b),
                        material_names=("baro", "ideal", "poly"))
+
+
+def _warm_machine() -> Machine:
+    """The warm-up lattice's machine (compiles what building one needs: ``h`` from the density,
+    the empty list and work arrays)."""
+    return Machine(warmup_particles(), Numerics(scheme="m", dt0=1e-3, snapshots=2, alpha_e=0.5))
+
+
+def _warm_common() -> None:
+    """The part of a cold warm-up that both of :func:`warmup_parts` call into: the machine, the
+    rebuild's ``h`` (``smoothing_length``, also the validity test's and the EOS pass's), the
+    minimum image (the search's and the passes'), the finite check (the EOS pass's and the
+    force pass's), the ghosts' refresh (its mirror is also the rebuild's)."""
+    m = _warm_machine()
+    _nbrs._wrap_and_h(m.params, m.box, m.st, m.cst, m.nb.href)
+    min_image(0.5, 1.0, True)
+    _rates._finite(1.0)
+    refresh_ghosts(m.box, m.nb, m.wk, m.n)
+
+
+def _warm_passes() -> None:
+    """Every kernel of a rate evaluation and a step but the list's rebuild, called directly on
+    the warm-up machine and its empty list (the arguments of the calls in
+    :func:`pipeline.sph2d.rates.evaluate` and :func:`pipeline.sph2d.integrate.advance`, so the
+    same signatures)."""
+    m = _warm_machine()
+    n = m.n
+    _rates.first_failure(m.wk.stat, n)
+    list_valid(m.params, m.box, m.st, m.cst, m.nb)
+    _rates.pass_density(m.params, m.box, m.nb, m.wk, m.rt, n)
+    _rates.copy_ghost_pc(m.nb, m.wk, n)
+    _rates.pass_force(m.params, m.stp, m.box, m.nb, m.wk, m.rt, n)
+    trad = m.params.scheme == S.SCHEME_TRADITIONAL
+    _integ._kick_drift(m.st, m.pred, m.rt, 0.0, 0.0, trad, True, m.wk.stat)
+    _integ._kick(m.st, m.cst.m, m.rt, 0.0, trad, m.params.eta, m.wk.stat)
+
+
+def _warm_search() -> None:
+    """The list's rebuild (:func:`pipeline.sph2d.neighbours.rebuild`: the sort, the ghosts, the
+    search) and the EOS pass (:func:`pipeline.sph2d.rates.prepare`: with it the two parts take
+    about as long), on the warm-up machine."""
+    m = _warm_machine()
+    _rates.prepare(m.params, m.box, m.st, m.cst, m.wk)
+    rebuild(m.params, m.box, m.st, m.st, m.pred, m.cst, m.nb, m.wk)
+
+
+def warmup_parts() -> tuple[tuple[str, Callable[[], None]], ...]:
+    """A cold :func:`warmup` in parts (:func:`pipeline.cluster.warmup`): ``common`` first, then
+    ``passes`` and ``search``, which compile disjoint sets of cached kernels
+    (``tests/test_warmup_parts.py`` checks it), so two processes take them side by side;
+    :func:`warmup` then compiles what calls them (the rate evaluation, the time loop), loading
+    them from the cache. On a cold cache with two workers: 51.5-57.4 s instead of 81.6-90.9
+    (docs/sweep.md, "A cold 2D warm-up in parts")."""
+    return (("common", _warm_common), ("passes", _warm_passes), ("search", _warm_search))
 
 
 def warmup(strength: bool = True) -> None:
