@@ -13,10 +13,16 @@ venv: $(STAMP)
 # Numba's cache (.numba_cache/numba-<digest of the Numba layer's sources>) is chosen by the
 # package itself on import (pipeline/numba_cache.py), for make and for direct calls alike.
 
+# pip byte-compiles every installed module one file after another (28 of the install's 44 s
+# here); compileall does the same on every core (17 s on two). The .pyc files matter: with
+# PYTHONDONTWRITEBYTECODE set (as on this machine) no import would ever write them, and every
+# process (the sweep, its workers, each test's subprocess) would compile pandas, xarray, dask
+# and matplotlib from source again, 4-6 s each.
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet --no-compile -e '.[test]'
+	$(PY) -c "import compileall, sysconfig; compileall.compile_dir(sysconfig.get_paths()['purelib'], quiet=2, workers=0)"
 	touch $(STAMP)
 
 ## run the whole test suite (what CI runs)
