@@ -58,16 +58,19 @@ def limit_bytes(max_memory: str | None) -> tuple[float, str]:
     return available_bytes(), "available memory"
 
 
-def check(config, max_memory: str | None = None, what: str = "run") -> float:
+def check(config, max_memory: str | None = None, what: str = "run", low_memory: bool = False) -> float:
     """Refuse ``config`` (:class:`ConfigError`) when its estimated peak memory exceeds the limit
-    (:func:`limit_bytes`); its estimate in bytes otherwise."""
+    (:func:`limit_bytes`); its estimate in bytes otherwise (run with ``low_memory``:
+    :func:`pipeline.registry.memory_bytes`)."""
     from . import registry
 
-    need = registry.memory_bytes(config)
+    need = registry.memory_bytes(config, low_memory)
     limit, source = limit_bytes(max_memory)
     if need > limit:
         n = registry.particle_count(config)
+        low = not low_memory and "low_memory" in registry.solver_for(config.case.dimension).execution
         raise ConfigError(f"{what} of case {config.case.name!r} too large: {n:,} particles need about "
                           f"{format_bytes(need)}, {source} is {format_bytes(limit)}; allowed: a smaller run "
-                          f"(spacing, refine), or --max-memory SIZE on a machine with more memory")
+                          f"(spacing, refine){', --low-memory' if low else ''}, or --max-memory SIZE "
+                          f"on a machine with more memory")
     return need

@@ -50,7 +50,8 @@ class Solver:
     - ``step_count``: ``(config) -> float``, the run's steps: counted for a ``fixed`` step,
       estimated from the case's sound speeds, velocities and spacing for ``cfl``
     - ``memory_bytes``: ``(config) -> float``, the run's peak memory, from the solver's measured
-      bytes per particle (the memory guard of ``pipeline run`` and ``pipeline sweep``)
+      bytes per particle (the memory guard of ``pipeline run`` and ``pipeline sweep``); a solver
+      whose ``execution`` has ``low_memory`` takes ``(config, low_memory=True)`` too
     - ``cost_class``: ``(config) -> str``, the runs sharing one cost per particle-step (solver
       and time-step mode, e.g. ``"2d-cfl"``), calibrated separately by the sweep's cost model
     - ``s_per_particle_step``: ``(config) -> float``, the solver's measured seconds per
@@ -70,7 +71,9 @@ class Solver:
     - ``execution``: the keyword arguments of ``run`` beyond ``progress`` that say how to run,
       never what is computed (so they are not part of the run_id): ``threads`` (a result is
       bit-identical for any thread count), ``checkpoint_dir`` (restart from a checkpoint),
-      ``checkpoint`` (``True``: write one at every snapshot; ``None``: when the run is long)
+      ``checkpoint`` (``True``: write one at every snapshot; ``None``: when the run is long),
+      ``low_memory`` (2D: the neighbour list keeps no kernel values; the same bits, less memory,
+      more time)
     """
 
     dimension: int
@@ -137,7 +140,7 @@ SOLVERS: dict[int, Solver] = {
         memory_bytes="pipeline.twod.cost:memory_bytes",
         cost_class="pipeline.twod.cost:cost_class",
         s_per_particle_step="pipeline.twod.cost:s_per_particle_step",
-        execution=("threads", "checkpoint_dir", "checkpoint"),
+        execution=("threads", "checkpoint_dir", "checkpoint", "low_memory"),
         warmup_parts="pipeline.twod.solver:warmup_parts",
         run_figure="pipeline.figures.run:draw_2d",
         sample_rates="pipeline.twod.solver:sample_rates",
@@ -225,8 +228,13 @@ def step_count(config) -> float:
     return float(_ask("step_count", config))
 
 
-def memory_bytes(config) -> float:
-    """The run's peak memory in bytes (:attr:`Solver.memory_bytes`)."""
+def memory_bytes(config, low_memory: bool = False) -> float:
+    """The run's peak memory in bytes (:attr:`Solver.memory_bytes`), run with ``low_memory``
+    where its solver takes that option (:attr:`Solver.execution`; else it is ignored here and
+    refused by :func:`run`)."""
+    solver = solver_for(config.case.dimension)
+    if low_memory and "low_memory" in solver.execution:
+        return float(load(solver.memory_bytes)(config, low_memory=True))
     return float(_ask("memory_bytes", config))
 
 

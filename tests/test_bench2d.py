@@ -54,3 +54,18 @@ def test_blast_problem_puts_its_energy_in_the_disc():
     assert abs(np.sum(p.m[hot] * p.e[hot]) - 1.0) < 1e-12
     assert np.allclose(p.e[~hot] * (5.0 / 3.0 - 1.0) * p.rho[~hot], 1e-4, rtol=1e-12)
     assert not p.vx.any() and not p.vy.any()
+
+
+def test_the_solver_table_shows_the_low_memory_rows_and_both_peaks():
+    """``make bench``'s 2D table: a low-memory row is named as such, its per-step ratio to the
+    default is printed per thread count, and the peak memory line gives both modes."""
+    from pipeline.benchmarks.solver2d import format_table
+    base = {"problem": "lattice-1e5", "n_particles": 100_000, "h_range": 1.0, "steps": 12,
+            "ns_per_particle_step": 2000.0, "cpu_ns_per_particle_step": 2000.0,
+            "setup_ns_per_particle": 100.0, "step_ns_per_particle": 1500.0,
+            "entries_per_particle": 44.0, "ns_per_pair": 34.1, "speedup": 1.0, "vs_default": 1.0}
+    rows = [dict(base, threads=1, low_memory=False), dict(base, threads=1, low_memory=True, vs_default=1.123)]
+    text = format_table(rows, (1330.0, 967.0), 10**6)
+    assert sum("lattice-1e5 low-mem" in line for line in text.splitlines()) == 2  # its row and its ratio
+    assert "1 thread(s): 1.123" in text
+    assert "1330 bytes per particle, 967 with low_memory" in text

@@ -81,6 +81,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="threads of one run (2D solver; default every core); the result does not depend on it")
     p.add_argument("--checkpoint-dir", default=None, metavar="DIR",
                    help="2D solver: write a checkpoint at every snapshot in DIR and resume from one if present")
+    p.add_argument("--low-memory", action="store_true", default=None,
+                   help="2D solver: keep no kernel values in the neighbour list (8 bytes per list entry, "
+                        "about 360 per particle, fewer; the same result, slower: docs/solver.md)")
     add_memory_flag(p)
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="progress bar (default: when stderr is a terminal and the run is long)")
@@ -92,13 +95,14 @@ def main(args: argparse.Namespace) -> int:
 
     config = cases.make_run(args.case, user_cases(args.cases), **{name: getattr(args, name) for name in Numerics.field_names()})
     out = Path(args.out) if args.out else Path("results", "runs", f"{config.run_id}.nc")
-    memory.check(config, args.max_memory)  # before anything is allocated (a typo of a huge case)
+    memory.check(config, args.max_memory, low_memory=bool(args.low_memory))  # before anything is allocated (a typo of a huge case)
     check_writable(out, create_parents=True)
 
     # imports numba: only after the input is known good; an explicit checkpoint directory
     # always checkpoints (at every snapshot)
     ds = registry.run(config, progress=args.progress, threads=args.threads, checkpoint_dir=args.checkpoint_dir,
-                      checkpoint=True if args.checkpoint_dir is not None else None)
+                      checkpoint=True if args.checkpoint_dir is not None else None,
+                      low_memory=args.low_memory)
     try:
         path = write_dataset(ds, out)
     except OSError as err:  # the probe passed but the write did not (disk full, race)

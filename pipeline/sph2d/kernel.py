@@ -47,7 +47,8 @@ def kernel_dwdh(r, h, q_max):
 
 @njit(cache=True, error_model="numpy")
 def kernel_wq2(q2, inv_h2, q2_max):
-    """``W`` from ``q^2`` and ``1/h^2`` (the inline form of the pair loops): 0 beyond ``q2_max``."""
-    if q2 > q2_max:
-        return 0.0
-    return math.exp(-q2) * INV_PI * inv_h2
+    """``W`` from ``q^2`` and ``1/h^2``, 0 beyond ``q2_max`` (and for a NaN ``q^2``): the
+    expression of every ``W`` the pair loops compute (:func:`.rates._entry`, the density
+    pass's phase written out), so that a value read from the list and one computed again are
+    the same bits."""
+    return math.exp(-q2) * INV_PI * inv_h2 if q2 <= q2_max else 0.0

@@ -62,7 +62,7 @@ from .kernel import NDIM
 from .search import (CHUNK, build_tables, fine_key, gather_chunks, make_grid,  # noqa: F401
                      merge_rows, min_image, row_lengths, transpose)
 from .state import (FREE, INFO_CHUNK_CAP, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS,
-                    INFO_REBUILDS, OK, PAIR_WIDTH, PERIODIC,
+                    INFO_LOW_MEMORY, INFO_REBUILDS, OK, PAIR_WIDTH, PERIODIC,
                     PERIOD_TOO_SMALL, Q_WIDTH, QC, QE, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY,
                     SCHEME_TRADITIONAL, WALL, Nbr2, Work2, pair_once, pair_width)
 
@@ -452,7 +452,7 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
         wk.Q[i, QY] = st.y[i]
         wk.Q[i, QH] = nb.href[i]
     nb, total = _search(n, nb.info[INFO_NGHOST], grid, wk.Q, nb.href, rkeys, gkeys, rfac * rfac, nb)
-    if nb.w.shape[0] < nb.nbr.shape[0]:
+    if nb.w.shape[0] < nb.nbr.shape[0] and nb.info[INFO_LOW_MEMORY] == 0:
         nb = Nbr2(nb.start, nb.nbr, nb.rev, np.zeros(nb.nbr.shape[0]), nb.gsrc, nb.gflip,
                   nb.xref, nb.yref, nb.href, nb.info, nb.lstart, nb.pair)
     build_rev(n, nb.start, nb.nbr, nb.rev, nb.lstart)

@@ -48,7 +48,7 @@ from pipeline.sph.schemes import (force_coefficient, scheme_density_rate, scheme
                                   scheme_weights)
 from pipeline.sph.timestep import particle_step
 
-from .kernel import INV_PI, NDIM
+from .kernel import INV_PI, NDIM, kernel_wq2
 from .neighbours import list_valid, min_image, rebuild, refresh_ghosts
 from .state import (pair_once, pair_symmetric, pair_width, BLOCK_ROWS, INFO_THREADS, PAIR_WIDTH, PCOND, PG, PVDX, PHEAT, PRHO, PVS, PX, PY, QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
                     PERIODIC, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V,
@@ -167,15 +167,18 @@ def _density_geometry(a, b, Q, start, nbr, geo, S):
 
 @njit(cache=True, error_model="numpy")
 def _density_terms(S, m, w, k0, q2max):
-    """The second phase, a loop over contiguous columns: ``W_ij(h_i)`` into ``w[k0 + u]``, and
-    the entry's terms of Omega's sum and of the density rate in place of ``s_j`` and
-    ``v_ij . r_ij``: ``s_j W (2 q^2 - 2)`` and ``s_j W v_ij . r_ij``."""
+    """The second phase, a loop over contiguous columns: ``W_ij(h_i)`` into ``w[k0 + u]`` (not
+    where the list keeps no kernel values, ``w`` empty: :func:`_entry`), and the entry's
+    terms of Omega's sum and of the density rate in place of ``s_j`` and ``v_ij . r_ij``:
+    ``s_j W (2 q^2 - 2)`` and ``s_j W v_ij . r_ij``."""
+    store = w.shape[0] > 0
     for u in range(m):
         q2 = S[0, u]
         wv = 0.0
-        if q2 <= q2max:
+        if q2 <= q2max:  # kernel_wq2 written out (q2 = r^2 / h_i^2 is already in S)
             wv = math.exp(-q2) * INV_PI * S[1, u]
-        w[k0 + u] = wv
+        if store:
+            w[k0 + u] = wv
         sw = S[2, u] * wv
         S[2, u] = sw * (2.0 * q2 - 2.0)
         S[3, u] = sw * S[3, u]
@@ -299,22 +302,29 @@ def _own(Q, i):
 
 
 @njit(cache=True, error_model="numpy")
-def _entry(Q, xy, k, j, geo, lists, n, q2max):
-    """The entry ``k = (i, j)``: ``(dx, dy, r^2, W_ij(h_i), W_ij(h_j))`` with ``xy`` = ``i``'s
-    position; ``W_ij(h_j)`` from ``j``'s row, or computed for a ghost (which has no row)."""
+def _entry(Q, own, k, j, geo, lists, n, q2max):
+    """The entry ``k = (i, j)``: ``(dx, dy, r^2, W_ij(h_i), W_ij(h_j))`` with ``own = (x_i, y_i,
+    1/h_i^2)``. ``W_ij(h_i)`` is the density pass's ``w[k]``, ``W_ij(h_j)`` ``j``'s own row's
+    through ``rev``; computed instead for a ghost (which has no row) and, both, where the list
+    keeps no kernel values (``w`` empty: ``low_memory``, :class:`pipeline.twod.solver.Machine`).
+    The same bits either way: :func:`.kernel.kernel_wq2` is the density pass's expression, and
+    ``j``'s row holds the exactly negated separation (:func:`.search.min_image` is odd), whose
+    square is the same number. (Written out here, as in the strength passes: a helper taking
+    the arrays, called from here, kept LLVM from inlining this function into the pair loops,
+    whose calls then counted references: 1.5-1.7x the time of a run.)"""
     Lx, Ly, px, py = geo
     rev = lists[2]
     w = lists[3]
-    dx = min_image(xy[0] - Q[j, QX], Lx, px)
-    dy = min_image(xy[1] - Q[j, QY], Ly, py)
+    dx = min_image(own[0] - Q[j, QX], Lx, px)
+    dy = min_image(own[1] - Q[j, QY], Ly, py)
     r2 = dx * dx + dy * dy
-    if j < n:
-        wj = w[rev[k]]
-    else:
-        ihj2 = Q[j, QIH] * Q[j, QIH]
-        q2j = r2 * ihj2
-        wj = math.exp(-q2j) * INV_PI * ihj2 if q2j <= q2max else 0.0
-    return dx, dy, r2, w[k], wj
+    stored = w.shape[0] > 0
+    if stored and j < n:
+        return dx, dy, r2, w[k], w[rev[k]]
+    ihi2 = own[2]
+    ihj2 = Q[j, QIH] * Q[j, QIH]
+    wi = w[k] if stored else kernel_wq2(r2 * ihi2, ihi2, q2max)
+    return dx, dy, r2, wi, kernel_wq2(r2 * ihj2, ihj2, q2max)
 
 
 @njit(cache=True, error_model="numpy")
@@ -326,7 +336,7 @@ def _force_row(i, Q, lists, n, params, geo):
     start = lists[0]
     nbr = lists[1]
     q2max = params.q_max * params.q_max
-    xy = (Q[i, QX], Q[i, QY])
+    xy = (Q[i, QX], Q[i, QY], Q[i, QIH] * Q[i, QIH])
     own = _own(Q, i)
     kx = ky = flux = dde = trho = 0.0
     vs = Q[i, QC]
@@ -360,7 +370,7 @@ def _pair_row(i, a, Q, lists, n, params, geo, C, compact):
     nbr = lists[1]
     lstart = lists[4]
     q2max = params.q_max * params.q_max
-    xy = (Q[i, QX], Q[i, QY])
+    xy = (Q[i, QX], Q[i, QY], Q[i, QIH] * Q[i, QIH])
     own = _own(Q, i)
     base = lstart[i + 1] if compact else start[a]
     k0 = start[i] + (lstart[i + 1] - lstart[i]) if compact else start[i]

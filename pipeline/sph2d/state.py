@@ -158,6 +158,10 @@ INFO_CHUNK_CAP = 4  # room per gather chunk at the next rebuild (neighbours._sea
 #: (Numba's get_num_threads in a kernel would keep it, and its callers, out of the cache).
 #: Results do not depend on it.
 INFO_THREADS = 5
+#: 1: the list keeps no kernel values (``Nbr.w`` stays empty, 8 bytes per entry fewer) and the
+#: passes compute each ``W`` again where they need it, the same bits (``low_memory``,
+#: pipeline.twod.solver.Machine; .rates._entry); 0 (the default): the density pass stores them
+INFO_LOW_MEMORY = 6
 INFO_LEN = 8
 
 #: columns of the diagnostics rows (Ctl.diag)

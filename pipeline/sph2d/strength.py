@@ -48,8 +48,8 @@ from pipeline.sph.strength import shear_modulus, von_mises_return, yield_stress
 from pipeline.sph.timestep import particle_step
 
 from .integrate import _kick, _kick_drift, choose_dt, diagnostics, _fail, hold
-from .kernel import INV_PI
 from .neighbours import list_valid, min_image, rebuild, refresh_ghosts
+from .kernel import kernel_wq2
 from .rates import _finite, box_geometry, copy_ghost_pc, first_failure, pass_density, pass_force, prepare
 from .state import (CFL, DT_INVALID, FIXED, FS_T, FS_T_TARGET, IV_DIAG_ROWS, IV_HAVE_RATES,
                     IV_HELD, IV_MAX_STEPS, IV_REBUILD, IV_STATUS, IV_STEP, IV_TARGET_STEP, KDK, NONFINITE,
@@ -99,7 +99,7 @@ def longitudinal_speed(ss, cst, wk, n):
 
 
 @njit(cache=True, error_model="numpy")
-def _strain_row(i, Q, start, nbr, w, geo):
+def _strain_row(i, Q, start, nbr, w, geo, q2max):
     """``(N_xx, N_xy, N_yy, K_xx, K_xy, K_yx, K_yy)`` of particle ``i`` (module docstring)."""
     Lx, Ly, px, py = geo
     xi = Q[i, QX]
@@ -108,11 +108,13 @@ def _strain_row(i, Q, start, nbr, w, geo):
     vyi = Q[i, QVY]
     ihi2 = Q[i, QIH] * Q[i, QIH]
     nxx = nxy = nyy = kxx = kxy = kyx = kyy = 0.0
+    stored = w.shape[0] > 0  # else low_memory: computed, the same bits (rates._entry)
     for k in range(start[i], start[i + 1]):
         j = nbr[k]
         dx = min_image(xi - Q[j, QX], Lx, px)
         dy = min_image(yi - Q[j, QY], Ly, py)
-        f = 2.0 * Q[j, QSW] * w[k] * ihi2
+        wi = w[k] if stored else kernel_wq2((dx * dx + dy * dy) * ihi2, ihi2, q2max)
+        f = 2.0 * Q[j, QSW] * wi * ihi2
         fx = f * dx
         fy = f * dy
         nxx += fx * dx
@@ -128,7 +130,7 @@ def _strain_row(i, Q, start, nbr, w, geo):
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
-def pass_strain(box, nb, wk, ss, TS, n):
+def pass_strain(params, box, nb, wk, ss, TS, n):
     """``L_i`` into ``ss.l*`` and ``T_i = V_i S_i B_i`` into ``TS[i]`` (``xx xy yx yy``) at the
     evaluation stress ``(TS[:, 0], TS[:, 1], TS[:, 3])`` (on entry: ``S_xx, S_xy, S_yy``)."""
     Q = wk.Q
@@ -140,8 +142,9 @@ def pass_strain(box, nb, wk, ss, TS, n):
     lyx = ss.lyx
     lyy = ss.lyy
     geo = box_geometry(box)
+    q2max = params.q_max * params.q_max
     for i in prange(n):
-        nxx, nxy, nyy, kxx, kxy, kyx, kyy = _strain_row(i, Q, start, nbr, w, geo)
+        nxx, nxy, nyy, kxx, kxy, kyx, kyy = _strain_row(i, Q, start, nbr, w, geo, q2max)
         det = nxx * nyy - nxy * nxy
         tr = 0.5 * (nxx + nyy)
         bxx = bxy = byy = 0.0
@@ -251,18 +254,20 @@ def _stress_row(i, Q, start, nbr, rev, w, TS, n, q2max, geo, RS, art):
     tyy = TS[i, 3]
     fx = fy = work = 0.0
     use_art = RS.shape[0] > 0
+    stored = w.shape[0] > 0  # else low_memory: computed, the same bits (rates._entry)
     for k in range(start[i], start[i + 1]):
         j = nbr[k]
         dx = min_image(xi - Q[j, QX], Lx, px)
         dy = min_image(yi - Q[j, QY], Ly, py)
         ihj2 = Q[j, QIH] * Q[j, QIH]
-        if j < n:
-            wj = w[rev[k]]
+        r2 = dx * dx + dy * dy
+        if stored and j < n:
+            wi, wj = w[k], w[rev[k]]
         else:
-            q2j = (dx * dx + dy * dy) * ihj2
-            wj = math.exp(-q2j) * INV_PI * ihj2 if q2j <= q2max else 0.0
+            wi = w[k] if stored else kernel_wq2(r2 * ihi2, ihi2, q2max)
+            wj = kernel_wq2(r2 * ihj2, ihj2, q2max)
         # the two addends in the same form in i's and j's rows: the sums are the same numbers
-        ui = Q[j, QSW] * (w[k] * ihi2)
+        ui = Q[j, QSW] * (wi * ihi2)
         uj = si * (wj * ihj2)
         mxx = ui * txx + uj * TS[j, 0]
         mxy = ui * txy + uj * TS[j, 1]
@@ -270,9 +275,9 @@ def _stress_row(i, Q, start, nbr, rev, w, TS, n, q2max, geo, RS, art):
         myy = ui * tyy + uj * TS[j, 3]
         fx -= 2.0 * (mxx * dx + mxy * dy)
         fy -= 2.0 * (myx * dx + myy * dy)
-        if use_art and (w[k] != 0.0 or wj != 0.0):
+        if use_art and (wi != 0.0 or wj != 0.0):
             ka, rxx, rxy, ryy = _artificial_pair(art, RS, i, j, dx * dx + dy * dy, 1.0 / Q[i, QIH],
-                                                 1.0 / Q[j, QIH], (Q[i, QM] * Q[j, QM], w[k] * ihi2 + wj * ihj2))
+                                                 1.0 / Q[j, QIH], (Q[i, QM] * Q[j, QM], wi * ihi2 + wj * ihj2))
             tx = rxx * dx + rxy * dy
             ty = rxy * dx + ryy * dy
             fx += ka * tx
@@ -389,7 +394,7 @@ def evaluate_strength(ctx, ev, es, st, pred, cst, rt, nb, wk, force, ss):
     TS[:n, 0] = exx
     TS[:n, 1] = exy
     TS[:n, 3] = eyy
-    pass_strain(box, nb, wk, ss, TS, n)
+    pass_strain(params, box, nb, wk, ss, TS, n)
     ghost_stress(nb, TS, n)
     pass_force(params, stp, box, nb, wk, rt, n)
     RS = artificial_stresses(ss, es, wk, nb, n)

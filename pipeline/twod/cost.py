@@ -15,7 +15,8 @@ particles (a typo of a million-particle disc is answered at once).
 - memory: ``MEMORY_BASE + n (MEMORY_PER_PARTICLE + snapshots MEMORY_PER_SNAPSHOT)`` bytes, plus
   ``n columns MEMORY_PAIR_COLUMN`` for a run whose force pass keeps each pair's terms (the
   solver's own rule: :func:`pipeline.sph2d.state.pair_once`, its columns
-  :func:`pipeline.sph2d.state.pair_width`).
+  :func:`pipeline.sph2d.state.pair_width`), less ``n MEMORY_KERNEL_VALUES`` for a run with
+  ``low_memory`` (the list keeps no kernel values).
 
 ``STEP_FACTOR`` and the memory constants were measured (docs/sweep.md, "Estimates", "Memory").
 """
@@ -43,6 +44,10 @@ MEMORY_PER_SNAPSHOT = 90.0
 #: with the 6 columns less that without them, 2,658 - 1,570 = 1,088 bytes per particle
 #: (docs/solver.md, "2D memory"), over 6, rounded up
 MEMORY_PAIR_COLUMN = 190.0
+#: what ``low_memory`` saves per particle: the list's kernel values (``Nbr.w``, one float64 per
+#: list entry, 362 bytes per particle on the lattice's 44 entries and their rooms), rounded
+#: down: the peak of the 1e5 lattice fell by 362 bytes (docs/solver.md, "2D memory")
+MEMORY_KERNEL_VALUES = 340.0
 #: seconds per particle-step by time-step mode before finished runs calibrate it: the CPU time
 #: per particle-step of one run per case and layout of studies/planar2d.yaml, noh2d.yaml and
 #: impact2d.yaml (1.6-9.5 us; test2-2d's equal-mass lattice the dearest), weighted by the
@@ -83,10 +88,11 @@ def step_count(config: RunConfig) -> float:
     return cfl_steps(t_end, dt, num.dt_max, STEP_FACTOR)
 
 
-def memory_bytes(config: RunConfig) -> float:
-    """Peak memory of the run (bytes; the module's measured constants)."""
+def memory_bytes(config: RunConfig, low_memory: bool = False) -> float:
+    """Peak memory of the run (bytes; the module's measured constants), with ``low_memory``."""
     n = particle_count(config)
     per = MEMORY_PER_PARTICLE + config.numerics.snapshots * MEMORY_PER_SNAPSHOT
+    per -= MEMORY_KERNEL_VALUES if low_memory else 0.0
     num = config.numerics
     # the solver's own rule of the pair buffer (whether it exists at this size, its columns)
     from ..config import GRADIENT_AVERAGE_CODE, SCHEME_CODE

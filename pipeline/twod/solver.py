@@ -5,7 +5,9 @@
 particles with the kernels of :mod:`pipeline.sph2d` from snapshot to snapshot; the Python loop
 is over chunks of steps, never single steps. Choices (scheme, integrator, time step, the sides
 of the box) become integer codes here, once. ``threads`` sets Numba's thread count for the run
-(``None``: every core); results do not depend on it.
+(``None``: every core); results do not depend on it, nor on ``low_memory`` (the neighbour
+list keeps no kernel values and the passes compute them again: 8 bytes per list entry fewer,
+docs/solver.md, 2D memory).
 
 A run whose state blows up is a result: ``status = 'failed'`` and a one-line ``failure``
 naming the quantity, the particle, the time and the step.
@@ -88,7 +90,7 @@ def box_codes(p: Particles2D) -> S.Box:
 class Machine:
     """The arrays one run advances (namedtuples of :mod:`pipeline.sph2d.state`), in slot order."""
 
-    def __init__(self, p: Particles2D, num: Numerics) -> None:
+    def __init__(self, p: Particles2D, num: Numerics, low_memory: bool = False) -> None:
         n = p.n
         self.p = p
         self.params, self.stp = _params(num)
@@ -103,6 +105,7 @@ class Machine:
         walls = sum(getattr(p.box, s) == "wall" for s in SIDES)
         gcap = 16 + walls * 8 * int(math.sqrt(n) + 1)
         self.nb = new_nbr(n, 0, gcap)
+        self.nb.info[S.INFO_LOW_MEMORY] = bool(low_memory)
         self.wk = new_work(n, gcap)
         self.ctl = S.Ctl(np.zeros(S.FS_LEN), np.zeros(S.IV_LEN, dtype=np.int64), np.zeros(16),
                          np.zeros(16), np.zeros((16, len(S.DIAG_NAMES))))
@@ -275,7 +278,8 @@ def _reason(mach: Machine, status: int, slot: int) -> str:
             f"y={st.y[i]:.6g})")
 
 
-def evaluate_rates(particles: Particles2D, numerics: Numerics, threads: int | None = None) -> dict[str, np.ndarray]:
+def evaluate_rates(particles: Particles2D, numerics: Numerics, threads: int | None = None,
+                   low_memory: bool = False) -> dict[str, np.ndarray]:
     """The rates at the state ``particles``, in particle order (does not modify it).
 
     Keys ``drho dvx dvy de dh drho_scheme de_scheme omega P c vsig dt_cfl h``; with strength
@@ -283,7 +287,7 @@ def evaluate_rates(particles: Particles2D, numerics: Numerics, threads: int | No
     (:mod:`pipeline.sph2d.strength`). For m, n, v
     ``h = eta (m/rho)^(1/2)`` whatever ``particles.h`` holds. Raises :class:`SolverFailure`."""
     with _threads(threads):
-        mach = Machine(particles, numerics)
+        mach = Machine(particles, numerics, low_memory)
         status, slot = mach.evaluate()
     if status != S.OK:
         raise SolverFailure(_reason(mach, status, slot))
@@ -449,7 +453,7 @@ def _bar(progress, n_chunks: int, est_s: float, desc: str):
 
 def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
                   threads: int | None = None, checkpoint_dir=None, checkpoint: bool | None = None,
-                  progress: bool | Callable[[float, float], None] | None = None,
+                  low_memory: bool = False, progress: bool | Callable[[float, float], None] | None = None,
                   key: str | None = None, units: str = "dimensionless", attrs: dict | None = None,
                   estimate_s: float | None = None) -> xr.Dataset:
     """Advance ``particles`` to ``t_end``; return the 2D Run dataset.
@@ -458,7 +462,8 @@ def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
     run_id, or a hash of the particles, options and ``t_end``) found there is resumed. They are
     written at every snapshot when ``checkpoint`` is true, or (``None``) when the run is
     expected (``estimate_s``; else ``EST_COST`` per particle-step) to last more than
-    :data:`CHECKPOINT_AFTER_S`, and removed on completion.
+    :data:`CHECKPOINT_AFTER_S`, and removed on completion. ``low_memory``: the neighbour list
+    keeps no kernel values (:class:`Machine`; the same result, 8 bytes per list entry fewer).
     ``progress``: a bar (``True``; ``None``: on a terminal for long runs) or a callable
     ``progress(t, t_end)`` called after every snapshot. ``attrs`` are added to the dataset's."""
     wall0 = _time.perf_counter()
@@ -470,7 +475,7 @@ def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
     key = key or particles_key(particles, numerics, t_end)
     ck_path = ckpt.checkpoint_path(checkpoint_dir, key) if checkpoint_dir is not None else None
     with _threads(threads) as nthreads:
-        mach = Machine(particles, numerics)
+        mach = Machine(particles, numerics, bool(low_memory))
         mach.ctl.iv[S.IV_NSTEPS] = nsteps
         mach.ctl.fs[S.FS_DT_LAST] = dt_last
         mach.ctl.fs[S.FS_T_END] = t_end
@@ -492,7 +497,8 @@ def run_particles(particles: Particles2D, numerics: Numerics, t_end: float, *,
                 bar.close()
     if ck_path is not None:
         ckpt.remove(ck_path)
-    extra = {"threads": int(nthreads), "resumed_at": float(run.resumed_at) if run.resumed else math.nan}
+    extra = {"threads": int(nthreads), "low_memory": int(bool(low_memory)),
+             "resumed_at": float(run.resumed_at) if run.resumed else math.nan}
     extra.update(attrs or {})
     return build_dataset(mach, run, _time.perf_counter() - wall0, units, extra)
 
@@ -545,14 +551,15 @@ def build_dataset(mach: Machine, run: _Run, wall: float, units: str, extra: dict
 
 
 def run_case(config, threads: int | None = None, checkpoint_dir=None, progress=None,
-             particles: Particles2D | None = None, checkpoint: bool | None = None) -> xr.Dataset:
+             particles: Particles2D | None = None, checkpoint: bool | None = None,
+             low_memory: bool | None = None) -> xr.Dataset:
     """Run a 2D case configuration; the Run dataset with the attributes of
     :func:`pipeline.runs.run_attrs` plus ``dimension``, ``boundaries``, ``threads``,
     ``resumed_at`` (the time of the checkpoint it resumed from; NaN when it started at 0).
 
     ``checkpoint``: ``True`` checkpoints at every snapshot in ``checkpoint_dir``; ``None``
     when the run is expected (:func:`pipeline.twod.cost.seconds`) to exceed
-    :data:`CHECKPOINT_AFTER_S`.
+    :data:`CHECKPOINT_AFTER_S`. ``low_memory``: :func:`run_particles`.
 
     ``particles`` overrides the initial state (else :func:`pipeline.twod.layouts.initial_particles`).
     The case's unit system is its ``units`` attribute when it has one (``"dimensionless"`` or ``"cm-g-us"``)."""
@@ -564,7 +571,8 @@ def run_case(config, threads: int | None = None, checkpoint_dir=None, progress=N
         particles = initial_particles(config)
     num = config.numerics
     ds = run_particles(particles, num, config.t_end, threads=threads, checkpoint_dir=checkpoint_dir,
-                       checkpoint=checkpoint, progress=progress, key=config.run_id,
+                       checkpoint=checkpoint, low_memory=bool(low_memory), progress=progress,
+                       key=config.run_id,
                        units=getattr(config.case, "units", None) or "dimensionless",
                        estimate_s=estimate)
     attrs = run_attrs(config, particles.n, ds.attrs["status"], ds.attrs["failure"],
