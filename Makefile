@@ -25,13 +25,17 @@ $(STAMP): pyproject.toml
 	$(PY) -c "import compileall, sysconfig; compileall.compile_dir(sysconfig.get_paths()['purelib'], quiet=2, workers=0)"
 	touch $(STAMP)
 
-## run the whole test suite (what CI runs)
+## run the whole test suite (what CI runs), in TEST_PROCESSES pytest processes (pytest-xdist),
+## each test file in one of them (a file's fixtures are built once); `make test TEST_PROCESSES=1`
+## runs it in one
+TEST_PROCESSES ?= 2
+PYTEST := $(PY) -m pytest -q -n $(TEST_PROCESSES) --dist loadfile
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PYTEST)
 
 ## the fast tier only (no Dask clusters, no end-to-end sweeps)
 test-fast: $(STAMP)
-	$(PY) -m pytest -q -m "not slow"
+	$(PYTEST) -m "not slow"
 
 ## the main job: the default study on a local Dask cluster, then aggregation
 sweep: $(STAMP)

@@ -68,7 +68,7 @@ def check(config, max_memory: str | None = None, what: str = "run", low_memory: 
     limit, source = limit_bytes(max_memory)
     if need > limit:
         n = registry.particle_count(config)
-        low = not low_memory and "low_memory" in registry.solver_for(config.case.dimension).execution
+        low = not low_memory and registry.memory_bytes(config, True) < need  # a solver with the mode
         raise ConfigError(f"{what} of case {config.case.name!r} too large: {n:,} particles need about "
                           f"{format_bytes(need)}, {source} is {format_bytes(limit)}; allowed: a smaller run "
                           f"(spacing, refine){', --low-memory' if low else ''}, or --max-memory SIZE "

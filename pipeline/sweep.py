@@ -364,12 +364,14 @@ def prepare_directory(study: Study, out: Path) -> None:
 # --------------------------------------------------------------------------------------------
 
 
-def execute_run(config_json: str, run_id: str, path: str, force: bool = False) -> dict[str, Any]:
+def execute_run(config_json: str, run_id: str, path: str, force: bool = False,
+                low_memory: bool = False) -> dict[str, Any]:
     """Run one configuration and write its Run dataset to ``path`` (atomically, on the worker).
 
     Returns a small summary for the client. A physical blow-up is a result (status failed);
     any exception propagates to Dask, which retries the task once. The solver is the one of the
-    case's dimension (:func:`pipeline.registry.run`).
+    case's dimension (:func:`pipeline.registry.run`); ``low_memory`` goes to a solver that takes
+    it (2D: the same bits with less memory, docs/solver.md) and is ignored by the others.
     """
     config = RunConfig.from_json(config_json)
     if config.run_id != run_id:  # the JSON round trip must be exact, or the file is misnamed
@@ -380,7 +382,8 @@ def execute_run(config_json: str, run_id: str, path: str, force: bool = False) -
     # one thread per worker (the cluster parallelises across runs); a long run checkpoints at its
     # snapshots beside the runs, so a resumed sweep continues it rather than starting again
     ds = registry.run(config, progress=False, strict=False, threads=1,
-                      checkpoint_dir=str(Path(path).parent.parent / "checkpoints"))
+                      checkpoint_dir=str(Path(path).parent.parent / "checkpoints"),
+                      low_memory=True if low_memory else None)
     # Inside a worker, xarray would guard the NetCDF write with a *distributed* lock (a
     # scheduler round trip per file, and a worker-side client that outlives a Ctrl-C); the
     # dataset is in memory and the file is this task's own, so a local lock is enough.
@@ -583,7 +586,8 @@ def _submit(client: Any, order: Sequence[RunSpec], out: Path, force: bool) -> di
     return _submit_many(client, [(spec, out) for spec in order], force)
 
 
-def _submit_many(client: Any, order: Sequence[tuple[RunSpec, Path]], force: bool) -> dict[Any, RunSpec]:
+def _submit_many(client: Any, order: Sequence[tuple[RunSpec, Path]], force: bool,
+                 low_memory: bool = False) -> dict[Any, RunSpec]:
     """Submit the runs in ``order`` (highest priority first), each into its study directory;
     futures to their runs (in the order submitted)."""
     token = uuid.uuid4().hex[:8]
@@ -595,7 +599,7 @@ def _submit_many(client: Any, order: Sequence[tuple[RunSpec, Path]], force: bool
             key = f"{key}-{rank}"
         seen.add(key)
         fut = client.submit(execute_run, spec.config.to_json(), spec.run_id, str(run_path(out, spec.run_id)), force,
-                            key=key, retries=1, pure=False, priority=len(order) - rank)
+                            low_memory, key=key, retries=1, pure=False, priority=len(order) - rank)
         futures[fut] = spec
     return futures
 
@@ -627,12 +631,13 @@ class SweepJob:
 
 def run_sweeps(jobs: Sequence[SweepJob], client: Any, *, force: bool = False, retry_failed: bool = False,
                progress: str | None = None, stream: TextIO | None = None,
-               echo: Callable[[str], None] | None = None) -> list[SweepResult]:
+               echo: Callable[[str], None] | None = None, low_memory: bool = False) -> list[SweepResult]:
     """:func:`run_sweep` for several studies at once on one cluster: the runs of every study
     are submitted together, longest first by each study's cost model (so no study waits for
     another's last long run, and the workers start and warm up once); one
     :class:`SweepResult` per study, in the order of ``jobs``. Each study's ``elapsed_s`` runs
-    from the submission to its own last result."""
+    from the submission to its own last result. ``low_memory``: every run in the low-memory
+    mode of its solver, where it has one (:func:`execute_run`)."""
     from distributed import as_completed
 
     started = time.time()
@@ -665,7 +670,7 @@ def run_sweeps(jobs: Sequence[SweepJob], client: Any, *, force: bool = False, re
         own = {spec.run_id: predicted[f"{i}:{spec.run_id}"] for spec in plans[i].todo}
         collectors.append(_Collector(results[i], job.out, log, bar, own))
     t0 = time.monotonic()
-    futures = _submit_many(client, [(spec, jobs[i].out) for spec, i in order], force)
+    futures = _submit_many(client, [(spec, jobs[i].out) for spec, i in order], force, low_memory)
     study_of = {fut: order[k][1] for k, fut in enumerate(futures)}
     left = [len(p.todo) for p in plans]
     try:

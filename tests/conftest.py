@@ -15,10 +15,15 @@ import pipeline  # noqa: E402,F401  (sets NUMBA_CACHE_DIR, keyed on the sources,
 
 @pytest.fixture(scope="session", autouse=True)
 def _warm_numba():
-    """Compile every kernel variant once per session, so no test pays (or times) compilation."""
-    from pipeline.oned import solver
+    """Compile every kernel of both solvers, the strength paths included, once per session, so
+    that no test pays (or times) compilation. Through :func:`pipeline.cluster.warmup`, as a
+    Dask worker does: the test processes of ``make test`` (pytest-xdist's workers) share one
+    Numba cache, and on a cold one two processes compiling the same kernels at once is a race
+    in Numba (:func:`pipeline.cluster.cache_lock`); its locks let one compile while the other
+    waits, and the 2D parts go to both side by side."""
+    from pipeline import cluster
 
-    solver.warmup()
+    cluster.warmup((1, 2), strength=(1, 2))
     yield
 
 

@@ -142,3 +142,45 @@ def test_the_memory_guard_counts_only_what_low_memory_frees():
     saved = registry.memory_bytes(two) - registry.memory_bytes(two, low_memory=True)
     assert saved == pytest.approx(n * cost.MEMORY_KERNEL_VALUES, rel=1e-12)
     assert registry.memory_bytes(one, low_memory=True) == registry.memory_bytes(one)
+
+
+STUDY = "name: lowmem\n" + CASE + """groups:
+  - {case: noh-low, t_end: 0.02, fixed: {layout: equal-spacing, snapshots: 2}, axes: {scheme: [m]}}
+  - {case: test1, t_end: 0.002, fixed: {layout: equal-spacing}, axes: {scheme: [m]}}
+"""
+
+
+@pytest.mark.slow
+def test_a_sweep_runs_its_2d_runs_in_low_memory_and_counts_their_memory_so(tmp_path, cli_env):
+    """``pipeline sweep --low-memory`` on a study with a 2D and a 1D run: the 2D run's file says
+    ``low_memory`` and holds the arrays of the same configuration run without it; the 1D run
+    ignores the flag. The memory check counts the mode: with ``--max-memory`` between the 2D
+    run's two estimates, the study is refused without the flag and passes with it."""
+    import xarray as xr
+    from pipeline import registry
+    from pipeline.config import RunConfig
+    from pipeline.study import load_study
+    from pipeline.twod.solver import run_case
+    study = tmp_path / "lowmem.yaml"
+    study.write_text(STUDY)
+    two = next(s.config for s in load_study(study).runs() if s.config.case.dimension == 2)
+    low, high = registry.memory_bytes(two, True), registry.memory_bytes(two)
+    assert low < high
+    limit = f"{(low + high) / 2:.0f}"  # bytes: the 2D run fits only in the low-memory mode
+    refused = _cli("sweep", study, "--out", tmp_path / "a", "--dry-run", "--max-memory", limit, env=cli_env)
+    assert refused.returncode == 2 and "--low-memory" in refused.stderr, refused.stderr
+    assert "\n" not in refused.stderr.strip()
+    r = _cli("sweep", study, "--out", tmp_path / "a", "--workers", 1, "--max-memory", limit, "--low-memory",
+             env=cli_env)
+    assert r.returncode == 0 and "2/2 runs ok" in r.stdout, r.stdout + r.stderr
+    files = sorted((tmp_path / "a" / "runs").glob("*.nc"))
+    assert len(files) == 2
+    dims = {}
+    for f in files:
+        with xr.open_dataset(f) as ds:
+            dims["y" in ds] = ds.load()
+    assert int(dims[True].attrs["low_memory"]) == 1 and "low_memory" not in dims[False].attrs
+    ref = run_case(RunConfig.from_json(dims[True].attrs["config"]), threads=1, progress=False)
+    assert int(ref.attrs["low_memory"]) == 0
+    for k in ("x", "y", "vx", "vy", "rho", "e", "P"):
+        assert np.array_equal(dims[True][k].values, ref[k].values), k

@@ -163,7 +163,7 @@ def test_plate_period_at_the_study_resolution():
     from pipeline.twod.solver import run_case
 
     cfg = make_run("p", extra={"p": plate(t_end=0.28)}, timestep="cfl", alpha_p=0.0, snapshots=57)
-    rec = run_metrics(run_case(cfg, threads=2, progress=False))
+    rec = run_metrics(run_case(cfg, threads=1, progress=False))  # beside another test process, 2 threads ran 4x slower
     assert abs(rec["plate_period_error"]) < 0.05, rec["plate_period_error"]
 
 

@@ -1,4 +1,4 @@
-"""``pipeline sweep STUDY [STUDY ...] [--workers N] [--scheduler ADDRESS] [--out DIR] [--retry-failed] [--force] [--dry-run] [--max-memory SIZE]``.
+"""``pipeline sweep STUDY [STUDY ...] [--workers N] [--scheduler ADDRESS] [--out DIR] [--retry-failed] [--force] [--dry-run] [--max-memory SIZE] [--low-memory]``.
 
 Expands a study file into runs (validating every run first: a bad study exits 2 with one line
 and writes nothing), keeps the runs whose file in ``DIR/runs/`` is a result (status ok, or a
@@ -13,7 +13,9 @@ submitted together, longest first, each into its own default directory ``results
 
 Before anything runs, the largest run's estimated memory is compared with the memory available
 (or ``--max-memory``): a study whose largest run would not fit exits 2 with one line
-(:mod:`pipeline.memory`). ``--dry-run`` prints per case the particle-steps to go, the estimated
+(:mod:`pipeline.memory`); ``--low-memory`` runs every 2D run in the solver's low-memory mode
+(the same result with less memory, docs/solver.md; 1D runs ignore it) and counts its memory
+so. ``--dry-run`` prints per case the particle-steps to go, the estimated
 time (:class:`pipeline.sweep.CostModel`) and the largest run's memory.
 
 Exit status: 0 when every run has a result (ok, or failed by a physical blow-up, which is a
@@ -56,6 +58,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-memory", default=None, metavar="SIZE",
                         help="refuse the study when its largest run's estimated memory exceeds SIZE "
                              "(e.g. 64GiB; default: the memory available now)")
+    parser.add_argument("--low-memory", action="store_true",
+                        help="2D runs keep no kernel values in the neighbour list (about 360 bytes per "
+                             "particle fewer; the same result, slower: docs/solver.md); 1D runs ignore it")
 
 
 def _estimate(todo, out: Path, workers: int, model: CostModel) -> str:
@@ -66,14 +71,16 @@ def _estimate(todo, out: Path, workers: int, model: CostModel) -> str:
             f"{model.describe(configs) or 'no runs'})")
 
 
-def _largest(runs, max_memory: str | None) -> tuple[str, object]:
-    """``(line, config)``: the largest run's particles and memory against the limit."""
+def _largest(runs, max_memory: str | None, low_memory: bool = False) -> tuple[str, object]:
+    """``(line, config)``: the largest run's particles and memory against the limit (its runs
+    in the low-memory mode with ``low_memory``)."""
     if not runs:
         return "", None
-    big = max(runs, key=lambda s: registry.memory_bytes(s.config)).config
+    big = max(runs, key=lambda s: registry.memory_bytes(s.config, low_memory)).config
     limit, source = memory.limit_bytes(max_memory)
     return (f"largest run: {registry.particle_count(big):,} particles ({big.case.name}), about "
-            f"{memory.format_bytes(registry.memory_bytes(big))} of memory ({source} {memory.format_bytes(limit)})"), big
+            f"{memory.format_bytes(registry.memory_bytes(big, low_memory))} of memory "
+            f"({source} {memory.format_bytes(limit)})"), big
 
 
 def _plan_study(study, out: Path, args: argparse.Namespace, workers: int):
@@ -87,7 +94,7 @@ def _plan_study(study, out: Path, args: argparse.Namespace, workers: int):
     if beyond:
         print(f"note: {len(beyond)} runs end after the time the solution that scores them holds "
               f"(valid_until of the case's solver); their final state is not scored against it")
-    line, big = _largest(todo, args.max_memory)
+    line, big = _largest(todo, args.max_memory, args.low_memory)
     model = CostModel.calibrate(finished_samples(out))
     if args.dry_run:
         for case in study.axes["case"]:
@@ -127,7 +134,7 @@ def main(args: argparse.Namespace) -> int:
         if big is not None:
             bigs.append(big)
     for big in bigs:  # the largest run must fit, or nothing starts (--dry-run says so too)
-        memory.check(big, args.max_memory, what="the largest run")
+        memory.check(big, args.max_memory, what="the largest run", low_memory=args.low_memory)
     if args.dry_run:
         return 0
 
@@ -154,7 +161,7 @@ def main(args: argparse.Namespace) -> int:
         n = len(client.scheduler_info().get("workers", {}))
         where = args.scheduler or client.scheduler.address
         print(f"cluster: {where}, {n} workers; {dashboard_line(client)}", flush=True)
-        results = run_sweeps(jobs, client, force=args.force)
+        results = run_sweeps(jobs, client, force=args.force, low_memory=args.low_memory)
     finally:
         disconnect(client, cluster)
     errors = False
