@@ -38,3 +38,13 @@ def cli_env():
 @pytest.fixture(scope="session")
 def python():
     return sys.executable
+
+
+def pytest_collection_modifyitems(config, items):
+    """The files with tests of the slow tier first (they hold the long end-to-end tests), the
+    others after them, each whole and in collection order: ``make test``'s two processes take
+    whole files in this order (``--dist loadfile``), so the short files fill the end instead of
+    one process finishing a long file alone while the other waits. (Whole files: a file split
+    in two would build its module fixtures twice in a single process.)"""
+    slow = {item.path for item in items if item.get_closest_marker("slow") is not None}
+    items.sort(key=lambda item: item.path not in slow)  # a stable sort

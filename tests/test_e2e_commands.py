@@ -27,13 +27,10 @@ from pathlib import Path
 
 import pytest
 
+from _cli_helpers import cli
+
 ROOT = Path(__file__).resolve().parents[1]
 STUDIES = sorted(p.name for p in (ROOT / "studies").glob("*.yaml"))
-
-
-def cli(*args, env, cwd=ROOT, timeout: float = 240) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "pipeline", *map(str, args)], capture_output=True,
-                          text=True, env=env, cwd=cwd, timeout=timeout)
 
 
 # --------------------------------------------------------------------------------------------

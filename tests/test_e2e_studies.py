@@ -11,14 +11,12 @@ here, before it reaches a user.
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import xarray as xr
 
-ROOT = Path(__file__).resolve().parents[1]
+from _cli_helpers import cli
 
 pytestmark = pytest.mark.slow
 
@@ -109,11 +107,6 @@ groups:
 
 #: runs of each study (its axes' product)
 RUNS = {"oned": 2, "planar": 2, "noh": 2, "impact": 2, "mixed": 4}
-
-
-def cli(*args, env, timeout: float = 240) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "pipeline", *map(str, args)], capture_output=True,
-                          text=True, env=env, cwd=ROOT, timeout=timeout)
 
 
 def sweep_study(name: str, tmp: Path, env) -> Path:

@@ -6,19 +6,18 @@ from the stored one in its last bit, or a pass that still read the empty array, 
 
 from __future__ import annotations
 
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from _cli_helpers import cli
 from _sph2d_helpers import lattice, random_set, warm
 from pipeline.config import Numerics
 from pipeline.twod.particles import Box
 from pipeline.twod.solver import Machine, evaluate_rates, run_particles
 
-ROOT = Path(__file__).resolve().parents[1]
 ALL_ON = dict(alpha_p=0.3, alpha_v=1.0, beta_v=2.0, alpha_e=0.5)
 
 
@@ -101,11 +100,6 @@ CASE = """cases:
 """
 
 
-def _cli(*args, env):
-    return subprocess.run([sys.executable, "-m", "pipeline", *map(str, args)], capture_output=True,
-                          text=True, env=env, cwd=ROOT, timeout=240)
-
-
 def test_the_command_line_runs_in_low_memory_to_the_same_file(tmp_path, cli_env):
     """``pipeline run --low-memory`` (2D) writes the same arrays as a run without it and says so
     in ``low_memory``; a 1D case refuses the flag in one line (exit 2, nothing written)."""
@@ -114,13 +108,13 @@ def test_the_command_line_runs_in_low_memory_to_the_same_file(tmp_path, cli_env)
     args = ("run", "noh-low", "--cases", tmp_path / "c.yaml", "--layout", "equal-spacing",
             "--snapshots", "2", "--threads", "1")
     for name, extra in (("a.nc", ("--low-memory",)), ("b.nc", ())):
-        r = _cli(*args, *extra, "--out", tmp_path / name, env=cli_env)
+        r = cli(*args, *extra, "--out", tmp_path / name, env=cli_env)
         assert r.returncode == 0, r.stderr
     with xr.open_dataset(tmp_path / "a.nc") as a, xr.open_dataset(tmp_path / "b.nc") as b:
         assert (int(a.attrs["low_memory"]), int(b.attrs["low_memory"])) == (1, 0)
         for k in ("x", "y", "vx", "vy", "rho", "e", "P"):
             assert np.array_equal(a[k].values, b[k].values), k
-    r = _cli("run", "test1", "--t-end", "0.002", "--low-memory", "--out", tmp_path / "c.nc", env=cli_env)
+    r = cli("run", "test1", "--t-end", "0.002", "--low-memory", "--out", tmp_path / "c.nc", env=cli_env)
     assert r.returncode == 2 and not (tmp_path / "c.nc").exists()
     line = r.stderr.strip()
     assert "\n" not in line and "low_memory" in line and "allowed" in line, r.stderr
@@ -167,10 +161,10 @@ def test_a_sweep_runs_its_2d_runs_in_low_memory_and_counts_their_memory_so(tmp_p
     low, high = registry.memory_bytes(two, True), registry.memory_bytes(two)
     assert low < high
     limit = f"{(low + high) / 2:.0f}"  # bytes: the 2D run fits only in the low-memory mode
-    refused = _cli("sweep", study, "--out", tmp_path / "a", "--dry-run", "--max-memory", limit, env=cli_env)
+    refused = cli("sweep", study, "--out", tmp_path / "a", "--dry-run", "--max-memory", limit, env=cli_env)
     assert refused.returncode == 2 and "--low-memory" in refused.stderr, refused.stderr
     assert "\n" not in refused.stderr.strip()
-    r = _cli("sweep", study, "--out", tmp_path / "a", "--workers", 1, "--max-memory", limit, "--low-memory",
+    r = cli("sweep", study, "--out", tmp_path / "a", "--workers", 1, "--max-memory", limit, "--low-memory",
              env=cli_env)
     assert r.returncode == 0 and "2/2 runs ok" in r.stdout, r.stdout + r.stderr
     files = sorted((tmp_path / "a" / "runs").glob("*.nc"))

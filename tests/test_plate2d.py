@@ -154,6 +154,7 @@ def test_plate_period_against_thin_plate_theory(small_run):
     assert ratio == pytest.approx(1.0 + rec["plate_period_error"], rel=0.1)
 
 
+@pytest.mark.slow
 def test_plate_period_at_the_study_resolution():
     """The acceptance's 5%: at the study's spacing 0.002 (10 rows), the linear amplitude of the
     case (V_f 0.002) and alpha_p 0, the m-scheme's period is within 5% of thin-plate theory
