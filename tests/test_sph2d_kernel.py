@@ -4,8 +4,10 @@ import math
 
 import numpy as np
 import pytest
+from numba import njit
 
-from pipeline.sph2d.kernel import kernel_dwdh, kernel_grad, kernel_w, kernel_wq2
+from pipeline.sph2d.kernel import (EXP_NEG_MAX, exp_neg, exp_neg_call, kernel_dwdh, kernel_grad,
+                                   kernel_w, kernel_wq2)
 
 
 def test_normalisation_within_the_cut():
@@ -49,6 +51,39 @@ def test_inline_form_agrees():
     """The pair loops' form W(q^2, 1/h^2) is the same function."""
     for r, h in ((0.2, 0.5), (1.4, 0.5), (1.6, 0.5)):
         assert kernel_wq2((r / h) ** 2, 1 / h ** 2, 9.0) == pytest.approx(kernel_w(r, h, 3.0), rel=1e-14)
+
+
+@njit(cache=True)
+def _exp_neg_both(q, inline, call):
+    for i in range(q.shape[0]):
+        inline[i] = exp_neg(q[i])  # the density pass's form (inlined, vectorised)
+    for i in range(q.shape[0]):
+        call[i] = exp_neg_call(q[i])  # the force pass's form (a call)
+
+
+def test_exp_neg_is_the_exponential_within_one_ulp_and_the_same_bits_in_both_forms():
+    """The kernel's ``exp(-x)`` (a polynomial the density loop vectorises) against the C
+    library's, which is itself within 0.51 ulp of the exact value: within 1 ulp on the
+    kernel's range [0, 9] and beyond, its inlined and called forms the same bits (a value
+    recomputed in the force pass equals the one the density pass stored), 0 past
+    ``EXP_NEG_MAX`` and for NaN."""
+    rng = np.random.default_rng(7)
+    q = np.concatenate([rng.uniform(0.0, 9.0, 200_000), rng.uniform(0.0, EXP_NEG_MAX, 50_000),
+                        np.linspace(0.0, 1e-6, 1000), [0.0, 9.0, EXP_NEG_MAX]])
+    a = np.empty_like(q)
+    b = np.empty_like(q)
+    _exp_neg_both(q, a, b)
+    assert np.array_equal(a, b)
+    ref = np.exp(-q)
+    # 1 ulp of the C library's value: the two differ by at most the sum of their errors
+    # (0.97 + 0.51 ulp measured against the exact value), which rounds to 1 ulp of a double
+    assert np.max(np.abs(a - ref) / np.spacing(ref)) <= 1.0
+    assert exp_neg(0.0) == 1.0 and kernel_wq2(0.0, 1.0, 9.0) == 1.0 / math.pi
+    tail = np.array([EXP_NEG_MAX * (1 + 1e-12), 1e6, np.inf, np.nan])
+    a = np.empty_like(tail)
+    b = np.empty_like(tail)
+    _exp_neg_both(tail, a, b)
+    assert np.all(a == 0.0) and np.all(b == 0.0)
 
 
 def test_2d_numba_layer_imports_no_heavy_libraries():

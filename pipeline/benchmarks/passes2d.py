@@ -68,8 +68,10 @@ STEP_WORK = 200_000
 
 
 def median_of_ratios(a: list[float], b: list[float]) -> float:
-    """The median of ``a[k] / b[k]`` (the speed-up of ``b`` over ``a``, repeat by repeat)."""
-    return statistics.median(x / y for x, y in zip(a, b))
+    """The median of ``a[k] / b[k]`` (the speed-up of ``b`` over ``a``, repeat by repeat); NaN
+    where a line takes no time (the rebuild's share when the timed steps rebuild nothing)."""
+    ratios = [x / y for x, y in zip(a, b) if y > 0.0]
+    return statistics.median(ratios) if ratios else math.nan
 
 
 def median_call(f: Callable[[], object], calls: int) -> float:

@@ -48,7 +48,7 @@ from pipeline.sph.schemes import (force_coefficient, scheme_density_rate, scheme
                                   scheme_weights)
 from pipeline.sph.timestep import particle_step
 
-from .kernel import INV_PI, NDIM, kernel_wq2
+from .kernel import INV_PI, NDIM, exp_neg, exp_neg_call, kernel_wq2
 from .neighbours import list_valid, min_image, rebuild, refresh_ghosts
 from .state import (pair_once, pair_symmetric, pair_width, BLOCK_ROWS, INFO_THREADS, PAIR_WIDTH, PCOND, PG, PVDX, PHEAT, PRHO, PVS, PX, PY, QC, QE, QH, QIH, QM, QP, QPC, QRHO, QSW, QVX, QVY, QX, QY, C2_NONPOSITIVE, CFL, GRAD_HBAR, GRAD_OWN, H_NONPOSITIVE, NONFINITE, OK,
                     PERIODIC, RHO_NONPOSITIVE, SCHEME_M, SCHEME_N, SCHEME_TRADITIONAL, SCHEME_V,
@@ -176,7 +176,7 @@ def _density_terms(S, m, w, k0, q2max):
         q2 = S[0, u]
         wv = 0.0
         if q2 <= q2max:  # kernel_wq2 written out (q2 = r^2 / h_i^2 is already in S)
-            wv = math.exp(-q2) * INV_PI * S[1, u]
+            wv = exp_neg(q2) * INV_PI * S[1, u]
         if store:
             w[k0 + u] = wv
         sw = S[2, u] * wv
@@ -253,7 +253,7 @@ def _pressure_pair(scheme, grad_avg, ss, pci, pcj, ai, aj, r2, hi, hj, q2max):
         q2 = r2 * ihb2
         g = 0.0
         if q2 <= q2max:
-            g = 2.0 * math.exp(-q2) * INV_PI * ihb2 * ihb2
+            g = 2.0 * exp_neg_call(q2) * INV_PI * ihb2 * ihb2
     elif grad_avg == GRAD_OWN:
         g = 2.0 * ai  # G_ij(h_i) in i's equations (not momentum-conserving)
     else:
