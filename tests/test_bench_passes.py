@@ -61,6 +61,15 @@ def test_median_of_ratios_pairs_the_repeats():
     assert PB.median_of_ratios([2.0, 3.0, 4.0], [1.0, 3.0, 1.0]) == 2.0
 
 
+def test_a_line_that_takes_no_time_has_no_speed_up():
+    """The rebuild's share is 0 when the timed steps rebuild nothing (the 1e5 lattice at rest):
+    its speed-up is NaN, printed as '-', not a ZeroDivisionError that lost the whole table; a
+    repeat that took no time is left out of the others' median."""
+    assert math.isnan(PB.median_of_ratios([0.0, 0.0], [0.0, 0.0]))
+    assert PB.median_of_ratios([2.0, 3.0, 4.0], [1.0, 0.0, 1.0]) == 3.0  # ratios 2 and 4
+    assert "-" in PB._cell(PB.median_of_ratios([0.0], [0.0]), 6)
+
+
 def test_steps_per_repeat_reach_the_rebuild_count_and_the_work():
     assert PB.steps_per_repeat(100_000, 5, 2) == 2
     assert PB.steps_per_repeat(100_000, 1, 2) == 10  # at least MIN_STEPS in all
