@@ -83,22 +83,26 @@ def exp_neg(x):
     return v if x <= EXP_NEG_MAX else 0.0
 
 
+def _noinline_codegen(py_func):
+    """An intrinsic's code generator: ``py_func`` compiled alone (``compile_subroutine``) and
+    called through a ``noinline`` call site, so that LLVM never inlines it."""
+    def codegen(context, builder, signature, args):
+        cres = context.compile_subroutine(builder, py_func, signature)
+        fn = context.declare_function(builder.module, cres.fndesc)
+        _, res = context.call_conv.call_function(builder, fn, signature.return_type,
+                                                 signature.args, args, attrs=("noinline",))
+        return res
+    return codegen
+
+
 @intrinsic
 def exp_neg_call(typingctx, x):
     """:func:`exp_neg` as a call that LLVM never inlines (a ``noinline`` call site): for the
-    loops that evaluate the kernel now and then (a ghost's side of a pair, the
-    ``low_memory`` lists), where forty inlined instructions kept the force pass's entry
+    loops that evaluate the kernel now and then (a ghost's side of a pair, the entries of a
+    ``low_memory`` list, the traditional scheme's ``hbar`` gradient), where forty inlined instructions kept the force pass's entry
     function from being inlined into its row loops (1.1-1.6x the force pass, measured). The
     same Python function compiled alone: the same operations, the same bits."""
-    sig = types.float64(types.float64)
-
-    def codegen(context, builder, signature, args):
-        cres = context.compile_subroutine(builder, exp_neg.py_func, signature)
-        fn = context.declare_function(builder.module, cres.fndesc)
-        _, res = context.call_conv.call_function(builder, fn, types.float64, (types.float64,),
-                                                 args, attrs=("noinline",))
-        return res
-    return sig, codegen
+    return types.float64(types.float64), _noinline_codegen(exp_neg.py_func)
 
 
 @njit(cache=True, error_model="numpy")
