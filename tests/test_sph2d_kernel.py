@@ -75,8 +75,9 @@ def test_exp_neg_is_the_exponential_within_one_ulp_and_the_same_bits_in_both_for
     _exp_neg_both(q, a, b)
     assert np.array_equal(a, b)
     ref = np.exp(-q)
-    # 1 ulp of the C library's value: the two differ by at most the sum of their errors
-    # (0.97 + 0.51 ulp measured against the exact value), which rounds to 1 ulp of a double
+    # 1 ulp of the C library's value: two doubles of one binade differ by a whole number of
+    # ulps, here at most the sum of their errors against the exact value (0.97 + 0.51 ulp
+    # measured), so by at most 1
     assert np.max(np.abs(a - ref) / np.spacing(ref)) <= 1.0
     assert exp_neg(0.0) == 1.0 and kernel_wq2(0.0, 1.0, 9.0) == 1.0 / math.pi
     tail = np.array([EXP_NEG_MAX * (1 + 1e-12), 1e6, np.inf, np.nan])
