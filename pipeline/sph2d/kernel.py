@@ -99,9 +99,10 @@ def _noinline_codegen(py_func):
 def exp_neg_call(typingctx, x):
     """:func:`exp_neg` as a call that LLVM never inlines (a ``noinline`` call site): for the
     loops that evaluate the kernel now and then (a ghost's side of a pair, the entries of a
-    ``low_memory`` list, the traditional scheme's ``hbar`` gradient), where forty inlined instructions kept the force pass's entry
-    function from being inlined into its row loops (1.1-1.6x the force pass, measured). The
-    same Python function compiled alone: the same operations, the same bits."""
+    ``low_memory`` list, the traditional scheme's ``hbar`` gradient), where forty inlined
+    instructions kept the force pass's entry function from being inlined into its row loops
+    (1.1-1.6x the force pass, measured). The same Python function compiled alone: the same
+    operations, the same bits."""
     return types.float64(types.float64), _noinline_codegen(exp_neg.py_func)
 
 
