@@ -40,6 +40,8 @@ def test_problem_workloads_read_the_prepared_state(tmp_path):
     assert src.startswith(f"run_state({str(path)!r}, ") and src.endswith(", 40, 1)")
     with np.load(path) as a:
         assert a["x"].shape == (10_000,) and list(a["sides"]) == ["periodic"] * 4
+    (low,) = ab.problem_workloads(["2d-lattice-1e5-lm"], str(tmp_path)).values()
+    assert low.endswith(", 1, True)")  # the low-memory workload asks for the mode
 
 
 def test_blast_problem_puts_its_energy_in_the_disc():

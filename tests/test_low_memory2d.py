@@ -58,6 +58,27 @@ def test_rates_are_the_same_bits_without_stored_kernel_values(scheme, grad, side
         assert np.array_equal(a, b), name
 
 
+@pytest.mark.parametrize("scheme,grad", [("m", "mean"), ("traditional", "hbar")])
+@pytest.mark.parametrize("rows", (0, 7))
+def test_rows_longer_than_a_kernel_chunk_give_the_same_bits(scheme, grad, rows):
+    """The low-memory force pass computes its kernel values by chunks of
+    ``KERNEL_CHUNK`` pairs of a row (pipeline/sph2d/rates.py, ``_kernel_chunk``): with wide
+    kernels (``eta`` 2, traditional's own ``h`` as wide, rows of up to ~170 pairs of their own) a row spans three chunks, whose
+    kernel values must meet the pairs they belong to, in the one pair buffer and in blocks."""
+    from pipeline.sph2d import rates as R
+    p = random_set(300, seed=5, box=Box(-0.05, 1.05, -0.05, 1.05, *("wall",) * 4), two_materials=True)
+    p.h[:] *= 2.0 / 1.2  # traditional runs on the particles' own h: widened as eta is
+    stored, low = _machines(p, Numerics(scheme=scheme, gradient_average=grad, eta=2.0, **ALL_ON))
+    n = low.n
+    own_pairs = np.diff(low.nb.start[: n + 1]) - np.diff(low.nb.lstart[: n + 1])
+    assert own_pairs.max() > 2 * R.KERNEL_CHUNK  # the test's premise: rows of three chunks
+    if rows:
+        for m in (stored, low):
+            R.pass_force(m.params, m.stp, m.box, m.nb, m.wk, m.rt, m.n, rows)
+    for name, a, b in zip(stored.rt._fields, stored.rt, low.rt):
+        assert np.array_equal(a, b), name
+
+
 def test_a_run_with_rebuilds_is_the_same_bits():
     """A sheared walled lattice for 40 steps (several neighbour rebuilds, the low-memory list
     rebuilt without kernel values each time): every snapshot of every variable equal."""

@@ -25,7 +25,9 @@ code runs on both sides):
   :mod:`pipeline.benchmarks.problems2d` (m-scheme, all dissipation, fixed step), each from its
   prepared state, which the working tree writes to ``.bench_cache/`` (``numpy.savez``) and
   both workers read (:func:`problem_workloads`). A two-thread workload is timed by its wall time
-  (the CPU time of two threads is their sum, not the speed).
+  (the CPU time of two threads is their sum, not the speed);
+- ``2d-lattice-1e5-lm``, ``2d-noh-lm``: the same problems in the low-memory mode
+  (``low_memory``: the list keeps no kernel values), one thread.
 """
 
 from __future__ import annotations
@@ -51,7 +53,8 @@ WORKLOADS = {
     "2d-traditional": "run2d('traditional')",
 }
 
-#: the 2D problems as A/B workloads: workload name -> (problem, threads)
+#: the 2D problems as A/B workloads: workload name -> (problem, threads); a name ending in
+#: ``-lm`` runs the problem in the low-memory mode (a base revision before it cannot)
 PROBLEM_WORKLOADS = {
     "2d-lattice-1e4": ("lattice-1e4", 1),
     "2d-lattice-1e5": ("lattice-1e5", 1),
@@ -60,6 +63,8 @@ PROBLEM_WORKLOADS = {
     "2d-impact": ("impact-2d", 1),
     "2d-lattice-1e5-2t": ("lattice-1e5", 2),
     "2d-blast-2t": ("blast-2d", 2),
+    "2d-lattice-1e5-lm": ("lattice-1e5", 1),
+    "2d-noh-lm": ("noh-2d", 1),
 }
 ALL_WORKLOADS = tuple(WORKLOADS) + tuple(PROBLEM_WORKLOADS)
 
@@ -98,7 +103,7 @@ def run2d(scheme):
     num = Numerics(scheme=scheme, alpha_e=0.5, dt0=dt, snapshots=2)
     run_particles(lattice(n_side), num, 30 * dt, threads=1, progress=False)
 
-def run_state(path, dt, steps, threads):
+def run_state(path, dt, steps, threads, low_memory=False):
     import numpy as np
     from pipeline.config import Numerics
     from pipeline.twod.particles import Box, Particles2D
@@ -110,7 +115,8 @@ def run_state(path, dt, steps, threads):
                         box=box, material_names=tuple(str(s) for s in a["names"]))
     num = Numerics(scheme="m", alpha_p=0.3, alpha_v=1.0, beta_v=2.0, alpha_e=0.5, integrator="kdk",
                    timestep="fixed", dt0=dt, snapshots=2)
-    ds = run_particles(p, num, steps * dt, threads=threads, progress=False)
+    extra = {"low_memory": True} if low_memory else {}
+    ds = run_particles(p, num, steps * dt, threads=threads, progress=False, **extra)
     assert ds.attrs["status"] == "ok", ds.attrs["failure"]
 
 WORKLOADS = json.loads(sys.argv[2])
@@ -210,7 +216,8 @@ def problem_workloads(names, cache_dir: str | None = None) -> dict[str, str]:
         if name in PROBLEM_WORKLOADS:
             problem, threads = PROBLEM_WORKLOADS[name]
             path, dt, steps = P2.state_file(problem, cache_dir or P2.CACHE_DIR)
-            out[name] = f"run_state({str(path)!r}, {dt!r}, {steps}, {threads})"
+            low = ", True" if name.endswith("-lm") else ""
+            out[name] = f"run_state({str(path)!r}, {dt!r}, {steps}, {threads}{low})"
     return out
 
 

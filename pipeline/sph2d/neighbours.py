@@ -54,7 +54,7 @@ its list.
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from pipeline.sph.dimension import smoothing_length  # h = eta (m/rho)^(1/2): the rule of every dimension
 
@@ -465,56 +465,112 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
     return OK, nb, wk
 
 
-@njit(cache=True, error_model="numpy")
+#: particles per task of the global validity test's parallel loops (:func:`_common_shift`,
+#: :func:`_global_valid`); the answer does not depend on it (maxima and minima are exact)
+VALID_CHUNK = 4096
+
+
+@njit(parallel=True, cache=True, error_model="numpy")
 def _common_shift(box, ev, nb):
     """``U``: the middle of the range of the displacements along each axis without a wall,
-    0 along an axis with one (module docstring, Validity)."""
+    0 along an axis with one (module docstring, Validity). The ranges by chunks of
+    :data:`VALID_CHUNK` particles in parallel, then over the chunks."""
     fx = not (box.left == WALL or box.right == WALL)
     fy = not (box.bottom == WALL or box.top == WALL)
     if not (fx or fy):
         return 0.0, 0.0
+    x = ev.x
+    y = ev.y
+    xref = nb.xref
+    yref = nb.yref
+    n = x.shape[0]
+    nch = (n + VALID_CHUNK - 1) // VALID_CHUNK
+    rng = np.empty((nch, 4))
+    for c in prange(nch):
+        lx = ly = math.inf
+        hx = hy = -math.inf
+        for i in range(c * VALID_CHUNK, min(n, (c + 1) * VALID_CHUNK)):
+            dx = x[i] - xref[i]
+            dy = y[i] - yref[i]
+            lx = min(lx, dx)
+            hx = max(hx, dx)
+            ly = min(ly, dy)
+            hy = max(hy, dy)
+        rng[c, 0] = lx
+        rng[c, 1] = hx
+        rng[c, 2] = ly
+        rng[c, 3] = hy
     lx = ly = math.inf
     hx = hy = -math.inf
-    for i in range(ev.x.shape[0]):
-        dx = ev.x[i] - nb.xref[i]
-        dy = ev.y[i] - nb.yref[i]
-        lx = min(lx, dx)
-        hx = max(hx, dx)
-        ly = min(ly, dy)
-        hy = max(hy, dy)
+    for c in range(nch):
+        lx = min(lx, rng[c, 0])
+        hx = max(hx, rng[c, 1])
+        ly = min(ly, rng[c, 2])
+        hy = max(hy, rng[c, 3])
     ux = 0.5 * (lx + hx) if fx and lx <= hx else 0.0
     uy = 0.5 * (ly + hy) if fy and ly <= hy else 0.0
     return ux, uy
 
 
-@njit(cache=True, error_model="numpy")
+@njit(parallel=True, cache=True, error_model="numpy")
 def _global_valid(prm, box, ev, cst, nb):
     """The test with one ``U`` for every pair: the common displacement or 0, whichever accepts
-    (module docstring, Validity)."""
+    (module docstring, Validity). By chunks of :data:`VALID_CHUNK` particles in parallel (a
+    chunk stops at a particle that spends the budget alone), then the maxima over the chunks:
+    the serial loop's answer for any number of threads."""
     q_max = prm.q_max
     budget = q_max * prm.skin
+    scheme = prm.scheme
+    eta = prm.eta
     ux, uy = _common_shift(box, ev, nb)
     shifted = ux != 0.0 or uy != 0.0
-    a_max = 0.0  # max_i a_i, a_i = |d_i - U| / h_i^0
-    b_max = 0.0  # max_i a_i + g_i, g_i = q_max max(0, h_i - h_i^0) / h_i^0
-    a0_max = 0.0  # the same with U = 0
-    b0_max = 0.0
-    for i in range(ev.x.shape[0]):
-        h = smoothing_length(NDIM, prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i])
-        inv = 1.0 / nb.href[i]
-        dx = ev.x[i] - nb.xref[i]
-        dy = ev.y[i] - nb.yref[i]
-        g = q_max * max(0.0, h - nb.href[i]) * inv
-        a0 = math.sqrt(dx * dx + dy * dy) * inv
-        a = a0
-        if shifted:
-            a = math.sqrt((dx - ux) * (dx - ux) + (dy - uy) * (dy - uy)) * inv
-        if not (a + g <= budget or a0 + g <= budget):  # spent by this particle alone (or NaN)
+    x = ev.x
+    y = ev.y
+    rho = ev.rho
+    h0 = ev.h
+    m = cst.m
+    xref = nb.xref
+    yref = nb.yref
+    href = nb.href
+    n = x.shape[0]
+    nch = (n + VALID_CHUNK - 1) // VALID_CHUNK
+    acc = np.empty((nch, 5))
+    for c in prange(nch):
+        spent = 0.0
+        a_max = 0.0  # max_i a_i, a_i = |d_i - U| / h_i^0
+        b_max = 0.0  # max_i a_i + g_i, g_i = q_max max(0, h_i - h_i^0) / h_i^0
+        a0_max = 0.0  # the same with U = 0
+        b0_max = 0.0
+        for i in range(c * VALID_CHUNK, min(n, (c + 1) * VALID_CHUNK)):
+            h = smoothing_length(NDIM, scheme, eta, m[i], rho[i], h0[i])
+            inv = 1.0 / href[i]
+            dx = x[i] - xref[i]
+            dy = y[i] - yref[i]
+            g = q_max * max(0.0, h - href[i]) * inv
+            a0 = math.sqrt(dx * dx + dy * dy) * inv
+            a = a0
+            if shifted:
+                a = math.sqrt((dx - ux) * (dx - ux) + (dy - uy) * (dy - uy)) * inv
+            if not (a + g <= budget or a0 + g <= budget):  # spent by this particle alone (or NaN)
+                spent = 1.0
+                break
+            a_max = max(a_max, a)
+            b_max = max(b_max, a + g)
+            a0_max = max(a0_max, a0)
+            b0_max = max(b0_max, a0 + g)
+        acc[c, 0] = spent
+        acc[c, 1] = a_max
+        acc[c, 2] = b_max
+        acc[c, 3] = a0_max
+        acc[c, 4] = b0_max
+    a_max = b_max = a0_max = b0_max = 0.0
+    for c in range(nch):
+        if acc[c, 0] != 0.0:
             return False
-        a_max = max(a_max, a)
-        b_max = max(b_max, a + g)
-        a0_max = max(a0_max, a0)
-        b0_max = max(b0_max, a0 + g)
+        a_max = max(a_max, acc[c, 1])
+        b_max = max(b_max, acc[c, 2])
+        a0_max = max(a0_max, acc[c, 3])
+        b0_max = max(b0_max, acc[c, 4])
     return a_max + b_max <= budget or a0_max + b0_max <= budget
 
 

@@ -58,6 +58,9 @@ from .state import (pair_once, pair_symmetric, pair_width, BLOCK_ROWS, INFO_THRE
 #: rows per block of the density pass's two phases (:func:`pass_density`; measured on the
 #: 1e5 lattice and noh-2d: 64, 256 and 1,024 rows within 3 %, 64 the fastest)
 DENSITY_ROWS = 64
+#: rows per task of the low-memory force pass's pair phase up to PAIR_ONCE_MAX particles
+#: (one scratch each, :func:`kernel_scratch`)
+FORCE_ROWS = 64
 
 
 @njit(cache=True, error_model="numpy")
@@ -357,6 +360,22 @@ def _force_row(i, Q, lists, n, params, geo):
 
 
 @njit(cache=True, error_model="numpy")
+def _store_pair(C, u, dx, dy, terms, trad):
+    """The pair's terms (:func:`_pair_terms`) into row ``u`` of the pair buffer ``C``
+    (``trad``: its two more columns). A plain call that LLVM inlines, as :func:`_entry`."""
+    kt, g, vdx, t_rho, t_heat, t_cond, vs_ij = terms
+    C[u, PX] = kt * dx
+    C[u, PY] = kt * dy
+    C[u, PRHO] = t_rho
+    C[u, PHEAT] = t_heat
+    C[u, PCOND] = t_cond
+    C[u, PVS] = vs_ij
+    if trad:
+        C[u, PG] = g
+        C[u, PVDX] = vdx
+
+
+@njit(cache=True, error_model="numpy")
 def _pair_row(i, a, Q, lists, n, params, geo, C, compact):
     """The pairs of row ``i`` that its own row computes, each into its row of the pair buffer
     ``C`` (:data:`.state.PAIR_WIDTH` columns: ``i``'s force x and y, ``t_rho``, ``t_heat``,
@@ -386,16 +405,99 @@ def _pair_row(i, a, Q, lists, n, params, geo, C, compact):
             for z in range(width):
                 C[u, z] = 0.0
             continue
-        kt, g, vdx, t_rho, t_heat, t_cond, vs_ij = _pair_terms(params, own, _own(Q, j), (dx, dy, r2), (wi, wj))
-        C[u, PX] = kt * dx
-        C[u, PY] = kt * dy
-        C[u, PRHO] = t_rho
-        C[u, PHEAT] = t_heat
-        C[u, PCOND] = t_cond
-        C[u, PVS] = vs_ij
-        if trad:
-            C[u, PG] = g
-            C[u, PVDX] = vdx
+        _store_pair(C, u, dx, dy, _pair_terms(params, own, _own(Q, j), (dx, dy, r2), (wi, wj)), trad)
+
+
+#: entries per chunk of the low-memory force pass's kernel values (:func:`_kernel_chunk`): the
+#: column length of its scratch, a compile-time constant so that LLVM sees the columns'
+#: constant distance and vectorises the loop with no run-time alias checks between them
+KERNEL_CHUNK = 64
+
+
+@njit(cache=True, error_model="numpy")
+def _kernel_chunk(i, a, k, end, Q, nbr, geo, q2max, K):
+    """The low-memory force pass's kernel values of row ``i``'s next pairs (its own row's,
+    :func:`_pair_row_lm`) from entry ``k`` on, up to :data:`KERNEL_CHUNK` of them:
+    ``W_ij(h_i)`` into ``K[t]`` and ``W_ij(h_j)`` into ``K[KERNEL_CHUNK + t]``; returns
+    ``(count, next k)``. In two phases, as the density pass: ``q^2`` and ``1/h^2`` gathered,
+    then one loop of :func:`.kernel.exp_neg` over contiguous columns, which vectorises (the
+    one-call-per-value form, :func:`.kernel.kernel_wq2`, cost 13 ns per value). The same
+    expression as :func:`_entry`'s, so the same bits."""
+    CH = KERNEL_CHUNK
+    Lx, Ly, px, py = geo
+    xi = Q[i, QX]
+    yi = Q[i, QY]
+    ihi2 = Q[i, QIH] * Q[i, QIH]
+    m = 0
+    while k < end and m < CH:
+        j = nbr[k]
+        k += 1
+        if a <= j < i:
+            continue
+        dx = min_image(xi - Q[j, QX], Lx, px)
+        dy = min_image(yi - Q[j, QY], Ly, py)
+        r2 = dx * dx + dy * dy
+        ihj2 = Q[j, QIH] * Q[j, QIH]
+        K[m] = r2 * ihi2
+        K[CH + m] = r2 * ihj2
+        K[2 * CH + m] = ihj2
+        m += 1
+    for t in range(m):
+        q2 = K[t]
+        K[t] = exp_neg(q2) * INV_PI * ihi2 if q2 <= q2max else 0.0
+        q2 = K[CH + t]
+        K[CH + t] = exp_neg(q2) * INV_PI * K[2 * CH + t] if q2 <= q2max else 0.0
+    return m, k
+
+
+@njit(cache=True, error_model="numpy")
+def _pair_row_lm(i, a, Q, lists, n, params, geo, C, compact, K):
+    """:func:`_pair_row` for a list that keeps no kernel values (``low_memory``): each pair's
+    ``W_ij(h_i)`` and ``W_ij(h_j)`` computed by chunks of pairs (:func:`_kernel_chunk`, the
+    scratch ``K`` of :func:`kernel_scratch`) instead of one call per value in :func:`_entry`;
+    the same pairs, the same numbers."""
+    start = lists[0]
+    nbr = lists[1]
+    lstart = lists[4]
+    q2max = params.q_max * params.q_max
+    Lx, Ly, px, py = geo
+    xi = Q[i, QX]
+    yi = Q[i, QY]
+    own = _own(Q, i)
+    base = lstart[i + 1] if compact else start[a]
+    k0 = start[i] + (lstart[i + 1] - lstart[i]) if compact else start[i]
+    end = start[i + 1]
+    width = C.shape[1]
+    trad = width > PAIR_WIDTH
+    have = 0
+    used = 0
+    kc = k0
+    for k in range(k0, end):
+        j = nbr[k]
+        if a <= j < i:
+            continue  # the lower entries of the block: the partner's row computes them
+        if used == have:
+            have, kc = _kernel_chunk(i, a, kc, end, Q, nbr, geo, q2max, K)
+            used = 0
+        wi = K[used]
+        wj = K[KERNEL_CHUNK + used]
+        used += 1
+        u = k - base
+        if wi == 0.0 and wj == 0.0:
+            for z in range(width):
+                C[u, z] = 0.0
+            continue
+        dx = min_image(xi - Q[j, QX], Lx, px)
+        dy = min_image(yi - Q[j, QY], Ly, py)
+        r2 = dx * dx + dy * dy
+        _store_pair(C, u, dx, dy, _pair_terms(params, own, _own(Q, j), (dx, dy, r2), (wi, wj)), trad)
+
+
+@njit(cache=True, error_model="numpy")
+def kernel_scratch():
+    """The scratch of :func:`_pair_row_lm` (one per thread): ``q^2`` of both sides and the
+    partner's ``1/h^2``, :data:`KERNEL_CHUNK` each."""
+    return np.empty(3 * KERNEL_CHUNK)
 
 
 @njit(cache=True, error_model="numpy")
@@ -464,6 +566,48 @@ def _block_cap(start, n, rows):
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
+def _force_blocks(params, Q, lists, n, geo, rows, threads, rt):
+    """:func:`pass_force`'s pairs and row sums by blocks of ``rows`` consecutive rows, each of
+    ``threads`` shares of the blocks run in order by one thread with its own buffer of one
+    block's entries: the sums of each row (``m_i a``, mass flux, dissipative ``de``, the
+    traditional density sum, ``vsig``) into ``rt.dvx, dvy, drho, de, dh, vsig``."""
+    start = lists[0]
+    dvx = rt.dvx
+    dvy = rt.dvy
+    drho = rt.drho
+    de = rt.de
+    dh = rt.dh
+    vsig = rt.vsig
+    trad = params.scheme == SCHEME_TRADITIONAL
+    low = lists[3].shape[0] == 0
+    nblk = (n + rows - 1) // rows
+    cap = _block_cap(start, n, rows)
+    nt = max(1, min(threads, nblk))
+    Cs = np.empty((nt, cap, pair_width(params.scheme)))
+    for t in prange(nt):
+        Ct = Cs[t]
+        K = kernel_scratch()
+        for blk in range(t * nblk // nt, (t + 1) * nblk // nt):
+            a = blk * rows
+            b = min(n, a + rows)
+            for i in range(a, b):
+                if low:
+                    _pair_row_lm(i, a, Q, lists, n, params, geo, Ct, False, K)
+                else:
+                    _pair_row(i, a, Q, lists, n, params, geo, Ct, False)
+            for i in range(a, b):
+                kx, ky, flux, dde, trho, vs = _sum_row(i, a, Q, lists, Ct, False)
+                if trad:
+                    trho = _trad_density_row(i, a, Q, lists, Ct, False)
+                dvx[i] = kx
+                dvy[i] = ky
+                drho[i] = flux
+                de[i] = dde
+                dh[i] = trho
+                vsig[i] = vs
+
+
+@njit(parallel=True, cache=True, error_model="numpy")
 def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
     """Forces, dissipation, totals, signal velocity and the CFL step of every real particle.
 
@@ -511,31 +655,17 @@ def pass_force(params, stp, box, nb, wk, rt, n, rows=0):
     geo = box_geometry(box)
     lists = (start, nb.nbr, nb.rev, nb.w, nb.lstart)
     C = nb.pair
-    if once:
+    low = nb.w.shape[0] == 0
+    if once and low:
+        for grp in prange((n + FORCE_ROWS - 1) // FORCE_ROWS):
+            K = kernel_scratch()
+            for i in range(grp * FORCE_ROWS, min(n, (grp + 1) * FORCE_ROWS)):
+                _pair_row_lm(i, 0, Q, lists, n, params, geo, C, True, K)
+    elif once:
         for i in prange(n):
             _pair_row(i, 0, Q, lists, n, params, geo, C, True)
     elif blocks:  # each row's sums into the rate arrays, finished below
-        nblk = (n + rows - 1) // rows
-        cap = _block_cap(start, n, rows)
-        nt = max(1, min(nb.info[INFO_THREADS], nblk))
-        Cs = np.empty((nt, cap, pair_width(params.scheme)))
-        for t in prange(nt):
-            Ct = Cs[t]
-            for blk in range(t * nblk // nt, (t + 1) * nblk // nt):
-                a = blk * rows
-                b = min(n, a + rows)
-                for i in range(a, b):
-                    _pair_row(i, a, Q, lists, n, params, geo, Ct, False)
-                for i in range(a, b):
-                    kx, ky, flux, dde, trho, vs = _sum_row(i, a, Q, lists, Ct, False)
-                    if trad:
-                        trho = _trad_density_row(i, a, Q, lists, Ct, False)
-                    dvx[i] = kx
-                    dvy[i] = ky
-                    drho[i] = flux
-                    de[i] = dde
-                    dh[i] = trho
-                    vsig[i] = vs
+        _force_blocks(params, Q, lists, n, geo, rows, nb.info[INFO_THREADS], rt)
     for i in prange(n):
         if blocks:
             kx, ky, flux, dde, trho, vs = dvx[i], dvy[i], drho[i], de[i], dh[i], vsig[i]
