@@ -62,7 +62,7 @@ from .kernel import NDIM
 from .search import (CHUNK, build_tables, fine_key, gather_chunks, make_grid,  # noqa: F401
                      merge_rows, min_image, row_lengths, transpose)
 from .state import (FREE, INFO_CHUNK_CAP, INFO_FAIL_AXIS, INFO_NGHOST, INFO_NPAIRS,
-                    INFO_LOW_MEMORY, INFO_REBUILDS, OK, PAIR_WIDTH, PERIODIC,
+                    INFO_LOW_MEMORY, INFO_REBUILDS, INFO_THREADS, OK, PAIR_WIDTH, PERIODIC,
                     PERIOD_TOO_SMALL, Q_WIDTH, QC, QE, QH, QIH, QM, QP, QRHO, QSW, QVX, QVY, QX, QY,
                     SCHEME_TRADITIONAL, WALL, Nbr2, Work2, pair_once, pair_width)
 
@@ -465,16 +465,19 @@ def rebuild(prm, box, ev, st, pred, cst, nb, wk):
     return OK, nb, wk
 
 
-#: particles per task of the global validity test's parallel loops (:func:`_common_shift`,
-#: :func:`_global_valid`); the answer does not depend on it (maxima and minima are exact)
-VALID_CHUNK = 4096
+@njit(cache=True, error_model="numpy")
+def _valid_chunks(nb, n):
+    """Chunks of particles of the validity tests' parallel loops: one per thread the caller
+    runs (``Nbr.info[INFO_THREADS]``), at most one per particle. The answer does not depend on
+    it (maxima and minima are exact); one chunk is the serial loop."""
+    return max(1, min(nb.info[INFO_THREADS], n))
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
 def _common_shift(box, ev, nb):
     """``U``: the middle of the range of the displacements along each axis without a wall,
-    0 along an axis with one (module docstring, Validity). The ranges by chunks of
-    :data:`VALID_CHUNK` particles in parallel, then over the chunks."""
+    0 along an axis with one (module docstring, Validity). The ranges by chunks of particles
+    in parallel (:func:`_valid_chunks`), then over the chunks."""
     fx = not (box.left == WALL or box.right == WALL)
     fy = not (box.bottom == WALL or box.top == WALL)
     if not (fx or fy):
@@ -484,12 +487,12 @@ def _common_shift(box, ev, nb):
     xref = nb.xref
     yref = nb.yref
     n = x.shape[0]
-    nch = (n + VALID_CHUNK - 1) // VALID_CHUNK
+    nch = _valid_chunks(nb, n)
     rng = np.empty((nch, 4))
     for c in prange(nch):
         lx = ly = math.inf
         hx = hy = -math.inf
-        for i in range(c * VALID_CHUNK, min(n, (c + 1) * VALID_CHUNK)):
+        for i in range(c * n // nch, (c + 1) * n // nch):
             dx = x[i] - xref[i]
             dy = y[i] - yref[i]
             lx = min(lx, dx)
@@ -515,7 +518,7 @@ def _common_shift(box, ev, nb):
 @njit(parallel=True, cache=True, error_model="numpy")
 def _global_valid(prm, box, ev, cst, nb):
     """The test with one ``U`` for every pair: the common displacement or 0, whichever accepts
-    (module docstring, Validity). By chunks of :data:`VALID_CHUNK` particles in parallel (a
+    (module docstring, Validity). By chunks of particles in parallel (:func:`_valid_chunks`; a
     chunk stops at a particle that spends the budget alone), then the maxima over the chunks:
     the serial loop's answer for any number of threads."""
     q_max = prm.q_max
@@ -533,7 +536,7 @@ def _global_valid(prm, box, ev, cst, nb):
     yref = nb.yref
     href = nb.href
     n = x.shape[0]
-    nch = (n + VALID_CHUNK - 1) // VALID_CHUNK
+    nch = _valid_chunks(nb, n)
     acc = np.empty((nch, 5))
     for c in prange(nch):
         spent = 0.0
@@ -541,7 +544,7 @@ def _global_valid(prm, box, ev, cst, nb):
         b_max = 0.0  # max_i a_i + g_i, g_i = q_max max(0, h_i - h_i^0) / h_i^0
         a0_max = 0.0  # the same with U = 0
         b0_max = 0.0
-        for i in range(c * VALID_CHUNK, min(n, (c + 1) * VALID_CHUNK)):
+        for i in range(c * n // nch, (c + 1) * n // nch):
             h = smoothing_length(NDIM, scheme, eta, m[i], rho[i], h0[i])
             inv = 1.0 / href[i]
             dx = x[i] - xref[i]
@@ -601,15 +604,17 @@ def _cell(v, origin, width, nc, period):
     return min(nc - 1, max(0, int(u / width)))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(parallel=True, cache=True, error_model="numpy")
 def _cells_of(box, ev, grid):
     """Each particle's local cell (``ny`` rows of ``nx``; positions finite)."""
     ox, wx, nx, oy, wy, ny = grid
     px = box.xmax - box.xmin if box.left == PERIODIC else 0.0
     py = box.ymax - box.ymin if box.bottom == PERIODIC else 0.0
-    cell = np.empty(ev.x.shape[0], dtype=np.int64)
-    for i in range(ev.x.shape[0]):
-        cell[i] = _cell(ev.y[i], oy, wy, ny, py) * nx + _cell(ev.x[i], ox, wx, nx, px)
+    x = ev.x
+    y = ev.y
+    cell = np.empty(x.shape[0], dtype=np.int64)
+    for i in prange(x.shape[0]):
+        cell[i] = _cell(y[i], oy, wy, ny, py) * nx + _cell(x[i], ox, wx, nx, px)
     return cell
 
 
@@ -636,27 +641,54 @@ def _particle_blocks(c, nx, ny, perx, pery):
 
 
 @njit(cache=True, error_model="numpy")
+def _local_chunks(nb, n, blocks):
+    """Chunks of particles of the local test's parallel loops, each with its own row per
+    block, combined after: one per thread (:func:`_valid_chunks`), fewer where the blocks are
+    many (at most one chunk per ``blocks`` particles: the chunks' rows, 32 bytes per block
+    each, stay within 32 bytes per particle)."""
+    return max(1, min(_valid_chunks(nb, n), n // max(1, blocks)))
+
+
+@njit(parallel=True, cache=True, error_model="numpy")
 def _block_shifts(box, ev, nb, cell, nx, ny):
     """``U_B`` of every block of 2 x 2 cells (``[block, 2]``, blocks numbered as cells): the
     middle of the range of its displacements along each axis, 0 across a wall in the first and
-    last two blocks (module docstring, Validity)."""
-    rng = np.empty((nx * ny, 4))
-    rng[:, 0] = math.inf
-    rng[:, 2] = math.inf
-    rng[:, 1] = -math.inf
-    rng[:, 3] = -math.inf
+    last two blocks (module docstring, Validity). The ranges of chunks of particles in
+    parallel (:func:`_local_chunks`), then over the chunks."""
+    nbk = nx * ny
+    n = ev.x.shape[0]
+    nch = _local_chunks(nb, n, nbk)
+    part = np.empty((nch, nbk, 4))
     perx = box.left == PERIODIC
     pery = box.bottom == PERIODIC
-    for i in range(ev.x.shape[0]):
-        dx = ev.x[i] - nb.xref[i]
-        dy = ev.y[i] - nb.yref[i]
-        for b in _particle_blocks(cell[i], nx, ny, perx, pery):
-            if b >= 0:
-                rng[b, 0] = min(rng[b, 0], dx)
-                rng[b, 1] = max(rng[b, 1], dx)
-                rng[b, 2] = min(rng[b, 2], dy)
-                rng[b, 3] = max(rng[b, 3], dy)
-    U = np.zeros((nx * ny, 2))
+    x = ev.x
+    y = ev.y
+    xref = nb.xref
+    yref = nb.yref
+    for c in prange(nch):
+        rng = part[c]
+        for b in range(nbk):
+            rng[b, 0] = math.inf
+            rng[b, 1] = -math.inf
+            rng[b, 2] = math.inf
+            rng[b, 3] = -math.inf
+        for i in range(c * n // nch, (c + 1) * n // nch):
+            dx = x[i] - xref[i]
+            dy = y[i] - yref[i]
+            for b in _particle_blocks(cell[i], nx, ny, perx, pery):
+                if b >= 0:
+                    rng[b, 0] = min(rng[b, 0], dx)
+                    rng[b, 1] = max(rng[b, 1], dx)
+                    rng[b, 2] = min(rng[b, 2], dy)
+                    rng[b, 3] = max(rng[b, 3], dy)
+    rng = part[0]
+    for c in range(1, nch):
+        for b in range(nbk):
+            rng[b, 0] = min(rng[b, 0], part[c, b, 0])
+            rng[b, 1] = max(rng[b, 1], part[c, b, 1])
+            rng[b, 2] = min(rng[b, 2], part[c, b, 2])
+            rng[b, 3] = max(rng[b, 3], part[c, b, 3])
+    U = np.zeros((nbk, 2))
     for by in range(ny):
         pin_y = (box.bottom == WALL and by <= 1) or (box.top == WALL and by >= ny - 3)
         for bx in range(nx):
@@ -668,32 +700,90 @@ def _block_shifts(box, ev, nb, cell, nx, ny):
     return U
 
 
-@njit(cache=True, error_model="numpy")
+@njit(parallel=True, cache=True, error_model="numpy")
 def _blocks_valid(prm, box, ev, nb, hnow, cell, nx, ny):
     """The test of every block with its own ``U_B``: ``max a_i + max (a_i + g_i) <= q_max
-    skin`` over the block's particles (``hnow``: each particle's ``h`` now)."""
+    skin`` over the block's particles (``hnow``: each particle's ``h`` now). The maxima of
+    chunks of particles in parallel (:func:`_local_chunks`; a chunk stops at a particle that
+    spends the budget alone), then over the chunks."""
     U = _block_shifts(box, ev, nb, cell, nx, ny)
-    acc = np.zeros((nx * ny, 2))  # max a_i, max a_i + g_i
+    nbk = nx * ny
+    n = ev.x.shape[0]
+    nch = _local_chunks(nb, n, nbk)
+    part = np.zeros((nch, nbk, 2))  # max a_i, max a_i + g_i
+    spent = np.zeros(nch, dtype=np.int64)
     perx = box.left == PERIODIC
     pery = box.bottom == PERIODIC
     q_max = prm.q_max
     budget = q_max * prm.skin
-    for i in range(ev.x.shape[0]):
-        inv = 1.0 / nb.href[i]
-        g = q_max * max(0.0, hnow[i] - nb.href[i]) * inv
-        dx = ev.x[i] - nb.xref[i]
-        dy = ev.y[i] - nb.yref[i]
-        for b in _particle_blocks(cell[i], nx, ny, perx, pery):
-            if b >= 0:
-                a = math.sqrt((dx - U[b, 0]) ** 2 + (dy - U[b, 1]) ** 2) * inv
-                if not (a + g <= budget):  # spent by this particle alone (or NaN)
-                    return False
-                acc[b, 0] = max(acc[b, 0], a)
-                acc[b, 1] = max(acc[b, 1], a + g)
-    for b in range(nx * ny):
-        if not (acc[b, 0] + acc[b, 1] <= budget):
+    x = ev.x
+    y = ev.y
+    xref = nb.xref
+    yref = nb.yref
+    href = nb.href
+    for c in prange(nch):
+        acc = part[c]
+        for i in range(c * n // nch, (c + 1) * n // nch):
+            inv = 1.0 / href[i]
+            g = q_max * max(0.0, hnow[i] - href[i]) * inv
+            dx = x[i] - xref[i]
+            dy = y[i] - yref[i]
+            ok = True
+            for b in _particle_blocks(cell[i], nx, ny, perx, pery):
+                if b >= 0:
+                    a = math.sqrt((dx - U[b, 0]) ** 2 + (dy - U[b, 1]) ** 2) * inv
+                    if not (a + g <= budget):  # spent by this particle alone (or NaN)
+                        ok = False
+                        break
+                    acc[b, 0] = max(acc[b, 0], a)
+                    acc[b, 1] = max(acc[b, 1], a + g)
+            if not ok:
+                spent[c] = 1
+                break
+    for c in range(nch):
+        if spent[c]:
+            return False
+    for b in range(nbk):
+        a_max = 0.0
+        b_max = 0.0
+        for c in range(nch):
+            a_max = max(a_max, part[c, b, 0])
+            b_max = max(b_max, part[c, b, 1])
+        if not (a_max + b_max <= budget):
             return False
     return True
+
+
+@njit(parallel=True, cache=True, error_model="numpy")
+def _h_now(prm, ev, cst, nb):
+    """``(h of each particle now, the largest, whether every position is finite)``, by
+    chunks of particles in parallel (:func:`_valid_chunks`)."""
+    scheme = prm.scheme
+    eta = prm.eta
+    x = ev.x
+    y = ev.y
+    rho = ev.rho
+    h0 = ev.h
+    m = cst.m
+    n = x.shape[0]
+    hnow = np.empty(n)
+    nch = _valid_chunks(nb, n)
+    acc = np.empty((nch, 2))
+    for c in prange(nch):
+        hmax = 0.0
+        finite = True
+        for i in range(c * n // nch, (c + 1) * n // nch):
+            hnow[i] = smoothing_length(NDIM, scheme, eta, m[i], rho[i], h0[i])
+            hmax = max(hmax, hnow[i])
+            finite = finite and math.isfinite(x[i]) and math.isfinite(y[i])
+        acc[c, 0] = hmax
+        acc[c, 1] = 1.0 if finite else 0.0
+    hmax = 0.0
+    finite = True
+    for c in range(nch):
+        hmax = max(hmax, acc[c, 0])
+        finite = finite and acc[c, 1] == 1.0
+    return hnow, hmax, finite
 
 
 @njit(cache=True, error_model="numpy")
@@ -701,14 +791,8 @@ def _local_valid(prm, box, ev, cst, nb):
     """The test with a ``U`` of each block of 2 x 2 cells at least ``q_max max h`` wide over
     the current positions (module docstring, Validity): a flow whose parts move apart (a
     release into vacuum) keeps its list while neighbours move together."""
+    hnow, hmax, finite = _h_now(prm, ev, cst, nb)
     n = ev.x.shape[0]
-    hnow = np.empty(n)
-    hmax = 0.0
-    finite = True
-    for i in range(n):
-        hnow[i] = smoothing_length(NDIM, prm.scheme, prm.eta, cst.m[i], ev.rho[i], ev.h[i])
-        hmax = max(hmax, hnow[i])
-        finite = finite and math.isfinite(ev.x[i]) and math.isfinite(ev.y[i])
     w = prm.q_max * hmax
     if not (finite and w > 0.0 and math.isfinite(w)):
         return False
