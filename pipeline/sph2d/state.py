@@ -2,7 +2,9 @@
 
 Numba compiles a namedtuple to a struct (no boxing cost, cacheable). Inside a ``prange`` loop
 the kernels never read a namedtuple field: every field is bound to a local name before the
-loop (with Numba 0.61-0.62 a ``prange`` body that indexes ``tup.field[i]`` can lose its writes).
+loop (with Numba 0.61-0.62 a ``prange`` body that indexes ``tup.field[i]`` can lose its writes),
+one field per assignment: ``a, b = tup.a, tup.b`` in ``pass_force`` before its loops made every
+CFL-step run fail at its first step (its step came out not finite; 2026-12-25).
 
 ==========  ==================================================================================
 tuple       fields
