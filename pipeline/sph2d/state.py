@@ -121,9 +121,10 @@ PAIR_WIDTH_TRAD = 8
 #: nothing at 1e5, where the buffer would only add memory
 PAIR_ONCE_MAX = 50_000
 #: beyond PAIR_ONCE_MAX, the force pass computes each pair once within blocks of this many
-#: consecutive rows (a buffer per thread of one block's entries, 2 MB at 44 entries per row;
-#: :func:`.rates.pass_force`), chosen by measurement (docs/solver.md, each pair once)
-BLOCK_ROWS = 1024
+#: consecutive rows (a buffer per thread of one block's entries, 0.54 MB at 44 entries per row,
+#: about one core's L2 here; :func:`.rates.pass_force`), chosen by measurement (docs/solver.md,
+#: each pair once: 256 rows 0.85-0.88 of 1,024's time at 1e5, one or two threads)
+BLOCK_ROWS = 256
 
 
 # the pair buffer's rule: plain Python (the sweep's memory guard, pipeline/twod/cost.py, calls it
